@@ -1,0 +1,1 @@
+"""editor: the Qt (PySide6 + pyvistaqt) window: views and controllers only."""

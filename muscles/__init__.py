@@ -1,0 +1,1 @@
+"""muscles: the face rig and the displacement-controlling muscle model (numpy/scipy, no Qt)."""
