@@ -5,8 +5,8 @@ numpy only: nothing here knows about face geometry (muscles/) or Qt (editor/).
 
 from codec.errors import BitstreamError, EncodeError, FapFileError, FbaError
 from codec.fapfile import format_fap, parse_fap, read_fap, write_fap
-from codec.fapu import Fapu, FapuError
 from codec.faps import FAPS, GROUPS, N_FAPS, fap, fap_name, fap_number
+from codec.fapu import Fapu, FapuError
 from codec.sequence import FapSequence, validate
 
 __all__ = [

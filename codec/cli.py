@@ -8,6 +8,7 @@ stderr and exit 1; `--debug` shows the traceback.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable, Sequence
 
@@ -52,11 +53,15 @@ def describe_sequence(seq: FapSequence) -> list[str]:
         sent = seq.mask[:, f.index]
         if f.number == 1:
             v = seq.viseme[sent]
-            out.append(f"  {f.number:2d} {f.name:22s} select1 {v[:, 0].min()}..{v[:, 0].max()}, blend {v[:, 2].min()}..{v[:, 2].max()}")
+            out.append(
+                f"  {f.number:2d} {f.name:22s} select1 {v[:, 0].min()}..{v[:, 0].max()}, "
+                f"blend {v[:, 2].min()}..{v[:, 2].max()}"
+            )
         elif f.number == 2:
             e = seq.expression[sent]
             out.append(
-                f"  {f.number:2d} {f.name:22s} select1 {e[:, 0].min()}..{e[:, 0].max()}, intensity1 {e[:, 1].min()}..{e[:, 1].max()}"
+                f"  {f.number:2d} {f.name:22s} select1 {e[:, 0].min()}..{e[:, 0].max()}, "
+                f"intensity1 {e[:, 1].min()}..{e[:, 1].max()}"
             )
         else:
             vals = seq.values[sent, f.index]
@@ -108,6 +113,9 @@ def run(argv: Sequence[str] | None, registrars: Sequence[Registrar] = ()) -> int
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
+    except BrokenPipeError:  # `fba info x | head`: the reader left; not an error
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115
+        return 0
     except (FbaError, OSError, KeyError, ValueError) as e:
         if args.debug:
             raise

@@ -17,7 +17,9 @@ class FapFileError(FbaError):
 class BitstreamError(FbaError):
     """A truncated, corrupt or hostile FBA bitstream."""
 
-    def __init__(self, message: str, *, bit: int | None = None, frame: int | None = None, field: str | None = None) -> None:
+    def __init__(
+        self, message: str, *, bit: int | None = None, frame: int | None = None, field: str | None = None
+    ) -> None:
         self.bit, self.frame, self.field, self.detail = bit, frame, field, message
         parts = []
         if bit is not None:

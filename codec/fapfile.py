@@ -92,7 +92,8 @@ def parse_fap(text: str, path: str = "<string>") -> FapSequence:
             raise FapFileError(
                 path,
                 dline,
-                f"data line of frame {f}: expected {expected} numbers (frame number + masked values), found {len(toks)}",
+                f"data line of frame {f}: expected {expected} numbers (frame number + masked values), "
+                f"found {len(toks)}",
             )
         nums = [_int(t, path, dline, f"data line of frame {f}, token {k + 1}") for k, t in enumerate(toks)]
         numbers[f] = nums[0]

@@ -67,8 +67,6 @@ class Fapu:
         for kind, (a, b, axis) in FAPU_POINTS.items():
             d0 = float(np.asarray(points[a], dtype=float)[axis] - np.asarray(points[b], dtype=float)[axis])
             if not d0 > 0:
-                raise FapuError(
-                    f"degenerate FAPU {kind}: {a} - {b} along {'xyz'[axis]} is {d0:g}, must be positive"
-                )
+                raise FapuError(f"degenerate FAPU {kind}: {a} - {b} along {'xyz'[axis]} is {d0:g}, must be positive")
             values[kind] = d0 / 1024.0
         return cls(**values)

@@ -6,10 +6,7 @@ recalled wording, UNVERIFIED against the ISO text; `FeaturePoint.verified` carri
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
-
-import numpy as np
 
 # id|description|C (corroborated) or M (recalled, UNVERIFIED)
 _TABLE = """\

@@ -45,7 +45,9 @@ VISEMES: tuple[Viseme, ...] = (
 
 EXPRESSIONS: tuple[Expression, ...] = (
     Expression(0, "neutral", "All face muscles are relaxed."),
-    Expression(1, "joy", "The eyebrows are relaxed. The mouth is open and the mouth corners pulled back toward the ears."),
+    Expression(
+        1, "joy", "The eyebrows are relaxed. The mouth is open and the mouth corners pulled back toward the ears."
+    ),
     Expression(2, "sadness", "The inner eyebrows are bent upward. The eyes are slightly closed. The mouth is relaxed."),
     Expression(
         3,
@@ -56,7 +58,8 @@ EXPRESSIONS: tuple[Expression, ...] = (
     Expression(
         4,
         "fear",
-        "The eyebrows are raised and pulled together. The inner eyebrows are bent upward. The eyes are tense and alert.",
+        "The eyebrows are raised and pulled together. The inner eyebrows are bent upward. "
+        "The eyes are tense and alert.",
     ),
     Expression(
         5,

@@ -161,11 +161,19 @@ def validate(seq: FapSequence) -> list[RangeIssue]:
     bad[:, :2] = False
     for fr, i in zip(*np.nonzero(bad)):
         issues.append(
-            RangeIssue(int(fr), int(seq.frame_numbers[fr]), FAPS[i].name, int(seq.values[fr, i]), int(lows[i]), int(highs[i]))
+            RangeIssue(
+                int(fr), int(seq.frame_numbers[fr]), FAPS[i].name, int(seq.values[fr, i]), int(lows[i]), int(highs[i])
+            )
         )
     hl_limits = [
         (0, "viseme", VISEME_FIELDS, (N_VISEMES, N_VISEMES, MAX_BLEND, 1), seq.viseme),
-        (1, "expression", EXPRESSION_FIELDS, (N_EXPRESSIONS, MAX_BLEND, N_EXPRESSIONS, MAX_BLEND, 1, 1), seq.expression),
+        (
+            1,
+            "expression",
+            EXPRESSION_FIELDS,
+            (N_EXPRESSIONS, MAX_BLEND, N_EXPRESSIONS, MAX_BLEND, 1, 1),
+            seq.expression,
+        ),
     ]
     for col, prefix, names, highs_hl, arr in hl_limits:
         for fr in np.nonzero(seq.mask[:, col])[0]:
