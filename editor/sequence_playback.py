@@ -1,0 +1,89 @@
+"""The playback clock, with no Qt: which frame to show now, by real elapsed time at the stream's rate.
+
+Why by elapsed time: a timer that adds one frame per tick drifts as soon as one frame takes longer to
+render than the frame period; computing the frame from the time since play started keeps the
+animation on time and *drops* the frames there was no time to show (and counts them, so the window
+can say so). ``now`` is injectable so tests drive a fake clock instead of sleeping.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Tick:
+    frame: int  # the frame to show now
+    changed: bool  # a different frame from the last tick
+    dropped: int  # frames skipped since the last shown frame (0 when on time)
+    finished: bool  # reached the end without looping: playback stopped
+
+
+class PlaybackClock:
+    """Maps real time to frames of an animation of ``n_frames`` at ``fps``."""
+
+    def __init__(
+        self, fps: float, n_frames: int, now: Callable[[], float] = time.monotonic, loop: bool = False
+    ) -> None:
+        if fps <= 0:
+            raise ValueError(f"frame rate must be positive, got {fps}")
+        self.fps = float(fps)
+        self.n_frames = max(1, int(n_frames))
+        self.now = now
+        self.loop = loop
+        self.playing = False
+        self._t0 = 0.0
+        self._start = 0
+        self._last = 0
+        self.shown = 0  # frames shown since play
+        self.dropped = 0  # frames dropped since play
+
+    def start(self, frame: int = 0) -> None:
+        """Play from ``frame`` (from 0 when at the end and not looping)."""
+        frame = int(frame)
+        if frame >= self.n_frames - 1 and not self.loop:
+            frame = 0
+        self._start = min(max(frame, 0), self.n_frames - 1)
+        self._t0 = self.now()
+        self._last = self._start
+        self.shown = 1
+        self.dropped = 0
+        self.playing = True
+
+    def stop(self) -> None:
+        self.playing = False
+
+    def position(self) -> int:
+        """Frames since start by the clock (unbounded)."""
+        return self._start + math.floor((self.now() - self._t0) * self.fps + 1e-9)
+
+    def tick(self) -> Tick:
+        if not self.playing:
+            return Tick(self._last, False, 0, False)
+        pos = self.position()
+        finished = False
+        if pos >= self.n_frames:
+            if self.loop:
+                pos %= self.n_frames
+            else:
+                pos, finished = self.n_frames - 1, True
+        if pos == self._last and not finished:
+            return Tick(pos, False, 0, False)
+        ahead = (pos - self._last) % self.n_frames if self.loop else pos - self._last
+        dropped = max(0, ahead - 1)
+        changed = pos != self._last
+        self._last = pos
+        if changed:
+            self.shown += 1
+            self.dropped += dropped
+        if finished:
+            self.playing = False
+        return Tick(pos, changed, dropped, finished)
+
+    def achieved_fps(self) -> float:
+        """Frames actually shown per second of playback so far."""
+        elapsed = self.now() - self._t0
+        return self.shown / elapsed if elapsed > 0 else 0.0
