@@ -1,0 +1,186 @@
+"""The source paper's displacement-controlling muscle model, as pure functions on arrays.
+
+Yu Lu (2001), as summarised in ../shared/design/ARCHITECTURE.md:
+
+* parallel muscle: ``D = Δ·cos(d/R·π/2)`` for ``d < R``, 0 beyond (d = distance from the control point);
+* orbicular muscle: with ``dn = x²/a² + y²/b²`` in the control ellipse's frame,
+  ``D = Δ·sin(dn·π/2)`` inside (``dn <= 1``), ``D = Δ·cos((dn−1)/(R−1)·π/2)`` for ``1 < dn <= R``, 0 beyond;
+  the formulas hold in the first quadrant, the other quadrants take the signs their position implies.
+
+Nothing here knows about faces or FAPs: the rig and the deformer (and the 2-D photo renderer) build on these.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+HALF_PI = np.pi / 2.0
+
+
+def parallel_falloff(d: "np.ndarray | float", R: float) -> np.ndarray:
+    """Weight of a parallel muscle at distance ``d`` from its control point: cos(d/R·π/2) inside R, else 0."""
+    if not R > 0:
+        raise ValueError(f"parallel muscle radius must be > 0, got {R}")
+    d = np.abs(np.asarray(d, dtype=np.float64))
+    return np.where(d < R, np.cos(np.minimum(d / R, 1.0) * HALF_PI), 0.0)
+
+
+def orbicular_falloff(dn: "np.ndarray | float", R: float) -> np.ndarray:
+    """Weight of an orbicular muscle at normalised ellipse distance ``dn = x²/a² + y²/b²``.
+
+    sin(dn·π/2) inside the ellipse (0 at its centre, 1 on it), cos((dn−1)/(R−1)·π/2) out to dn = R, 0 beyond.
+    Both pieces are 1 at dn = 1, so the weight is continuous across the control ellipse.
+    """
+    if not R > 1:
+        raise ValueError(f"orbicular muscle outer ratio R must be > 1, got {R}")
+    dn = np.asarray(dn, dtype=np.float64)
+    if np.any(dn < 0):
+        raise ValueError("normalised ellipse distance dn must be >= 0")
+    inside = np.sin(np.minimum(dn, 1.0) * HALF_PI)
+    t = np.clip((dn - 1.0) / (R - 1.0), 0.0, 1.0)
+    outside = np.where(dn <= R, np.cos(t * HALF_PI), 0.0)
+    return np.where(dn <= 1.0, inside, outside)
+
+
+def ellipse_distance(x: np.ndarray, y: np.ndarray, a: float, b: float) -> np.ndarray:
+    """The paper's normalised distance dn = x²/a² + y²/b² (1 on the ellipse)."""
+    if not (a > 0 and b > 0):
+        raise ValueError(f"ellipse axes must be > 0, got a={a}, b={b}")
+    x = np.asarray(x, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    return (x / a) ** 2 + (y / b) ** 2
+
+
+def quadrant_signs(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Signs (sx, sy) that carry the first-quadrant formulas to a point's own quadrant.
+
+    An expansion Δx > 0 moves points on the +x side towards +x and points on the −x side towards −x; the
+    axes themselves (x = 0 or y = 0) count as positive, so a point on an axis is never left without a sign.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    return np.where(x >= 0, 1.0, -1.0), np.where(y >= 0, 1.0, -1.0)
+
+
+def orbicular_displacement(
+    x: np.ndarray, y: np.ndarray, dx: float, dy: float, a: float, b: float, R: float
+) -> np.ndarray:
+    """The paper's 2-D orbicular displacement (N,2) for an expansion (Δx, Δy) of the ellipse (a, b).
+
+    Positive Δ expands the ellipse (points move away from its centre), negative contracts it.
+    """
+    w = orbicular_falloff(ellipse_distance(x, y, a, b), R)
+    sx, sy = quadrant_signs(x, y)
+    return np.stack([sx * dx * w, sy * dy * w], axis=-1)
+
+
+def rotation_2d(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s], [s, c]])
+
+
+def fit_ellipse(points2d: np.ndarray, angle: float | None = None) -> tuple[np.ndarray, float, float, float]:
+    """Fit an ellipse to >= 4 points in a plane; returns (centre (2,), a, b, angle).
+
+    The orientation comes from the points' principal axis (or is given); in that rotated frame the
+    axis-aligned conic A·u² + C·v² + D·u + E·v = 1 is solved by least squares, which is exact for four points
+    such as the two eye corners and the two eyelid centres. ``a`` is the semi-axis along ``angle``.
+    Raises ValueError when the points do not determine an ellipse.
+    """
+    p = np.asarray(points2d, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] != 2 or len(p) < 4:
+        raise ValueError(f"fit_ellipse needs at least 4 points in 2-D, got shape {p.shape}")
+    mean = p.mean(axis=0)
+    if angle is None:
+        cov = np.cov((p - mean).T)
+        evals, evecs = np.linalg.eigh(cov)
+        major = evecs[:, int(np.argmax(evals))]
+        angle = float(np.arctan2(major[1], major[0]))
+        if angle > HALF_PI:  # keep the major axis pointing to +x-ish
+            angle -= np.pi
+        elif angle <= -HALF_PI:
+            angle += np.pi
+    rot = rotation_2d(angle)
+    uv = (p - mean) @ rot  # coordinates in the ellipse's frame (columns of rot are its axes)
+    scale = float(np.abs(uv).max()) or 1.0
+    q = uv / scale
+    design = np.column_stack([q[:, 0] ** 2, q[:, 1] ** 2, q[:, 0], q[:, 1]])
+    coef, *_ = np.linalg.lstsq(design, np.ones(len(q)), rcond=None)
+    A, C, D, E = coef
+    if not (A > 0 and C > 0):
+        raise ValueError("the points do not lie on an ellipse (degenerate or hyperbolic fit)")
+    u0, v0 = -D / (2 * A), -E / (2 * C)
+    rhs = 1 + A * u0**2 + C * v0**2
+    a = float(np.sqrt(rhs / A) * scale)
+    b = float(np.sqrt(rhs / C) * scale)
+    centre = mean + rot @ (np.array([u0, v0]) * scale)
+    return centre, a, b, float(angle)
+
+
+def plane_frame(points3d: np.ndarray, normal_hint: "np.ndarray | None" = None) -> np.ndarray:
+    """An orthonormal frame (3,3) whose rows are (u, v, n) for the best plane through the points.
+
+    n points towards ``normal_hint`` (default +z, out of the face); u is the world +x axis projected
+    into the plane, so a face's local frames keep "left" and "up" where a person expects them.
+    """
+    p = np.asarray(points3d, dtype=np.float64)
+    hint = np.array([0.0, 0.0, 1.0]) if normal_hint is None else np.asarray(normal_hint, dtype=np.float64)
+    if len(p) >= 3:
+        _, s, vt = np.linalg.svd(p - p.mean(axis=0))
+        n = vt[2] if s[1] > 1e-9 else hint
+    else:
+        n = hint
+    if np.dot(n, hint) < 0:
+        n = -n
+    n = n / np.linalg.norm(n)
+    u = np.array([1.0, 0.0, 0.0]) - n[0] * n
+    if np.linalg.norm(u) < 1e-9:
+        u = np.array([0.0, 1.0, 0.0]) - n[1] * n
+    u /= np.linalg.norm(u)
+    v = np.cross(n, u)
+    return np.vstack([u, v, n])
+
+
+def to_frame(points3d: np.ndarray, centre: np.ndarray, frame: np.ndarray) -> np.ndarray:
+    """Coordinates (N,3) of points in a local frame: (u, v, depth along n) relative to ``centre``."""
+    return (np.asarray(points3d, dtype=np.float64) - np.asarray(centre, dtype=np.float64)) @ np.asarray(frame).T
+
+
+def ellipse_curve(
+    centre: np.ndarray, a: float, b: float, angle: float, frame: np.ndarray, n: int = 64
+) -> np.ndarray:
+    """A closed 3-D polyline (n+1, 3) of the ellipse on the local plane ``frame`` (rows u, v, normal), for overlays.
+
+    ``angle`` turns the ellipse's a-axis from u towards v; the last point repeats the first.
+    """
+    t = np.linspace(0.0, 2 * np.pi, n + 1)
+    local = np.column_stack([a * np.cos(t), b * np.sin(t)]) @ rotation_2d(angle).T
+    f = np.asarray(frame, dtype=np.float64)
+    return np.asarray(centre, dtype=np.float64) + local[:, :1] * f[0] + local[:, 1:2] * f[1]
+
+
+def hat_weights(s: np.ndarray, knots: np.ndarray) -> np.ndarray:
+    """Smooth partition of unity (len(knots), N) over a 1-D parameter ``s``: weight 1 at its own knot.
+
+    Between neighbouring knots the weights are cos² and sin² of the fraction of the way, so they sum to 1
+    everywhere and a knot's own weight falls to 0 at its neighbours; outside the knots the end knot holds.
+    Used along a lip or an eyelid so that equal FAP values move the whole contour evenly.
+    """
+    s = np.asarray(s, dtype=np.float64)
+    k = np.asarray(knots, dtype=np.float64)
+    order = np.argsort(k)
+    ks = k[order]
+    out = np.zeros((len(k), s.size))
+    sc = np.clip(s.ravel(), ks[0], ks[-1])
+    if len(ks) == 1:
+        out[:] = 1.0
+        return out.reshape((len(k),) + s.shape)
+    j = np.clip(np.searchsorted(ks, sc, side="right") - 1, 0, len(ks) - 2)
+    t = (sc - ks[j]) / np.maximum(ks[j + 1] - ks[j], 1e-12)
+    lo = np.cos(t * HALF_PI) ** 2
+    cols = np.arange(sc.size)
+    sorted_out = np.zeros_like(out)
+    sorted_out[j, cols] = lo
+    sorted_out[j + 1, cols] += 1.0 - lo
+    out[order] = sorted_out
+    return out.reshape((len(k),) + s.shape)

@@ -1,0 +1,133 @@
+"""The paper's formulas: values at the landmarks, continuity, support, quadrant signs, ellipse fitting."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from muscles.model import (
+    ellipse_curve,
+    ellipse_distance,
+    fit_ellipse,
+    hat_weights,
+    orbicular_displacement,
+    orbicular_falloff,
+    parallel_falloff,
+    plane_frame,
+    quadrant_signs,
+    to_frame,
+)
+
+
+def test_parallel_values_at_zero_half_and_full_radius():
+    R = 12.0
+    w = parallel_falloff(np.array([0.0, R / 2, R, 2 * R]), R)
+    assert w[0] == pytest.approx(1.0)
+    assert w[1] == pytest.approx(np.cos(np.pi / 4))
+    assert w[2] == pytest.approx(0.0, abs=1e-12)
+    assert w[3] == 0.0
+
+
+def test_parallel_is_monotonic_and_rejects_bad_radius():
+    d = np.linspace(0, 10, 101)
+    w = parallel_falloff(d, 8.0)
+    assert np.all(np.diff(w) <= 1e-15)
+    with pytest.raises(ValueError, match="radius"):
+        parallel_falloff(d, 0.0)
+
+
+def test_orbicular_values_inside_on_and_outside():
+    R = 3.0
+    w = orbicular_falloff(np.array([0.0, 0.5, 1.0, 2.0, 3.0, 3.5]), R)
+    assert w[0] == pytest.approx(0.0)
+    assert w[1] == pytest.approx(np.sin(np.pi / 4))
+    assert w[2] == pytest.approx(1.0)
+    assert w[3] == pytest.approx(np.cos(0.5 * np.pi / 2))  # halfway between the ellipse and R
+    assert w[4] == pytest.approx(0.0, abs=1e-12)
+    assert w[5] == 0.0
+
+
+def test_orbicular_is_continuous_at_the_ellipse():
+    R = 2.5
+    eps = 1e-7
+    below, at, above = orbicular_falloff(np.array([1 - eps, 1.0, 1 + eps]), R)
+    assert abs(below - at) < 1e-6 and abs(above - at) < 1e-6
+
+
+def test_orbicular_zero_beyond_R_and_rejects_ratio_at_most_one():
+    assert np.all(orbicular_falloff(np.linspace(2.0001, 50, 40), 2.0) == 0.0)
+    with pytest.raises(ValueError, match="R must be > 1"):
+        orbicular_falloff(np.array([0.5]), 1.0)
+
+
+def test_quadrant_signs_carry_an_expansion_outwards():
+    x = np.array([3.0, -3.0, -3.0, 3.0, 0.0])
+    y = np.array([2.0, 2.0, -2.0, -2.0, 0.0])
+    sx, sy = quadrant_signs(x, y)
+    assert sx.tolist() == [1, -1, -1, 1, 1]
+    assert sy.tolist() == [1, 1, -1, -1, 1]
+    d = orbicular_displacement(x[:4], y[:4], dx=1.0, dy=1.0, a=4.0, b=3.0, R=2.0)
+    # every point moves away from the centre: the displacement has the point's own signs
+    assert np.all(np.sign(d) == np.sign(np.column_stack([x[:4], y[:4]])))
+    # and the magnitudes are the same in all four quadrants (first-quadrant formula, mirrored)
+    assert np.allclose(np.abs(d), np.abs(d[0]))
+
+
+def test_ellipse_distance_is_one_on_the_ellipse():
+    t = np.linspace(0, 2 * np.pi, 17)
+    assert np.allclose(ellipse_distance(5 * np.cos(t), 2 * np.sin(t), 5, 2), 1.0)
+
+
+@pytest.mark.parametrize("angle", [0.0, 0.3, -0.5])
+def test_fit_ellipse_recovers_a_rotated_ellipse(angle):
+    t = np.linspace(0, 2 * np.pi, 9)[:-1]
+    a, b, c = 27.0, 9.0, np.array([1.5, -40.0])
+    local = np.column_stack([a * np.cos(t), b * np.sin(t)])
+    rot = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+    pts = c + local @ rot.T
+    centre, fa, fb, fang = fit_ellipse(pts)
+    assert np.allclose(centre, c, atol=1e-6)
+    assert fa == pytest.approx(a, rel=1e-6) and fb == pytest.approx(b, rel=1e-6)
+    assert np.isclose(np.cos(fang - angle), 1.0, atol=1e-9) or np.isclose(np.cos(fang - angle), -1.0, atol=1e-9)
+
+
+def test_fit_ellipse_exact_through_four_eye_points():
+    pts = np.array([[15.0, 0.0], [-15.0, 0.0], [0.5, 5.0], [0.5, -6.0]])
+    centre, a, b, ang = fit_ellipse(pts, angle=0.0)
+    dn = ellipse_distance(pts[:, 0] - centre[0], pts[:, 1] - centre[1], a, b)
+    assert np.allclose(dn, 1.0, atol=1e-9)
+
+
+def test_fit_ellipse_rejects_collinear_points():
+    with pytest.raises(ValueError):
+        fit_ellipse(np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]]), angle=0.0)
+
+
+def test_ellipse_curve_lies_on_the_plane_and_the_ellipse():
+    frame = plane_frame(np.array([[0, 0, 0], [1, 0, 0.2], [0, 1, 0.1], [1, 1, 0.3]], dtype=float))
+    c = np.array([2.0, 3.0, 4.0])
+    curve = ellipse_curve(c, 6.0, 2.0, 0.25, frame, n=32)
+    assert curve.shape == (33, 3) and np.allclose(curve[0], curve[-1])
+    local = to_frame(curve, c, frame)
+    assert np.allclose(local[:, 2], 0.0, atol=1e-12)
+    rot = np.array([[np.cos(0.25), np.sin(0.25)], [-np.sin(0.25), np.cos(0.25)]])
+    uv = local[:, :2] @ rot.T
+    assert np.allclose(ellipse_distance(uv[:, 0], uv[:, 1], 6.0, 2.0), 1.0)
+
+
+def test_plane_frame_keeps_left_and_out_of_the_face():
+    f = plane_frame(np.array([[0, 0, 0], [10, 0, -1], [0, 10, 0], [10, 10, -1]], dtype=float))
+    assert np.allclose(f @ f.T, np.eye(3))
+    assert f[0, 0] > 0.9 and f[2, 2] > 0.9 and f[1, 1] > 0.9
+
+
+def test_hat_weights_are_a_partition_with_one_at_each_knot():
+    knots = np.array([-1.0, -0.5, 0.0, 0.4, 1.0])
+    s = np.linspace(-1.2, 1.2, 241)
+    w = hat_weights(s, knots)
+    assert np.allclose(w.sum(axis=0), 1.0)
+    at = hat_weights(knots, knots)
+    assert np.allclose(at, np.eye(len(knots)))
+    # unsorted knots give the same weights, row for row
+    perm = np.array([3, 0, 4, 1, 2])
+    assert np.allclose(hat_weights(s, knots[perm]), w[perm])
