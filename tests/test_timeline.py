@@ -1,0 +1,187 @@
+"""The timeline widget driven through its real widgets (pytest-qt, Xvfb)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PySide6.QtCore import QEvent, QPoint, QPointF, Qt
+from PySide6.QtGui import QMouseEvent, QUndoStack
+from PySide6.QtWidgets import QApplication
+
+from codec.faps import fap
+from editor.sequence_model import SequenceDocument
+from editor.timeline import TimelineWidget
+from muscles.keyframes import KeyTrack
+
+pytestmark = pytest.mark.gui
+JAW = fap("open_jaw").index
+
+
+class FakeClock:
+    def __init__(self) -> None:
+        self.t = 1000.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+class Rig:
+    """The window's side of the seam: a pose to record from and a place frames are shown."""
+
+    def __init__(self) -> None:
+        self.values = np.zeros(68, np.int64)
+        self.shown: list[np.ndarray] = []
+
+    def source(self):
+        return self.values.copy(), np.zeros(4, np.int64), np.zeros(6, np.int64)
+
+    def sink(self, values, vis, expr) -> None:
+        self.shown.append(values.copy())
+
+
+@pytest.fixture
+def tl(qtbot):
+    doc = SequenceDocument(KeyTrack(25, fps=25))
+    stack = QUndoStack()
+    rig = Rig()
+    clock = FakeClock()
+    w = TimelineWidget(doc, stack, rig.source, rig.sink, now=clock)
+    qtbot.addWidget(w)
+    w.resize(1000, 420)
+    w.show()
+    qtbot.waitExposed(w)
+    return w, doc, stack, rig, clock
+
+
+def test_record_keys_at_0_and_10_gives_interpolated_pose_at_5(tl, qtbot):
+    w, doc, stack, rig, _ = tl
+    rig.values[JAW] = 0
+    qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    w.frame_spin.setValue(10)
+    rig.values[JAW] = 600
+    qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    assert doc.track.frames == [0, 10]
+    w.frame_spin.setValue(5)
+    assert doc.playhead == 5
+    assert rig.shown[-1][JAW] == 300
+    # undo removes the second key through the window's stack
+    stack.undo()
+    assert doc.track.frames == [0]
+    stack.redo()
+    assert doc.track.frames == [0, 10]
+
+
+def test_interpolation_choice_applies_to_the_selected_key(tl, qtbot):
+    w, doc, stack, rig, _ = tl
+    qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    w.frame_spin.setValue(10)
+    rig.values[JAW] = 1000
+    qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    doc.select_keys([0])
+    w.interp_combo.setCurrentIndex(1)
+    w.interp_combo.activated.emit(1)
+    assert doc.track[0].interp == "smooth"
+    assert doc.frame(2)[0][JAW] < 200
+    stack.undo()
+    assert doc.track[0].interp == "linear"
+
+
+def test_play_advances_the_playhead_at_the_frame_rate(tl, qtbot):
+    w, doc, _, rig, clock = tl
+    qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    qtbot.mouseClick(w.play_button, Qt.MouseButton.LeftButton)
+    assert w.playing
+    for _ in range(12):  # 12 ticks of 20 ms = 0.24 s = 6 frames at 25 fps
+        clock.t += 0.02
+        w.timer.timeout.emit()
+    assert doc.playhead == 6
+    assert w.frame_spin.value() == 6
+    # a slow frame: the playhead jumps with the clock, and the status says frames were dropped
+    clock.t += 0.2
+    w.timer.timeout.emit()
+    assert doc.playhead == 11
+    assert "dropped 4 frames" in w.status_label.text()
+    # reaching the end stops playback (no loop)
+    clock.t += 1.0
+    w.timer.timeout.emit()
+    assert doc.playhead == 24 and not w.playing and w.play_button.text() == "Play"
+
+
+def _send(widget, kind, pos: QPoint, buttons) -> None:
+    button = Qt.MouseButton.LeftButton if kind != QEvent.Type.MouseMove else Qt.MouseButton.NoButton
+    ev = QMouseEvent(kind, QPointF(pos), QPointF(widget.mapToGlobal(pos)), button, buttons,
+                     Qt.KeyboardModifier.NoModifier)
+    QApplication.sendEvent(widget, ev)
+
+
+def _drag(qtbot, plot, start_data: tuple[float, float], end_data: tuple[float, float]) -> None:
+    vb = plot.getPlotItem().getViewBox()
+
+    def to_widget(x, y) -> QPoint:
+        scene = vb.mapViewToScene(QPointF(x, y))
+        return plot.mapFromScene(scene)
+
+    vp = plot.viewport()
+    a, b = to_widget(*start_data), to_widget(*end_data)
+    left = Qt.MouseButton.LeftButton
+    _send(vp, QEvent.Type.MouseButtonPress, a, left)
+    for k in range(1, 6):
+        p = a + (b - a) * (k / 5)
+        _send(vp, QEvent.Type.MouseMove, p, left)
+        qtbot.wait(5)
+    _send(vp, QEvent.Type.MouseButtonRelease, b, Qt.MouseButton.NoButton)
+
+
+def test_dragging_a_curve_point_edits_the_key_in_one_undo_step(tl, qtbot):
+    w, doc, stack, rig, _ = tl
+    qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    w.frame_spin.setValue(10)
+    rig.values[JAW] = 400
+    qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    w.fap_list.item(0).setSelected(True)  # FAP 3 open_jaw
+    assert doc.selected_faps == [3]
+    w.curves_plot.setYRange(-1000, 1000, padding=0)
+    w.curves_plot.setXRange(0, 24, padding=0)
+    qtbot.wait(20)
+    before = stack.count()
+    _drag(qtbot, w.curves_plot, (10, 400), (10, 700))
+    assert stack.count() == before + 1  # the whole drag merged into one step
+    assert abs(doc.track[10].values[JAW] - 700) <= 20  # a pixel's worth of FAPU
+    assert abs(doc.frame(5)[0][JAW] - doc.track[10].values[JAW] / 2) <= 1
+    stack.undo()
+    assert doc.track[10].values[JAW] == 400
+
+
+def test_select_several_keys_and_shift_them(tl, qtbot):
+    w, doc, stack, rig, _ = tl
+    for f in (0, 5, 10):
+        w.frame_spin.setValue(f)
+        rig.values[JAW] = 10 * f
+        qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    doc.select_keys([5, 10])
+    qtbot.mouseClick(w.right_button, Qt.MouseButton.LeftButton)
+    qtbot.mouseClick(w.right_button, Qt.MouseButton.LeftButton)
+    assert doc.track.frames == [0, 7, 12]
+    # a shift that would land on a key is refused with a message, nothing moves
+    doc.select_keys([7])
+    for _ in range(5):
+        qtbot.mouseClick(w.right_button, Qt.MouseButton.LeftButton)
+    assert doc.track.frames == [0, 11, 12]
+    assert "land on the key at frame 12" in w.status_label.text()
+    stack.undo()
+    assert doc.track.frames == [0, 10, 12]
+    qtbot.mouseClick(w.delete_button, Qt.MouseButton.LeftButton)
+    assert doc.track.frames == [0, 12]
+
+
+def test_drag_on_the_key_strip_moves_the_key(tl, qtbot):
+    w, doc, stack, rig, _ = tl
+    for f in (0, 8):
+        w.frame_spin.setValue(f)
+        qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    w.keys_plot.setXRange(0, 24, padding=0)
+    qtbot.wait(20)
+    _drag(qtbot, w.keys_plot, (8, 0), (14, 0))
+    assert doc.track.frames == [0, 14]
+    stack.undo()
+    assert doc.track.frames == [0, 8]
