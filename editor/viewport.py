@@ -1,0 +1,194 @@
+"""The 3-D viewport: one pyvistaqt QtInteractor showing the face mesh, updated in place.
+
+Per frame the editor only writes new points into the existing mesh and renders once
+(`set_points`); actors are built once per face (`set_face`), so a photo face or another head can
+replace the default one without rebuilding the window. Normals come from a vtkPolyDataNormals
+filter wired to the mesh, so they follow the points without pyvista copying the mesh (pyvista's
+`smooth_shading=True` renders a copy, which would stop following in-place updates).
+
+Interaction renders without multisampling (FACE.md: 8x MSAA costs ~5x the frame time on software
+GL); `render_still` turns MSAA on for one frame when a screenshot wants it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyvista as pv
+import vtk
+from PySide6.QtCore import QObject, QTimer, Signal
+from pyvistaqt import QtInteractor
+
+SKIN_BACKGROUND = (0.16, 0.17, 0.2)
+
+
+def polydata(points: np.ndarray, triangles: np.ndarray) -> pv.PolyData:
+    tri = np.asarray(triangles, dtype=np.int64)
+    faces = np.hstack([np.full((len(tri), 1), 3, np.int64), tri]).ravel()
+    return pv.PolyData(np.asarray(points, dtype=np.float64).copy(), faces)
+
+
+class _Picks(QObject):
+    clicked = Signal(int)  # vertex id under a click (no drag)
+    hovered = Signal(int)  # vertex id under the pointer, -1 for none
+
+
+class Viewport:
+    """Owns the plotter, the face mesh and its actor; overlays add their own actors beside it."""
+
+    def __init__(self, parent=None) -> None:
+        self.plotter = QtInteractor(parent, multi_samples=0, auto_update=False)
+        self.plotter.set_background(SKIN_BACKGROUND)
+        self.widget = self.plotter
+        self.picks = _Picks()
+        self.mesh: pv.PolyData | None = None
+        self.actor: vtk.vtkActor | None = None
+        self._normals: vtk.vtkPolyDataNormals | None = None
+        self._mapper: vtk.vtkPolyDataMapper | None = None
+        self.heat_map = False
+        self.render_count = 0
+        self._picker = vtk.vtkPointPicker()
+        self._picker.SetTolerance(0.004)
+        self._press_pos: tuple[int, int] | None = None
+        self._hover_pos: tuple[int, int] | None = None
+        self._hover_timer = QTimer()
+        self._hover_timer.setSingleShot(True)
+        self._hover_timer.setInterval(60)
+        self._hover_timer.timeout.connect(self._pick_hover)
+        iren = self.plotter.iren
+        iren.add_observer("LeftButtonPressEvent", self._on_press)
+        iren.add_observer("LeftButtonReleaseEvent", self._on_release)
+        iren.add_observer("MouseMoveEvent", self._on_move)
+
+    # -- the mesh ------------------------------------------------------------------------------
+    def set_face(self, points: np.ndarray, triangles: np.ndarray, colors: np.ndarray) -> None:
+        """Replace the shown mesh (once per face, not per frame) and frame the camera on it."""
+        if self.actor is not None:
+            self.plotter.remove_actor(self.actor, render=False)
+        mesh = polydata(points, triangles)
+        mesh.point_data["rgb"] = np.asarray(colors, dtype=np.uint8).reshape(-1, 3)
+        mesh.point_data["weights"] = np.zeros(mesh.n_points)
+        normals = vtk.vtkPolyDataNormals()
+        normals.SetInputData(mesh)
+        normals.SplittingOff()
+        normals.ConsistencyOff()
+        normals.AutoOrientNormalsOff()
+        normals.ComputePointNormalsOn()
+        normals.ComputeCellNormalsOff()
+        mapper = vtk.vtkPolyDataMapper()
+        mapper.SetInputConnection(normals.GetOutputPort())
+        lut = vtk.vtkLookupTable()
+        lut.SetHueRange(0.66, 0.0)
+        lut.SetTableRange(0.0, 1.0)
+        lut.Build()
+        mapper.SetLookupTable(lut)
+        mapper.SetScalarRange(0.0, 1.0)
+        actor = vtk.vtkActor()
+        actor.SetMapper(mapper)
+        prop = actor.GetProperty()
+        prop.SetInterpolationToPhong()
+        prop.SetSpecular(0.15)
+        prop.SetSpecularPower(20)
+        self.mesh, self.actor, self._normals, self._mapper = mesh, actor, normals, mapper
+        self._apply_colouring()
+        self.plotter.add_actor(actor, reset_camera=False, render=False)
+        self._picker.InitializePickList()
+        self._picker.AddPickList(actor)
+        self._picker.PickFromListOn()
+        self.front_view()
+
+    def front_view(self) -> None:
+        """Look at the face from the front (+z towards the viewer, +y up), framed on the mesh."""
+        if self.mesh is None:
+            return
+        b = self.mesh.bounds
+        c = np.array([(b[0] + b[1]) / 2, (b[2] + b[3]) / 2, (b[4] + b[5]) / 2])
+        size = max(b[1] - b[0], b[3] - b[2])
+        cam = self.plotter.camera
+        cam.focal_point = tuple(c)
+        cam.position = tuple(c + np.array([0.0, 0.0, 2.6 * size]))
+        cam.up = (0.0, 1.0, 0.0)
+        cam.view_angle = 30.0
+        self.plotter.renderer.ResetCameraClippingRange()
+
+    def set_points(self, points: np.ndarray) -> None:
+        """Write new vertex positions into the existing mesh and render once."""
+        self.mesh.points[:] = points
+        self.mesh.GetPoints().Modified()
+        self.render()
+
+    @property
+    def points(self) -> np.ndarray:
+        return np.asarray(self.mesh.points)
+
+    def set_weights(self, weights: np.ndarray | None) -> None:
+        """The heat map's scalars (0..1 per vertex); None clears them. Shown while `heat_map` is on."""
+        w = np.zeros(self.mesh.n_points) if weights is None else np.asarray(weights, dtype=float)
+        top = float(w.max()) if w.size and w.max() > 0 else 1.0
+        self.mesh.point_data["weights"][:] = np.clip(w / top, 0.0, 1.0)
+        self.mesh.GetPointData().GetArray("weights").Modified()
+        self._apply_colouring()
+
+    def show_heat_map(self, on: bool) -> None:
+        self.heat_map = bool(on)
+        self._apply_colouring()
+
+    def _apply_colouring(self) -> None:
+        m = self._mapper
+        m.SetScalarModeToUsePointFieldData()
+        m.ScalarVisibilityOn()
+        if self.heat_map:
+            m.SelectColorArray("weights")
+            m.SetColorModeToMapScalars()
+        else:
+            m.SelectColorArray("rgb")
+            m.SetColorModeToDirectScalars()
+        m.Modified()
+
+    def render(self) -> None:
+        self.render_count += 1
+        self.plotter.render()
+
+    def render_still(self, multi_samples: int = 8) -> np.ndarray:
+        """One anti-aliased frame as an RGB image (for screenshots); interaction stays at 0 samples."""
+        rw = self.plotter.render_window
+        old = rw.GetMultiSamples()
+        rw.SetMultiSamples(multi_samples)
+        try:
+            self.plotter._render()
+            img = self.plotter.screenshot(return_img=True)
+        finally:
+            rw.SetMultiSamples(old)
+        return img
+
+    # -- picking -------------------------------------------------------------------------------
+    def pick_vertex(self, x: int, y: int) -> int:
+        """The mesh vertex under display position (x, y) (VTK's origin: bottom left), or -1."""
+        if self.actor is None:
+            return -1
+        if not self._picker.Pick(x, y, 0, self.plotter.renderer):
+            return -1
+        return int(self._picker.GetPointId())
+
+    def _on_press(self, obj, _event) -> None:
+        self._press_pos = obj.GetEventPosition()
+
+    def _on_release(self, obj, _event) -> None:
+        pos = obj.GetEventPosition()
+        if self._press_pos is not None and max(abs(pos[0] - self._press_pos[0]), abs(pos[1] - self._press_pos[1])) < 4:
+            vid = self.pick_vertex(*pos)
+            if vid >= 0:
+                self.picks.clicked.emit(vid)
+        self._press_pos = None
+
+    def _on_move(self, obj, _event) -> None:
+        self._hover_pos = obj.GetEventPosition()
+        if not self._hover_timer.isActive():
+            self._hover_timer.start()
+
+    def _pick_hover(self) -> None:
+        if self._hover_pos is not None:
+            self.picks.hovered.emit(self.pick_vertex(*self._hover_pos))
+
+    def close(self) -> None:
+        self._hover_timer.stop()
+        self.plotter.close()

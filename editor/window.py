@@ -1,0 +1,467 @@
+"""The main window: viewport in the centre, FAP panel, high-level panel and muscle panel in docks.
+
+Seams for the other parts of the editor (documented in docs/editor.md):
+`menus` (QMenu by name: File, Edit, View, Help), `undo_stack` (one QUndoStack), `pose` (the
+evented PoseModel), `viewport` (`set_points`), `face`, `rig`, `deformer`, `project` (with its
+`extras` dict), `set_face(face, rig)`, and `editor.sequence_hooks.install(window)` called last.
+
+Data flow: a widget requests an edit -> `edit(key, value)` pushes an undo command -> the command
+sets the pose -> `pose.changed` -> `refresh()` resolves, deforms, writes the points, renders once
+and updates the panels and overlays.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+from pathlib import Path
+
+import numpy as np
+from PySide6.QtCore import QSettings, Qt
+from PySide6.QtGui import QAction, QKeySequence, QUndoStack
+from PySide6.QtWidgets import (
+    QApplication,
+    QDockWidget,
+    QFileDialog,
+    QLabel,
+    QMainWindow,
+    QMessageBox,
+)
+
+from codec.faps import FAPS
+from codec.fdp import feature_point
+from editor.commands import DragTracker, PoseCommand
+from editor.fap_filter import faps_of_feature_point
+from editor.fap_panel import FapPanel
+from editor.highlevel_panel import HighLevelPanel
+from editor.pose import PoseModel, PoseState
+from editor.project import SUFFIX, Project, ProjectError, load_project
+from editor.scene import Scene, load_scene
+from editor.viewport import Viewport
+
+APP_NAME = "FBA Studio"
+ORG_NAME = "fba-studio"
+MAX_RECENT = 8
+
+
+def fap_label(key: str) -> str:
+    kind, _, name = key.partition(":")
+    if kind == "fap":
+        return FAPS[int(name) - 1].name
+    return f"{kind} {name}"
+
+
+class MainWindow(QMainWindow):
+    """The editor window. `prompt_unsaved` can be turned off by scripts and tests."""
+
+    prompt_unsaved = True
+
+    def __init__(self, scene: Scene | None = None, settings: QSettings | None = None) -> None:
+        super().__init__()
+        self.setWindowTitle(APP_NAME)
+        self.settings = settings if settings is not None else QSettings(ORG_NAME, APP_NAME)
+        self.undo_stack = QUndoStack(self)
+        self.drags = DragTracker()
+        self.pose = PoseModel()
+        self.project = Project()
+        self.menus: dict[str, object] = {}
+        self.scene: Scene | None = None
+        self.resolved = np.zeros(len(FAPS), np.int64)
+        self.contributions = np.zeros(len(FAPS), np.int64)
+        self.selected_fp: str | None = None
+        #: file suffix -> opener; the sequence part registers ".fap" and ".fba" here
+        self.file_openers: dict[str, object] = {SUFFIX: self.open_project}
+
+        self.viewport = Viewport(self)
+        self.setCentralWidget(self.viewport.widget)
+        self.fap_panel = FapPanel()
+        self.highlevel_panel = HighLevelPanel()
+        self.docks: dict[str, QDockWidget] = {}
+        self._add_dock("FAPs", self.fap_panel, Qt.DockWidgetArea.LeftDockWidgetArea)
+        self._add_dock("High level", self.highlevel_panel, Qt.DockWidgetArea.RightDockWidgetArea)
+
+        self.fapu_label = QLabel("")
+        self.hover_label = QLabel("")
+        self.statusBar().addWidget(self.hover_label, 1)
+        self.statusBar().addPermanentWidget(self.fapu_label)
+
+        self._build_menus()
+        for panel in (self.fap_panel, self.highlevel_panel):
+            panel.edited.connect(self.edit)
+            panel.drag.connect(self._on_drag)
+        self.fap_panel.reset.connect(self.reset_faps)
+        self.fap_panel.mirror_toggled.connect(self._set_mirror)
+        self.pose.changed.connect(self.refresh)
+        self.undo_stack.cleanChanged.connect(self._update_title)
+        self.viewport.picks.clicked.connect(self._on_vertex_clicked)
+        self.viewport.picks.hovered.connect(self._on_vertex_hovered)
+
+        self.set_scene(scene if scene is not None else load_scene())
+        self._restore_settings()
+        self._install_extensions()
+
+    # -- seams ---------------------------------------------------------------------------------
+    @property
+    def face(self):
+        return self.scene.face
+
+    @property
+    def rig(self):
+        return self.scene.rig
+
+    @property
+    def deformer(self):
+        return self.scene.deformer
+
+    def set_face(self, face, rig=None) -> None:
+        """Swap in another face (another head, a photo face) with its rig; the pose is kept."""
+        scene = Scene(face, rig)
+        if rig is not None:
+            scene.rebuild_deformer()
+        if self.scene is not None:
+            scene.library = self.scene.library
+        self.set_scene(scene)
+
+    def set_scene(self, scene: Scene) -> None:
+        self.scene = scene
+        self.viewport.set_face(scene.face.points, scene.face.triangles, scene.face.colors)
+        fapu = scene.fapu
+        if fapu is not None:
+            units = "  ".join(f"{k} {getattr(fapu, k):.4f}" for k in ("ES", "ENS", "MNS", "MW", "IRISD"))
+            self.fapu_label.setText(f"FAPU (mm per unit): {units}  AU 1e-5 rad")
+        if scene.missing:
+            self.statusBar().showMessage("not available yet: " + "; ".join(scene.missing), 10000)
+        self.on_scene_changed()
+        self.refresh()
+
+    def on_scene_changed(self) -> None:
+        """Hook for overlays and panels that depend on the face or rig (rebuilt once per scene)."""
+
+    # -- edits ---------------------------------------------------------------------------------
+    def edit(self, key: str, value) -> None:
+        """Apply one requested edit (`fap:3`, `viseme:blend`, `expression:select1`) through the undo stack."""
+        kind, _, name = key.partition(":")
+        if kind == "fap":
+            after = self.pose.with_fap(int(name), int(value))
+        elif kind == "viseme":
+            after = self.pose.with_viseme(**{name: int(value)})
+        elif kind == "expression":
+            after = self.pose.with_expression(**{name: int(value)})
+        else:
+            raise KeyError(f"unknown edit key {key!r}")
+        self.push_pose(after, f"set {fap_label(key)} = {value}", key)
+
+    def push_pose(self, after: PoseState, text: str, key: str = "pose") -> None:
+        before = self.pose.state()
+        if after == before:
+            return
+        self.undo_stack.push(PoseCommand(self.pose, before, after, text, key, self.drags.token(key)))
+
+    def reset_faps(self, numbers: list) -> None:
+        nums = [n for n in numbers if n > 2]
+        after = self.pose.with_reset(nums)
+        if any(n <= 2 for n in numbers):
+            after = PoseState(after.values, (0, 0, 0, 0), (0, 0, 0, 0, 0, 0))
+        label = FAPS[nums[0] - 1].name if len(nums) == 1 else f"{len(nums)} FAPs"
+        self.push_pose(after, f"reset {label}", "reset")
+
+    def reset_pose(self) -> None:
+        self.push_pose(PoseState.neutral(), "reset pose", "reset")
+
+    def _on_drag(self, key: str, active: bool) -> None:
+        (self.drags.start if active else self.drags.stop)(key)
+
+    def _set_mirror(self, on: bool) -> None:
+        self.pose.mirror = bool(on)
+
+    # -- drawing -------------------------------------------------------------------------------
+    def refresh(self) -> None:
+        """Resolve the pose, deform, write points into the mesh, render once, update the panels."""
+        state = self.pose.state()
+        self.resolved = self.scene.resolve(state)
+        self.contributions = self.resolved - np.asarray(state.values, dtype=np.int64)
+        points = self.scene.deform(self.resolved)
+        self.before_render(points)
+        self.viewport.set_points(points)
+        self.fap_panel.show_pose(state.values, self.contributions)
+        self.highlevel_panel.show_pose(state.viseme, state.expression, self.contributions)
+
+    def before_render(self, points: np.ndarray) -> None:
+        """Hook for overlays that follow the deformed points (called before the one render)."""
+
+    # -- picking and status --------------------------------------------------------------------
+    def feature_point_at(self, vertex: int) -> str | None:
+        """The feature point nearest the vertex, if it is within 3 % of the face's size."""
+        fps = self.face.fp_positions()
+        if not fps:
+            return None
+        ids = list(fps)
+        pos = np.array([fps[i] for i in ids])
+        p = self.face.points[vertex]
+        d = np.linalg.norm(pos - p, axis=1)
+        size = float(np.ptp(self.face.points, axis=0).max())
+        j = int(np.argmin(d))
+        return ids[j] if d[j] <= 0.03 * size else None
+
+    def select_feature_point(self, fp_id: str | None) -> None:
+        """Select a feature point: the FAP panel shows the FAPs that move it."""
+        self.selected_fp = fp_id
+        self.fap_panel.set_filter(fp_id or "")
+        if fp_id:
+            names = ", ".join(FAPS[n - 1].name for n in faps_of_feature_point(fp_id)) or "no FAP"
+            self.statusBar().showMessage(f"feature point {fp_id}: {names}", 8000)
+
+    def _on_vertex_clicked(self, vertex: int) -> None:
+        fp = self.feature_point_at(vertex)
+        if fp is not None:
+            self.select_feature_point(fp)
+
+    def _on_vertex_hovered(self, vertex: int) -> None:
+        if vertex < 0:
+            self.hover_label.setText("")
+            return
+        fp = self.feature_point_at(vertex)
+        p = self.viewport.points[vertex]
+        text = f"vertex {vertex}  ({p[0]:.1f}, {p[1]:.1f}, {p[2]:.1f}) mm"
+        if fp is not None:
+            try:
+                desc = feature_point(fp).description
+            except KeyError:
+                desc = ""
+            text += f"   feature point {fp} {desc}"
+        self.hover_label.setText(text)
+
+    # -- menus ---------------------------------------------------------------------------------
+    def _add_dock(self, title: str, widget, area) -> QDockWidget:
+        dock = QDockWidget(title, self)
+        dock.setObjectName(f"dock-{title}")
+        dock.setWidget(widget)
+        self.addDockWidget(area, dock)
+        self.docks[title] = dock
+        return dock
+
+    def add_action(self, menu: str, text: str, slot, shortcut=None, checkable: bool = False) -> QAction:
+        act = QAction(text, self)
+        if shortcut is not None:
+            act.setShortcut(QKeySequence(shortcut))
+        act.setCheckable(checkable)
+        act.triggered.connect(slot)
+        self.menus[menu].addAction(act)
+        return act
+
+    def _build_menus(self) -> None:
+        bar = self.menuBar()
+        for name in ("File", "Edit", "View", "Help"):
+            self.menus[name] = bar.addMenu(f"&{name}")
+        self.actions: dict[str, QAction] = {}
+        a = self.actions
+        a["open"] = self.add_action("File", "&Open project…", self.open_project_dialog, QKeySequence.StandardKey.Open)
+        self.recent_menu = self.menus["File"].addMenu("Open &recent")
+        a["save"] = self.add_action("File", "&Save project", self.save_project, QKeySequence.StandardKey.Save)
+        a["save_as"] = self.add_action("File", "Save project &as…", self.save_project_as, QKeySequence("Ctrl+Shift+S"))
+        self.menus["File"].addSeparator()
+        a["open_face"] = self.add_action("File", "Open &face…", self.open_face_dialog, QKeySequence("Ctrl+Shift+F"))
+        self.menus["File"].addSeparator()
+        a["quit"] = self.add_action("File", "&Quit", self.close, QKeySequence.StandardKey.Quit)
+        undo = self.undo_stack.createUndoAction(self, "&Undo")
+        undo.setShortcut(QKeySequence.StandardKey.Undo)
+        redo = self.undo_stack.createRedoAction(self, "&Redo")
+        redo.setShortcut(QKeySequence.StandardKey.Redo)
+        self.menus["Edit"].addAction(undo)
+        self.menus["Edit"].addAction(redo)
+        a["undo"], a["redo"] = undo, redo
+        self.menus["Edit"].addSeparator()
+        a["reset_pose"] = self.add_action("Edit", "Reset &pose", self.reset_pose, QKeySequence("Ctrl+0"))
+        a["filter"] = self.add_action("Edit", "&Find FAP…", self._focus_filter, QKeySequence.StandardKey.Find)
+        a["mirror"] = self.add_action("Edit", "&Link left/right", self.fap_panel.mirror_box.setChecked,
+                                      QKeySequence("Ctrl+L"), checkable=True)
+        self.fap_panel.mirror_box.toggled.connect(a["mirror"].setChecked)
+        a["front"] = self.add_action("View", "&Front view", self._front_view, QKeySequence("Ctrl+1"))
+        self.menus["View"].addSeparator()
+        for dock in self.docks.values():
+            self.menus["View"].addAction(dock.toggleViewAction())
+        self.menus["View"].addSeparator()
+        a["about"] = self.add_action("Help", "&About FBA Studio", self.show_about)
+
+    def _focus_filter(self) -> None:
+        self.fap_panel.filter_box.setFocus()
+        self.fap_panel.filter_box.selectAll()
+
+    def _front_view(self) -> None:
+        self.viewport.front_view()
+        self.viewport.render()
+
+    def show_about(self) -> QMessageBox:
+        box = QMessageBox(self)
+        box.setWindowTitle(f"About {APP_NAME}")
+        box.setText(
+            f"<b>{APP_NAME}</b><br>An editor, visualiser and codec for MPEG-4 facial animation "
+            "(ISO/IEC 14496-2 FBA).<br>Faces are deformed with the displacement-controlling muscle model of "
+            "Yu Lu, <i>MPEG-4 facial animation parameters and muscle model for sequence rendering</i> (2001)."
+        )
+        box.setStandardButtons(QMessageBox.StandardButton.Ok)
+        box.open()
+        return box
+
+    # -- files ---------------------------------------------------------------------------------
+    def is_modified(self) -> bool:
+        return not self.undo_stack.isClean()
+
+    def _update_title(self, *_args) -> None:
+        self.setWindowTitle(f"{self.project.title}{' *' if self.is_modified() else ''} — {APP_NAME}")
+
+    def error(self, text: str) -> None:
+        """Report a user error in a dialog (and the status bar), never a traceback."""
+        self.statusBar().showMessage(text, 15000)
+        QMessageBox.warning(self, APP_NAME, text)
+
+    def save_project(self) -> bool:
+        if self.project.path is None:
+            return self.save_project_as()
+        return self.save_project_to(self.project.path)
+
+    def save_project_as(self) -> bool:
+        path, _ = QFileDialog.getSaveFileName(self, "Save project", str(self.project.path or ""),
+                                              f"FBA Studio project (*{SUFFIX})")
+        if not path:
+            return False
+        if not path.endswith(SUFFIX):
+            path += SUFFIX
+        return self.save_project_to(path)
+
+    def save_project_to(self, path: "str | os.PathLike[str]") -> bool:
+        self.project.pose = self.pose.state()
+        try:
+            self.project.save(path)
+        except OSError as e:
+            self.error(f"cannot save {path}: {e.strerror}")
+            return False
+        self.undo_stack.setClean()
+        self.add_recent(str(path))
+        self._update_title()
+        self.statusBar().showMessage(f"saved {path}", 5000)
+        return True
+
+    def open_file(self, path: "str | os.PathLike[str]") -> bool:
+        """Open any file the editor knows by its suffix (`file_openers`)."""
+        suffix = Path(path).suffix.lower()
+        opener = self.file_openers.get(suffix)
+        if opener is None:
+            known = ", ".join(sorted(self.file_openers))
+            self.error(f"{path}: cannot open {suffix or 'files without a suffix'} files (known: {known})")
+            return False
+        return bool(opener(path))
+
+    def open_project_dialog(self) -> None:
+        if not self.maybe_discard():
+            return
+        path, _ = QFileDialog.getOpenFileName(self, "Open project", "", f"FBA Studio project (*{SUFFIX})")
+        if path:
+            self.open_project(path)
+
+    def open_project(self, path: "str | os.PathLike[str]") -> bool:
+        """Load a project: its face, rig and library, then its pose. Errors go to a dialog."""
+        try:
+            project = load_project(path)
+            scene = load_scene(project.face, project.rig, project.library)
+        except (ProjectError, ValueError, OSError) as e:
+            self.error(str(e))
+            return False
+        self.project = project
+        self.undo_stack.clear()
+        self.set_scene(scene)
+        self.pose.restore(project.pose)
+        self.undo_stack.setClean()
+        self.add_recent(str(path))
+        self._update_title()
+        return True
+
+    def open_face_dialog(self) -> None:
+        path, _ = QFileDialog.getOpenFileName(self, "Open face", "", "Face (*.npz);;All files (*)")
+        if path:
+            self.open_face(path)
+
+    def open_face(self, path: "str | os.PathLike[str]") -> bool:
+        try:
+            scene = load_scene(path, None, None)
+        except (ValueError, OSError) as e:
+            self.error(str(e))
+            return False
+        scene.library = self.scene.library
+        self.project.face = str(path)
+        self.set_scene(scene)
+        return True
+
+    def maybe_discard(self) -> bool:
+        """True if there are no unsaved edits, or the user chose to save or discard them."""
+        if not self.is_modified() or not self.prompt_unsaved:
+            return True
+        answer = QMessageBox.question(
+            self, APP_NAME, f"{self.project.title} has unsaved changes. Save them?",
+            QMessageBox.StandardButton.Save | QMessageBox.StandardButton.Discard | QMessageBox.StandardButton.Cancel,
+        )
+        if answer == QMessageBox.StandardButton.Save:
+            return self.save_project()
+        return answer == QMessageBox.StandardButton.Discard
+
+    # -- settings ------------------------------------------------------------------------------
+    def recent_files(self) -> list[str]:
+        v = self.settings.value("recent_files", [])
+        if isinstance(v, str):
+            v = [v]
+        return [str(x) for x in (v or [])]
+
+    def add_recent(self, path: str) -> None:
+        path = str(Path(path).resolve())
+        files = [path] + [p for p in self.recent_files() if p != path]
+        self.settings.setValue("recent_files", files[:MAX_RECENT])
+        self._fill_recent_menu()
+
+    def _fill_recent_menu(self) -> None:
+        self.recent_menu.clear()
+        for p in self.recent_files():
+            act = self.recent_menu.addAction(os.path.basename(p))
+            act.setToolTip(p)
+            act.triggered.connect(lambda _=False, p=p: self.maybe_discard() and self.open_project(p))
+        self.recent_menu.setEnabled(bool(self.recent_files()))
+
+    def _restore_settings(self) -> None:
+        geom = self.settings.value("window/geometry")
+        if geom is not None:
+            self.restoreGeometry(geom)
+        else:
+            self.resize(1280, 800)
+        state = self.settings.value("window/state")
+        if state is not None:
+            self.restoreState(state)
+        self._fill_recent_menu()
+        self._update_title()
+
+    def save_settings(self) -> None:
+        self.settings.setValue("window/geometry", self.saveGeometry())
+        self.settings.setValue("window/state", self.saveState())
+        self.settings.sync()
+
+    def _install_extensions(self) -> None:
+        """Let the sequence part of the editor add its docks and menus (editor/sequence_hooks.py)."""
+        if importlib.util.find_spec("editor.sequence_hooks") is None:
+            return
+        from editor import sequence_hooks
+
+        sequence_hooks.install(self)
+
+    def closeEvent(self, event) -> None:  # noqa: N802 (Qt's name)
+        if not self.maybe_discard():
+            event.ignore()
+            return
+        self.save_settings()
+        self.viewport.close()
+        event.accept()
+        super().closeEvent(event)
+
+
+def application(argv: list[str] | None = None) -> QApplication:
+    app = QApplication.instance() or QApplication(argv or [])
+    app.setApplicationName(APP_NAME)
+    app.setOrganizationName(ORG_NAME)
+    return app
