@@ -1,0 +1,106 @@
+"""How a FapSequence is cut into DCT segments, and the levels of each segment (the encoder's side of the mode).
+
+Why apart from the syntax (codec.dct): the table designer, the benchmark and the mode chooser need the levels
+and the reconstruction without writing bits.
+
+Rules (this project's design; spec 5.9 is UNVERIFIED):
+* a segment holds at most SEGMENT_LENGTH consecutive frames;
+* a mask change ends the segment and starts an I-segment (the mask is sent only in I-planes);
+* a gap in the frame numbers ends the segment; the next one says how many frames were skipped;
+* an I-segment starts when ``intra_period`` frames or more have passed since the last I-segment began;
+* a segment cut short by any of these (or by the end) is coded with a transform of its own length.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from codec.dct_transform import forward, quantise, reconstruct, steps
+from codec.faps import QP
+from codec.sequence import FapSequence
+from codec.tables_dct import SEGMENT_LENGTH
+
+
+@dataclass
+class Segment:
+    """One segment: frames start..start+n-1 of the sequence, the FAP 3..68 it codes and their levels."""
+
+    start: int
+    n: int
+    intra: bool
+    skipped: int  # frames skipped before this segment (frame-number gap)
+    faps: np.ndarray  # 0-based indices (2..67) of the masked low-level FAPs, increasing
+    levels: np.ndarray  # (K, n) int64
+    dc_coded: np.ndarray  # (K,) int64: the DC level (intra) or its difference to the prediction (inter)
+    recon: np.ndarray  # (K, n) int64: what the decoder will output
+
+
+def predict_dc(prev_level: int, prev_n: int, n: int) -> int:
+    """DC prediction from the previous segment of the same FAP, rescaled when the lengths differ.
+
+    The orthonormal DC level is sqrt(n) x mean / step, so a level from a segment of another length is scaled by
+    sqrt(n / prev_n). Both sides compute this with the same float operations (IEEE sqrt is exact-rounded).
+    """
+    if prev_n == n:
+        return prev_level
+    return int(np.rint(prev_level * np.sqrt(n / prev_n)))
+
+
+def boundaries(seq: FapSequence, intra_period: int) -> list[tuple[int, int, bool, int]]:
+    """(start, n, intra, skipped) of each segment."""
+    out: list[tuple[int, int, bool, int]] = []
+    F = len(seq)
+    nums = seq.frame_numbers
+    start = 0
+    last_i = None
+    while start < F:
+        n = 1
+        while (
+            n < SEGMENT_LENGTH
+            and start + n < F
+            and np.array_equal(seq.mask[start + n], seq.mask[start])
+            and nums[start + n] == nums[start + n - 1] + 1
+        ):
+            n += 1
+        mask_changed = start == 0 or not np.array_equal(seq.mask[start], seq.mask[start - 1])
+        intra = mask_changed or last_i is None or start - last_i >= intra_period
+        if intra:
+            last_i = start
+        skipped = 0 if start == 0 else int(nums[start] - nums[start - 1] - 1)
+        out.append((start, n, intra, skipped))
+        start += n
+    return out
+
+
+def plan(seq: FapSequence, quant: int, intra_period: int = 4 * SEGMENT_LENGTH) -> list[Segment]:
+    """All segments of ``seq`` with their levels and reconstruction at ``quant`` (fap_quant 0..31)."""
+    if not 0 <= quant <= 31:
+        raise ValueError(f"fap_quant {quant} outside 0..31")
+    if intra_period < 1:
+        raise ValueError(f"intra period {intra_period} must be at least 1 frame")
+    segments: list[Segment] = []
+    prev: dict[int, tuple[int, int]] = {}
+    for start, n, intra, skipped in boundaries(seq, intra_period):
+        faps = np.nonzero(seq.mask[start, 2:])[0] + 2
+        x = seq.values[start : start + n, faps].T  # (K, n); constant mask: every value sent
+        dc_step, ac_step = steps(quant, QP[faps])
+        levels = quantise(forward(x), dc_step, ac_step) if len(faps) else np.zeros((0, n), np.int64)
+        dc_coded = levels[:, 0].copy()
+        if not intra:
+            for j, f in enumerate(faps):
+                pl, pn = prev[int(f)]
+                dc_coded[j] -= predict_dc(pl, pn, n)
+        prev = {int(f): (int(levels[j, 0]), n) for j, f in enumerate(faps)}
+        recon = reconstruct(levels, dc_step, ac_step) if len(faps) else np.zeros((0, n), np.int64)
+        segments.append(Segment(start, n, intra, skipped, faps, levels, dc_coded, recon))
+    return segments
+
+
+def reconstruction(seq: FapSequence, segments: list[Segment]) -> np.ndarray:
+    """(F, 68) decoded low-level values implied by ``segments`` (unmasked entries 0)."""
+    out = np.zeros((len(seq), 68), np.int64)
+    for s in segments:
+        out[s.start : s.start + s.n, s.faps] = s.recon.T
+    return out
