@@ -1,0 +1,441 @@
+"""MPEG-4 FBA bitstreams (FAPs, predictive mode): encode, decode, describe, statistics.
+
+Stream layout (spec 5.1-5.8): ``0x000001BA`` at offset 0, then one plane per coded frame (optionally preceded, at
+I-planes, by ``next_start_code()`` + ``0x000001BB``), then ``next_start_code()`` + ``0x000001B1``. The plane syntax
+is in codec.bitstream_syntax, the arithmetic coder in codec.arith, the encoder's policies in codec.encoder.
+
+Seam for the DCT coder (issue 7), agreed by name only:
+* ``encode(..., mode="dct" | "auto")`` calls ``codec.dct.encode(seq, quant=, intra_period=, start_codes=,
+  policy=, mode=)`` (imported lazily; EncodeError "DCT mode not available" while it does not exist). ``auto``
+  is decided there (fewer bits at the same error bound).
+* ``decode`` meets an I-plane whose ``fba_object_coding_type`` is 1 after reading its plane header and mask
+  section; it then calls ``codec.dct.decode_segment_planes(reader, header, params, state)`` which must return a
+  list of ``DecodedFrame`` (this module) and leave the reader after the segment, the predictive ``state``
+  (CoderState) being left to it to update as it sees fit. Until it exists: BitstreamError "coding_type 1 (DCT)
+  not supported".
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+
+from codec.arith import decode_segment
+from codec.bitio import FBA_OBJECT_PLANE_START_CODE, FBA_OBJECT_START_CODE, VISUAL_OBJECT_SEQUENCE_END_CODE, BitReader
+from codec.bitstream_syntax import (
+    DCT,
+    GROUP_BOUNDS,
+    MASK_INTERPOLATE,
+    CoderState,
+    IntraParams,
+    PlaneHeader,
+    fields_frame_rate,
+    read_high_level,
+    read_mask_section,
+    read_new_minmax,
+    read_plane_header,
+)
+from codec.errors import BitstreamError, EncodeError
+from codec.faps import GROUPS, N_FAPS
+from codec.sequence import FapSequence
+
+MODES = ("predictive", "dct", "auto")
+DEFAULT_FPS = Fraction(25)  # when no I-plane carries a frame rate (the .fap default; visage's encoder default)
+MAX_FRAMES = 2_000_000  # bounded memory on hostile input
+
+
+# --- encoding ----------------------------------------------------------------------------------------------------
+def encode(seq: FapSequence, *, quant: int = 1, intra_period: int = 25, start_codes: bool = False,
+           policy: str = "default", mode: str = "predictive") -> bytes:
+    """Encode a FapSequence as an FBA bitstream. EncodeError for what the syntax cannot represent."""
+    if mode == "predictive":
+        from codec.encoder import encode_predictive  # noqa: PLC0415 (encoder imports this module's neighbours)
+
+        return encode_predictive(seq, quant=quant, intra_period=intra_period, start_codes=start_codes, policy=policy)
+    if mode in ("dct", "auto"):
+        try:
+            from codec import dct  # noqa: PLC0415
+        except ImportError:
+            raise EncodeError("DCT mode not available (codec.dct is not installed)") from None
+        if not hasattr(dct, "encode"):
+            raise EncodeError("DCT mode not available (codec.dct has no encode())")
+        return dct.encode(seq, quant=quant, intra_period=intra_period, start_codes=start_codes, policy=policy,
+                          mode=mode)
+    raise EncodeError(f"unknown mode {mode!r} (choose from {', '.join(MODES)})")
+
+
+def encode_file(seq: FapSequence, path: "str | os.PathLike[str]", **options) -> bytes:
+    """Encode and write atomically; returns the bytes."""
+    from codec.atomic import atomic_write  # noqa: PLC0415
+
+    data = encode(seq, **options)
+    atomic_write(path, data)
+    return data
+
+
+# --- decoding ----------------------------------------------------------------------------------------------------
+@dataclass
+class DecodedFrame:
+    values: list[int]  # 68 entries (unsent FAPs hold the decoder's previous value)
+    mask: list[bool]
+    interpolate: list[bool]
+    viseme: list[int]  # select1, select2, blend, def
+    expression: list[int]  # select1, intensity1, select2, intensity2, init_face, def
+    frame_number: int
+
+
+@dataclass
+class PlaneInfo:
+    """What stream_stats and describe_stream report per plane."""
+
+    bit: int
+    bits: int
+    intra: bool
+    skip: int
+    group_bits: list[float]  # 10 groups; the header/mask/range fields not tied to a group are in `other_bits`
+    other_bits: float
+
+
+@dataclass
+class ResyncEvent:
+    error: str  # the BitstreamError's message
+    bit: int  # where the error was detected
+    resumed_at: int | None  # bit offset of the plane start code decoding resumed at, None if none followed
+    planes_before: int  # planes decoded before the error
+
+    def __str__(self) -> str:
+        where = f"resumed at bit {self.resumed_at} (byte {self.resumed_at // 8})" if self.resumed_at is not None \
+            else "no later I-plane start code: the rest of the stream is lost"
+        skipped = "" if self.resumed_at is None else f", {(self.resumed_at - self.bit) // 8} bytes skipped"
+        return f"after plane {self.planes_before}: {self.error}; {where}{skipped}"
+
+
+@dataclass
+class DecodeResult:
+    sequence: FapSequence
+    events: list[ResyncEvent] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    planes: list[PlaneInfo] = field(default_factory=list)
+    quants: list[int] = field(default_factory=list)  # fap_quant of each I-plane
+    mask_types: list[list[int]] = field(default_factory=list)  # per I-plane
+    coding_types: list[int] = field(default_factory=list)
+
+
+class _Decoder:
+    def __init__(self, data: bytes, *, collect: bool = False, max_frames: int = MAX_FRAMES):
+        self.r = BitReader(data)
+        self.st = CoderState()
+        self.frames: list[DecodedFrame] = []
+        self.collect = collect
+        self.max_frames = max_frames
+        self.fps: Fraction | None = None
+        self.frame_number = -1
+        self.result_notes: list[str] = []
+        self.planes: list[PlaneInfo] = []
+        self.quants: list[int] = []
+        self.mask_types: list[list[int]] = []
+        self.coding_types: list[int] = []
+        self.interp: list[bool] = [False] * N_FAPS
+        self.resuming = False  # just repositioned at a bare plane start code by resync
+
+    def plane(self) -> None:
+        r, st = self.r, self.st
+        start = r.pos
+        r.frame = len(self.frames)
+        h = read_plane_header(r)
+        gbits = [0.0] * 10 if self.collect else None
+        if h.is_intra:
+            if h.frame_rate is not None:
+                rate = fields_frame_rate(h.frame_rate)
+                if self.fps is None:
+                    self.fps = rate
+                elif rate != self.fps:
+                    self.result_notes.append(
+                        f"plane {len(self.frames)}: frame rate changes to {rate} (kept {self.fps})")
+            at = r.pos
+            p = read_mask_section(r)
+            if p.coding_type == DCT:
+                self._dct(h, p)
+                return
+            codes = read_new_minmax(r, p.mask)
+            if not st.have_intra:
+                pass  # decoder defaults fill what the first I-plane does not send (spec 5.4)
+            st.begin_intra(p, codes)
+            self.interp = [False] * N_FAPS
+            for g in range(10):
+                if p.mask_types[g] == MASK_INTERPOLATE:
+                    for i in range(GROUP_BOUNDS[g], GROUP_BOUNDS[g + 1]):
+                        self.interp[i] = not p.mask[i]
+            if gbits is not None:
+                self.quants.append(p.fap_quant)
+                self.mask_types.append(list(p.mask_types))
+                self.coding_types.append(p.coding_type)
+                _ = at
+        else:
+            if not st.have_intra:
+                raise r.error("P-plane before any I-plane", "is_intra", start)
+            if st.coding_type == DCT:
+                self._dct(h, None)
+                return
+        intra = h.is_intra
+        vis = [0, 0, 0, 0]
+        exp = [0, 0, 0, 0, 0, 0]
+        seg_start = r.pos
+        if st.mask[0]:
+            v, f = read_high_level(r, st, "viseme", intra)
+            vis = v + f
+        if st.mask[1]:
+            e, f = read_high_level(r, st, "expression", intra)
+            exp = [e[0], e[1], e[2], e[3], f[0], f[1]]
+        hl_bits = r.pos - seg_start
+        costs: list[float] | None = [] if gbits is not None else None
+        seg_at = r.pos
+        pred = st.pred
+        if intra:
+            syms = decode_segment(r, st.intra_models, False, "I-FAPs", costs)
+            for k, s, mn, step in zip(st.faps, syms, st.i_min, st.steps):
+                pred[k] = (s + mn) * step
+        else:
+            syms = decode_segment(r, st.inter_models, True, "P-FAPs", costs)
+            for k, s, mn, step in zip(st.faps, syms, st.p_min, st.steps):
+                pred[k] += (s + mn) * step
+        self.frame_number += h.skip + 1
+        if len(self.frames) >= self.max_frames:
+            raise r.error(f"more than {self.max_frames} frames", "fba_object_plane")
+        self.frames.append(DecodedFrame(list(pred), st.mask, self.interp, vis, exp, self.frame_number))
+        if gbits is not None:
+            seg_bits = r.pos - seg_at
+            total_info = sum(costs) or 1.0
+            for k, c in zip(st.faps, costs):
+                gbits[_group_of(k)] += c * seg_bits / total_info if costs else 0.0
+            gbits[0] += hl_bits
+            total = r.pos - start
+            self.planes.append(PlaneInfo(start, total, intra, h.skip, gbits, total - sum(gbits)))
+
+    def _dct(self, h: PlaneHeader, p: IntraParams | None) -> None:
+        try:
+            from codec.dct import decode_segment_planes  # noqa: PLC0415
+        except ImportError:
+            raise self.r.error("coding_type 1 (DCT) not supported", "fba_object_coding_type") from None
+        frames = decode_segment_planes(self.r, h, p, self.st)
+        for f in frames:
+            self.frame_number = f.frame_number
+            self.frames.append(f)
+
+    def run(self, resync: bool) -> list[ResyncEvent]:
+        r = self.r
+        events: list[ResyncEvent] = []
+        if r.nbits < 32 or r.peek(32) != FBA_OBJECT_START_CODE:
+            raise BitstreamError("not an FBA stream: it does not start with fba_object_start_code 0x000001BA",
+                                 bit=0, field="fba_object_start_code")
+        r.pos = 32
+        while True:
+            try:
+                if self._step():
+                    break
+            except BitstreamError as e:
+                if not resync:
+                    raise
+                at = e.bit if e.bit is not None else r.pos
+                nxt = self._next_intra_start_code(max(at - 32, 32))
+                events.append(ResyncEvent(str(e), at, nxt, len(self.frames)))
+                if nxt is None:
+                    break
+                r.pos = nxt
+                self.resuming = True
+                self.st = CoderState(codes=[list(c) for c in self.st.codes])
+        return events
+
+    def _step(self) -> bool:
+        """Decode what comes next; True at the end code."""
+        r = self.r
+        r.frame = len(self.frames)
+        code = r.start_code_next()
+
+        if code is not None:
+            bare = r.next_start_code(lenient=True, field="next_start_code") is False
+            if bare and not self.resuming:
+                self.result_notes.append(f"bit {r.pos}: start code 0x{code:08X} without next_start_code() stuffing "
+                                         "(accepted)")
+            self.resuming = False
+            r.read(32, "start_code")
+            if code == VISUAL_OBJECT_SEQUENCE_END_CODE:
+                if r.bits_left:
+                    self.result_notes.append(f"{r.bits_left // 8} bytes after the end code ignored")
+                return True
+            if code != FBA_OBJECT_PLANE_START_CODE:
+                raise r.error(f"unexpected start code 0x{code:08X}", "start_code", r.pos - 32)
+            if r.peek(1) != 1:
+                raise r.error("a plane start code must be followed by an I-plane", "is_intra")
+        if r.bits_left == 0:
+            raise r.error("stream ends without visual_object_sequence_end_code 0x000001B1 (truncated?)",
+                          "visual_object_sequence_end_code")
+        self.plane()
+        return False
+
+    def _next_intra_start_code(self, from_bit: int) -> int | None:
+        r = self.r
+        bit = from_bit
+        while True:
+            found = r.find_start_code(FBA_OBJECT_PLANE_START_CODE, bit)
+            if found is None:
+                return None
+            nxt = r.nextbits_at(found + 32, 1)
+            if nxt == 1:
+                # position before the start code's stuffing is unknown; start at the code itself (bare, aligned)
+                return found
+            bit = found + 8
+
+    def sequence(self) -> FapSequence:
+        n = len(self.frames)
+        seq = FapSequence.empty(n, self.fps or DEFAULT_FPS)
+        if n:
+            seq.values = np.array([f.values for f in self.frames], dtype=np.int64)
+            seq.mask = np.array([f.mask for f in self.frames], dtype=bool)
+            seq.values[~seq.mask] = 0
+            seq.interpolate = np.array([f.interpolate for f in self.frames], dtype=bool)
+            seq.viseme = np.array([f.viseme for f in self.frames], dtype=np.int64)
+            seq.expression = np.array([f.expression for f in self.frames], dtype=np.int64)
+            seq.frame_numbers = np.array([f.frame_number for f in self.frames], dtype=np.int64)
+        seq.name = "decoded"
+        return seq
+
+
+def _group_of(fap_index: int) -> int:
+    for g in range(10):
+        if fap_index < GROUP_BOUNDS[g + 1]:
+            return g
+    raise ValueError(fap_index)
+
+
+def decode_full(data: bytes, *, resync: bool = False, collect: bool = False) -> DecodeResult:
+    """Decode with everything the decoder learnt: resync events, notes and (with ``collect``) per-plane bits."""
+    d = _Decoder(data, collect=collect)
+    events = d.run(resync)
+    seq = d.sequence()
+    for e in events:
+        seq.comments.append(f"resync: {e}")
+    seq.comments.extend(d.result_notes)
+    return DecodeResult(seq, events, d.result_notes, d.planes, d.quants, d.mask_types, d.coding_types)
+
+
+def decode(data: bytes, *, resync: bool = False) -> FapSequence:
+    """Decode an FBA stream: one frame per plane, frame numbers advanced by skipped frames (see fill_skipped).
+
+    Any truncated, corrupt or hostile input raises BitstreamError naming the bit offset, frame and field. With
+    ``resync``, errors skip to the next I-plane start code and are reported in the sequence's comments.
+    """
+    return decode_full(data, resync=resync).sequence
+
+
+def decode_file(path: "str | os.PathLike[str]", *, resync: bool = False) -> FapSequence:
+    data = Path(path).read_bytes()
+    try:
+        seq = decode(data, resync=resync)
+    except BitstreamError as e:
+        raise BitstreamError(f"{path}: {e.detail}", bit=e.bit, frame=e.frame, field=e.field) from None
+    seq.name = Path(path).name
+    return seq
+
+
+def fill_skipped(seq: FapSequence) -> FapSequence:
+    """One frame per frame number from the first to the last: skipped frames repeat the frame before them."""
+    if not len(seq):
+        return seq.copy()
+    fns = seq.frame_numbers
+    idx = np.searchsorted(fns, np.arange(fns[0], fns[-1] + 1), side="right") - 1
+    out = FapSequence(seq.values[idx], seq.mask[idx], seq.viseme[idx], seq.expression[idx], seq.fps,
+                      np.arange(fns[0], fns[-1] + 1), seq.interpolate[idx], seq.name, list(seq.comments))
+    return out
+
+
+# --- statistics --------------------------------------------------------------------------------------------------
+@dataclass
+class StreamStats:
+    frames: int  # decoded planes
+    frame_span: int  # frames covered including skipped ones
+    fps: Fraction
+    mode: str
+    quant: list[int]  # distinct fap_quant values, in order of appearance
+    i_planes: int
+    p_planes: int
+    skipped_frames: int
+    total_bits: int
+    bits_per_frame: np.ndarray  # per plane, header included
+    group_bits: np.ndarray  # 10 groups, float (arithmetic segments shared out by symbol information)
+    other_bits: float  # start/end codes, headers, masks, ranges
+    mask_types: list[list[int]]
+
+    @property
+    def seconds(self) -> float:
+        return float(self.frame_span / self.fps) if self.frame_span else 0.0
+
+    @property
+    def kbit_per_s(self) -> float:
+        return self.total_bits / self.seconds / 1000.0 if self.seconds else 0.0
+
+    @property
+    def mean_bits_per_frame(self) -> float:
+        return self.total_bits / self.frame_span if self.frame_span else 0.0
+
+
+def stream_stats(data: bytes) -> StreamStats:
+    """Frames, rate, mode, quantiser, I/P counts, bits per plane and per FAP group, kbit/s."""
+    res = decode_full(data, collect=True)
+    seq = res.sequence
+    planes = res.planes
+    span = int(seq.frame_numbers[-1] + 1) if len(seq) else 0
+    group = np.zeros(10)
+    for p in planes:
+        group += np.asarray(p.group_bits)
+    quants: list[int] = []
+    for q in res.quants:
+        if q not in quants:
+            quants.append(q)
+    mode = "dct" if res.coding_types and all(c == DCT for c in res.coding_types) else (
+        "mixed" if DCT in res.coding_types else "predictive")
+    return StreamStats(
+        frames=len(seq), frame_span=span, fps=seq.fps, mode=mode, quant=quants,
+        i_planes=sum(p.intra for p in planes), p_planes=sum(not p.intra for p in planes),
+        skipped_frames=sum(p.skip for p in planes), total_bits=len(data) * 8,
+        bits_per_frame=np.array([p.bits for p in planes], dtype=np.int64), group_bits=group,
+        other_bits=len(data) * 8 - float(group.sum()), mask_types=res.mask_types,
+    )
+
+
+_MASK_TYPE_NAMES = {0: "none", 1: "keep", 2: "interpolate", 3: "all"}
+
+
+def describe_stream(path: "str | os.PathLike[str]") -> list[str]:
+    """`fba info` lines for an .fba file."""
+    data = Path(path).read_bytes()
+    try:
+        s = stream_stats(data)
+    except BitstreamError as e:
+        raise BitstreamError(f"{path}: {e.detail}", bit=e.bit, frame=e.frame, field=e.field) from None
+    out = [
+        f"file:        {Path(path).name} ({len(data)} bytes, FBA bitstream, {s.mode} mode)",
+        f"frames:      {s.frames} planes" + (f" + {s.skipped_frames} skipped" if s.skipped_frames else ""),
+        f"frame rate:  {float(s.fps):g} fps" + (f" ({s.fps})" if s.fps.denominator != 1 else ""),
+        f"duration:    {s.seconds:.3f} s",
+        f"planes:      {s.i_planes} I, {s.p_planes} P",
+        f"fap_quant:   {', '.join(map(str, s.quant)) or '-'}",
+        f"total bits:  {s.total_bits}  ({s.mean_bits_per_frame:.1f} bits/frame, {s.kbit_per_s:.2f} kbit/s)",
+    ]
+    if len(s.bits_per_frame):
+        b = s.bits_per_frame
+        out.append(f"bits/plane:  min {b.min()}  mean {b.mean():.1f}  max {b.max()}")
+    distinct: list[list[int]] = []
+    for m in s.mask_types:
+        if m not in distinct:
+            distinct.append(m)
+    out.append("per group (mask types of the I-planes; bits):")
+    for g in GROUPS:
+        types = "/".join(sorted({_MASK_TYPE_NAMES[m[g.number - 1]] for m in distinct})) or "-"
+        out.append(f"  group {g.number:2d} {g.title:48s} {types:18s} {s.group_bits[g.number - 1]:10.0f} bits")
+    out.append(f"  headers, masks, ranges, start codes                                   {s.other_bits:10.0f} bits")
+    return out
