@@ -1,0 +1,169 @@
+"""The sequence part plugged into the real main window: open .fap/.fba (menu seam, drag-and-drop),
+save as .fap and as a bitstream, the sequence in the project file, undo of timeline edits."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pyvistaqt")
+
+from PySide6.QtCore import QMimeData, QPointF, QSettings, Qt, QUrl  # noqa: E402
+from PySide6.QtGui import QDragEnterEvent, QDropEvent  # noqa: E402
+from PySide6.QtWidgets import QApplication  # noqa: E402
+
+from codec.fapfile import read_fap  # noqa: E402
+from codec.faps import QP, fap  # noqa: E402
+from editor.stream_model import have_bitstream  # noqa: E402
+
+pytestmark = pytest.mark.gui
+JAW = fap("open_jaw").index
+needs_bitstream = pytest.mark.skipif(not have_bitstream(), reason="codec.bitstream (CODEC engineer) not available yet")
+
+
+def small_face():
+    """A sphere with a few feature points: the window's behaviour without the default head's cost."""
+    import pyvista as pv
+
+    from muscles.face import FaceMesh
+
+    s = pv.Sphere(radius=80, theta_resolution=20, phi_resolution=20)
+    pts = np.asarray(s.points, float)
+    tri = s.faces.reshape(-1, 4)[:, 1:].astype(np.int64)
+    col = np.tile(np.array([230, 190, 160], np.uint8), (len(pts), 1))
+    targets = {"3.5": (31, 30, 70), "3.6": (-31, 30, 70), "9.15": (0, -10, 78), "2.2": (0, -40, 70),
+               "8.3": (27, -42, 65), "8.4": (-27, -42, 65), "3.1": (31, 36, 70), "3.3": (31, 24, 70),
+               "2.1": (0, -75, 40)}
+    fps = {k: int(np.argmin(np.linalg.norm(pts - np.array(v), axis=1))) for k, v in targets.items()}
+    return FaceMesh(pts, tri, col, {}, fps, {}, {})
+
+
+@pytest.fixture
+def window(qtbot, tmp_path, monkeypatch):
+    monkeypatch.setenv("FBA_STUDIO_RECOVERY_DIR", str(tmp_path / "recovery"))
+    from editor.scene import Scene
+    from editor.window import MainWindow
+
+    w = MainWindow(Scene(small_face()), settings=QSettings(str(tmp_path / "s.ini"), QSettings.Format.IniFormat))
+    w.prompt_unsaved = False
+    qtbot.addWidget(w)
+    w.show()
+    qtbot.waitExposed(w)
+    return w
+
+
+@pytest.fixture
+def fixture_fap(xface_dir):
+    return xface_dir / "joy.fap"
+
+
+def test_install_adds_docks_menu_actions_and_openers(window):
+    s = window.sequence
+    assert s.timeline_dock.isVisible() and s.stream_dock.isVisible()
+    texts = [a.text() for a in window.menus["File"].actions()]
+    for t in ("Open &sequence (.fap, .fba)…", "Save sequence as .&fap…", "Save sequence as &bitstream (.fba)…",
+              "&Export video / PNG frames…"):
+        assert t in texts
+    assert texts.index("&Export video / PNG frames…") < texts.index("&Quit")
+    assert window.file_openers[".fap"] == s.open_sequence and ".fba" in window.file_openers
+
+
+def test_open_fap_shows_its_frames_in_the_pose(window, fixture_fap):
+    seq = read_fap(fixture_fap)
+    assert window.open_file(str(fixture_fap))
+    doc = window.sequence.doc
+    assert doc.length == len(seq) and doc.fps == float(seq.fps)
+    window.sequence.timeline.frame_spin.setValue(40)
+    held = seq.held()
+    assert np.array_equal(window.pose.values[2:], held.values[40, 2:])
+    assert "108 frames at 25 fps" in window.sequence.timeline.count_label.text()
+
+
+def test_save_as_fap_round_trips(window, fixture_fap, tmp_path):
+    window.open_file(str(fixture_fap))
+    out = tmp_path / "out.fap"
+    assert window.sequence.save_fap(out)
+    assert read_fap(out).equals(read_fap(fixture_fap))
+
+
+def test_drag_and_drop_opens_a_sequence(window, fixture_fap, qtbot):
+    md = QMimeData()
+    md.setUrls([QUrl.fromLocalFile(str(fixture_fap))])
+    pos = QPointF(200, 200)
+    enter = QDragEnterEvent(pos, Qt.DropAction.CopyAction, md, Qt.MouseButton.LeftButton,
+                            Qt.KeyboardModifier.NoModifier)
+    QApplication.sendEvent(window, enter)
+    assert enter.isAccepted()
+    drop = QDropEvent(pos, Qt.DropAction.CopyAction, md, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier)
+    QApplication.sendEvent(window, drop)
+    qtbot.waitUntil(lambda: window.sequence.doc.source == str(fixture_fap), timeout=3000)
+    assert window.sequence.doc.length == 108
+
+
+def test_drop_of_an_unknown_file_is_refused(window, tmp_path):
+    p = tmp_path / "notes.txt"
+    p.write_text("hello")
+    md = QMimeData()
+    md.setUrls([QUrl.fromLocalFile(str(p))])
+    enter = QDragEnterEvent(QPointF(10, 10), Qt.DropAction.CopyAction, md, Qt.MouseButton.LeftButton,
+                            Qt.KeyboardModifier.NoModifier)
+    enter.ignore()
+    QApplication.sendEvent(window, enter)
+    assert not enter.isAccepted()
+
+
+def test_a_broken_fap_file_reports_file_and_line(window, tmp_path, monkeypatch):
+    bad = tmp_path / "bad.fap"
+    bad.write_text("2.1 x 25 1\n0 0 1\n")
+    errors = []
+    monkeypatch.setattr(window, "error", errors.append)
+    assert not window.open_file(str(bad))
+    assert errors and f"{bad}:2" in errors[0]
+
+
+def test_timeline_edits_are_undoable_and_saved_in_the_project(window, tmp_path, monkeypatch):
+    import editor.window
+    from editor.scene import Scene
+
+    monkeypatch.setattr(editor.window, "load_scene", lambda *a: Scene(small_face()))
+    tl = window.sequence.timeline
+    window.edit("fap:3", 300)
+    tl.record_key()
+    tl.frame_spin.setValue(10)
+    window.edit("fap:3", 700)
+    tl.record_key()
+    assert window.is_modified()
+    tl.frame_spin.setValue(5)
+    assert window.pose.values[JAW] == 500
+    proj = tmp_path / "p.fbaproj"
+    assert window.save_project_to(proj)
+    window.undo_stack.undo()  # the second key
+    assert window.sequence.doc.track.frames == [0]
+    assert window.open_project(str(proj))
+    assert window.sequence.doc.track.frames == [0, 10]
+    assert window.sequence.doc.frame(5)[0][JAW] == 500
+    assert not window.is_modified()
+
+
+@needs_bitstream
+def test_fap_to_fba_and_back_within_the_quantiser_bound(window, fixture_fap, tmp_path):
+    from editor.stream_model import EncodeOptions
+
+    seq = read_fap(fixture_fap)
+    window.open_file(str(fixture_fap))
+    out = tmp_path / "joy.fba"
+    quant = 4
+    preview = window.sequence.save_bitstream(out, EncodeOptions(quant=quant))
+    assert preview is not None and out.stat().st_size == preview.n_bytes
+    assert window.open_file(str(out))
+    doc = window.sequence.doc
+    assert doc.length == len(seq) and doc.fps == float(seq.fps)
+    back = doc.sequence().held().values
+    ref = seq.held().values
+    active = seq.mask.any(axis=0)
+    active[:2] = False
+    err = np.abs(back - ref)[:, active]
+    assert np.all(err <= (QP * quant / 2)[active] + 1e-9)
+    assert preview.max_error == err.max()
+    assert window.sequence.stream_panel.summary is not None
+    assert window.sequence.stream_panel.summary.frames == len(seq)
