@@ -69,33 +69,37 @@ class Scene:
 
 def load_scene(face_path: "str | os.PathLike[str] | None" = None, rig_path: "str | os.PathLike[str] | None" = None,
                library_path: "str | os.PathLike[str] | None" = None) -> Scene:
-    """The default face (or the one at face_path), the default rig for it (or rig_path), its deformer and library."""
+    """A face (default: the default head), its rig (default: the committed rig for the default face, or
+    one built for another face from the default rig as template), its deformer and the library."""
     from muscles.face import load_face
+    from muscles.rig import build_rig, default_rig, load_rig
 
     face = load_face(face_path)
-    scene = Scene(face)
-    try:
-        from muscles import rig as rig_mod
-
-        scene.rig = rig_mod.load_rig(rig_path) if rig_path else _default_rig(rig_mod, face)
-    except ImportError as e:
-        scene.missing.append(f"muscles.rig ({e})")
-    if scene.rig is not None:
-        try:
-            scene.rebuild_deformer()
-        except ImportError as e:
-            scene.missing.append(f"muscles.deform ({e})")
-    try:
-        from muscles import resolve as resolve_mod
-
-        scene.library = resolve_mod.load_library(library_path) if library_path else resolve_mod.default_library()
-    except ImportError as e:
-        scene.missing.append(f"muscles.resolve ({e})")
+    if rig_path is not None:
+        rig = load_rig(rig_path)
+    elif face_path is None:
+        rig = default_rig()
+    else:
+        rig = build_rig(face, template=default_rig(), face_ref=str(face_path))
+    check_rig_fits(face, rig, str(rig_path or "rig"))
+    scene = Scene(face, rig)
+    scene.rebuild_deformer()
+    scene.library = _load_library(library_path, scene.missing)
     return scene
 
 
-def _default_rig(rig_mod, face):
+def check_rig_fits(face, rig, where: str) -> None:
+    """A rig made for another mesh would move the wrong vertices: refuse it with both counts."""
+    if rig.n_vertices != face.n_vertices:
+        raise ValueError(f"{where}: rig is for a face of {rig.n_vertices} vertices, this face has {face.n_vertices}")
+
+
+def _load_library(path, missing: list[str]):
     try:
-        return rig_mod.default_rig(face)
-    except TypeError:
-        return rig_mod.default_rig()
+        from muscles import resolve as resolve_mod
+    except ImportError as e:
+        missing.append(f"muscles.resolve ({e}): viseme and expression are not applied")
+        return None
+    if path is not None:
+        return resolve_mod.load_library(path)
+    return resolve_mod.default_library()

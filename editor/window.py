@@ -26,17 +26,22 @@ from PySide6.QtWidgets import (
     QLabel,
     QMainWindow,
     QMessageBox,
+    QScrollArea,
 )
 
+from codec.errors import FbaError
 from codec.faps import FAPS
 from codec.fdp import feature_point
-from editor.commands import DragTracker, PoseCommand
+from editor.commands import DragTracker, PoseCommand, ValueCommand
 from editor.fap_filter import faps_of_feature_point
 from editor.fap_panel import FapPanel
 from editor.highlevel_panel import HighLevelPanel
+from editor.muscle_panel import MusclePanel
+from editor.overlays import KINDS, Overlays
 from editor.pose import PoseModel, PoseState
 from editor.project import SUFFIX, Project, ProjectError, load_project
-from editor.scene import Scene, load_scene
+from editor.scene import Scene, check_rig_fits, load_scene
+from editor.tuning import MuscleTuning, TuningError
 from editor.viewport import Viewport
 
 APP_NAME = "FBA Studio"
@@ -73,12 +78,22 @@ class MainWindow(QMainWindow):
         self.file_openers: dict[str, object] = {SUFFIX: self.open_project}
 
         self.viewport = Viewport(self)
+        self.overlays = Overlays(self.viewport)
+        #: what the heat map shows: ("fap", number) or ("muscle", name); the last one selected
+        self.heat_source: tuple[str, object] | None = None
         self.setCentralWidget(self.viewport.widget)
         self.fap_panel = FapPanel()
         self.highlevel_panel = HighLevelPanel()
+        self.muscle_panel = MusclePanel()
+        self.tuning: MuscleTuning | None = None
+        self.selected_muscle: str | None = None
+        self._muscle_ranges: dict[str, dict[str, tuple[float, float]]] = {}
         self.docks: dict[str, QDockWidget] = {}
         self._add_dock("FAPs", self.fap_panel, Qt.DockWidgetArea.LeftDockWidgetArea)
-        self._add_dock("High level", self.highlevel_panel, Qt.DockWidgetArea.RightDockWidgetArea)
+        self._add_dock("High level", self.highlevel_panel, Qt.DockWidgetArea.RightDockWidgetArea, scroll=True)
+        self._add_dock("Muscles", self.muscle_panel, Qt.DockWidgetArea.RightDockWidgetArea, scroll=True)
+        self.tabifyDockWidget(self.docks["High level"], self.docks["Muscles"])
+        self.docks["High level"].raise_()
 
         self.fapu_label = QLabel("")
         self.hover_label = QLabel("")
@@ -90,6 +105,10 @@ class MainWindow(QMainWindow):
             panel.edited.connect(self.edit)
             panel.drag.connect(self._on_drag)
         self.fap_panel.reset.connect(self.reset_faps)
+        self.muscle_panel.selected.connect(self.select_muscle)
+        self.muscle_panel.edited.connect(self.edit_muscle)
+        self.muscle_panel.drag.connect(self._on_drag)
+        self.muscle_panel.rules_edited.connect(self.edit_rules)
         self.fap_panel.mirror_toggled.connect(self._set_mirror)
         self.pose.changed.connect(self.refresh)
         self.undo_stack.cleanChanged.connect(self._update_title)
@@ -115,9 +134,12 @@ class MainWindow(QMainWindow):
 
     def set_face(self, face, rig=None) -> None:
         """Swap in another face (another head, a photo face) with its rig; the pose is kept."""
+        if rig is None:
+            from muscles.rig import build_rig, default_rig
+
+            rig = build_rig(face, template=default_rig())
         scene = Scene(face, rig)
-        if rig is not None:
-            scene.rebuild_deformer()
+        scene.rebuild_deformer()
         if self.scene is not None:
             scene.library = self.scene.library
         self.set_scene(scene)
@@ -135,7 +157,121 @@ class MainWindow(QMainWindow):
         self.refresh()
 
     def on_scene_changed(self) -> None:
-        """Hook for overlays and panels that depend on the face or rig (rebuilt once per scene)."""
+        """Rebuild what depends on the face or rig (overlays, heat map), once per scene."""
+        self.overlays.rebuild(self.scene.face, self.scene.rig)
+        self.tuning = MuscleTuning(self.scene)
+        self.tuning.changed.connect(self._on_muscle_changed)
+        names = self.tuning.names()
+        self._muscle_ranges = {n: self._slider_ranges(n) for n in names}
+        self.muscle_panel.set_muscles(names)
+        self.selected_muscle = None
+        if self.heat_source and self.heat_source[0] == "muscle":
+            self.heat_source = None
+        self._update_heat_map()
+
+    # -- muscles -------------------------------------------------------------------------------
+    def _slider_ranges(self, name: str) -> dict[str, tuple[float, float]]:
+        """Slider spans around the muscle's parameters as loaded (the spin boxes go further)."""
+        t = self.tuning
+        out = {}
+        for p, (_label, low, high) in t.params(name).items():
+            v = t.get(name, p)
+            if p.startswith("centre_"):
+                out[p] = (v - 20.0, v + 20.0)
+            elif p == "angle":
+                out[p] = (-np.pi / 2, np.pi / 2)
+            elif p == "outer_ratio":
+                out[p] = (1.05, max(6.0, 2 * v))
+            else:
+                out[p] = (max(low, 0.1 * v), min(high, 3.0 * v))
+        return out
+
+    def select_muscle(self, name: str | None) -> None:
+        """Select a muscle: its parameters fill the panel, its overlay is highlighted, the heat map shows it."""
+        self.selected_muscle = name
+        self.overlays.select(name)
+        if name:
+            t = self.tuning
+            m = t.muscle(name)
+            params = t.params(name)
+            self.muscle_panel.show_muscle(name, m.kind, m.all_faps(), params, {p: t.get(name, p) for p in params},
+                                          t.rules_text(name), self._muscle_ranges.get(name, {}))
+            self.set_heat_source("muscle", name)
+        else:
+            self.viewport.render()
+
+    def edit_muscle(self, key: str, value) -> None:
+        """Apply a muscle parameter edit (`muscle:<name>:<param>`) through the undo stack."""
+        _, name, param = key.split(":", 2)
+        before = self.tuning.get(name, param)
+        if float(value) == before:
+            return
+
+        def setter(v, name=name, param=param):
+            self.tuning.set(name, param, v)
+
+        try:
+            self.tuning.set(name, param, value)
+        except TuningError as e:
+            self.error(str(e))
+            return
+        # the value is set already: the command's first redo sets the same value again (a no-op)
+        self.undo_stack.push(ValueCommand(setter, before, float(value), f"set {name} {param} = {float(value):g}",
+                                          key, self.drags.token(key)))
+
+    def edit_rules(self, name: str, text: str) -> None:
+        before = self.tuning.rules_text(name)
+        try:
+            self.tuning.set_rules_text(name, text)
+        except TuningError as e:
+            self.error(str(e))
+            return
+        after = self.tuning.rules_text(name)
+        if after != before:
+            self.undo_stack.push(ValueCommand(lambda t, n=name: self.tuning.set_rules_text(n, t), before, after,
+                                              f"set {name} rules", f"rules:{name}", None))
+
+    def _on_muscle_changed(self, name: str) -> None:
+        self.overlays.update_muscle(name)
+        if self.heat_source == ("muscle", name) or (self.heat_source and self.heat_source[0] == "fap"):
+            self._update_heat_map()
+        if name == self.selected_muscle:
+            t = self.tuning
+            self.muscle_panel.show_values({p: t.get(name, p) for p in t.params(name)}, t.rules_text(name))
+        self.refresh()
+
+    # -- overlays and heat map -----------------------------------------------------------------
+    def set_overlay(self, kind: str, on: bool) -> None:
+        """Show or hide an overlay (`feature_points`, `regions`, `ellipses`) or the `heat_map`."""
+        if kind == "heat_map":
+            self.viewport.show_heat_map(on)
+        else:
+            self.overlays.set_visible(kind, on)
+        act = self.actions.get(f"overlay:{kind}")
+        if act is not None and act.isChecked() != bool(on):
+            act.blockSignals(True)
+            act.setChecked(bool(on))
+            act.blockSignals(False)
+        self.viewport.render()
+
+    def set_heat_source(self, kind: str, key) -> None:
+        """Show the weights of a FAP (`"fap", 3`) or a muscle (`"muscle", name`) in the heat map."""
+        self.heat_source = (kind, key)
+        self._update_heat_map()
+        self.viewport.render()
+
+    def heat_weights(self) -> np.ndarray | None:
+        d = self.scene.deformer
+        if d is None or self.heat_source is None:
+            return None
+        kind, key = self.heat_source
+        try:
+            return np.asarray(d.weights(key), dtype=float)
+        except (KeyError, ValueError):
+            return None
+
+    def _update_heat_map(self) -> None:
+        self.viewport.set_weights(self.heat_weights())
 
     # -- edits ---------------------------------------------------------------------------------
     def edit(self, key: str, value) -> None:
@@ -143,6 +279,8 @@ class MainWindow(QMainWindow):
         kind, _, name = key.partition(":")
         if kind == "fap":
             after = self.pose.with_fap(int(name), int(value))
+            if self.heat_source != ("fap", int(name)) and self.viewport.heat_map:
+                self.set_heat_source("fap", int(name))
         elif kind == "viseme":
             after = self.pose.with_viseme(**{name: int(value)})
         elif kind == "expression":
@@ -187,7 +325,8 @@ class MainWindow(QMainWindow):
         self.highlevel_panel.show_pose(state.viseme, state.expression, self.contributions)
 
     def before_render(self, points: np.ndarray) -> None:
-        """Hook for overlays that follow the deformed points (called before the one render)."""
+        """Overlays that follow the deformed points move before the one render."""
+        self.overlays.follow(points)
 
     # -- picking and status --------------------------------------------------------------------
     def feature_point_at(self, vertex: int) -> str | None:
@@ -232,9 +371,14 @@ class MainWindow(QMainWindow):
         self.hover_label.setText(text)
 
     # -- menus ---------------------------------------------------------------------------------
-    def _add_dock(self, title: str, widget, area) -> QDockWidget:
+    def _add_dock(self, title: str, widget, area, scroll: bool = False) -> QDockWidget:
         dock = QDockWidget(title, self)
         dock.setObjectName(f"dock-{title}")
+        if scroll:
+            area_widget = QScrollArea()
+            area_widget.setWidgetResizable(True)
+            area_widget.setWidget(widget)
+            widget = area_widget
         dock.setWidget(widget)
         self.addDockWidget(area, dock)
         self.docks[title] = dock
@@ -261,6 +405,8 @@ class MainWindow(QMainWindow):
         a["save_as"] = self.add_action("File", "Save project &as…", self.save_project_as, QKeySequence("Ctrl+Shift+S"))
         self.menus["File"].addSeparator()
         a["open_face"] = self.add_action("File", "Open &face…", self.open_face_dialog, QKeySequence("Ctrl+Shift+F"))
+        a["load_rig"] = self.add_action("File", "&Load rig…", self.load_rig_dialog)
+        a["save_rig"] = self.add_action("File", "Save r&ig as…", self.save_rig_dialog, QKeySequence("Ctrl+Shift+R"))
         self.menus["File"].addSeparator()
         a["quit"] = self.add_action("File", "&Quit", self.close, QKeySequence.StandardKey.Quit)
         undo = self.undo_stack.createUndoAction(self, "&Undo")
@@ -277,6 +423,13 @@ class MainWindow(QMainWindow):
                                       QKeySequence("Ctrl+L"), checkable=True)
         self.fap_panel.mirror_box.toggled.connect(a["mirror"].setChecked)
         a["front"] = self.add_action("View", "&Front view", self._front_view, QKeySequence("Ctrl+1"))
+        self.menus["View"].addSeparator()
+        titles = {"feature_points": ("Feature &points", "F"), "regions": ("Parallel muscles' &R regions", "R"),
+                  "ellipses": ("Orbicular &ellipses", "E"), "heat_map": ("Weight &heat map", "H")}
+        for kind in (*KINDS, "heat_map"):
+            text, key = titles[kind]
+            a[f"overlay:{kind}"] = self.add_action("View", text, lambda on, k=kind: self.set_overlay(k, on),
+                                                   QKeySequence(f"Ctrl+Shift+{key}"), checkable=True)
         self.menus["View"].addSeparator()
         for dock in self.docks.values():
             self.menus["View"].addAction(dock.toggleViewAction())
@@ -364,7 +517,7 @@ class MainWindow(QMainWindow):
         try:
             project = load_project(path)
             scene = load_scene(project.face, project.rig, project.library)
-        except (ProjectError, ValueError, OSError) as e:
+        except (ProjectError, FbaError, ValueError, OSError) as e:
             self.error(str(e))
             return False
         self.project = project
@@ -384,12 +537,52 @@ class MainWindow(QMainWindow):
     def open_face(self, path: "str | os.PathLike[str]") -> bool:
         try:
             scene = load_scene(path, None, None)
-        except (ValueError, OSError) as e:
+        except (FbaError, ValueError, OSError) as e:
             self.error(str(e))
             return False
         scene.library = self.scene.library
         self.project.face = str(path)
         self.set_scene(scene)
+        return True
+
+    def load_rig_dialog(self) -> None:
+        path, _ = QFileDialog.getOpenFileName(self, "Load rig", "", "Rig (*.json)")
+        if path:
+            self.load_rig(path)
+
+    def load_rig(self, path: "str | os.PathLike[str]") -> bool:
+        """Use a rig file for the current face (it must have been made for a mesh of the same size)."""
+        from muscles.rig import load_rig
+
+        try:
+            rig = load_rig(path)
+            check_rig_fits(self.face, rig, str(path))
+        except (FbaError, ValueError) as e:
+            self.error(str(e))
+            return False
+        scene = Scene(self.face, rig, library=self.scene.library)
+        scene.rebuild_deformer()
+        self.project.rig = str(path)
+        self.undo_stack.clear()
+        self.set_scene(scene)
+        return True
+
+    def save_rig_dialog(self) -> None:
+        path, _ = QFileDialog.getSaveFileName(self, "Save rig", self.project.rig or "", "Rig (*.json)")
+        if path:
+            self.save_rig(path)
+
+    def save_rig(self, path: "str | os.PathLike[str]") -> bool:
+        """Write the (tuned) rig; the project then refers to it."""
+        from muscles.rig import save_rig
+
+        try:
+            save_rig(self.rig, path)
+        except (FbaError, OSError) as e:
+            self.error(f"cannot save rig {path}: {e}")
+            return False
+        self.project.rig = str(path)
+        self.statusBar().showMessage(f"saved rig {path}", 5000)
         return True
 
     def maybe_discard(self) -> bool:

@@ -1,0 +1,78 @@
+"""What the muscle overlays draw, computed from the face and the rig (no Qt, tested headless).
+
+A parallel muscle is drawn as a sphere of radius R at its control point; an orbicular muscle as its
+control ellipse (dn = 1) and its outer ellipse (dn = R, axes a·√R and b·√R, since
+dn = x²/a² + y²/b²), both laid on the face: each curve sample is pushed out along the ellipse
+plane's normal to the front-most face vertex near it, so the curve is not hidden inside the skin.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from muscles.model import ellipse_curve, to_frame
+
+#: how far in front of an ellipse's plane the curve may be laid (mm): the lips, not the nose tip
+MAX_LIFT = 12.0
+#: lift above the skin (mm), so the curve is not z-fighting with it
+SKIN_OFFSET = 0.6
+
+
+@dataclass(frozen=True)
+class MuscleShape:
+    name: str
+    kind: str  # "parallel" or "orbicular"
+    centre: np.ndarray  # (3,) control point (parallel) or ellipse centre (orbicular)
+    radius: float = 0.0  # parallel: R in mm
+    control_curve: np.ndarray | None = None  # orbicular: (n+1, 3) closed polyline, dn = 1
+    outer_curve: np.ndarray | None = None  # orbicular: (n+1, 3), dn = R
+
+
+def muscle_shapes(face, rig, names=None) -> dict[str, MuscleShape]:
+    """Shapes of the rig's muscles (all, or the named ones), in the rig's order, on the neutral face."""
+    points = np.asarray(face.points, dtype=np.float64)
+    wanted = None if names is None else set(names)
+    out: dict[str, MuscleShape] = {}
+    for m in rig.muscles:
+        if wanted is not None and m.name not in wanted:
+            continue
+        if m.kind == "parallel":
+            out[m.name] = MuscleShape(m.name, "parallel", rig.fp_position(m.point, points), float(m.radius))
+        else:
+            centre = np.asarray(m.centre, dtype=np.float64)
+            s = float(np.sqrt(m.outer_ratio))
+            control = ellipse_curve(centre, m.a, m.b, m.angle, m.frame)
+            outer = ellipse_curve(centre, m.a * s, m.b * s, m.angle, m.frame)
+            out[m.name] = MuscleShape(
+                m.name, "orbicular", centre,
+                control_curve=lay_on_surface(control, points, centre, m.frame, m.depth),
+                outer_curve=lay_on_surface(outer, points, centre, m.frame, m.depth),
+            )
+    return out
+
+
+def lay_on_surface(curve: np.ndarray, points: np.ndarray, centre: np.ndarray, frame: np.ndarray,
+                   depth: float) -> np.ndarray:
+    """Move each curve sample along the plane's normal onto the front-most skin near it (plus an offset).
+
+    Candidates are the vertices from `depth` behind the plane to MAX_LIFT in front of it whose projection
+    on the plane lies within a few mm of the sample; a sample with no candidate stays on the plane.
+    """
+    local = to_frame(points, centre, frame)
+    keep = (local[:, 2] >= -max(depth, 1.0)) & (local[:, 2] <= MAX_LIFT)
+    if not keep.any():
+        return curve.copy()
+    cand = local[keep]
+    tree = cKDTree(cand[:, :2])
+    c_local = to_frame(curve, centre, frame)
+    radius = max(1.5, 0.04 * float(np.ptp(c_local[:, :2], axis=0).max()))
+    out = curve.copy()
+    normal = np.asarray(frame, dtype=np.float64)[2]
+    for i, nb in enumerate(tree.query_ball_point(c_local[:, :2], r=radius)):
+        if nb:
+            lift = float(cand[nb, 2].max()) + SKIN_OFFSET
+            out[i] = curve[i] + normal * (lift - c_local[i, 2])
+    return out

@@ -1,0 +1,82 @@
+"""Benchmark: the real editor window under Xvfb, 1280x800, default face.
+
+Prints the time from process start to the first rendered frame, and the median and p95 time from a
+slider value change to the rendered frame (the slider's valueChanged runs the whole path: undo
+command, pose model, resolve, deform, write points, render; `WaitForCompletion` makes sure the GL
+work is finished before the clock stops). Targets (2 cores, software GL): start <= 4 s,
+median <= 33 ms, p95 <= 50 ms.
+
+    xvfb-run -a -s "-screen 0 1920x1080x24" python tests/benchmarks/bench_editor.py [--frames 200]
+"""
+
+from __future__ import annotations
+
+import time
+
+T_START = time.perf_counter()
+
+import argparse  # noqa: E402
+import tempfile  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--frames", type=int, default=200)
+    ap.add_argument("--fap", default="open_jaw", help="the FAP whose slider is moved")
+    ap.add_argument("--overlays", action="store_true", help="with feature-point, R and ellipse overlays on")
+    args = ap.parse_args()
+
+    from PySide6.QtCore import QSettings
+
+    from codec.faps import fap
+    from editor.window import MainWindow, application
+
+    app = application()
+    settings = QSettings(str(Path(tempfile.mkdtemp()) / "bench.ini"), QSettings.Format.IniFormat)
+    w = MainWindow(settings=settings)
+    w.prompt_unsaved = False
+    w.resize(1280, 800)
+    w.show()
+    app.processEvents()
+    w.viewport.render()
+    w.viewport.plotter.render_window.WaitForCompletion()
+    t_first = time.perf_counter() - T_START
+
+    if args.overlays:
+        for kind in ("feature_points", "regions", "ellipses"):
+            w.set_overlay(kind, True)
+    f = fap(args.fap)
+    slider = w.fap_panel.rows[f.number].slider
+    lo, hi = slider.minimum(), slider.maximum()
+    values = np.round(lo + (hi - lo) * (0.5 + 0.5 * np.sin(np.linspace(0, 6 * np.pi, args.frames)))).astype(int)
+    values[values == slider.value()] += 1
+    rw = w.viewport.plotter.render_window
+    times = []
+    n0 = w.viewport.render_count
+    slider.sliderPressed.emit()
+    for v in values:
+        t0 = time.perf_counter()
+        slider.setValue(int(v))
+        rw.WaitForCompletion()
+        times.append(time.perf_counter() - t0)
+        app.processEvents()
+    slider.sliderReleased.emit()
+    rendered = w.viewport.render_count - n0
+    ms = np.array(times) * 1000
+    size = w.viewport.plotter.size()
+    print(f"window {w.width()}x{w.height()}, viewport {size.width()}x{size.height()}, "
+          f"{w.face.n_vertices} vertices, multisamples {rw.GetMultiSamples()}, "
+          f"overlays {'on' if args.overlays else 'off'}")
+    print(f"start to first frame: {t_first:.2f} s (target <= 4 s)")
+    print(f"slider change to rendered frame over {len(ms)} changes ({rendered} renders): "
+          f"median {np.median(ms):.1f} ms, p95 {np.percentile(ms, 95):.1f} ms, max {ms.max():.1f} ms "
+          "(targets: median <= 33 ms, p95 <= 50 ms)")
+    print(f"undo steps for the whole drag: {w.undo_stack.count()}")
+    w.close()
+
+
+if __name__ == "__main__":
+    main()
