@@ -1,0 +1,426 @@
+"""FAPs in, vertex positions out: the muscle model as a sparse linear map plus the rigid rotations.
+
+A frame is ``neutral + M @ fap`` with ``M`` a (3N × 68) sparse matrix whose column k holds, for every vertex
+the FAP's muscle reaches, ``weight × FAPU_k × direction_k`` (weights come from the neutral face only), then:
+
+* the eyelids keep their distance to the eyeball's centre as they move, so a closing lid slides over the
+  eye instead of cutting through it (a z correction on the few lid vertices);
+* the eyes turn rigidly about their pivots (FAPs 23–26, after thrust 27/28 and pupil dilation 29/30, which
+  are linear columns of M);
+* the head turns rigidly about 7.1 (FAPs 48–50), fading out down the neck.
+
+Changing a muscle's parameters recomputes that muscle's weights only (`update_muscle`); assembling M from the
+cached per-muscle weights is a single sparse construction. See docs/muscles.md for the rules.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
+
+from codec.faps import DIRECTION, FAPS, N_FAPS, fap
+from muscles.model import ellipse_distance, hat_weights, orbicular_falloff, parallel_falloff, rotation_2d, to_frame
+from muscles.rig import OrbicularMuscle, ParallelMuscle, Rig, RigError
+
+EYE_ROTATION_FAPS = {"eye_l": (23, 25), "eye_r": (24, 26)}  # (yaw, pitch)
+EYE_THRUST_FAPS = {"eye_l": 27, "eye_r": 28}
+PUPIL_FAPS = {"eye_l": 29, "eye_r": 30}
+HEAD_FAPS = (48, 49, 50)  # pitch, yaw, roll
+TONGUE_ROLL = 47
+LID_FAPS = {"eye_l": (19, 21, 41), "eye_r": (20, 22, 42)}  # FAPs that move a lid (41/42 lift the cheek under it)
+#: The FAP that fixes each weight's point of reference: the weight there must be 1 (the key invariant).
+WEIGHT_TOLERANCE = 0.02
+
+
+@dataclass
+class _Contribution:
+    """One muscle's weights for one FAP: vertex ids and weights in [0, 1]."""
+
+    fap: int
+    idx: np.ndarray
+    w: np.ndarray
+
+
+def _rot_x(t: float) -> np.ndarray:
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def _rot_y(t: float) -> np.ndarray:
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[c, 0, s], [0, 1.0, 0], [-s, 0, c]])
+
+
+def _rot_z(t: float) -> np.ndarray:
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+
+
+def eye_rotation(yaw: float, pitch: float) -> np.ndarray:
+    """Eyeball rotation: positive yaw turns the gaze to the face's left (+x), positive pitch turns it down."""
+    return _rot_y(yaw) @ _rot_x(pitch)
+
+
+def head_rotation(pitch: float, yaw: float, roll: float) -> np.ndarray:
+    """Head rotation (yaw · pitch · roll): pitch down, yaw to the face's left, roll towards its right shoulder.
+
+    The sign conventions follow the FAP table's "+dir" column (codec/faps.py); the order of composition is
+    this project's choice (UNVERIFIED against the standard, which the public sources do not settle).
+    """
+    return _rot_y(yaw) @ _rot_x(pitch) @ _rot_z(roll)
+
+
+def _point_polyline_distance(p: np.ndarray, line: np.ndarray) -> np.ndarray:
+    """Distance (N,) from points to a 3-D polyline (K,3)."""
+    if len(line) == 1:
+        return np.linalg.norm(p - line[0], axis=1)
+    best = np.full(len(p), np.inf)
+    for a, b in zip(line[:-1], line[1:]):
+        ab = b - a
+        t = np.clip(((p - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+        best = np.minimum(best, np.linalg.norm(p - (a + t[:, None] * ab), axis=1))
+    return best
+
+
+class Deformer:
+    """Deforms one face with one rig. ``deform(fap68)`` returns new (N,3) positions; the neutral face is kept."""
+
+    def __init__(self, face, rig: Rig) -> None:
+        if rig.n_vertices != face.n_vertices:
+            raise RigError(
+                f"rig for face {rig.face!r} has {rig.n_vertices} vertices, face {face.name!r} has {face.n_vertices}"
+            )
+        self.face = face
+        self.rig = rig
+        self.points0 = np.ascontiguousarray(face.points, dtype=np.float64)
+        self.n = len(self.points0)
+        self.unit = rig.fapu.per_fap()
+        self._masks: dict[str, np.ndarray] = {}
+        self._contrib: dict[str, list[_Contribution]] = {}
+        self._special: list[_Contribution] = []  # linear columns that are no muscle's: thrust, pupils, tongue roll
+        self._special_vec: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # fap -> (idx, (k,3) vectors per unit)
+        for m in rig.muscles:
+            self._contrib[m.name] = []
+        self._build_families()
+        for m in rig.muscles:
+            self._contrib[m.name] = self._muscle_weights(m)
+        self._build_rigid()
+        self._assemble()
+        self._check_support()
+
+    # ------------------------------------------------------------------------------------------ groups
+    def mask(self, group: str) -> np.ndarray:
+        """Boolean (N,) membership of a rig group (empty when the rig has no such group)."""
+        if group not in self._masks:
+            m = np.zeros(self.n, dtype=bool)
+            if group in self.rig.groups:
+                m[self.rig.groups[group]] = True
+            self._masks[group] = m
+        return self._masks[group]
+
+    def _rule_factor(self, rules, idx: np.ndarray) -> np.ndarray:
+        f = np.ones(len(idx))
+        if rules.only:
+            keep = np.zeros(len(idx), dtype=bool)
+            for g in rules.only:
+                keep |= self.mask(g)[idx]
+            f[~keep] = 0.0
+        for g in rules.exclude:
+            f[self.mask(g)[idx]] = 0.0
+        for g, a in rules.attenuate.items():
+            f[self.mask(g)[idx]] *= a
+        return f
+
+    # ------------------------------------------------------------------------------------------ muscles
+    def _build_families(self) -> None:
+        """Families of parallel muscles (a brow's three points) share out along their line of points."""
+        self._family_axis: dict[str, tuple[np.ndarray, np.ndarray, dict[str, float]]] = {}
+        fams: dict[str, list[ParallelMuscle]] = {}
+        for m in self.rig.muscles:
+            if isinstance(m, ParallelMuscle) and m.family:
+                fams.setdefault(m.family, []).append(m)
+        for fam, ms in fams.items():
+            if len(ms) < 2:
+                continue
+            pts = np.array([self.rig.fp_position(m.point, self.points0) for m in ms])
+            mean = pts.mean(axis=0)
+            axis = np.linalg.svd(pts - mean)[2][0]
+            self._family_axis[fam] = (mean, axis, {m.name: float((p - mean) @ axis) for m, p in zip(ms, pts)})
+
+    def _muscle_weights(self, m) -> list[_Contribution]:
+        if isinstance(m, ParallelMuscle):
+            return self._parallel_weights(m)
+        return self._orbicular_weights(m)
+
+    def _parallel_weights(self, m: ParallelMuscle) -> list[_Contribution]:
+        p = self.points0
+        if m.rules.follow:
+            follow = np.zeros(self.n, dtype=bool)
+            for g in m.rules.follow:
+                follow |= self.mask(g)
+            if follow.any():
+                tree = cKDTree(p[follow])
+                dist, _ = tree.query(p, distance_upper_bound=m.radius)
+                dist[follow] = 0.0
+            else:
+                dist = np.linalg.norm(p - self.rig.fp_position(m.point, p), axis=1)
+        else:
+            dist = np.linalg.norm(p - self.rig.fp_position(m.point, p), axis=1)
+        idx = np.nonzero(dist < m.radius)[0]
+        w = parallel_falloff(dist[idx], m.radius) * self._rule_factor(m.rules, idx)
+        if m.family in self._family_axis:
+            mean, axis, knots = self._family_axis[m.family]
+            names = list(knots)
+            h = hat_weights((p[idx] - mean) @ axis, np.array([knots[k] for k in names]))
+            w = w * h[names.index(m.name)]
+        keep = w > 1e-9
+        idx, w = idx[keep], w[keep]
+        return [_Contribution(f, idx, w) for f in m.faps]
+
+    def orbicular_coordinates(self, m: OrbicularMuscle) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Each vertex's (x, y) in the muscle's ellipse frame and its depth along the normal."""
+        local = to_frame(self.points0, m.centre, m.frame)
+        xy = local[:, :2] @ rotation_2d(m.angle)
+        return xy[:, 0], xy[:, 1], local[:, 2]
+
+    def _orbicular_weights(self, m: OrbicularMuscle) -> list[_Contribution]:
+        p = self.points0
+        x, y, depth = self.orbicular_coordinates(m)
+        dn = ellipse_distance(x, y, m.a, m.b)
+        ctl_ids = [self.rig.feature_points[c.point] for c in m.controls + m.inner]
+        front = min(0.0, float(depth[ctl_ids].min()))  # depth falloff starts behind the deepest control point
+        wdepth = parallel_falloff(np.maximum(0.0, front - depth), m.depth)
+        blend = self.mask(m.blend_group) if m.blend_group else np.zeros(self.n, dtype=bool)
+        inner_grp = np.zeros(self.n, dtype=bool)
+        for g in m.inner_groups:
+            inner_grp |= self.mask(g)
+        side = np.ones(self.n, dtype=bool)
+        if m.half != "all":
+            side = y >= 0 if m.half == "upper" else y < 0
+            if m.half_group:
+                side = side | self.mask(m.half_group)
+        reach = ((dn <= m.outer_ratio) | blend | inner_grp) & side & (wdepth > 0)
+        idx = np.nonzero(reach)[0]
+        base = wdepth[idx] * self._rule_factor(m.rules, idx)
+        s = np.clip(x[idx] / m.a, -1.0, 1.0)
+
+        def s_of(points: list[str]) -> np.ndarray:
+            return np.array([np.clip(x[self.rig.feature_points[q]] / m.a, -1.0, 1.0) for q in points])
+
+        lam = np.where(inner_grp[idx], 0.0, 1.0)
+        if m.inner:
+            b_idx = np.nonzero(blend[idx])[0]
+            if len(b_idx):
+                order_in = np.argsort(s_of([c.point for c in m.inner]))
+                order_out = np.argsort(s_of([c.point for c in m.controls]))
+                line_in = np.array([self.rig.fp_position(m.inner[i].point, p) for i in order_in])
+                line_out = np.array([self.rig.fp_position(m.controls[i].point, p) for i in order_out])
+                q = p[idx[b_idx]]
+                d_in = _point_polyline_distance(q, line_in)
+                d_out = _point_polyline_distance(q, line_out)
+                lam[b_idx] = d_in / np.maximum(d_in + d_out, 1e-12)
+        radial = np.where(blend[idx] | inner_grp[idx], 1.0, orbicular_falloff(np.minimum(dn[idx], m.outer_ratio),
+                                                                                 m.outer_ratio))  # fmt: skip
+        out: list[_Contribution] = []
+        for controls, share in ((m.controls, lam * radial), (m.inner, 1.0 - lam)):
+            if not controls or not any(c.faps for c in controls):
+                continue
+            hats = hat_weights(s, s_of([c.point for c in controls]))
+            for c, h in zip(controls, hats):
+                w = base * share * h
+                keep = w > 1e-9
+                for f in c.faps:
+                    out.append(_Contribution(f, idx[keep], w[keep]))
+        return out
+
+    # ------------------------------------------------------------------------------------------ rigid parts
+    def _build_rigid(self) -> None:
+        p = self.points0
+        self._eyes: dict[str, dict] = {}
+        for key, eye in self.rig.eyes.items():
+            ids = np.unique(np.concatenate([self.rig.groups[g] for g in eye.groups]))
+            pupil = self.rig.groups[eye.pupil_group]
+            fp = "3.5" if key == "eye_l" else "3.6"
+            centre = self.rig.fp_position(fp, p) if fp in self.rig.feature_points else p[pupil].mean(axis=0)
+            axis = centre - eye.pivot
+            axis = axis / np.linalg.norm(axis)
+            rel = p[pupil] - eye.pivot
+            radial = rel - np.outer(rel @ axis, axis)
+            rmax = float(np.linalg.norm(radial, axis=1).max()) or 1.0
+            # dilation: the pupil's diameter grows by value × IRISD (its radius by half that)
+            self._special_vec[PUPIL_FAPS[key]] = (pupil, radial / rmax * 0.5)
+            self._special_vec[EYE_THRUST_FAPS[key]] = (ids, np.tile([0.0, 0.0, 1.0], (len(ids), 1)))
+            lids = np.unique(np.concatenate([self.rig.groups[g] for g in eye.lid_groups])) if eye.lid_groups else (
+                np.zeros(0, dtype=np.int64))
+            lid_front = lids[p[lids, 2] > eye.pivot[2]] if len(lids) else lids
+            r2 = np.sum((p[lid_front] - eye.pivot) ** 2, axis=1)
+            self._eyes[key] = {"ids": ids, "pivot": eye.pivot, "lids": lid_front, "r2": r2}
+        self._tongue_ok = False
+        if self.rig.tongue_group and "6.3" in self.rig.feature_points:
+            t = self.rig.groups[self.rig.tongue_group]
+            xmid = self.rig.fp_position("6.1", p)[0] if "6.1" in self.rig.feature_points else p[t, 0].mean()
+            vec = np.zeros((len(t), 3))
+            vec[:, 1] = np.abs(p[t, 0] - xmid)  # mm per radian: the borders rise, the midline stays
+            self._special_vec[TONGUE_ROLL] = (t, vec)
+            self._tongue_ok = True
+        self._head = None
+        if self.rig.head is not None:
+            h = self.rig.head
+            w = np.ones(self.n)
+            if h.neck_group:
+                neck = self.mask(h.neck_group)
+                if neck.any() and (~neck).any():
+                    dist, _ = cKDTree(p[~neck]).query(p[neck])
+                    w[neck] = parallel_falloff(dist, h.neck_falloff)
+            full = np.nonzero(w >= 1.0 - 1e-12)[0]
+            part = np.nonzero((w > 1e-9) & (w < 1.0 - 1e-12))[0]
+            self._head = {"pivot": h.pivot, "w": w, "full": full, "part": part}
+
+    # ------------------------------------------------------------------------------------------ assembly
+    def _assemble(self) -> None:
+        rows, cols, vals = [], [], []
+        for contribs in self._contrib.values():
+            for c in contribs:
+                d = DIRECTION[c.fap - 1] * self.unit[c.fap - 1]
+                for axis in np.nonzero(d)[0]:
+                    rows.append(3 * c.idx + axis)
+                    cols.append(np.full(len(c.idx), c.fap - 1))
+                    vals.append(c.w * d[axis])
+        for f, (idx, vec) in self._special_vec.items():
+            u = self.unit[f - 1]
+            for axis in range(3):
+                nz = vec[:, axis] != 0
+                rows.append(3 * idx[nz] + axis)
+                cols.append(np.full(int(nz.sum()), f - 1))
+                vals.append(vec[nz, axis] * u)
+        r = np.concatenate(rows) if rows else np.zeros(0, np.int64)
+        c = np.concatenate(cols) if cols else np.zeros(0, np.int64)
+        v = np.concatenate(vals) if vals else np.zeros(0)
+        self.matrix = sp.csc_matrix((v, (r, c)), shape=(3 * self.n, N_FAPS))
+        self.matrix.sum_duplicates()
+
+    def update_muscle(self, name: str) -> None:
+        """Recompute one muscle's weights after its parameters changed (its family too), then reassemble M."""
+        m = self.rig.muscle(name)
+        names = [name]
+        if isinstance(m, ParallelMuscle) and m.family:
+            names = [x.name for x in self.rig.muscles if isinstance(x, ParallelMuscle) and x.family == m.family]
+            self._build_families()
+        for nm in names:
+            self._contrib[nm] = self._muscle_weights(self.rig.muscle(nm))
+        self._assemble()
+        self._check_support()
+
+    # ------------------------------------------------------------------------------------------ queries
+    def weights(self, key: "str | int") -> np.ndarray:
+        """Per-vertex weight (N,) in [0, 1] of a muscle (by name) or of a FAP (by number or name), for heat maps."""
+        out = np.zeros(self.n)
+        if isinstance(key, str) and key in self._contrib:
+            for c in self._contrib[key]:
+                out[c.idx] = np.maximum(out[c.idx], c.w)
+            return out
+        number = fap(key).number
+        for contribs in self._contrib.values():
+            for c in contribs:
+                if c.fap == number:
+                    out[c.idx] += c.w
+        if number in self._special_vec:
+            idx, vec = self._special_vec[number]
+            mag = np.linalg.norm(vec, axis=1)
+            out[idx] = mag / (mag.max() or 1.0)
+        for key_eye, (yaw, pitch) in EYE_ROTATION_FAPS.items():
+            if number in (yaw, pitch) and key_eye in self._eyes:
+                out[self._eyes[key_eye]["ids"]] = 1.0
+        if number in HEAD_FAPS and self._head is not None:
+            out[:] = self._head["w"]
+        return np.clip(out, 0.0, 1.0)
+
+    def _check_support(self) -> None:
+        sup: set[int] = set()
+        why: dict[int, str] = {}
+        driven: dict[int, np.ndarray] = {}
+        for contribs in self._contrib.values():
+            for c in contribs:
+                acc = driven.setdefault(c.fap, np.zeros(self.n))
+                acc[c.idx] += c.w
+        has_vertex = self.rig.feature_points
+        for f in FAPS[2:]:
+            n = f.number
+            fp = f.feature_point
+            if n in HEAD_FAPS:
+                ok = self._head is not None
+                reason = "the rig has no head pivot (feature point 7.1)"
+            elif any(n in v for v in EYE_ROTATION_FAPS.values()) or n in EYE_THRUST_FAPS.values():
+                key = "eye_l" if n in (23, 25, 27) else "eye_r"
+                ok = key in self._eyes
+                reason = f"the face has no rigid {key.replace('_', ' ')} (eyeball, iris and pupil groups, pivot)"
+            elif n in PUPIL_FAPS.values():
+                ok = n in self._special_vec
+                reason = "the face has no pupil group"
+            elif n == TONGUE_ROLL:
+                ok = self._tongue_ok
+                reason = "the face has no tongue with its border 6.3"
+            elif fp not in has_vertex:
+                ok, reason = False, f"feature point {fp} has no vertex on this face"
+            elif n not in driven:
+                ok, reason = False, "no muscle of the rig drives it"
+            else:
+                w = driven[n][has_vertex[fp]]
+                ok = abs(w - 1.0) <= WEIGHT_TOLERANCE
+                reason = f"its muscles move feature point {fp} by {w:.0%} of the FAP, not 100%"
+            if ok:
+                sup.add(n)
+            else:
+                why[n] = reason
+        self.supported_faps: frozenset[int] = frozenset(sup)
+        self.unsupported_faps: dict[int, str] = why
+
+    # ------------------------------------------------------------------------------------------ the frame
+    def displacement(self, faps: np.ndarray) -> np.ndarray:
+        """The linear part only: (N,3) displacements of M @ faps."""
+        return (self.matrix @ faps).reshape(self.n, 3)
+
+    def deform(self, faps: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Vertex positions (N,3) float64 for a length-68 FAP vector in FAPU (indices 0, 1 are ignored)."""
+        f = np.asarray(faps, dtype=np.float64)
+        if f.shape != (N_FAPS,):
+            raise ValueError(f"a FAP vector has {N_FAPS} values, got shape {f.shape}")
+        f = f.copy()
+        f[:2] = 0.0
+        pts = self.points0 + (self.matrix @ f).reshape(self.n, 3)
+        if out is not None:
+            out[...] = pts
+            pts = out
+        au = self.unit  # rotations: the unit of FAPs 23-26 and 48-50 is AU in radians
+        for key, e in self._eyes.items():
+            if any(f[n - 1] for n in LID_FAPS[key]) and len(e["lids"]):
+                lid = e["lids"]
+                rel = pts[lid] - e["pivot"]
+                rad = e["r2"] - rel[:, 0] ** 2 - rel[:, 1] ** 2
+                ok = rad > 0
+                pts[lid[ok], 2] = e["pivot"][2] + np.sqrt(rad[ok])
+            yaw, pitch = (f[n - 1] * au[n - 1] for n in EYE_ROTATION_FAPS[key])
+            if yaw or pitch:
+                pivot = e["pivot"] + np.array([0.0, 0.0, f[EYE_THRUST_FAPS[key] - 1] * au[EYE_THRUST_FAPS[key] - 1]])
+                ids = e["ids"]
+                pts[ids] = pivot + (pts[ids] - pivot) @ eye_rotation(yaw, pitch).T
+        if self._head is not None:
+            pitch, yaw, roll = (f[n - 1] * au[n - 1] for n in HEAD_FAPS)
+            if pitch or yaw or roll:
+                h = self._head
+                R = head_rotation(pitch, yaw, roll)
+                c = h["pivot"]
+                full = h["full"]
+                pts[full] = c + (pts[full] - c) @ R.T
+                part = h["part"]
+                if len(part):
+                    rv = Rotation.from_matrix(R).as_rotvec()
+                    pts[part] = c + Rotation.from_rotvec(h["w"][part, None] * rv).apply(pts[part] - c)
+        return pts
+
+    def feature_point_positions(self, pts: np.ndarray) -> dict[str, np.ndarray]:
+        return {k: pts[v] for k, v in self.rig.feature_points.items()}

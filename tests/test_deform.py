@@ -1,0 +1,299 @@
+"""The deformer: the key invariant for every supported FAP, the knowledge rules, rotations, rebuilds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from codec.faps import FAPS, fap
+from muscles.deform import Deformer
+from muscles.face import DEFAULT_FACE_PATH
+from muscles.rig import build_rig
+from muscles.rig_synthetic import synthetic_face
+
+
+def _faces():
+    params = [pytest.param("synthetic", id="synthetic")]
+    marks = [] if DEFAULT_FACE_PATH.exists() else [pytest.mark.skip(reason="default face not generated yet")]
+    params.append(pytest.param("default", id="default", marks=marks))
+    return params
+
+
+_CACHE: dict[str, tuple] = {}
+
+
+def _setup(kind: str):
+    if kind not in _CACHE:
+        if kind == "synthetic":
+            face = synthetic_face()
+        else:
+            from muscles.face import load_face
+
+            face = load_face()
+        rig = build_rig(face)
+        _CACHE[kind] = (face, rig, Deformer(face, rig))
+    return _CACHE[kind]
+
+
+@pytest.fixture(params=_faces())
+def setup(request):
+    return _setup(request.param)
+
+
+def vec(**values) -> np.ndarray:
+    v = np.zeros(68)
+    for name, x in values.items():
+        v[fap(name).index] = x
+    return v
+
+
+def moved(face, pts, group: str, tol: float = 1e-9) -> float:
+    ids = face.groups[group]
+    return float(np.abs(pts[ids] - face.points[ids]).max()) if len(ids) else 0.0
+
+
+LIDS = {19, 20, 21, 22}
+SPECIAL = {27, 28, 29, 30}
+
+
+def test_every_low_level_fap_is_supported_or_says_why(setup):
+    face, rig, d = setup
+    for f in FAPS[2:]:
+        assert (f.number in d.supported_faps) != (f.number in d.unsupported_faps)
+    for n, why in d.unsupported_faps.items():
+        assert isinstance(why, str) and len(why) > 10, (n, why)
+
+
+def test_key_invariant_for_every_supported_translation_fap(setup):
+    """A FAP value v moves its own feature point by v × FAPU × direction, within 2%."""
+    face, rig, d = setup
+    checked = 0
+    for f in FAPS[2:]:
+        if f.number not in d.supported_faps or f.is_rotation or f.number in SPECIAL:
+            continue
+        for sign in (1, -1) if f.bidirectional else (1,):
+            v = np.zeros(68)
+            val = sign * 0.3 * f.max_value
+            v[f.index] = val
+            pts = d.deform(v)
+            vid = rig.feature_points[f.feature_point]
+            disp = pts[vid] - face.points[vid]
+            want = val * rig.fapu[f.unit] * f.direction
+            if f.number in LIDS:  # the lid slides over the eyeball: its depth follows the sphere by design
+                assert abs(disp[1] - want[1]) <= 0.02 * abs(want[1]), f.name
+                assert abs(disp[0]) <= 0.02 * abs(want[1]), f.name
+            else:
+                assert np.linalg.norm(disp - want) <= 0.02 * np.linalg.norm(want), (f.name, disp, want)
+            checked += 1
+    assert checked >= 40
+
+
+def test_eyeball_rotations_turn_the_gaze_by_the_fap_angle(setup):
+    face, rig, d = setup
+    for name, key, fp, axis, sign in (("yaw_l_eyeball", "eye_l", "3.5", 0, 1), ("yaw_r_eyeball", "eye_r", "3.6", 0, 1),
+                                      ("pitch_l_eyeball", "eye_l", "3.5", 1, -1)):  # fmt: skip
+        f = fap(name)
+        if f.number not in d.supported_faps:
+            continue
+        val = 20000  # 0.2 rad
+        pts = d.deform(vec(**{name: val}))
+        pivot = rig.eyes[key].pivot
+        g0 = face.points[rig.feature_points[fp]] - pivot
+        g1 = pts[rig.feature_points[fp]] - pivot
+        angle = np.arccos(np.clip(g0 @ g1 / np.linalg.norm(g0) / np.linalg.norm(g1), -1, 1))
+        assert angle == pytest.approx(val * 1e-5, rel=0.02)
+        assert np.sign(g1[axis] - g0[axis]) == sign  # yaw: to the face's left; pitch: down
+        # rigid: the eyeball's vertices keep their distance to the pivot
+        ids = np.concatenate([rig.groups[g] for g in rig.eyes[key].groups])
+        assert np.allclose(np.linalg.norm(pts[ids] - pivot, axis=1), np.linalg.norm(face.points[ids] - pivot, axis=1))
+
+
+def test_head_rotation_is_rigid_above_the_neck_and_fades_down_it(setup):
+    face, rig, d = setup
+    if 49 not in d.supported_faps:
+        pytest.skip("no head pivot")
+    val = 30000  # 0.3 rad of yaw
+    pts = d.deform(vec(head_yaw=val))
+    c = rig.head.pivot
+    nose = rig.feature_points["9.3"]
+    a0, a1 = face.points[nose] - c, pts[nose] - c
+    ang = np.arctan2(a1[0], a1[2]) - np.arctan2(a0[0], a0[2])
+    assert ang == pytest.approx(val * 1e-5, rel=0.02)  # positive yaw turns the face to its left (+x)
+    neck = face.groups["neck"]
+    disp = np.linalg.norm(pts[neck] - face.points[neck], axis=1)
+    assert disp.min() < 0.05 * disp.max()  # the bottom of the neck stays put
+
+
+def test_pupil_dilation_and_eyeball_thrust(setup):
+    face, rig, d = setup
+    pupil = face.groups["pupil_l"]
+    axis_pt = face.points[rig.feature_points["3.5"]]
+    pivot = rig.eyes["eye_l"].pivot
+    gaze = (axis_pt - pivot) / np.linalg.norm(axis_pt - pivot)
+
+    def radius(p):
+        rel = p[pupil] - pivot
+        return np.linalg.norm(rel - np.outer(rel @ gaze, gaze), axis=1).max()
+
+    val = 200
+    pts = d.deform(vec(dilate_l_pupil=val))
+    assert radius(pts) - radius(face.points) == pytest.approx(val * rig.fapu.IRISD / 2, rel=0.02)
+    assert moved(face, pts, "pupil_r") == 0.0
+    pts = d.deform(vec(thrust_l_eyeball=val))
+    shift = pts[rig.feature_points["3.5"]] - axis_pt
+    assert shift == pytest.approx([0, 0, val * rig.fapu.ES], abs=1e-9)
+
+
+def test_open_jaw_moves_lower_lip_and_chin_not_upper_lip_or_nose(setup):
+    face, rig, d = setup
+    pts = d.deform(vec(open_jaw=800))
+    drop = 800 * rig.fapu.MNS
+    assert moved(face, pts, "upper_lip") == 0.0
+    assert moved(face, pts, "nose") == 0.0
+    low = face.groups["lower_lip"]
+    assert np.median(face.points[low, 1] - pts[low, 1]) > 0.9 * drop
+    chin = face.groups["chin"]
+    assert np.median(face.points[chin, 1] - pts[chin, 1]) > 0.9 * drop
+
+
+def test_eyelid_faps_leave_the_brows_alone(setup):
+    face, rig, d = setup
+    for name, brow in (("close_t_l_eyelid", "brow_l"), ("close_t_r_eyelid", "brow_r"), ("close_b_l_eyelid", "brow_l")):
+        pts = d.deform(vec(**{name: 1000}))
+        assert moved(face, pts, brow) == 0.0, name
+        assert moved(face, pts, "eyeball_l") == 0.0 and moved(face, pts, "iris_l") == 0.0
+
+
+def test_eyebrow_faps_do_not_move_the_eyelids(setup):
+    face, rig, d = setup
+    for name, side in (("raise_l_i_eyebrow", "l"), ("raise_l_m_eyebrow", "l"), ("raise_r_o_eyebrow", "r"),
+                       ("squeeze_l_eyebrow", "l")):  # fmt: skip
+        pts = d.deform(vec(**{name: 600}))
+        assert moved(face, pts, f"brow_{side}") > 0.5
+        assert moved(face, pts, f"eyelid_upper_{side}") == 0.0, name
+        assert moved(face, pts, f"eyelid_lower_{side}") == 0.0, name
+
+
+def test_upper_lip_does_not_follow_the_lower_lip_faps(setup):
+    face, rig, d = setup
+    for name in ("raise_b_midlip", "raise_b_lip_lm", "raise_b_midlip_o", "raise_b_lip_rm_o", "push_b_lip"):
+        pts = d.deform(vec(**{name: 300}))
+        assert moved(face, pts, "lower_lip") > 0.3, name
+        assert moved(face, pts, "upper_lip") == 0.0, name
+    for name in ("lower_t_midlip", "lower_t_midlip_o", "lower_t_lip_lm_o", "push_t_lip"):
+        pts = d.deform(vec(**{name: 300}))
+        assert moved(face, pts, "upper_lip") > 0.3, name
+        assert moved(face, pts, "lower_lip") == 0.0, name
+
+
+def test_equal_values_along_a_contour_move_it_evenly(setup):
+    """Inner and outer lip FAPs (and a brow's three points) share out, so streams that send all of them
+    with one value move the lip and brow by that value, not by the sum of overlapping influences."""
+    face, rig, d = setup
+    val = 200
+    outer = dict.fromkeys(["lower_t_midlip_o", "lower_t_lip_lm_o", "lower_t_lip_rm_o"], val)
+    inner = dict.fromkeys(["lower_t_midlip", "lower_t_lip_lm", "lower_t_lip_rm"], val)
+    pts = d.deform(vec(**outer, **inner))
+    lip = face.groups["upper_lip"]
+    x = face.points[lip, 0]
+    mid = lip[np.abs(x) < 0.25 * 1024 * rig.fapu.MW]
+    dy = face.points[mid, 1] - pts[mid, 1]
+    assert dy.max() <= val * rig.fapu.MNS * 1.02
+    assert np.median(dy) >= val * rig.fapu.MNS * 0.8
+    brow = dict.fromkeys(["raise_l_i_eyebrow", "raise_l_m_eyebrow", "raise_l_o_eyebrow"], val)
+    pts = d.deform(vec(**brow))
+    up = pts[face.groups["brow_l"], 1] - face.points[face.groups["brow_l"], 1]
+    assert up.max() <= val * rig.fapu.ENS * 1.02
+    assert np.median(up) >= val * rig.fapu.ENS * 0.8
+
+
+def test_the_back_of_the_head_never_moves(setup):
+    face, rig, d = setup
+    v = np.zeros(68)
+    for f in FAPS[2:]:
+        if f.number in d.supported_faps and not 48 <= f.number <= 50:
+            v[f.index] = f.max_value * 0.5
+    pts = d.deform(v)
+    back = np.nonzero(face.points[:, 2] < np.percentile(face.points[:, 2], 20))[0]
+    assert np.abs(pts[back] - face.points[back]).max() == 0.0
+
+
+def test_linear_part_superposes_and_scales(setup):
+    face, rig, d = setup
+    a, b = vec(open_jaw=300, raise_l_cornerlip_o=100), vec(raise_l_i_eyebrow=200, stretch_l_nose=100)
+    da, db = d.displacement(a), d.displacement(b)
+    assert np.allclose(d.displacement(a + b), da + db)
+    assert np.allclose(d.displacement(2 * a), 2 * da)
+    assert np.array_equal(d.deform(np.zeros(68)), face.points)
+
+
+def test_high_level_slots_are_ignored_and_bad_shapes_rejected(setup):
+    face, rig, d = setup
+    v = np.zeros(68)
+    v[0], v[1] = 5, 3
+    assert np.array_equal(d.deform(v), face.points)
+    with pytest.raises(ValueError, match="68"):
+        d.deform(np.zeros(66))
+
+
+def test_weights_for_heat_maps(setup):
+    face, rig, d = setup
+    w = d.weights("brow_l_inner")
+    assert w.shape == (face.n_vertices,) and w.max() == pytest.approx(1.0) and w.min() == 0.0
+    assert w[rig.feature_points["4.1"]] == pytest.approx(1.0)
+    wf = d.weights(31)
+    assert np.allclose(wf, d.weights("raise_l_i_eyebrow"))
+    assert wf[face.groups["eyelid_upper_l"]].max() == 0.0
+    assert d.weights("yaw_l_eyeball")[face.groups["pupil_l"]].min() == 1.0
+
+
+def test_update_muscle_rebuilds_only_that_muscles_faps():
+    face = synthetic_face()
+    rig = build_rig(face)
+    d = Deformer(face, rig)
+    before = d.matrix.copy()
+    w_before = d.weights("chin").copy()
+    rig.muscle("chin").radius *= 1.5
+    d.update_muscle("chin")
+    changed = np.nonzero(np.abs(d.matrix - before).sum(axis=0))[1]
+    assert changed.tolist() == [fap("depress_chin").index]
+    assert d.weights("chin").sum() > w_before.sum()
+    # the same change through a fresh deformer gives the same matrix
+    fresh = Deformer(face, rig)
+    assert abs(fresh.matrix - d.matrix).max() < 1e-12
+
+
+def test_update_orbicular_muscle_changes_its_reach():
+    face = synthetic_face()
+    rig = build_rig(face)
+    d = Deformer(face, rig)
+    m = rig.muscle("eyelid_upper_l")
+    before = d.weights("eyelid_upper_l").copy()
+    m.outer_ratio = 1.5
+    d.update_muscle("eyelid_upper_l")
+    after = d.weights("eyelid_upper_l")
+    assert (after > 0).sum() < (before > 0).sum()
+    assert after[rig.feature_points["3.1"]] == pytest.approx(1.0)
+
+
+def test_missing_feature_point_makes_its_faps_unsupported():
+    face = synthetic_face()
+    vid = face.feature_points.pop("9.3")
+    face.missing["9.3"] = "test: no nose tip"
+    rig = build_rig(face)
+    d = Deformer(face, rig)
+    assert 63 in d.unsupported_faps and "9.3" in d.unsupported_faps[63]
+    assert 64 in d.unsupported_faps
+    assert 61 in d.supported_faps
+    pts = d.deform(vec(raise_nose=500))
+    assert np.array_equal(pts[vid], face.points[vid])
+
+
+def test_deformer_rejects_a_rig_of_another_face():
+    face = synthetic_face()
+    rig = build_rig(face)
+    rig.n_vertices += 1
+    from muscles.rig import RigError
+
+    with pytest.raises(RigError, match="vertices"):
+        Deformer(face, rig)
