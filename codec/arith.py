@@ -1,9 +1,10 @@
 """The 16-bit adaptive arithmetic coder of FBA predictive mode (spec 5.7, decisions 1, 2 and 5).
 
-A model is a cumulative frequency table in the spec's *decreasing* order, stored negated so that it is
-ascending and ``bisect`` can search it: ``model[k] == -cumul[k]``, ``model[0] == -total``, ``model[n] == 0``;
-symbol ``k`` owns ``[cumul[k+1], cumul[k])``. One list of ints per model keeps the inner loops in C where
-possible (slice updates, bisect) and in plain int arithmetic elsewhere.
+The spec describes a model as a cumulative frequency table in *decreasing* order (``cumul[0]`` = total,
+``cumul[n]`` = 0, symbol ``k`` owns ``[cumul[k+1], cumul[k])``) whose update adds 1 to ``cumul[0..s]``. Here a
+model is ``[total, freq, tree, top]``: the frequencies, a Fenwick tree of them (``tree[i]`` sums ``freq`` over
+``(i - lowbit(i), i]``) and the highest power of two <= n. Then ``cumul[s] = total - prefix(s)`` and an update is
+O(log n) instead of O(n) -- the same numbers as the spec's table, found faster (the coded bits are identical).
 
 A *segment* is what lies between a decoder reset and an encoder flush: :func:`encode_segment` codes a list of
 symbols, each with its own model, and flushes; :func:`decode_segment` decodes one symbol per model and then
@@ -12,7 +13,6 @@ re-aligns the reader (decision 1). The 22-zeros stuffing rule (decision 2) is ap
 
 from __future__ import annotations
 
-from bisect import bisect_left
 from math import log2
 
 from codec.bitio import BitReader, BitWriter
@@ -28,41 +28,73 @@ MAX_ZERO_RUN = 22
 #: Decision 1: the decoder reads 16 bits at reset, the encoder's flush writes 2: the decoder is 14 ahead.
 LOOKAHEAD_EXCESS = 14
 
+Model = list  # [total: int, freq: list[int], tree: list[int], top: int]
 
-def uniform_model(n: int) -> list[int]:
+_TREES: dict[int, list[int]] = {}
+
+
+def uniform_model(n: int) -> Model:
     """A fresh model over ``n`` symbols: every frequency 1 (spec 5.7 initialisation, decision 5)."""
     if n < 1:
         raise ValueError(f"alphabet of {n} symbols")
-    return list(range(-n, 1))
+    tree = _TREES.get(n)
+    if tree is None:
+        tree = _TREES[n] = [0] + [i & -i for i in range(1, n + 1)]  # Fenwick tree of all-ones
+    return [n, [1] * n, tree[:], 1 << (n.bit_length() - 1)]
 
 
-def halve(model: list[int]) -> None:
-    """Halve all frequencies, rounding up (spec 5.7 at Max_frequency), rebuilding the table from the top."""
-    n = len(model) - 1
-    acc = 0
-    for k in range(n - 1, -1, -1):
-        freq = model[k + 1] - model[k]  # cumul[k] - cumul[k+1]
-        acc -= (freq + 1) >> 1
-        model[k] = acc
-    # model[n] stays 0
+def cumulative(model: Model) -> list[int]:
+    """The spec's decreasing table ``cumul[0..n]`` of a model (for tests and inspection)."""
+    out = [0]
+    for f in reversed(model[1]):
+        out.append(out[-1] + f)
+    return out[::-1]
 
 
-def update(model: list[int], s: int) -> None:
+def halve(model: Model) -> None:
+    """Halve all frequencies, rounding up (spec 5.7 at Max_frequency), and rebuild the tree."""
+    freq = [(f + 1) >> 1 for f in model[1]]
+    n = len(freq)
+    tree = [0] + freq
+    for i in range(1, n + 1):
+        j = i + (i & -i)
+        if j <= n:
+            tree[j] += tree[i]
+    model[0] = sum(freq)
+    model[1] = freq
+    model[2] = tree
+
+
+def update(model: Model, s: int) -> None:
     """Count symbol ``s`` (halving first when the total has reached Max_frequency)."""
-    if model[0] == -MAX_FREQUENCY:
+    if model[0] == MAX_FREQUENCY:
         halve(model)
-    model[: s + 1] = map(_DEC, model[: s + 1])
+    model[0] += 1
+    model[1][s] += 1
+    tree = model[2]
+    n = len(tree) - 1
+    i = s + 1
+    while i <= n:
+        tree[i] += 1
+        i += i & -i
 
 
-_DEC = (-1).__add__
+def prefix(model: Model, s: int) -> int:
+    """Sum of the frequencies of symbols 0..s-1 (so ``cumul[s] = total - prefix(s)``)."""
+    tree = model[2]
+    acc = 0
+    while s:
+        acc += tree[s]
+        s &= s - 1
+    return acc
 
 
-def symbol_bits(model: list[int], s: int) -> float:
+def symbol_bits(model: Model, s: int) -> float:
     """Information content of ``s`` under ``model`` in bits (for statistics and encoder cost estimates)."""
-    return log2(model[0] / (model[s] - model[s + 1]))
+    return log2(model[0] / model[1][s])
 
 
-def encode_segment(w: BitWriter, models: list[list[int]], symbols: list[int], adapt: bool) -> int:
+def encode_segment(w: BitWriter, models: list[Model], symbols: list[int], adapt: bool) -> int:
     """Code ``symbols[i]`` with ``models[i]`` (updated when ``adapt``), then flush. Returns the bits written.
 
     Bits are batched in an int accumulator and handed to the writer in chunks.
@@ -71,20 +103,35 @@ def encode_segment(w: BitWriter, models: list[list[int]], symbols: list[int], ad
     high = TOP
     pending = 0
     zr = 0  # run of '0' bits written by the coder (decision 2)
+    zmax = MAX_ZERO_RUN
     acc = 0
     nacc = 0
     start = w.bit_length
-    halve_at = -MAX_FREQUENCY
-    dec = _DEC
     for model, s in zip(models, symbols):
-        tot = -model[0]
+        tot = model[0]
+        tree = model[2]
+        # cumul[s] = tot - prefix(s); cumul[s+1] = cumul[s] - freq[s]
+        i = s
+        pre = 0
+        while i:
+            pre += tree[i]
+            i &= i - 1
+        c_hi = tot - pre
+        c_lo = c_hi - model[1][s]
         length = high - low + 1
-        high = low - 1 + (length * -model[s]) // tot
-        low = low + (length * -model[s + 1]) // tot
+        high = low - 1 + (length * c_hi) // tot
+        low = low + (length * c_lo) // tot
         if adapt:
-            if model[0] == halve_at:
+            if tot == MAX_FREQUENCY:
                 halve(model)
-            model[: s + 1] = map(dec, model[: s + 1])
+                tree = model[2]
+            model[0] += 1
+            model[1][s] += 1
+            n = len(tree) - 1
+            i = s + 1
+            while i <= n:
+                tree[i] += 1
+                i += i & -i
         while True:
             if high < Q2:
                 bit = 0
@@ -102,7 +149,7 @@ def encode_segment(w: BitWriter, models: list[list[int]], symbols: list[int], ad
             low <<= 1
             high = (high << 1) | 1
             # emit `bit` then `pending` opposite bits, through the stuffing layer
-            if zr == MAX_ZERO_RUN:
+            if zr == zmax:
                 acc = (acc << 1) | 1
                 nacc += 1
                 zr = 0
@@ -111,7 +158,7 @@ def encode_segment(w: BitWriter, models: list[list[int]], symbols: list[int], ad
             if bit:
                 zr = 0
                 while pending:
-                    if zr == MAX_ZERO_RUN:
+                    if zr == zmax:
                         acc = (acc << 1) | 1
                         nacc += 1
                         zr = 0
@@ -122,10 +169,10 @@ def encode_segment(w: BitWriter, models: list[list[int]], symbols: list[int], ad
             else:
                 zr += 1
                 if pending:
-                    if zr == MAX_ZERO_RUN:
+                    if zr == zmax:
                         acc = (acc << 1) | 1
                         nacc += 1
-                    acc = (((acc + 1) << pending) - 1)  # append `pending` ones
+                    acc = ((acc + 1) << pending) - 1  # append `pending` ones
                     nacc += pending
                     pending = 0
                     zr = 0
@@ -136,7 +183,7 @@ def encode_segment(w: BitWriter, models: list[list[int]], symbols: list[int], ad
     # flush (spec encoder_flush): pending += 1; emit (low < Q1 ? 0 : 1) + pending opposite bits
     pending += 1
     bit = 0 if low < Q1 else 1
-    if zr == MAX_ZERO_RUN:
+    if zr == zmax:
         acc = (acc << 1) | 1
         nacc += 1
         zr = 0
@@ -144,7 +191,7 @@ def encode_segment(w: BitWriter, models: list[list[int]], symbols: list[int], ad
     nacc += 1
     zr = 0 if bit else zr + 1
     for _ in range(pending):
-        if zr == MAX_ZERO_RUN:
+        if zr == zmax:
             acc = (acc << 1) | 1
             nacc += 1
             zr = 0
@@ -155,7 +202,7 @@ def encode_segment(w: BitWriter, models: list[list[int]], symbols: list[int], ad
     return w.bit_length - start
 
 
-def decode_segment(r: BitReader, models: list[list[int]], adapt: bool, field: str = "arithmetic segment",
+def decode_segment(r: BitReader, models: list[Model], adapt: bool, field: str = "arithmetic segment",
                    costs: list[float] | None = None) -> list[int]:
     """Decode one symbol per model (updating when ``adapt``) and re-align ``r`` after the flush (decision 1).
 
@@ -163,51 +210,66 @@ def decode_segment(r: BitReader, models: list[list[int]], adapt: bool, field: st
     S + 2 logical bits) does not fit, when the interval invariant breaks (corrupt data), or when a stuffing bit
     inside the segment is not '1' (decision 2). With ``costs``, appends each symbol's information in bits.
     """
-    data = r.data
+    data = r.padded  # the data followed by zero bytes: look-ahead past the end reads '0'
     nbits = r.nbits
     pos = r.pos
     start = pos
-    limit = nbits + 64  # never wander further than this past the end
+    limit = nbits + 64  # the padding; a segment that needs more is truncated
     zr = 0
+    zmax = MAX_ZERO_RUN
     discards: list[tuple[int, int, int]] = []  # (logical index of the bit that follows, value, physical pos)
-    logical = 0
     code = 0
     # reset: 16 bits through the stuffing layer
     for _ in range(16):
-        if zr == MAX_ZERO_RUN:
-            b = (data[pos >> 3] >> (7 - (pos & 7))) & 1 if pos < nbits else 0
-            discards.append((logical + 1, b, pos))
+        if zr == zmax:
+            discards.append((pos - start - len(discards) + 1, (data[pos >> 3] >> (7 - (pos & 7))) & 1, pos))
             pos += 1
             zr = 0
-        b = (data[pos >> 3] >> (7 - (pos & 7))) & 1 if pos < nbits else 0
+        b = (data[pos >> 3] >> (7 - (pos & 7))) & 1
         pos += 1
-        logical += 1
         zr = 0 if b else zr + 1
         code = (code << 1) | b
     low = 0
     high = TOP
     out = []
     append = out.append
-    halve_at = -MAX_FREQUENCY
-    dec = _DEC
     for model in models:
         if not low <= code <= high:
             raise BitstreamError("arithmetic decoder left its interval (corrupt data)", bit=pos, frame=r.frame,
                                  field=field)
-        tot = -model[0]
+        tot = model[0]
+        tree = model[2]
         length = high - low + 1
         cum = ((code - low + 1) * tot - 1) // length
-        k = bisect_left(model, -cum, 1)  # first k >= 1 with cumul[k] <= cum
-        s = k - 1
+        # find s with cumul[s+1] <= cum < cumul[s], i.e. prefix(s) < tot - cum <= prefix(s + 1)
+        rem = tot - cum
+        s = 0
+        step = model[3]
+        n = len(tree) - 1
+        while step:
+            nxt = s + step
+            if nxt <= n and tree[nxt] < rem:
+                s = nxt
+                rem -= tree[nxt]
+            step >>= 1
+        freq = model[1][s]
+        c_hi = cum + rem  # tot - prefix(s)
+        c_lo = c_hi - freq
         append(s)
         if costs is not None:
-            costs.append(log2(tot / (model[k] - model[s])))
-        high = low - 1 + (length * -model[s]) // tot
-        low = low + (length * -model[k]) // tot
+            costs.append(log2(tot / freq))
+        high = low - 1 + (length * c_hi) // tot
+        low = low + (length * c_lo) // tot
         if adapt:
-            if model[0] == halve_at:
+            if tot == MAX_FREQUENCY:
                 halve(model)
-            model[:k] = map(dec, model[:k])
+                tree = model[2]
+            model[0] += 1
+            model[1][s] += 1
+            i = s + 1
+            while i <= n:
+                tree[i] += 1
+                i += i & -i
         while True:
             if high < Q2:
                 pass
@@ -223,20 +285,19 @@ def decode_segment(r: BitReader, models: list[list[int]], adapt: bool, field: st
                 break
             low <<= 1
             high = (high << 1) | 1
-            if zr == MAX_ZERO_RUN:
-                b = (data[pos >> 3] >> (7 - (pos & 7))) & 1 if pos < nbits else 0
-                discards.append((logical + 1, b, pos))
+            if zr == zmax:
+                discards.append((pos - start - len(discards) + 1, (data[pos >> 3] >> (7 - (pos & 7))) & 1, pos))
                 pos += 1
                 zr = 0
-            b = (data[pos >> 3] >> (7 - (pos & 7))) & 1 if pos < nbits else 0
+            b = (data[pos >> 3] >> (7 - (pos & 7))) & 1
             pos += 1
-            logical += 1
             zr = 0 if b else zr + 1
             code = (code << 1) | b
-            if pos > limit:
-                raise BitstreamError("arithmetic segment runs past the end of the stream", bit=start,
-                                     frame=r.frame, field=field)
+        if pos > limit:
+            raise BitstreamError("arithmetic segment runs past the end of the stream", bit=start,
+                                 frame=r.frame, field=field)
     # decision 1: keep S + 2 logical bits; undo the 14 look-ahead bits and any stuffing discarded among them
+    logical = pos - start - len(discards)
     keep = logical - LOOKAHEAD_EXCESS
     back = LOOKAHEAD_EXCESS
     for idx, b, at in discards:

@@ -113,13 +113,24 @@ class BitWriter:
 class BitReader:
     """Reads bits MSB first; ``pos`` is the bit position and may be set (the arithmetic decoder re-aligns)."""
 
-    __slots__ = ("data", "nbits", "_pos", "frame")
+    __slots__ = ("data", "nbits", "_pos", "frame", "_padded")
+
+    #: Zero bytes after the data in ``padded``: how far the arithmetic decoder's look-ahead may run past the end.
+    PADDING = 16
 
     def __init__(self, data: bytes, *, frame: int | None = None) -> None:
         self.data = bytes(data)
         self.nbits = len(self.data) << 3
         self._pos = 0
         self.frame = frame  # the frame being decoded, for error messages; callers update it
+        self._padded: bytes | None = None
+
+    @property
+    def padded(self) -> bytes:
+        """The data followed by PADDING zero bytes (built once), for loops that read ahead without bounds checks."""
+        if self._padded is None:
+            self._padded = self.data + bytes(self.PADDING)
+        return self._padded
 
     # -- position ---------------------------------------------------------------------------------------
     @property

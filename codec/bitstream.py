@@ -49,9 +49,12 @@ MAX_FRAMES = 2_000_000  # bounded memory on hostile input
 
 
 # --- encoding ----------------------------------------------------------------------------------------------------
-def encode(seq: FapSequence, *, quant: int = 1, intra_period: int = 25, start_codes: bool = False,
+def encode(seq: FapSequence, *, quant: int = 1, intra_period: int | None = None, start_codes: bool = False,
            policy: str = "default", mode: str = "predictive") -> bytes:
-    """Encode a FapSequence as an FBA bitstream. EncodeError for what the syntax cannot represent."""
+    """Encode a FapSequence as an FBA bitstream. EncodeError for what the syntax cannot represent.
+
+    ``intra_period`` None: 25 frames, except for the default policy without start codes (see codec.encoder).
+    """
     if mode == "predictive":
         from codec.encoder import encode_predictive  # noqa: PLC0415 (encoder imports this module's neighbours)
 

@@ -57,7 +57,9 @@ def register(sub: "argparse._SubParsersAction") -> None:
     p.add_argument("input", metavar="IN.fap")
     p.add_argument("output", metavar="OUT.fba")
     p.add_argument("--quant", type=_quant, default=1, help="fap_quant 0..31 (0 = unquantised; default 1)")
-    p.add_argument("--intra-period", type=_positive, default=25, help="frames between I-planes (default 25)")
+    p.add_argument("--intra-period", type=_positive, default=None,
+                   help="frames between I-planes (default 25; the default policy without --start-codes, whose "
+                   "I-planes cannot be reached by seeking, puts them only where the mask changes)")
     p.add_argument("--start-codes", action="store_true", help="write plane start codes at I-planes (resync)")
     p.add_argument("--policy", choices=POLICIES, default="default", help="encoder policy (default: default)")
     p.add_argument("--mode", choices=MODES, default="predictive", help="coding mode (default: predictive)")

@@ -1,13 +1,15 @@
 """The predictive-mode FBA encoder and its two policies (issue 3).
 
-``plain``: straight rounding (the reference quantiser of spec 5.5), an I-plane every ``intra_period`` frames and at
-every mask change, all four new-range flags and the frame rate in every I-plane, ranges fitted to each group of
-pictures; frame-number gaps become skipped frames.
+``plain``: straight rounding (the reference quantiser of spec 5.5), an I-plane every ``intra_period`` frames
+(25 unless given) and at every mask change, all four new-range flags and the frame rate in every I-plane, ranges
+fitted to each group of pictures; frame-number gaps become skipped frames.
 
 ``default``: the same syntax and the same per-value bound |error| <= qstep/2, fewer bits:
 * where two levels are within the bound (a tie), the one the adaptive model has seen more often is coded
   (closed loop: the choice is made on the encoder's own reconstruction, so errors never accumulate);
-* without start codes an I-plane is not a random-access point a decoder could reach, so later I-planes only send
+* without start codes an I-plane is not a random-access point a decoder could reach (nothing marks where it
+  starts), so unless ``intra_period`` is given there are I-planes only at mask changes and where a difference
+  does not fit its range (decision 7), and later I-planes only send
   the new min/max fields whose tighter alphabets save more bits than the fields cost (estimated exactly for the
   fresh adaptive models: coding K symbols over n costs log2((n+K-1)!/(n-1)!) bits plus a part that does not
   depend on n), and the frame rate only in the first I-plane; with start codes every I-plane is self-contained;
@@ -44,6 +46,7 @@ from codec.faps import FAPS
 from codec.sequence import FapSequence
 
 POLICIES = ("default", "plain")
+DEFAULT_INTRA_PERIOD = 25
 _LN2 = log(2.0)
 
 
@@ -83,15 +86,28 @@ class _Gop:
         self.frames, self.skips, self.faps, self.levels = frames, skips, faps, levels  # levels[plane][k]
 
 
-def encode_predictive(seq: FapSequence, *, quant: int = 1, intra_period: int = 25, start_codes: bool = False,
-                      policy: str = "default") -> bytes:
+def effective_intra_period(intra_period: int | None, policy: str, start_codes: bool) -> int | None:
+    """The I-plane period used: an explicit value always; else 25 (one random-access point a second at 25 fps),
+    except for the default policy without start codes, whose I-planes no decoder could enter at: then None
+    (I-planes only where the mask changes or a difference does not fit)."""
+    if intra_period is not None:
+        if isinstance(intra_period, bool) or not isinstance(intra_period, int) or intra_period < 1:
+            raise EncodeError(f"intra period must be a positive number of frames, got {intra_period!r}")
+        return intra_period
+    if policy == "default" and not start_codes:
+        return None
+    return DEFAULT_INTRA_PERIOD
+
+
+def encode_predictive(seq: FapSequence, *, quant: int = 1, intra_period: int | None = None,
+                      start_codes: bool = False, policy: str = "default") -> bytes:
     """Encode ``seq`` as a predictive-mode FBA stream (see the module docstring for the policies)."""
     if policy not in POLICIES:
         raise EncodeError(f"unknown policy {policy!r} (choose from {', '.join(POLICIES)})")
-    if not isinstance(quant, int) or not 0 <= quant <= 31:
+    if isinstance(quant, bool) or not isinstance(quant, int) or not 0 <= quant <= 31:
         raise EncodeError(f"fap_quant must be an integer 0..31, got {quant!r}")
-    if not isinstance(intra_period, int) or intra_period < 1:
-        raise EncodeError(f"intra period must be a positive number of frames, got {intra_period!r}")
+    period = effective_intra_period(intra_period, policy, start_codes)
+    limit = period if period is not None else 1 << 62
     smart = policy == "default"
     fr_fields = frame_rate_fields(seq.fps)
     n = len(seq)
@@ -167,7 +183,7 @@ def encode_predictive(seq: FapSequence, *, quant: int = 1, intra_period: int = 2
         j = i + 1
         while j < len(coded):
             t = coded[j]
-            if fns[t] - fns[t0] >= intra_period or signature(t) != sig:
+            if fns[t] - fns[t0] >= limit or signature(t) != sig:
                 break
             row = vals[t]
             plev = []
