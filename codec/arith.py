@@ -39,8 +39,17 @@ def uniform_model(n: int) -> Model:
         raise ValueError(f"alphabet of {n} symbols")
     tree = _TREES.get(n)
     if tree is None:
-        tree = _TREES[n] = [0] + [i & -i for i in range(1, n + 1)]  # Fenwick tree of all-ones
+        tree = _TREES[n] = [0] + [i & -i for i in range(1, n + 1)] + _padding(n)  # Fenwick tree of all-ones
     return [n, [1] * n, tree[:], 1 << (n.bit_length() - 1)]
+
+
+_HUGE = 1 << 62
+
+
+def _padding(n: int) -> list[int]:
+    """Entries n+1 .. 2*top-1 of the tree: never below the search target, so the descent needs no bounds test."""
+    top = 1 << (n.bit_length() - 1)
+    return [_HUGE] * (2 * top - 1 - n)
 
 
 def cumulative(model: Model) -> list[int]:
@@ -60,6 +69,7 @@ def halve(model: Model) -> None:
         j = i + (i & -i)
         if j <= n:
             tree[j] += tree[i]
+    tree += _padding(n)
     model[0] = sum(freq)
     model[1] = freq
     model[2] = tree
@@ -72,7 +82,7 @@ def update(model: Model, s: int) -> None:
     model[0] += 1
     model[1][s] += 1
     tree = model[2]
-    n = len(tree) - 1
+    n = len(model[1])
     i = s + 1
     while i <= n:
         tree[i] += 1
@@ -126,8 +136,9 @@ def encode_segment(w: BitWriter, models: list[Model], symbols: list[int], adapt:
                 halve(model)
                 tree = model[2]
             model[0] += 1
-            model[1][s] += 1
-            n = len(tree) - 1
+            freq = model[1]
+            freq[s] += 1
+            n = len(freq)
             i = s + 1
             while i <= n:
                 tree[i] += 1
@@ -210,11 +221,11 @@ def decode_segment(r: BitReader, models: list[Model], adapt: bool, field: str = 
     S + 2 logical bits) does not fit, when the interval invariant breaks (corrupt data), or when a stuffing bit
     inside the segment is not '1' (decision 2). With ``costs``, appends each symbol's information in bits.
     """
-    data = r.padded  # the data followed by zero bytes: look-ahead past the end reads '0'
+    bits = r.bit_array  # one byte per bit, zero-padded: look-ahead past the end reads '0'
     nbits = r.nbits
     pos = r.pos
     start = pos
-    limit = nbits + 64  # the padding; a segment that needs more is truncated
+    limit = nbits + 64  # well inside the padding; a segment that needs more is truncated
     zr = 0
     zmax = MAX_ZERO_RUN
     discards: list[tuple[int, int, int]] = []  # (logical index of the bit that follows, value, physical pos)
@@ -222,10 +233,10 @@ def decode_segment(r: BitReader, models: list[Model], adapt: bool, field: str = 
     # reset: 16 bits through the stuffing layer
     for _ in range(16):
         if zr == zmax:
-            discards.append((pos - start - len(discards) + 1, (data[pos >> 3] >> (7 - (pos & 7))) & 1, pos))
+            discards.append((pos - start - len(discards) + 1, bits[pos], pos))
             pos += 1
             zr = 0
-        b = (data[pos >> 3] >> (7 - (pos & 7))) & 1
+        b = bits[pos]
         pos += 1
         zr = 0 if b else zr + 1
         code = (code << 1) | b
@@ -245,14 +256,14 @@ def decode_segment(r: BitReader, models: list[Model], adapt: bool, field: str = 
         rem = tot - cum
         s = 0
         step = model[3]
-        n = len(tree) - 1
         while step:
-            nxt = s + step
-            if nxt <= n and tree[nxt] < rem:
-                s = nxt
-                rem -= tree[nxt]
+            t = tree[s + step]
+            if t < rem:
+                s += step
+                rem -= t
             step >>= 1
-        freq = model[1][s]
+        freqs = model[1]
+        freq = freqs[s]
         c_hi = cum + rem  # tot - prefix(s)
         c_lo = c_hi - freq
         append(s)
@@ -264,8 +275,10 @@ def decode_segment(r: BitReader, models: list[Model], adapt: bool, field: str = 
             if tot == MAX_FREQUENCY:
                 halve(model)
                 tree = model[2]
+                freqs = model[1]
             model[0] += 1
-            model[1][s] += 1
+            freqs[s] += 1
+            n = len(freqs)
             i = s + 1
             while i <= n:
                 tree[i] += 1
@@ -286,10 +299,10 @@ def decode_segment(r: BitReader, models: list[Model], adapt: bool, field: str = 
             low <<= 1
             high = (high << 1) | 1
             if zr == zmax:
-                discards.append((pos - start - len(discards) + 1, (data[pos >> 3] >> (7 - (pos & 7))) & 1, pos))
+                discards.append((pos - start - len(discards) + 1, bits[pos], pos))
                 pos += 1
                 zr = 0
-            b = (data[pos >> 3] >> (7 - (pos & 7))) & 1
+            b = bits[pos]
             pos += 1
             zr = 0 if b else zr + 1
             code = (code << 1) | b

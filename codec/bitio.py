@@ -110,10 +110,13 @@ class BitWriter:
         return format(int.from_bytes(self.getvalue(), "big") >> ((-n) & 7), f"0{n}b")
 
 
+_BIT_TABLE = bytes.maketrans(b"01", b"\x00\x01")
+
+
 class BitReader:
     """Reads bits MSB first; ``pos`` is the bit position and may be set (the arithmetic decoder re-aligns)."""
 
-    __slots__ = ("data", "nbits", "_pos", "frame", "_padded")
+    __slots__ = ("data", "nbits", "_pos", "frame", "_padded", "_bits")
 
     #: Zero bytes after the data in ``padded``: how far the arithmetic decoder's look-ahead may run past the end.
     PADDING = 16
@@ -124,6 +127,7 @@ class BitReader:
         self._pos = 0
         self.frame = frame  # the frame being decoded, for error messages; callers update it
         self._padded: bytes | None = None
+        self._bits: bytes | None = None
 
     @property
     def padded(self) -> bytes:
@@ -131,6 +135,14 @@ class BitReader:
         if self._padded is None:
             self._padded = self.data + bytes(self.PADDING)
         return self._padded
+
+    @property
+    def bit_array(self) -> bytes:
+        """``padded`` as one byte (0 or 1) per bit, built once: the arithmetic decoder indexes it per bit."""
+        if self._bits is None:
+            p = self.padded
+            self._bits = format(int.from_bytes(p, "big"), f"0{len(p) * 8}b").encode().translate(_BIT_TABLE)
+        return self._bits
 
     # -- position ---------------------------------------------------------------------------------------
     @property
