@@ -38,8 +38,8 @@ def small_face():
     return FaceMesh(pts, tri, col, {}, fps, {}, {})
 
 
-@pytest.fixture
-def window(qtbot, tmp_path, monkeypatch):
+def make_window(qtbot, tmp_path, monkeypatch):
+    """A shown main window on the small face, its recovery folder and settings inside tmp_path."""
     monkeypatch.setenv("FBA_STUDIO_RECOVERY_DIR", str(tmp_path / "recovery"))
     from editor.scene import Scene
     from editor.window import MainWindow
@@ -50,6 +50,11 @@ def window(qtbot, tmp_path, monkeypatch):
     w.show()
     qtbot.waitExposed(w)
     return w
+
+
+@pytest.fixture
+def window(qtbot, tmp_path, monkeypatch):
+    return make_window(qtbot, tmp_path, monkeypatch)
 
 
 @pytest.fixture
@@ -167,3 +172,72 @@ def test_fap_to_fba_and_back_within_the_quantiser_bound(window, fixture_fap, tmp
     assert preview.max_error == err.max()
     assert window.sequence.stream_panel.summary is not None
     assert window.sequence.stream_panel.summary.frames == len(seq)
+
+
+def test_fba_studio_file_opens_the_sequence(qtbot, tmp_path, monkeypatch, fixture_fap):
+    """`fba-studio FILE.fap` (editor.app.main) opens the sequence in the new window."""
+    import editor.app
+    import editor.window
+    from editor.scene import Scene
+    from editor.window import MainWindow
+
+    monkeypatch.setenv("FBA_STUDIO_RECOVERY_DIR", str(tmp_path / "recovery"))
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+    monkeypatch.setattr(editor.window, "load_scene", lambda *a: Scene(small_face()))
+    seen = {}
+
+    def look() -> None:
+        ws = [w for w in QApplication.topLevelWidgets() if isinstance(w, MainWindow) and w.isVisible()]
+        w = ws[-1]
+        seen["source"], seen["length"] = w.sequence.doc.source, w.sequence.doc.length
+        w.prompt_unsaved = False
+        w.close()
+        QApplication.instance().quit()
+
+    from PySide6.QtCore import QTimer
+
+    QTimer.singleShot(200, look)
+    assert editor.app.main([str(fixture_fap)]) == 0
+    assert seen == {"source": str(fixture_fap), "length": 108}
+
+
+def test_unsaved_changes_prompt_before_opening_a_sequence(window, fixture_fap, monkeypatch):
+    from PySide6.QtWidgets import QMessageBox
+
+    window.prompt_unsaved = True
+    window.edit("fap:3", 100)
+    window.sequence.timeline.record_key()
+    asked = []
+
+    def cancel(*args, **kw):
+        asked.append(args[2] if len(args) > 2 else "")
+        return QMessageBox.StandardButton.Cancel
+
+    monkeypatch.setattr(QMessageBox, "question", cancel)
+    assert not window.sequence.open_dropped(str(fixture_fap))
+    assert asked and "unsaved changes" in asked[0]
+    assert window.sequence.doc.track.frames == [0]  # nothing replaced
+    monkeypatch.setattr(QMessageBox, "question", lambda *a, **k: QMessageBox.StandardButton.Discard)
+    assert window.sequence.open_dropped(str(fixture_fap))
+    assert window.sequence.doc.length == 108
+    window.prompt_unsaved = False
+
+
+def test_window_autosaves_unsaved_work_and_forgets_it_once_saved(window, tmp_path):
+    s = window.sequence
+    assert not s.autosaver.save_now() and not s.store.path.exists()  # nothing unsaved: nothing written
+    window.edit("fap:3", 250)
+    s.timeline.record_key()
+    assert s.autosaver.save_now()
+    from editor.autosave import RecoveryStore
+
+    r = RecoveryStore.read(s.store.path)
+    assert r.project["extras"]["sequence"]["track"]["keys"][0]["faps"]["3"] == 250
+    assert r.project["pose"]["faps"]["open_jaw"] == 250
+    window.save_project_to(tmp_path / "p.fbaproj")
+    assert not s.store.path.exists()  # saved: the recovery file goes
+    window.edit("fap:3", 260)
+    assert s.autosaver.save_now()
+    window.close()
+    QApplication.processEvents()
+    assert not s.store.path.exists()  # a clean close leaves no recovery file
