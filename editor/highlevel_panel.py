@@ -60,7 +60,8 @@ class HighLevelPanel(QWidget):
         self.spins: dict[str, QSpinBox] = {}
         self.checks: dict[str, QCheckBox] = {}
 
-        vis = QGroupBox("Viseme (FAP 1): final = v1·blend/63 + v2·(1 − blend/63)")
+        vis = QGroupBox("Viseme (FAP 1)")
+        vis.setToolTip("final = viseme1·blend/63 + viseme2·(1 − blend/63)")
         form = QFormLayout(vis)
         for field in ("select1", "select2"):
             combo = QComboBox()
@@ -74,7 +75,8 @@ class HighLevelPanel(QWidget):
         form.addRow("blend", box)
         outer.addWidget(vis)
 
-        expr = QGroupBox("Expression (FAP 2): final = e1·i1/63 + e2·i2/63")
+        expr = QGroupBox("Expression (FAP 2)")
+        expr.setToolTip("final = expression1·intensity1/63 + expression2·intensity2/63")
         form = QFormLayout(expr)
         for sel, inten in (("select1", "intensity1"), ("select2", "intensity2")):
             combo = QComboBox()
@@ -101,6 +103,8 @@ class HighLevelPanel(QWidget):
 
     def _wire_combo(self, key: str, combo: QComboBox) -> None:
         combo.setObjectName(key)
+        combo.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
+        combo.setMinimumContentsLength(12)
         combo.currentIndexChanged.connect(lambda _i: self.edited.emit(key, int(combo.currentData())))
         self.combos[key] = combo
 

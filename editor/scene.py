@@ -38,20 +38,20 @@ class Scene:
 
     def resolve(self, state: PoseState) -> np.ndarray:
         """The low-level FAP vector the face shows for this pose (viseme and expression folded in)."""
-        low = np.asarray(state.values, dtype=np.int64)
+        low = np.asarray(state.values, dtype=np.float64)
         if self.library is None:
             return low.copy()
         from muscles.resolve import resolve_pose
 
-        vis = state.viseme
-        expr = state.expression
+        vis, expr = state.viseme, state.expression
+        # init_face matters between frames (it resets held values); a single pose has none to reset
         out = resolve_pose(low, viseme=(vis[0], vis[1], vis[2]), expression=(expr[0], expr[1], expr[2], expr[3]),
-                           library=self.library, init_face=bool(expr[4]))
-        return np.asarray(out).astype(np.int64).reshape(N_FAPS)
+                           library=self.library)
+        return np.asarray(out, dtype=np.float64).reshape(N_FAPS)
 
     def contributions(self, state: PoseState) -> np.ndarray:
         """What the viseme and expression add to each low-level FAP (resolved minus the sliders)."""
-        return self.resolve(state) - np.asarray(state.values, dtype=np.int64)
+        return self.resolve(state) - np.asarray(state.values, dtype=np.float64)
 
     def deform(self, resolved68: np.ndarray) -> np.ndarray:
         if self.deformer is None:
@@ -72,15 +72,17 @@ def load_scene(face_path: "str | os.PathLike[str] | None" = None, rig_path: "str
     """A face (default: the default head), its rig (default: the committed rig for the default face, or
     one built for another face from the default rig as template), its deformer and the library."""
     from muscles.face import load_face
-    from muscles.rig import build_rig, default_rig, load_rig
+    from muscles.rig import build_rig, load_rig
 
     face = load_face(face_path)
     if rig_path is not None:
         rig = load_rig(rig_path)
     elif face_path is None:
-        rig = default_rig()
+        rig = _default_rig(face)
+        if rig.n_vertices != face.n_vertices:  # a committed rig older than the committed face
+            rig = build_rig(face)
     else:
-        rig = build_rig(face, template=default_rig(), face_ref=str(face_path))
+        rig = build_rig(face, template=_default_rig(face), face_ref=str(face_path))
     check_rig_fits(face, rig, str(rig_path or "rig"))
     scene = Scene(face, rig)
     scene.rebuild_deformer()
@@ -100,6 +102,23 @@ def _load_library(path, missing: list[str]):
     except ImportError as e:
         missing.append(f"muscles.resolve ({e}): viseme and expression are not applied")
         return None
-    if path is not None:
-        return resolve_mod.load_library(path)
-    return resolve_mod.default_library()
+    from codec.errors import FbaError
+
+    try:
+        if path is not None:
+            vis, expr = path
+            return resolve_mod.load_library(vis, expr)
+        return resolve_mod.default_library()
+    except FbaError as e:
+        missing.append(f"viseme/expression library ({e}): viseme and expression are not applied")
+        return None
+
+
+def _default_rig(face):
+    """The committed default rig, or, where none is committed, the one `build_rig` derives for the face
+    from the default layout (what the committed rig is made from)."""
+    from muscles.rig import DEFAULT_RIG_PATH, build_rig, default_rig
+
+    if DEFAULT_RIG_PATH.is_file():
+        return default_rig()
+    return build_rig(face)

@@ -45,6 +45,7 @@ class Viewport:
         self._normals: vtk.vtkPolyDataNormals | None = None
         self._mapper: vtk.vtkPolyDataMapper | None = None
         self.heat_map = False
+        self._focus: np.ndarray | None = None
         self.render_count = 0
         self._picker = vtk.vtkPointPicker()
         self._picker.SetTolerance(0.004)
@@ -60,8 +61,11 @@ class Viewport:
         iren.add_observer("MouseMoveEvent", self._on_move)
 
     # -- the mesh ------------------------------------------------------------------------------
-    def set_face(self, points: np.ndarray, triangles: np.ndarray, colors: np.ndarray) -> None:
-        """Replace the shown mesh (once per face, not per frame) and frame the camera on it."""
+    def set_face(self, points: np.ndarray, triangles: np.ndarray, colors: np.ndarray,
+                 focus: np.ndarray | None = None) -> None:
+        """Replace the shown mesh (once per face, not per frame) and frame the camera on `focus` (points
+        to keep in view, such as the feature points) or on the whole mesh."""
+        self._focus = None if focus is None or not len(focus) else np.asarray(focus, dtype=float)
         if self.actor is not None:
             self.plotter.remove_actor(self.actor, render=False)
         mesh = polydata(points, triangles)
@@ -100,14 +104,16 @@ class Viewport:
         """Look at the face from the front (+z towards the viewer, +y up), framed on the mesh."""
         if self.mesh is None:
             return
-        b = self.mesh.bounds
-        c = np.array([(b[0] + b[1]) / 2, (b[2] + b[3]) / 2, (b[4] + b[5]) / 2])
-        size = max(b[1] - b[0], b[3] - b[2])
+        pts = self._focus if self._focus is not None else np.asarray(self.mesh.points)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        c = (lo + hi) / 2
+        size = max(hi[0] - lo[0], hi[1] - lo[1]) * 1.15
         cam = self.plotter.camera
-        cam.focal_point = tuple(c)
-        cam.position = tuple(c + np.array([0.0, 0.0, 2.6 * size]))
-        cam.up = (0.0, 1.0, 0.0)
         cam.view_angle = 30.0
+        distance = size / (2.0 * np.tan(np.radians(cam.view_angle / 2))) + hi[2] - c[2]
+        cam.focal_point = tuple(c)
+        cam.position = tuple(c + np.array([0.0, 0.0, distance]))
+        cam.up = (0.0, 1.0, 0.0)
         self.plotter.renderer.ResetCameraClippingRange()
 
     def set_points(self, points: np.ndarray) -> None:
@@ -169,19 +175,22 @@ class Viewport:
             return -1
         return int(self._picker.GetPointId())
 
-    def _on_press(self, obj, _event) -> None:
-        self._press_pos = obj.GetEventPosition()
+    def _event_position(self) -> tuple[int, int]:
+        return tuple(self.plotter.iren.interactor.GetEventPosition())
 
-    def _on_release(self, obj, _event) -> None:
-        pos = obj.GetEventPosition()
+    def _on_press(self, _obj, _event) -> None:
+        self._press_pos = self._event_position()
+
+    def _on_release(self, _obj, _event) -> None:
+        pos = self._event_position()
         if self._press_pos is not None and max(abs(pos[0] - self._press_pos[0]), abs(pos[1] - self._press_pos[1])) < 4:
             vid = self.pick_vertex(*pos)
             if vid >= 0:
                 self.picks.clicked.emit(vid)
         self._press_pos = None
 
-    def _on_move(self, obj, _event) -> None:
-        self._hover_pos = obj.GetEventPosition()
+    def _on_move(self, _obj, _event) -> None:
+        self._hover_pos = self._event_position()
         if not self._hover_timer.isActive():
             self._hover_timer.start()
 

@@ -23,6 +23,7 @@ from PySide6.QtWidgets import (
     QApplication,
     QDockWidget,
     QFileDialog,
+    QInputDialog,
     QLabel,
     QMainWindow,
     QMessageBox,
@@ -42,6 +43,7 @@ from editor.pose import PoseModel, PoseState
 from editor.project import SUFFIX, Project, ProjectError, load_project
 from editor.scene import Scene, check_rig_fits, load_scene
 from editor.tuning import MuscleTuning, TuningError
+from editor.user_library import PoseLibrary, PoseLibraryError, load_pose_library
 from editor.viewport import Viewport
 
 APP_NAME = "FBA Studio"
@@ -71,9 +73,10 @@ class MainWindow(QMainWindow):
         self.project = Project()
         self.menus: dict[str, object] = {}
         self.scene: Scene | None = None
-        self.resolved = np.zeros(len(FAPS), np.int64)
-        self.contributions = np.zeros(len(FAPS), np.int64)
+        self.resolved = np.zeros(len(FAPS))
+        self.contributions = np.zeros(len(FAPS))
         self.selected_fp: str | None = None
+        self.poses = PoseLibrary()
         #: file suffix -> opener; the sequence part registers ".fap" and ".fba" here
         self.file_openers: dict[str, object] = {SUFFIX: self.open_project}
 
@@ -82,6 +85,7 @@ class MainWindow(QMainWindow):
         #: what the heat map shows: ("fap", number) or ("muscle", name); the last one selected
         self.heat_source: tuple[str, object] | None = None
         self.setCentralWidget(self.viewport.widget)
+        self.viewport.widget.setMinimumSize(520, 400)
         self.fap_panel = FapPanel()
         self.highlevel_panel = HighLevelPanel()
         self.muscle_panel = MusclePanel()
@@ -116,8 +120,9 @@ class MainWindow(QMainWindow):
         self.viewport.picks.hovered.connect(self._on_vertex_hovered)
 
         self.set_scene(scene if scene is not None else load_scene())
-        self._restore_settings()
         self._install_extensions()
+        self._default_layout()
+        self._restore_settings()
 
     # -- seams ---------------------------------------------------------------------------------
     @property
@@ -146,7 +151,9 @@ class MainWindow(QMainWindow):
 
     def set_scene(self, scene: Scene) -> None:
         self.scene = scene
-        self.viewport.set_face(scene.face.points, scene.face.triangles, scene.face.colors)
+        fps = scene.face.fp_positions()
+        focus = np.array(list(fps.values())) if fps else None
+        self.viewport.set_face(scene.face.points, scene.face.triangles, scene.face.colors, focus)
         fapu = scene.fapu
         if fapu is not None:
             units = "  ".join(f"{k} {getattr(fapu, k):.4f}" for k in ("ES", "ENS", "MNS", "MW", "IRISD"))
@@ -317,7 +324,7 @@ class MainWindow(QMainWindow):
         """Resolve the pose, deform, write points into the mesh, render once, update the panels."""
         state = self.pose.state()
         self.resolved = self.scene.resolve(state)
-        self.contributions = self.resolved - np.asarray(state.values, dtype=np.int64)
+        self.contributions = np.rint(self.resolved - np.asarray(state.values, dtype=np.float64)).astype(np.int64)
         points = self.scene.deform(self.resolved)
         self.before_render(points)
         self.viewport.set_points(points)
@@ -405,6 +412,11 @@ class MainWindow(QMainWindow):
         a["save_as"] = self.add_action("File", "Save project &as…", self.save_project_as, QKeySequence("Ctrl+Shift+S"))
         self.menus["File"].addSeparator()
         a["open_face"] = self.add_action("File", "Open &face…", self.open_face_dialog, QKeySequence("Ctrl+Shift+F"))
+        a["save_pose"] = self.add_action("File", "Save pose to &library…", self.save_pose_dialog,
+                                         QKeySequence("Ctrl+K"))
+        self.pose_menu = self.menus["File"].addMenu("Load pose from library")
+        a["open_library"] = self.add_action("File", "Open pose library…", self.open_pose_library_dialog)
+        self.menus["File"].addSeparator()
         a["load_rig"] = self.add_action("File", "&Load rig…", self.load_rig_dialog)
         a["save_rig"] = self.add_action("File", "Save r&ig as…", self.save_rig_dialog, QKeySequence("Ctrl+Shift+R"))
         self.menus["File"].addSeparator()
@@ -516,11 +528,14 @@ class MainWindow(QMainWindow):
         """Load a project: its face, rig and library, then its pose. Errors go to a dialog."""
         try:
             project = load_project(path)
-            scene = load_scene(project.face, project.rig, project.library)
-        except (ProjectError, FbaError, ValueError, OSError) as e:
+            scene = load_scene(project.face, project.rig)
+            poses = load_pose_library(project.library) if project.library else PoseLibrary()
+        except (ProjectError, PoseLibraryError, FbaError, ValueError, OSError) as e:
             self.error(str(e))
             return False
         self.project = project
+        self.poses = poses
+        self._fill_pose_menu()
         self.undo_stack.clear()
         self.set_scene(scene)
         self.pose.restore(project.pose)
@@ -585,6 +600,56 @@ class MainWindow(QMainWindow):
         self.statusBar().showMessage(f"saved rig {path}", 5000)
         return True
 
+    # -- the user's pose library ---------------------------------------------------------------
+    def save_pose_dialog(self) -> None:
+        name, ok = QInputDialog.getText(self, "Save pose", "Name of the expression:")
+        if not ok or not name.strip():
+            return
+        path = self.poses.path
+        if path is None:
+            path, _ = QFileDialog.getSaveFileName(self, "Pose library", "poses.json", "Pose library (*.json)")
+            if not path:
+                return
+        self.save_pose(name, path)
+
+    def save_pose(self, name: str, path: "str | os.PathLike[str] | None" = None) -> bool:
+        """Store the current pose under `name` in the user library and write the library file."""
+        try:
+            self.poses.add(name, self.pose.state())
+            saved = self.poses.save(path)
+        except (PoseLibraryError, OSError) as e:
+            self.error(f"cannot save pose {name!r}: {e}")
+            return False
+        self.project.library = str(saved)
+        self._fill_pose_menu()
+        self.statusBar().showMessage(f"saved pose {name!r} to {saved}", 5000)
+        return True
+
+    def load_pose(self, name: str) -> None:
+        """Apply a named pose from the user library (one undo step)."""
+        self.push_pose(self.poses.get(name), f"load pose {name}", "library")
+
+    def open_pose_library_dialog(self) -> None:
+        path, _ = QFileDialog.getOpenFileName(self, "Open pose library", "", "Pose library (*.json)")
+        if path:
+            self.open_pose_library(path)
+
+    def open_pose_library(self, path: "str | os.PathLike[str]") -> bool:
+        try:
+            self.poses = load_pose_library(path)
+        except PoseLibraryError as e:
+            self.error(str(e))
+            return False
+        self.project.library = str(path)
+        self._fill_pose_menu()
+        return True
+
+    def _fill_pose_menu(self) -> None:
+        self.pose_menu.clear()
+        for n in self.poses.names():
+            self.pose_menu.addAction(n).triggered.connect(lambda _=False, n=n: self.load_pose(n))
+        self.pose_menu.setEnabled(bool(self.poses.names()))
+
     def maybe_discard(self) -> bool:
         """True if there are no unsaved edits, or the user chose to save or discard them."""
         if not self.is_modified() or not self.prompt_unsaved:
@@ -622,18 +687,31 @@ class MainWindow(QMainWindow):
         geom = self.settings.value("window/geometry")
         if geom is not None:
             self.restoreGeometry(geom)
-        else:
-            self.resize(1280, 800)
         state = self.settings.value("window/state")
         if state is not None:
             self.restoreState(state)
         self._fill_recent_menu()
+        self._fill_pose_menu()
         self._update_title()
 
     def save_settings(self) -> None:
         self.settings.setValue("window/geometry", self.saveGeometry())
         self.settings.setValue("window/state", self.saveState())
         self.settings.sync()
+
+    def _default_layout(self) -> None:
+        """Docks of the other parts that land on the right are tabbed with the high-level panel; widths
+        and heights leave the viewport the largest part of a 1280x800 window (saved layouts override)."""
+        right = [d for d in self.docks.values() if self.dockWidgetArea(d) == Qt.DockWidgetArea.RightDockWidgetArea]
+        for d in right:
+            if d is not self.docks["High level"] and d not in self.tabifiedDockWidgets(self.docks["High level"]):
+                self.tabifyDockWidget(self.docks["High level"], d)
+        self.docks["High level"].raise_()
+        self.resize(1280, 800)
+        self.resizeDocks([self.docks["FAPs"], self.docks["High level"]], [430, 310], Qt.Orientation.Horizontal)
+        bottom = [d for d in self.docks.values() if self.dockWidgetArea(d) == Qt.DockWidgetArea.BottomDockWidgetArea]
+        if bottom:
+            self.resizeDocks(bottom, [190] * len(bottom), Qt.Orientation.Vertical)
 
     def _install_extensions(self) -> None:
         """Let the sequence part of the editor add its docks and menus (editor/sequence_hooks.py)."""

@@ -1,0 +1,84 @@
+"""The user's pose library: named poses (hand-crafted expressions) saved from the editor and loaded back.
+
+Versioned JSON, validated on load with messages naming the file and the field; written atomically.
+A pose is stored as `editor.pose.PoseState.to_json` (sparse low-level FAPs by name, plus the viseme
+and expression fields), so a saved expression keeps the high-level settings it was made with.
+
+Schema (version 1)::
+
+    {"format": "fba-studio-poses", "version": 1, "poses": {"smirk": {"faps": {...}, "viseme": {...},
+     "expression": {...}}, ...}}
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+from codec.atomic import atomic_write
+from editor.pose import PoseState
+
+FORMAT = "fba-studio-poses"
+VERSION = 1
+
+
+class PoseLibraryError(ValueError):
+    """A pose library file that cannot be used; the message names the file and the field."""
+
+
+class PoseLibrary:
+    def __init__(self, poses: dict[str, PoseState] | None = None, path: Path | None = None) -> None:
+        self.poses: dict[str, PoseState] = dict(poses or {})
+        self.path = path
+
+    def names(self) -> list[str]:
+        return sorted(self.poses)
+
+    def add(self, name: str, pose: PoseState) -> None:
+        name = name.strip()
+        if not name:
+            raise PoseLibraryError("a pose needs a name")
+        self.poses[name] = pose
+
+    def get(self, name: str) -> PoseState:
+        try:
+            return self.poses[name]
+        except KeyError:
+            raise KeyError(f"no pose named {name!r} in the library (has {', '.join(self.names()) or 'none'})") from None
+
+    def to_json(self) -> dict:
+        return {"format": FORMAT, "version": VERSION, "poses": {n: self.poses[n].to_json() for n in self.names()}}
+
+    def save(self, path: "str | os.PathLike[str] | None" = None) -> Path:
+        if path is not None:
+            self.path = Path(path)
+        if self.path is None:
+            raise PoseLibraryError("the pose library has no file yet: give a path")
+        atomic_write(self.path, json.dumps(self.to_json(), indent=1) + "\n")
+        return self.path
+
+
+def load_pose_library(path: "str | os.PathLike[str]") -> PoseLibrary:
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text())
+    except FileNotFoundError:
+        raise PoseLibraryError(f"{p}: no such pose library") from None
+    except json.JSONDecodeError as e:
+        raise PoseLibraryError(f"{p}:{e.lineno}:{e.colno}: not valid JSON: {e.msg}") from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise PoseLibraryError(f"{p}: not a pose library ('format' must be {FORMAT!r})")
+    v = data.get("version")
+    if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= VERSION:
+        raise PoseLibraryError(f"{p}: unsupported pose library version {v!r} (this editor reads 1..{VERSION})")
+    poses = data.get("poses", {})
+    if not isinstance(poses, dict):
+        raise PoseLibraryError(f"{p}: 'poses' must be an object of name -> pose")
+    out = {}
+    for name, d in poses.items():
+        try:
+            out[name] = PoseState.from_json(d, f"poses.{name}")
+        except ValueError as e:
+            raise PoseLibraryError(f"{p}: {e}") from None
+    return PoseLibrary(out, p)
