@@ -8,9 +8,10 @@ the end of the sequence, a mask change or a frame gap). Coding a short segment w
 padding it to 16, means the decoded frames carry no padding artefacts: there are no invented samples to leak.
 
 Steps (spec 5.9 is UNVERIFIED recollection; the steps here are this project's own, see codec.tables_dct):
-DC step = ``DC_AC_RATIO`` x AC step (the literature's "AC step = Q/3"), AC step = QP[fap] x fap_quant, the same
-step the predictive coder uses, so one quantiser value means about the same error in both modes. fap_quant 0
-uses steps small enough that every value comes back exactly (see ``error_bounds``).
+DC step = ``DC_AC_RATIO`` x AC step (the literature's "AC step = Q/3"), AC step = QP[fap] x FAP_SCALE[fap_quant]
+(the plane header's fap_quant is an index into codec.tables_dct.FAP_SCALE in this mode; scale 1, index 7, is the
+step of predictive mode at fap_quant 1). fap_quant 0 uses steps small enough that every value comes back exactly
+(see ``error_bounds``).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from codec.tables_dct import DC_AC_RATIO, LOSSLESS_AC_STEP, SEGMENT_LENGTH
+from codec.tables_dct import DC_AC_RATIO, FAP_SCALE, LOSSLESS_AC_STEP, SEGMENT_LENGTH
 
 
 @lru_cache(maxsize=SEGMENT_LENGTH + 1)
@@ -36,12 +37,12 @@ def basis(n: int) -> np.ndarray:
 
 
 def steps(fap_quant: int, qp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(DC step, AC step) per FAP, in FAPU, for the FAPs whose QP values are given."""
+    """(DC step, AC step) per FAP, in FAPU, for the FAPs whose QP values are given; fap_quant indexes FAP_SCALE."""
     qp = np.asarray(qp, dtype=np.float64)
     if fap_quant == 0:
         ac = np.full(qp.shape, LOSSLESS_AC_STEP)
     else:
-        ac = qp * float(fap_quant)
+        ac = qp * FAP_SCALE[fap_quant]
     return ac * DC_AC_RATIO, ac
 
 
@@ -51,13 +52,22 @@ def forward(x: np.ndarray) -> np.ndarray:
     return x @ basis(x.shape[1]).T
 
 
+#: The encoder's rounding offset for AC levels: level = floor(|c| / step + AC_ROUNDING). Below 0.5 it widens the
+#: zero bin (a dead zone), which saves more bits than it costs error at equal RMS (measured with
+#: tests/benchmarks/bench_dct.py: about 2 % fewer bits than plain rounding at 0.35). Not normative: a decoder
+#: never sees it; the error bounds below account for it. DC levels are rounded to nearest.
+AC_ROUNDING = 0.35
+
+
 def quantise(coeffs: np.ndarray, dc_step: np.ndarray, ac_step: np.ndarray) -> np.ndarray:
-    """Nearest levels (round half away from zero), K x n int64; the encoder's choice, not normative."""
+    """Levels, K x n int64: DC to nearest, AC with the dead zone of AC_ROUNDING (sign kept); the encoder's choice."""
     step = np.empty_like(coeffs)
     step[:, 0] = dc_step
     step[:, 1:] = ac_step[:, None]
     q = coeffs / step
-    return (np.sign(q) * np.floor(np.abs(q) + 0.5)).astype(np.int64)
+    offset = np.full(q.shape[1], AC_ROUNDING)
+    offset[0] = 0.5
+    return (np.sign(q) * np.floor(np.abs(q) + offset)).astype(np.int64)
 
 
 def reconstruct(levels: np.ndarray, dc_step: np.ndarray, ac_step: np.ndarray) -> np.ndarray:
@@ -84,13 +94,15 @@ def _ac_peak(n: int) -> float:
 def error_bounds(n: int, dc_step: float, ac_step: float) -> tuple[float, float]:
     """(max |error|, RMS error) bounds for one FAP over one segment of n frames, output rounding included.
 
-    Each level is within half a step of its coefficient, so the error e = C.T @ E with |E_0| <= dc/2 and
-    |E_k| <= ac/2. Then |e_t| <= dc/2 * C[0,t] + ac/2 * sum_k |C[k,t]|, and by Parseval the RMS over the
-    segment is at most sqrt((dc^2 + (n-1) ac^2) / (4n)). Rounding the result to integers adds at most 0.5 to
-    either bound; when the unrounded max bound is below 0.5, rounding restores every value exactly (max 0).
+    The DC level is within dc/2 of its coefficient and each AC level within a = (1 - AC_ROUNDING) x ac, so the
+    error e = C.T @ E with |E_0| <= dc/2 and |E_k| <= a. Then |e_t| <= dc/2 * C[0,t] + a * sum_k |C[k,t]|, and
+    by Parseval the RMS over the segment is at most sqrt((dc^2 / 4 + (n-1) a^2) / n). Rounding the result to
+    integers adds at most 0.5 to either bound; when the unrounded max bound is below 0.5, rounding restores
+    every value exactly (max 0).
     """
-    peak = dc_step / 2 / np.sqrt(n) + ac_step / 2 * _ac_peak(n)
-    rms = float(np.sqrt((dc_step**2 + (n - 1) * ac_step**2) / (4 * n)))
+    a = (1.0 - min(AC_ROUNDING, 0.5)) * ac_step
+    peak = dc_step / 2 / np.sqrt(n) + a * _ac_peak(n)
+    rms = float(np.sqrt((dc_step**2 / 4 + (n - 1) * a**2) / n))
     if peak < 0.5:
         return 0.0, 0.0
     return float(peak + 0.5), rms + 0.5

@@ -6,7 +6,7 @@ so symbol mapping and bit syntax live in one module that both use.
 Per FAP and segment (the layout is this project's design; spec 5.9 is UNVERIFIED):
 
     dc        DC category code (intra table in I-segments: the level; inter table in P-segments: the level
-              minus the prediction), then sign and mantissa bits
+              minus the prediction), then sign and mantissa bits; or DC_EMPTY, which ends the block there
     ac        (run, size category) codes (1-D, in frequency order, no zig-zag), each followed by a sign bit and
               the mantissa bits; ESC codes carry run, sign and an Exp-Golomb magnitude; EOB ends the block
               (always sent)
@@ -26,6 +26,7 @@ from codec.tables_dct import (
     AC_MAX_CATEGORY,
     AC_MAX_RUN,
     AC_RUN_BITS,
+    DC_EMPTY,
     DC_INTER_LENGTHS,
     DC_INTRA_LENGTHS,
     DC_MAX_CATEGORY,
@@ -33,7 +34,7 @@ from codec.tables_dct import (
 )
 
 N_AC_SYMBOLS = 2 + (AC_MAX_RUN + 1) * AC_MAX_CATEGORY
-N_DC_SYMBOLS = DC_MAX_CATEGORY + 1
+N_DC_SYMBOLS = DC_EMPTY + 1
 
 
 def ac_symbol(run: int, magnitude: int) -> int:
@@ -63,8 +64,10 @@ def ac_pairs(levels) -> list[tuple[int, int]]:
 
 
 def block_symbols(levels, dc_value: int) -> tuple[int, list[int]]:
-    """(DC category, AC symbols incl. EOB) of one block: what the table designer counts."""
+    """(DC symbol, AC symbols incl. EOB) of one block: what the table designer counts."""
     syms = [ac_symbol(r, abs(v)) for r, v in ac_pairs(levels)]
+    if not syms and dc_value == 0:
+        return DC_EMPTY, []
     syms.append(AC_EOB)
     return dc_category(dc_value), syms
 
@@ -104,6 +107,10 @@ def _read_exp_golomb(br: BitReader, field: str) -> int:
 def write_block(bw: BitWriter, levels, dc_value: int, intra: bool, where: str = "") -> None:
     """Write one FAP's block: ``dc_value`` is the DC level (intra) or its difference to the prediction (inter)."""
     dc_tab, dc_inter_tab, ac_tab = tables()
+    pairs = ac_pairs(levels)
+    if dc_value == 0 and not pairs:
+        (dc_tab if intra else dc_inter_tab).write(bw, DC_EMPTY)
+        return
     cat = dc_category(dc_value)
     if cat > DC_MAX_CATEGORY:
         raise EncodeError(f"{where}: DC value {dc_value} beyond the DC table's {DC_MAX_CATEGORY} categories")
@@ -111,7 +118,7 @@ def write_block(bw: BitWriter, levels, dc_value: int, intra: bool, where: str = 
     if cat:
         bw.write_bit(dc_value < 0)
         bw.write(abs(dc_value) - (1 << (cat - 1)), cat - 1)
-    for run, v in ac_pairs(levels):
+    for run, v in pairs:
         mag = abs(v)
         sym = ac_symbol(run, mag)
         ac_tab.write(bw, sym)
@@ -130,6 +137,8 @@ def read_block(br: BitReader, n: int, intra: bool, field: str) -> tuple[int, lis
     """Read one block of an n-frame segment: (DC value as coded, the n levels with levels[0] = 0)."""
     dc_tab, dc_inter_tab, ac_tab = tables()
     cat = (dc_tab if intra else dc_inter_tab).read(br, field + ".dc")
+    if cat == DC_EMPTY:
+        return 0, [0] * n
     dc = 0
     if cat:
         neg = br.read_bit(field + ".dc")

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from codec.dct_transform import basis, error_bounds, forward, quantise, reconstruct, steps
-from codec.tables_dct import DC_AC_RATIO, SEGMENT_LENGTH
+from codec.tables_dct import DC_AC_RATIO, FAP_SCALE, SEGMENT_LENGTH
 
 
 @pytest.mark.parametrize("n", range(1, SEGMENT_LENGTH + 1))
@@ -23,8 +23,15 @@ def test_basis_rejects_lengths_beyond_a_segment():
 
 
 def test_ac_step_is_a_third_of_the_dc_step_and_tracks_qp():
-    dc, ac = steps(4, np.array([1, 2, 128]))
+    dc, ac = steps(15, np.array([1, 2, 128]))
+    assert FAP_SCALE[15] == 4 and FAP_SCALE[7] == 1
     assert np.allclose(ac, [4, 8, 512]) and np.allclose(dc, DC_AC_RATIO * ac) and DC_AC_RATIO == 3
+
+
+def test_scale_table_grows_and_spans_the_predictive_quantisers():
+    assert len(FAP_SCALE) == 32 and FAP_SCALE[0] == 0
+    assert all(a < b for a, b in zip(FAP_SCALE, FAP_SCALE[1:]))
+    assert FAP_SCALE[1] < 1 <= 31 < FAP_SCALE[-1]
 
 
 def test_a_constant_trajectory_has_only_a_dc_coefficient():

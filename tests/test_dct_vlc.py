@@ -8,7 +8,7 @@ import pytest
 from codec.bitio import BitReader, BitWriter
 from codec.dct_vlc import N_AC_SYMBOLS, ac_pairs, ac_symbol, block_symbols, read_block, tables, write_block
 from codec.errors import BitstreamError, EncodeError
-from codec.tables_dct import AC_EOB, AC_ESC, AC_MAX_CATEGORY, DC_MAX_CATEGORY, SEGMENT_LENGTH
+from codec.tables_dct import AC_EOB, AC_ESC, AC_MAX_CATEGORY, DC_EMPTY, DC_MAX_CATEGORY, SEGMENT_LENGTH
 
 
 def roundtrip(levels, dc, intra=True):
@@ -59,7 +59,20 @@ def test_symbols_counted_by_the_designer_are_the_ones_written():
 
 def test_all_tables_cover_their_alphabets():
     dc_i, dc_p, ac = tables()
-    assert len(dc_i) == len(dc_p) == DC_MAX_CATEGORY + 1 and len(ac) == N_AC_SYMBOLS
+    assert len(dc_i) == len(dc_p) == DC_EMPTY + 1 == DC_MAX_CATEGORY + 2 and len(ac) == N_AC_SYMBOLS
+
+
+@pytest.mark.parametrize("intra", [True, False])
+def test_an_empty_block_is_one_dc_code(intra):
+    dc_tab, dc_inter_tab, ac_tab = tables()
+    tab = dc_tab if intra else dc_inter_tab
+    bw = BitWriter()
+    write_block(bw, [0] * SEGMENT_LENGTH, 0, intra)
+    assert bw.bit_length == tab.bits(DC_EMPTY) < tab.bits(0) + ac_tab.bits(AC_EOB)
+    assert roundtrip([0] * SEGMENT_LENGTH, 0, intra) == (0, [0] * SEGMENT_LENGTH)
+    assert block_symbols([0] * 5, 0) == (DC_EMPTY, [])
+    # DC 0 with an AC coefficient is not empty: category 0, then the AC pair and EOB
+    assert block_symbols([0, 0, 1, 0], 0) == (0, [ac_symbol(1, 1), AC_EOB])
 
 
 def _bits_of(symbols_and_raw):

@@ -37,7 +37,7 @@ from codec.tables_dct import MAX_CODE_LENGTH  # noqa: E402
 
 SEEDS = (1, 2, 3, 4)
 FRAMES = 400
-QUANTS = (1, 2, 3, 4, 6, 8, 12, 16)
+QUANTS = (3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23)  # FAP_SCALE indices: scales 0.5 .. 16
 INTRA_PERIOD = 64
 
 TABLES_PATH = ROOT / "codec" / "tables_dct.py"
@@ -57,7 +57,7 @@ def count_symbols() -> tuple[list[int], list[int], list[int]]:
                 for seg in plan(seq, q, INTRA_PERIOD):
                     for j in range(len(seg.faps)):
                         cat, syms = block_symbols(seg.levels[j], int(seg.dc_coded[j]))
-                        (dc_i if seg.intra else dc_p)[min(cat, N_DC_SYMBOLS - 1)] += 1
+                        (dc_i if seg.intra else dc_p)[cat] += 1
                         for s in syms:
                             ac[s] += 1
     return dc_i, dc_p, ac

@@ -1,0 +1,244 @@
+"""DCT segment mode end to end: error bounds at every quantiser, short segments, mask changes, gaps, group 1,
+and hostile input (fuzzed) that must end in BitstreamError with a position."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from codec import bitstream, dct
+from codec.bitio import FBA_OBJECT_PLANE_START_CODE, FBA_OBJECT_START_CODE, VISUAL_OBJECT_SEQUENCE_END_CODE, BitReader
+from codec.bitstream_syntax import CoderState, read_mask_section, read_plane_header
+from codec.dct_segments import boundaries, plan
+from codec.dct_synthetic import synthetic
+from codec.dct_transform import error_bounds, steps
+from codec.errors import BitstreamError, EncodeError
+from codec.fapfile import read_fap
+from codec.faps import QP
+from codec.sequence import FapSequence
+from codec.tables_dct import FAP_SCALE, SEGMENT_LENGTH
+from tests.conftest import xface_params
+
+
+def decode_dct(data: bytes) -> FapSequence:
+    """The product path: codec.bitstream's decoder, which hands coding_type-1 planes to codec.dct."""
+    return bitstream.decode(data)
+
+
+def assert_within_bounds(seq: FapSequence, out: FapSequence, index: int) -> None:
+    """Every FAP of every segment within the documented max and RMS bounds of its segment length."""
+    assert np.array_equal(out.mask, seq.mask) and np.array_equal(out.frame_numbers, seq.frame_numbers)
+    for s in plan(seq, index):
+        if not len(s.faps):
+            continue
+        dc_step, ac_step = steps(index, QP[s.faps])
+        err = (out.values[s.start : s.start + s.n, s.faps] - seq.values[s.start : s.start + s.n, s.faps]).T
+        for j in range(len(s.faps)):
+            max_b, rms_b = error_bounds(s.n, float(dc_step[j]), float(ac_step[j]))
+            e = err[j].astype(float)
+            assert np.abs(e).max() <= max_b + 1e-9, (s.start, s.faps[j], index)
+            assert np.sqrt((e**2).mean()) <= rms_b + 1e-9
+
+
+@pytest.mark.parametrize("quant", range(len(FAP_SCALE)))
+def test_error_within_bound_at_every_quantiser_with_a_short_last_segment(quant):
+    seq = synthetic("smooth", 3 * SEGMENT_LENGTH + 5, seed=quant)
+    assert boundaries(seq, dct.DEFAULT_INTRA_PERIOD)[-1][1] == 5
+    out = decode_dct(dct.encode(seq, scale_index=quant))
+    assert len(out) == len(seq)
+    assert_within_bounds(seq, out, quant)
+    if quant == 0:
+        assert np.array_equal(out.values[seq.mask], seq.values[seq.mask])
+
+
+def test_short_segment_has_no_padding_artefacts():
+    # a ramp cut after 3 frames: a 3-point transform codes it, and the decoded frames stay on the ramp
+    seq = FapSequence.empty(SEGMENT_LENGTH + 3)
+    seq.mask[:, 30] = True
+    seq.values[:, 30] = 40 * np.arange(len(seq))
+    out = decode_dct(dct.encode(seq, quant=1))
+    tail = out.values[SEGMENT_LENGTH:, 30] - seq.values[SEGMENT_LENGTH:, 30]
+    assert np.abs(tail).max() <= error_bounds(3, 6.0, 2.0)[0]
+
+
+def test_mask_changes_start_i_segments():
+    seq = synthetic("speech", 70, seed=2)
+    seq.mask[21:, 30] = True  # a FAP joins at frame 21
+    seq.values[21:, 30] = 100
+    seq.mask[40:, 3] = False  # another leaves at frame 40
+    b = boundaries(seq, 10_000)
+    starts = {s: intra for s, _n, intra, _skip in b}
+    assert starts[0] and starts[21] and starts[40]
+    assert not starts[16] and not starts[37]
+    for quant in (0, 2, 9):
+        out = decode_dct(dct.encode(seq, scale_index=quant, intra_period=10_000))
+        assert_within_bounds(seq, out, quant)
+
+
+def test_frame_gap_is_skipped_and_kept():
+    seq = synthetic("blinks", 40, seed=1)
+    seq.frame_numbers = np.concatenate([np.arange(20), np.arange(27, 47)])
+    out = decode_dct(dct.encode(seq, quant=1))
+    assert np.array_equal(out.frame_numbers, seq.frame_numbers)
+    assert_within_bounds(seq, out, dct.scale_index_for(1))
+
+
+def test_dc_prediction_makes_p_segments_cheaper_than_i_segments():
+    seq = synthetic("smooth", 8 * SEGMENT_LENGTH, seed=4)
+    seq.values[:, seq.mask[0]] = 700 + np.arange(len(seq))[:, None] // 40  # held poses: large DC, tiny changes
+    all_intra = dct.encode(seq, quant=2, intra_period=1)
+    mostly_p = dct.encode(seq, quant=2, intra_period=10_000)
+    assert len(mostly_p) < 0.5 * len(all_intra)
+    assert_within_bounds(seq, decode_dct(all_intra), dct.scale_index_for(2))
+    assert_within_bounds(seq, decode_dct(mostly_p), dct.scale_index_for(2))
+
+
+def test_group1_stays_predictive_inside_segments():
+    seq = synthetic("speech", 37, seed=5)
+    rng = np.random.default_rng(7)
+    seq.mask[:, :2] = True
+    seq.viseme[:, 0] = rng.integers(0, 15, 37)
+    seq.viseme[:, 1] = rng.integers(0, 15, 37)
+    seq.viseme[:, 2] = rng.integers(0, 64, 37)
+    seq.viseme[::5, 3] = 1
+    seq.expression[:, 0] = 3
+    seq.expression[:, 1] = np.arange(37)
+    seq.expression[:, 2] = 1
+    seq.expression[:, 3] = 63 - np.arange(37)
+    seq.expression[::7, 4] = 1
+    out = decode_dct(dct.encode(seq, quant=1))
+    assert np.array_equal(out.viseme, seq.viseme) and np.array_equal(out.expression, seq.expression)
+    coarse = decode_dct(dct.encode(seq, quant=4))
+    assert np.array_equal(coarse.viseme[:, [0, 1, 3]], seq.viseme[:, [0, 1, 3]])
+    assert np.abs(coarse.viseme[:, 2] - seq.viseme[:, 2]).max() <= 2  # blend step 4 = group1_quant(scale 4)
+    assert dct.group1_quant(dct.scale_index_for(4)) == 4 and dct.group1_quant(1) == 1 and dct.group1_quant(0) == 0
+
+
+def test_start_codes_before_every_i_segment():
+    seq = synthetic("smooth", 100, seed=1)
+    data = dct.encode(seq, quant=3, start_codes=True, intra_period=32)
+    n_intra = sum(s.intra for s in plan(seq, dct.scale_index_for(3), 32))
+    assert n_intra == 4 and data.count(FBA_OBJECT_PLANE_START_CODE.to_bytes(4, "big")) == n_intra
+    assert np.array_equal(decode_dct(data).values, decode_dct(dct.encode(seq, quant=3, intra_period=32)).values)
+
+
+def test_stats_for_fba_info():
+    seq = synthetic("smooth", 3 * SEGMENT_LENGTH + 2, seed=3)
+    data = dct.encode(seq, quant=2, intra_period=32)
+    br = BitReader(data)
+    br.pos = 32
+    st = CoderState()
+    frames = []
+    for _ in range(4):
+        h = read_plane_header(br)
+        frames += dct.decode_segment_planes(br, h, read_mask_section(br) if h.is_intra else None, st)
+    assert [f.frame_number for f in frames] == list(range(50))
+    assert br.start_code_next() == VISUAL_OBJECT_SEQUENCE_END_CODE
+    lines = "\n".join(dct.describe(dct.dct_state_of(st), len(data) * 8))
+    assert "4 (2 I, 2 P, 1 shorter than 16) for 50 frames" in lines
+    assert "decodes only with FBA Studio" in lines and "not normative" in lines
+
+
+def test_values_the_syntax_cannot_hold_are_refused_with_frame_and_field():
+    seq = synthetic("smooth", 20)
+    seq.mask[:, 0] = True
+    seq.viseme[12, 0] = 15
+    with pytest.raises(EncodeError, match="frame 12: viseme_select1"):
+        dct.encode(seq, quant=1)
+    with pytest.raises(EncodeError, match="empty"):
+        dct.encode(FapSequence.empty(0))
+
+
+@pytest.mark.parametrize("path", xface_params())
+def test_fixtures_round_trip_within_bounds(path):
+    seq = read_fap(path)
+    for quant in (1, 8):
+        assert_within_bounds(seq, decode_dct(dct.encode(seq, quant=quant)), dct.scale_index_for(quant))
+
+
+# --- hostile input --------------------------------------------------------------------------------------------
+_VALID = dct.encode(synthetic("speech", 40, seed=8), quant=2)
+
+
+def _decode_or_bitstream_error(data: bytes) -> None:
+    try:
+        decode_dct(data)
+    except BitstreamError as e:
+        assert e.bit is not None and 0 <= e.bit <= len(data) * 8
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.data())
+def test_fuzz_flipped_and_cut_streams(data):
+    buf = bytearray(_VALID)
+    for _ in range(data.draw(st.integers(1, 4))):
+        bit = data.draw(st.integers(32, len(buf) * 8 - 1))
+        buf[bit >> 3] ^= 0x80 >> (bit & 7)
+    cut = data.draw(st.integers(4, len(buf)))
+    _decode_or_bitstream_error(bytes(buf[:cut]))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.binary(min_size=0, max_size=200))
+def test_fuzz_random_bytes_after_the_start_code(tail):
+    _decode_or_bitstream_error(FBA_OBJECT_START_CODE.to_bytes(4, "big") + tail)
+
+
+def test_every_truncation_is_a_bitstream_error():
+    for cut in range(4, len(_VALID) - 4):
+        with pytest.raises(BitstreamError):
+            decode_dct(_VALID[:cut])
+
+
+# --- mode dispatch and auto -------------------------------------------------------------------------------------
+def test_bitstream_encode_dispatches_dct_mode():
+    seq = synthetic("blinks", 30, seed=2)
+    assert bitstream.encode(seq, quant=2, mode="dct") == dct.encode(seq, quant=2)
+    assert bitstream.stream_stats(bitstream.encode(seq, quant=2, mode="dct")).frames == 30
+
+
+def test_quant_means_the_same_step_in_both_modes():
+    assert [dct.scale_index_for(q) for q in (0, 1, 2, 4, 8, 9, 31)] == [0, 7, 11, 15, 19, 19, 26]
+    for q in (1, 2, 4, 8):
+        assert FAP_SCALE[dct.scale_index_for(q)] == q
+
+
+@pytest.mark.parametrize("kind", ["smooth", "speech"])
+@pytest.mark.parametrize("quant", [1, 4])
+def test_auto_takes_the_smaller_stream_at_no_larger_error(kind, quant):
+    seq = synthetic(kind, 120, seed=6)
+    c = dct.choose(seq, quant=quant)
+    pred = bitstream.encode(seq, quant=quant, mode="predictive")
+    assert c.predictive_bits == len(pred) * 8
+    assert c.dct_rms <= c.predictive_rms
+    out = decode_dct(c.data)
+    assert dct.normalised_rms(seq, out) <= c.predictive_rms + 1e-12
+    assert len(c.data) * 8 == min(c.predictive_bits, c.dct_bits)
+    assert bitstream.encode(seq, quant=quant, mode="auto") == c.data
+    assert c.mode in c.summary()
+
+
+def test_auto_keeps_predictive_when_dct_cannot_win():
+    # white noise: no energy compaction, DCT needs more bits for the same error
+    rng = np.random.default_rng(0)
+    seq = FapSequence.empty(64)
+    seq.mask[:, 2:18] = True
+    seq.values[:, 2:18] = rng.integers(-300, 300, (64, 16))
+    c = dct.choose(seq, quant=2)
+    assert c.mode == "predictive" and c.data == bitstream.encode(seq, quant=2)
+
+
+def test_resync_after_damage_recovers_at_the_next_i_segment():
+    seq = synthetic("smooth", 128, seed=3)
+    data = bytearray(dct.encode(seq, quant=2, intra_period=32, start_codes=True))
+    codes = [i for i in range(len(data) - 3) if data[i : i + 4] == FBA_OBJECT_PLANE_START_CODE.to_bytes(4, "big")]
+    data[codes[1] + 12] ^= 0xFF  # inside the second I-segment
+    res = bitstream.decode_full(bytes(data), resync=True)
+    out = res.sequence
+    assert len(res.events) == 1 and res.events[0].resumed_at == codes[2] * 8
+    assert (np.diff(out.frame_numbers) > 0).all()  # numbering goes on from the frames decoded so far
+    m = seq.mask[0]
+    assert np.array_equal(out.values[-64:][:, m], decode_dct(bytes(dct.encode(seq, quant=2, intra_period=32)))
+                          .values[64:][:, m])  # the last two 32-frame groups decode exactly as undamaged
