@@ -1,0 +1,324 @@
+"""Import a user's head mesh as a FaceMesh: geometry from any file pyvista reads (or CANDIDE-3 .wfm),
+feature points from a feature-point file, and everything else carried over from the default face.
+
+Why carry over from the default face: a user mesh has no vertex groups, pivots or colours, and usually only
+a few marked feature points. Warping the default face onto the marked points (the same thin-plate RBF as
+FDP calibration) lays its vertex groups, pivots, colours and unmarked feature points over the user mesh;
+each user vertex then takes the groups of the nearest warped default vertex. Inner parts (eyeballs, teeth,
+tongue, mouth interior) are taken only where the user mesh has geometry close to them, so a mesh without
+eyeballs does not get its eyelids called eyeballs.
+
+Vertex ids in a feature-point file refer to the mesh as pyvista reads it. For OBJ files without per-corner
+texture coordinates or normals, and for PLY and VTK files, that is the file's own order; STL has no shared
+vertices (pyvista merges coincident ones), so give coordinates for STL.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.spatial import cKDTree
+
+from codec.errors import FbaError
+from codec.fapu import FAPU_POINTS, Fapu, FapuError
+from codec.fdp import sort_key
+from muscles.calibrate_warp import RbfWarp
+from muscles.face import FaceMesh, load_face
+from muscles.featurefile import FeaturePoints
+
+#: Groups that are separate inner parts in the default face: only given to user vertices right next to them.
+INNER_GROUPS: tuple[str, ...] = (
+    "eyeball_l", "eyeball_r", "iris_l", "iris_r", "pupil_l", "pupil_r",
+    "teeth_upper", "teeth_lower", "tongue", "mouth_interior",
+)  # fmt: skip
+
+
+class MeshImportError(FbaError):
+    """A user mesh or its feature points cannot make a face; the message names the file and the point."""
+
+
+
+
+@dataclass
+class RawMesh:
+    path: str
+    points: np.ndarray  # (N,3)
+    triangles: np.ndarray  # (M,3)
+    colors: np.ndarray | None = None  # (N,3) uint8
+    feature_points: dict[str, int] = field(default_factory=dict)  # carried by the file (CANDIDE)
+
+
+@dataclass
+class ImportReport:
+    snapped: dict[str, tuple[int, float]] = field(default_factory=dict)  # fp -> (vertex, distance)
+    given_vertices: list[str] = field(default_factory=list)
+    estimated: dict[str, tuple[int | None, float]] = field(default_factory=dict)  # fp -> (vertex or None, dist)
+    lips: str = ""
+    notes: list[str] = field(default_factory=list)
+
+    def lines(self) -> list[str]:
+        out = []
+        if self.given_vertices:
+            out.append(f"{len(self.given_vertices)} feature points given as vertex ids")
+        for fp in sorted(self.snapped, key=sort_key):
+            v, d = self.snapped[fp]
+            out.append(f"feature point {fp}: snapped to vertex {v}, {d:.3f} away")
+        if self.estimated:
+            virt = [k for k, (v, _) in self.estimated.items() if v is None]
+            out.append(
+                f"{len(self.estimated)} feature points estimated from the default face"
+                + (f" ({len(virt)} with no nearby vertex, kept as virtual points: {', '.join(virt)})" if virt else "")
+            )
+        if self.lips:
+            out.append(self.lips)
+        out.extend(self.notes)
+        return out
+
+
+def read_mesh(path: "str | os.PathLike[str]") -> RawMesh:
+    """Points and triangles of any mesh pyvista reads (polygons are triangulated), or of a CANDIDE-3 .wfm."""
+    p = str(path)
+    if not Path(p).is_file():
+        raise MeshImportError(f"{p}: no such mesh file")
+    if p.lower().endswith(".wfm"):
+        from muscles.candide import read_wfm  # noqa: PLC0415
+
+        m = read_wfm(p)
+        return RawMesh(p, m.shaped(), m.triangles, None, dict(m.feature_points))
+    import pyvista as pv  # noqa: PLC0415
+
+    try:
+        data = pv.read(p)
+    except Exception as e:  # noqa: BLE001  (VTK readers raise anything; the user needs the file named)
+        raise MeshImportError(f"{p}: pyvista cannot read this mesh ({e})") from None
+    if isinstance(data, pv.MultiBlock):
+        data = data.combine()
+    surf = data.extract_surface(algorithm=None) if not isinstance(data, pv.PolyData) else data
+    surf = surf.triangulate()
+    faces = np.asarray(surf.faces)
+    if surf.n_points == 0 or len(faces) == 0:
+        raise MeshImportError(f"{p}: the mesh has no triangles")
+    tris = faces.reshape(-1, 4)[:, 1:].astype(np.int64)
+    pts = np.asarray(surf.points, dtype=np.float64)
+    if not np.isfinite(pts).all():
+        raise MeshImportError(f"{p}: the mesh has NaN or infinite coordinates")
+    colors = None
+    for key in ("RGB", "rgb", "RGBA", "Colors"):
+        if key in surf.point_data:
+            c = np.asarray(surf.point_data[key])
+            if c.ndim == 2 and c.shape[1] >= 3:
+                colors = (c[:, :3] * (255 if c.dtype.kind == "f" and c.max() <= 1 else 1)).astype(np.uint8)
+                break
+    return RawMesh(p, pts, tris, colors)
+
+
+def _resolve_points(mesh: RawMesh, features: FeaturePoints | None, max_snap: float, report: ImportReport
+                    ) -> dict[str, int]:
+    """Feature point -> user vertex: vertex ids checked, coordinates snapped (distance reported, limit enforced)."""
+    out = dict(mesh.feature_points)
+    if features is None:
+        return out
+    n = len(mesh.points)
+    for fp, v in features.vertices.items():
+        if not 0 <= v < n:
+            raise MeshImportError(f"{features.where(fp)}: feature point {fp} names vertex {v}, but {mesh.path} "
+                               f"has vertices 0..{n - 1}")
+        out[fp] = v
+        report.given_vertices.append(fp)
+    if features.coords:
+        tree = cKDTree(mesh.points)
+        for fp, xyz in features.coords.items():
+            d, v = tree.query(xyz)
+            if d > max_snap:
+                raise MeshImportError(
+                    f"{features.where(fp)}: feature point {fp} at {np.round(xyz, 3).tolist()} is {d:.3f} from the "
+                    f"nearest vertex of {mesh.path} (vertex {v}); the limit is {max_snap:.3f} (--max-snap)"
+                )
+            out[fp] = int(v)
+            report.snapped[fp] = (int(v), float(d))
+    return out
+
+
+def _check_fapu(mesh: RawMesh, given: dict[str, int]) -> None:
+    pos = {k: mesh.points[v] for k, v in given.items()}
+    need = sorted({p for a, b, _ in FAPU_POINTS.values() for p in (a, b)}, key=sort_key)
+    try:
+        Fapu.from_feature_points(pos)
+    except FapuError as e:
+        raise MeshImportError(f"{mesh.path}: {e} (the FAPU need feature points {', '.join(need)})") from None
+
+
+def _nudged(points: np.ndarray, tris: np.ndarray, t: float = 0.2) -> np.ndarray:
+    """Each vertex moved a fraction ``t`` towards the mean of its edge neighbours (isolated vertices stay)."""
+    n = len(points)
+    e = np.vstack([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
+    e = np.unique(np.sort(e, axis=1), axis=0)
+    a = coo_matrix((np.ones(2 * len(e)), (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n)).tocsr()
+    deg = np.asarray(a.sum(axis=1)).ravel()
+    mean = (a @ points) / np.maximum(deg, 1)[:, None]
+    return np.where(deg[:, None] > 0, points + t * (mean - points), points)
+
+
+def import_face(
+    mesh: "RawMesh | str | os.PathLike[str]",
+    features: FeaturePoints | None = None,
+    *,
+    template: FaceMesh | None = None,
+    max_snap: float | None = None,
+    name: str | None = None,
+) -> tuple[FaceMesh, ImportReport]:
+    """A FaceMesh for a user mesh. ``max_snap`` defaults to 2% of the mesh's bounding-box diagonal."""
+    raw = mesh if isinstance(mesh, RawMesh) else read_mesh(mesh)
+    tpl = template if template is not None else load_face()
+    report = ImportReport()
+    diag = float(np.linalg.norm(raw.points.max(0) - raw.points.min(0)))
+    limit = 0.02 * diag if max_snap is None else float(max_snap)
+    given = _resolve_points(raw, features, limit, report)
+    if not given:
+        raise MeshImportError(
+            f"{raw.path}: no feature points (give a feature-point file naming vertex ids or coordinates)"
+        )
+    _check_fapu(raw, given)
+
+    # the default face laid over the user mesh, driven by the points both have
+    common = [k for k in sorted(given, key=sort_key) if k in tpl.feature_points or k in tpl.virtual_points]
+    warp = RbfWarp(np.array([tpl.fp_position(k) for k in common]), np.array([raw.points[given[k]] for k in common]),
+                   common)
+    laid = warp(tpl.points)
+    tree_user = cKDTree(raw.points)
+    es0 = Fapu.from_feature_points({k: raw.points[v] for k, v in given.items()}).ES * 1024
+    near = 0.03 * es0  # "right next to": 3% of the eye separation (about 2 mm on an adult head)
+
+    # the mesh may have co-located vertices (two lip rims on one line): a coordinate can name either, and
+    # nearest-point lookups cannot tell them apart. Nudging each vertex a little towards its neighbours
+    # separates them (an upper-rim vertex moves up, a lower-rim one down), on both meshes alike.
+    user_nudged = _nudged(raw.points, raw.triangles)
+    laid_nudged = _nudged(laid, tpl.triangles)
+    for fp in list(report.snapped):
+        if fp not in tpl.feature_points:
+            continue
+        v, d = report.snapped[fp]
+        cands = tree_user.query_ball_point(features.coords[fp], d + 1e-9 * max(diag, 1.0))
+        if len(cands) > 1:
+            want = laid_nudged[tpl.feature_points[fp]]
+            best = int(min(cands, key=lambda c: float(np.linalg.norm(user_nudged[c] - want))))
+            fps_changed = best != v
+            given[fp] = best
+            report.snapped[fp] = (best, float(np.linalg.norm(raw.points[best] - features.coords[fp])))
+            if fps_changed:
+                report.notes.append(f"feature point {fp}: {len(cands)} vertices at that place, "
+                                    f"took vertex {best} (on the side the default face has it)")
+
+    # feature points the user did not mark: the laid-over default ones, snapped when a vertex is near
+    fps = dict(given)
+    tree_nudged = cKDTree(user_nudged)
+    virtual: dict[str, np.ndarray] = {}
+    for k in sorted(set(tpl.feature_points) | set(tpl.virtual_points), key=sort_key):
+        if k in fps:
+            continue
+        if k in tpl.feature_points:
+            xyz = laid[tpl.feature_points[k]]
+            v = int(tree_nudged.query(laid_nudged[tpl.feature_points[k]])[1])
+            d = float(np.linalg.norm(raw.points[v] - xyz))
+        else:
+            xyz = warp(tpl.fp_position(k))[0]
+            d, v = tree_user.query(xyz)
+        if k in tpl.feature_points and d <= limit:
+            fps[k] = int(v)
+            report.estimated[k] = (int(v), float(d))
+        else:
+            virtual[k] = xyz
+            report.estimated[k] = (None, float(d))
+
+    # groups: each user vertex takes the groups of the nearest laid-over default vertex
+    nn = cKDTree(laid_nudged).query(user_nudged)[1]
+    d_nn = np.linalg.norm(laid[nn] - raw.points, axis=1)
+    member = np.zeros((tpl.n_vertices, len(tpl.groups)), dtype=bool)
+    names = list(tpl.groups)
+    for j, g in enumerate(names):
+        member[tpl.groups[g], j] = True
+    user_member = member[nn]
+    for j, g in enumerate(names):
+        if g in INNER_GROUPS:
+            user_member[:, j] &= d_nn <= near
+    groups = {g: np.flatnonzero(user_member[:, j]).astype(np.int64) for j, g in enumerate(names)}
+    inner_absent = [g for g in INNER_GROUPS if g in tpl.groups and len(tpl.groups[g]) and not len(groups[g])]
+    if inner_absent:
+        report.notes.append("no geometry for " + ", ".join(inner_absent)
+                            + ": the FAPs that move those parts move nothing on this mesh")
+    _unshare_lip_line(groups, fps, report)
+    report.lips = _lip_report(raw, groups, fps)
+
+    colors = raw.colors if raw.colors is not None else tpl.colors[nn]
+    face = FaceMesh(
+        points=raw.points.copy(),
+        triangles=raw.triangles.copy(),
+        colors=np.asarray(colors, dtype=np.uint8),
+        groups=groups,
+        feature_points=fps,
+        virtual_points=virtual,
+        missing={k: v for k, v in tpl.missing.items() if k not in fps and k not in virtual},
+        name=name or Path(raw.path).stem,
+        pivots={k: warp(v)[0] for k, v in tpl.pivots.items()},
+    )
+    face.validate(raw.path)
+    return face, report
+
+
+#: Points of the upper inner lip and their partners on the lower one (they touch in the neutral face).
+LIP_PAIRS = (("2.2", "2.3"), ("2.6", "2.8"), ("2.7", "2.9"))
+
+
+def _unshare_lip_line(groups: dict[str, np.ndarray], fps: dict[str, int], report: ImportReport) -> None:
+    """A vertex carrying both an upper- and a lower-lip point (a mesh closed along the mouth line) belongs to
+    neither lip group: the muscles of both lips then move it, instead of one lip's rules excluding its own point."""
+    shared = sorted({fps[a] for a, b in LIP_PAIRS if a in fps and fps.get(b) == fps[a]})
+    if not shared:
+        return
+    for g in ("upper_lip", "lower_lip"):
+        if g in groups:
+            groups[g] = np.setdiff1d(groups[g], shared)
+    report.notes.append(f"{len(shared)} vertices carry points of both lips; they are in neither lip group")
+
+
+def _lip_report(raw: RawMesh, groups: dict[str, np.ndarray], fps: dict[str, int]) -> str:
+    """Say whether the mesh lets the lips part along the mouth line, or is closed there.
+
+    The lips are apart when the shortest way over the mesh from the middle of the upper inner lip (2.2) to the
+    middle of the lower one (2.3) is long (round the mouth corners or through the mouth), not a step or two.
+    """
+    up, lo = groups.get("upper_lip", np.empty(0, int)), groups.get("lower_lip", np.empty(0, int))
+    if not len(up) or not len(lo):
+        return "lips: no upper/lower lip vertices found near the mouth feature points; the lips cannot be split"
+    if "2.2" not in fps or "2.3" not in fps:
+        return "lips: 2.2 or 2.3 is not on the mesh, so the mouth line is unknown; the lips cannot be split"
+    a, b = fps["2.2"], fps["2.3"]
+    mw0 = float(raw.points[fps["8.3"], 0] - raw.points[fps["8.4"], 0]) if "8.3" in fps and "8.4" in fps else 0.0
+    path = _path_length(raw.points, raw.triangles, a, b, limit=mw0 or np.inf) if a != b else 0.0
+    in_up = np.zeros(len(raw.points), bool)
+    in_up[up] = True
+    in_lo = np.zeros(len(raw.points), bool)
+    in_lo[lo] = True
+    bridge = int((in_up[raw.triangles].any(1) & in_lo[raw.triangles].any(1)).sum())
+    counts = f"{len(up)} upper, {len(lo)} lower lip vertices"
+    if path > 0.5 * mw0:
+        return f"lips: split along the mouth line ({counts}; the mesh is open between 2.2 and 2.3)"
+    return (f"lips: grouped by side of the mouth line ({counts}), but the mesh is closed there (2.2 to 2.3 is "
+            f"{path:.2f} over the surface, {bridge} triangles join the lips): the lips cannot part, and an open "
+            "mouth stretches the triangles between them")
+
+
+def _path_length(points: np.ndarray, tris: np.ndarray, a: int, b: int, limit: float = np.inf) -> float:
+    """Shortest distance over the mesh edges from a to b (inf beyond ``limit``)."""
+    from scipy.sparse.csgraph import dijkstra  # noqa: PLC0415
+
+    e = np.unique(np.sort(np.vstack([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1), axis=0)
+    w = np.linalg.norm(points[e[:, 0]] - points[e[:, 1]], axis=1)
+    n = len(points)
+    g = coo_matrix((np.r_[w, w], (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n)).tocsr()
+    d = dijkstra(g, indices=a, limit=limit)
+    return float(d[b])

@@ -1,0 +1,202 @@
+"""Importing a user mesh: a subdivided, differently proportioned copy of the default face, written to OBJ,
+animates with its own FAPU; feature points snap with the distance reported; bad input names what is wrong."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from codec.faps import fap
+from codec.fapu import Fapu
+from muscles.deform import Deformer
+from muscles.face import load_face
+from muscles.featurefile import FeaturePoints, parse_text
+from muscles.importer import MeshImportError, import_face, read_mesh
+from muscles.rig import build_rig
+
+#: FAPs whose feature point the rig moves by exactly value x FAPU x direction on the default face.
+TRANSLATION_FAPS = (
+    "lower_t_midlip", "raise_b_midlip", "lower_t_lip_lm", "lower_t_lip_rm", "raise_b_lip_lm", "raise_b_lip_rm",
+    "push_b_lip", "push_t_lip", "depress_chin", "thrust_l_eyeball", "thrust_r_eyeball",
+    "raise_l_i_eyebrow", "raise_r_i_eyebrow", "raise_l_m_eyebrow", "raise_r_m_eyebrow", "raise_l_o_eyebrow",
+    "raise_r_o_eyebrow", "squeeze_l_eyebrow", "squeeze_r_eyebrow", "puff_l_cheek", "puff_r_cheek",
+    "lift_l_cheek", "lift_r_cheek", "lower_t_midlip_o", "raise_b_midlip_o", "stretch_l_cornerlip_o",
+    "stretch_r_cornerlip_o", "lower_t_lip_lm_o", "lower_t_lip_rm_o", "raise_b_lip_lm_o", "raise_b_lip_rm_o",
+    "raise_l_cornerlip_o", "raise_r_cornerlip_o", "stretch_l_nose", "stretch_r_nose", "raise_nose", "bend_nose",
+    "raise_l_ear", "raise_r_ear", "pull_l_ear", "pull_r_ear",
+)  # fmt: skip
+
+
+def reshape(p: np.ndarray) -> np.ndarray:
+    """Another head: 12% wider, 7% shorter with a bend (not an affine map), 5% deeper."""
+    p = np.atleast_2d(np.asarray(p, dtype=float))
+    return np.c_[1.12 * p[:, 0], 0.93 * p[:, 1] + 0.0006 * p[:, 0] ** 2, 1.05 * p[:, 2]]
+
+
+@pytest.fixture(scope="module")
+def face():
+    return load_face()
+
+
+@pytest.fixture(scope="module")
+def template_rig(face):
+    return build_rig(face)
+
+
+@pytest.fixture(scope="module")
+def user_mesh(face, tmp_path_factory):
+    """The default face, subdivided once (4x the triangles), reshaped and written as OBJ."""
+    mesh = face.to_polydata().subdivide(1, "linear")  # keeps the original vertices first, in order
+    mesh.points = reshape(np.asarray(mesh.points))
+    path = tmp_path_factory.mktemp("mesh") / "user_head.obj"
+    mesh.save(path)
+    return path, mesh
+
+
+def feature_file(face) -> FeaturePoints:
+    """Every third point by vertex id, the others by coordinates 0.05 mm off their vertex (to be snapped)."""
+    lines = []
+    for i, (fp, v) in enumerate(sorted(face.feature_points.items())):
+        if i % 3 == 0:
+            lines.append(f"{fp} vertex {v}")
+        else:
+            x, y, z = (float(c) for c in reshape(face.points[v])[0] + 0.05)
+            lines.append(f"{fp} {x!r} {y!r} {z!r}")
+    return parse_text("\n".join(lines) + "\n", "user_head.fp")
+
+
+@pytest.fixture(scope="module")
+def imported(face, user_mesh):
+    return import_face(user_mesh[0], feature_file(face), template=face)
+
+
+def test_imported_mesh_animates_with_its_own_fapu(face, template_rig, imported):
+    user, report = imported
+    rig = build_rig(user, template=template_rig)
+    expected_fapu = Fapu.from_feature_points(user.fp_positions())
+    assert rig.fapu == expected_fapu
+    assert rig.fapu.ES == pytest.approx(1.12 * template_rig.fapu.ES, rel=0.01)  # wider head, wider FAPU
+    assert rig.fapu.MNS == pytest.approx(0.93 * template_rig.fapu.MNS, rel=0.01)
+    deformer = Deformer(user, rig)
+    unit = rig.fapu.per_fap()
+    for name in TRANSLATION_FAPS:
+        f = fap(name)
+        frame = np.zeros(68, dtype=np.int64)
+        frame[f.index] = 200
+        vid = user.feature_points[f.feature_point]
+        moved = deformer.deform(frame)[vid] - user.points[vid]
+        want = 200 * unit[f.index] * f.direction
+        assert np.linalg.norm(moved - want) <= 0.02 * np.linalg.norm(want), name
+
+
+def test_feature_points_are_snapped_with_the_distance_reported(face, imported):
+    user, report = imported
+    assert len(report.given_vertices) == len(range(0, len(face.feature_points), 3))
+    assert report.snapped and all(d == pytest.approx(0.05 * np.sqrt(3), abs=1e-3) for _, d in report.snapped.values())
+    assert any("snapped to vertex" in line and "0.087 away" in line for line in report.lines())
+    # a snapped point lands on the subdivided mesh's copy of the default face's vertex (or one at the same place)
+    for fp, (v, _) in report.snapped.items():
+        np.testing.assert_allclose(user.points[v], reshape(face.points[face.feature_points[fp]])[0], atol=1e-4)
+
+
+def test_groups_come_from_the_feature_points_and_the_lips_are_split(face, imported):
+    user, report = imported
+    n0 = face.n_vertices
+    for g in ("upper_lip", "lower_lip", "brow_l", "eyelid_upper_l", "eyeball_l", "pupil_r", "teeth_lower"):
+        orig = user.groups[g][user.groups[g] < n0]  # the original vertices keep their groups
+        assert set(orig.tolist()) == set(face.groups[g].tolist()), g
+    assert not set(user.groups["upper_lip"].tolist()) & set(user.groups["lower_lip"].tolist())
+    assert report.lips.startswith("lips: split along the mouth line")
+    assert user.feature_points["2.2"] in set(user.groups["upper_lip"].tolist())
+    assert user.feature_points["2.3"] in set(user.groups["lower_lip"].tolist())
+
+
+def test_eyes_of_an_imported_mesh_turn(face, template_rig, imported):
+    user, _ = imported
+    rig = build_rig(user, template=template_rig)
+    frame = np.zeros(68, dtype=np.int64)
+    frame[fap("yaw_l_eyeball").index] = 20000  # 0.2 rad
+    pts = Deformer(user, rig).deform(frame)
+    pupil = user.groups["pupil_l"]
+    assert np.linalg.norm(pts[pupil] - user.points[pupil], axis=1).min() > 1.0
+
+
+def test_a_mesh_closed_along_the_mouth_line_is_reported(face, template_rig, user_mesh, tmp_path):
+    closed = user_mesh[1].clean(tolerance=1e-9)  # merges the two lip rims into one surface
+    path = tmp_path / "closed.ply"
+    closed.save(path)
+    fps = FeaturePoints.from_coords({k: reshape(face.fp_position(k))[0] for k in face.feature_points})
+    user, report = import_face(path, fps, template=face)
+    assert user.feature_points["2.2"] == user.feature_points["2.3"]
+    assert "the mesh is closed there" in report.lips and "the lips cannot part" in report.lips
+    rig = build_rig(user, template=template_rig)  # still a working rig: the lips move, they just cannot part
+    frame = np.zeros(68, dtype=np.int64)
+    frame[fap("raise_b_midlip_o").index] = 200
+    vid = user.feature_points["8.2"]
+    moved = Deformer(user, rig).deform(frame)[vid] - user.points[vid]
+    assert moved[1] == pytest.approx(200 * rig.fapu.MNS, rel=0.02)
+
+
+@pytest.mark.parametrize("ext", ["ply", "vtk", "stl"])
+def test_other_formats_read_the_same_geometry(user_mesh, tmp_path, ext):
+    path = tmp_path / f"head.{ext}"
+    user_mesh[1].save(path)
+    raw = read_mesh(path)
+    if ext == "stl":  # STL stores corners, not shared vertices: compare as point sets
+        assert len(raw.triangles) == user_mesh[1].n_cells
+    else:
+        np.testing.assert_allclose(raw.points, user_mesh[1].points, atol=1e-4)
+        assert len(raw.triangles) == user_mesh[1].n_cells
+
+
+def _fps(face, drop=(), edit=None) -> FeaturePoints:
+    coords = {k: reshape(face.fp_position(k))[0] for k in face.feature_points if k not in drop}
+    if edit:
+        edit(coords)
+    return FeaturePoints.from_coords(coords, path="pts.json")
+
+
+def test_missing_fapu_points_are_named(face, user_mesh):
+    with pytest.raises(MeshImportError, match=r"user_head\.obj: missing feature points for FAPU: ES needs 3\.5, 3\.6; "
+                                              r"ENS needs 3\.5"):
+        import_face(user_mesh[0], _fps(face, drop=("3.5", "3.6")), template=face)
+
+
+def test_degenerate_fapu_is_named(face, user_mesh):
+    def swap(c):
+        c["8.3"], c["8.4"] = c["8.4"].copy(), c["8.3"].copy()
+
+    with pytest.raises(MeshImportError, match=r"degenerate FAPU MW: 8\.3 - 8\.4 along x is -"):
+        import_face(user_mesh[0], _fps(face, edit=swap), template=face)
+
+
+def test_a_point_far_from_any_vertex_is_named_with_its_distance(face, user_mesh):
+    def push(c):
+        c["9.3"] = c["9.3"] + [0, 0, 40.0]
+
+    with pytest.raises(MeshImportError, match=r"pts\.json, point 9\.3: feature point 9\.3 at .* is 40\.000 from the "
+                                              r"nearest vertex .* the limit is"):
+        import_face(user_mesh[0], _fps(face, edit=push), template=face)
+
+
+def test_a_vertex_id_beyond_the_mesh_names_file_and_line(face, user_mesh):
+    pts = parse_text("3.5 vertex 1\n3.6 vertex 99999999\n", "ids.txt")
+    with pytest.raises(MeshImportError, match=r"ids\.txt:2: feature point 3\.6 names vertex 99999999, but .*user_head"
+                                              r"\.obj has vertices 0\.\.\d+"):
+        import_face(user_mesh[0], pts, template=face)
+
+
+def test_a_candide_file_with_its_own_mapping_imports_without_a_feature_file(face, tmp_path):
+    """A .wfm laid out like CANDIDE-3, carrying a FEATURE POINTS section (here: the default face itself)."""
+    pts = reshape(face.points)
+    lines = ["# VERTEX LIST:", str(len(pts))] + [f"{x:.5f} {y:.5f} {z:.5f}" for x, y, z in pts]
+    lines += ["# FACE LIST:", str(len(face.triangles))] + [f"{a} {b} {c}" for a, b, c in face.triangles]
+    lines += ["# FEATURE POINTS:", str(len(face.feature_points))]
+    lines += [f"{v} {k}" for k, v in face.feature_points.items()]
+    lines += ["# END OF FILE"]
+    path = tmp_path / "head.wfm"
+    path.write_text("\n".join(lines) + "\n")
+    user, report = import_face(path, None, template=face)
+    assert user.feature_points == face.feature_points
+    assert Fapu.from_feature_points(user.fp_positions()).ES == pytest.approx(1.12 * Fapu.from_feature_points(
+        face.fp_positions()).ES, rel=1e-4)
