@@ -122,8 +122,17 @@ class Deformer:
             self._masks[group] = m
         return self._masks[group]
 
-    def _rule_factor(self, rules, idx: np.ndarray) -> np.ndarray:
+    def _rule_factor(self, rules, idx: np.ndarray, keep: "np.ndarray | None" = None) -> np.ndarray:
+        """Knowledge-rule factor per vertex; ``keep`` marks vertices no fade applies to (follow groups)."""
         f = np.ones(len(idx))
+        for g, dist in rules.fade.items():
+            gm = self.mask(g)
+            if gm.any() and len(idx):
+                d, _ = cKDTree(self.points0[gm]).query(self.points0[idx], distance_upper_bound=dist)
+                fade = 1.0 - parallel_falloff(np.minimum(d, dist), dist)
+                if keep is not None:
+                    fade[keep] = 1.0
+                f *= fade
         if rules.only:
             keep = np.zeros(len(idx), dtype=bool)
             for g in rules.only:
@@ -163,15 +172,34 @@ class Deformer:
             for g in m.rules.follow:
                 follow |= self.mask(g)
             if follow.any():
-                tree = cKDTree(p[follow])
-                dist, _ = tree.query(p, distance_upper_bound=m.radius)
+                c = self.rig.fp_position(m.point, p)
+                carry = np.ones(self.n)  # how much of the control point's motion each vertex carries
+                if m.hinge is not None:
+                    arm = np.hypot(p[:, 1] - m.hinge[1], p[:, 2] - m.hinge[2])
+                    carry = np.clip(arm / max(float(np.hypot(c[1] - m.hinge[1], c[2] - m.hinge[2])), 1e-9), 0, 1)
+                f_ids = np.nonzero(follow)[0]
+                tree = cKDTree(p[f_ids])
+                dist, near = tree.query(p, distance_upper_bound=m.radius)
+                found = near < len(f_ids)
+                scale = np.zeros(self.n)
+                scale[found] = carry[f_ids[near[found]]]
+                scale[follow] = carry[follow]
                 dist[follow] = 0.0
+                # the control point moves fully even where the face put it outside the follow groups
+                d_pt = np.linalg.norm(p - c, axis=1)
+                closer = d_pt < dist
+                dist[closer], scale[closer] = d_pt[closer], 1.0
             else:
                 dist = np.linalg.norm(p - self.rig.fp_position(m.point, p), axis=1)
         else:
             dist = np.linalg.norm(p - self.rig.fp_position(m.point, p), axis=1)
         idx = np.nonzero(dist < m.radius)[0]
-        w = parallel_falloff(dist[idx], m.radius) * self._rule_factor(m.rules, idx)
+        follow_idx = None
+        w = parallel_falloff(dist[idx], m.radius)
+        if m.rules.follow and follow.any():
+            follow_idx = follow[idx]
+            w = w * scale[idx]
+        w = w * self._rule_factor(m.rules, idx, follow_idx)
         if m.family in self._family_axis:
             mean, axis, knots = self._family_axis[m.family]
             names = list(knots)
@@ -194,7 +222,9 @@ class Deformer:
         ctl_ids = [self.rig.feature_points[c.point] for c in m.controls + m.inner]
         front = min(0.0, float(depth[ctl_ids].min()))  # depth falloff starts behind the deepest control point
         wdepth = parallel_falloff(np.maximum(0.0, front - depth), m.depth)
-        blend = self.mask(m.blend_group) if m.blend_group else np.zeros(self.n, dtype=bool)
+        blend = self.mask(m.blend_group).copy() if m.blend_group else np.zeros(self.n, dtype=bool)
+        if m.inner:  # the contour points themselves split between the contours, whatever group holds them
+            blend[ctl_ids] = True
         inner_grp = np.zeros(self.n, dtype=bool)
         for g in m.inner_groups:
             inner_grp |= self.mask(g)
@@ -206,10 +236,14 @@ class Deformer:
         reach = ((dn <= m.outer_ratio) | blend | inner_grp) & side & (wdepth > 0)
         idx = np.nonzero(reach)[0]
         base = wdepth[idx] * self._rule_factor(m.rules, idx)
-        s = np.clip(x[idx] / m.a, -1.0, 1.0)
+        if m.param == "angle":  # along the ellipse by angle (an eyelid), 0 at the +x end, π at the −x end
+            par = np.arctan2(np.abs(y) / m.b, x / m.a)
+        else:  # along it by x (a lip, whose inner contour has no usable angle when the mouth is closed)
+            par = np.clip(x / m.a, -1.0, 1.0)
+        s = par[idx]
 
         def s_of(points: list[str]) -> np.ndarray:
-            return np.array([np.clip(x[self.rig.feature_points[q]] / m.a, -1.0, 1.0) for q in points])
+            return np.array([par[self.rig.feature_points[q]] for q in points])
 
         lam = np.where(inner_grp[idx], 0.0, 1.0)
         if m.inner:

@@ -48,20 +48,23 @@ class Rules:
     attenuate: groups it moves by a factor in [0, 1];
     follow:    groups that move rigidly with the control point (the jaw, lower teeth and chin for open_jaw);
                with follow groups, the falloff is measured from the nearest follow vertex instead of the point;
-    only:      if not empty, the muscle moves these groups and nothing else (the tongue).
+    only:      if not empty, the muscle moves these groups and nothing else (the tongue);
+    fade:      {group: mm}: the weight falls smoothly to 0 over that distance towards the group, so skin that
+               borders an excluded part (the fold above an eyelid) does not tear away from it.
     """
 
     exclude: list[str] = field(default_factory=list)
     attenuate: dict[str, float] = field(default_factory=dict)
     follow: list[str] = field(default_factory=list)
     only: list[str] = field(default_factory=list)
+    fade: dict[str, float] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         return {"exclude": list(self.exclude), "attenuate": dict(self.attenuate), "follow": list(self.follow),
-                "only": list(self.only)}  # fmt: skip
+                "only": list(self.only), "fade": {g: float(v) for g, v in self.fade.items()}}  # fmt: skip
 
     def groups(self) -> set[str]:
-        return set(self.exclude) | set(self.attenuate) | set(self.follow) | set(self.only)
+        return set(self.exclude) | set(self.attenuate) | set(self.follow) | set(self.only) | set(self.fade)
 
 
 @dataclass
@@ -69,7 +72,9 @@ class ParallelMuscle:
     """A muscle attached at a control feature point: D = Δ·cos(d/R·π/2) inside the radius R.
 
     ``unit`` is the FAPU kind the radius scales with when the layout moves to another face. Muscles of one
-    ``family`` (the three points of a brow) share out their overlap so that equal values move evenly.
+    ``family`` (the three points of a brow) share out their overlap so that equal values move evenly. With a
+    ``hinge`` (the jaw joint), follow-group vertices move in proportion to their distance from the hinge's
+    left-right axis, 1 at the control point, as a jaw turning on its joint does (the chin more than the lip).
     """
 
     name: str
@@ -79,12 +84,14 @@ class ParallelMuscle:
     rules: Rules = field(default_factory=Rules)
     unit: str = "ES"
     family: str | None = None
+    hinge: np.ndarray | None = None
 
     kind = "parallel"
 
     def to_dict(self) -> dict[str, Any]:
         return {"type": "parallel", "name": self.name, "point": self.point, "radius": float(self.radius),
                 "faps": list(self.faps), "unit": self.unit, "family": self.family,
+                "hinge": None if self.hinge is None else [float(x) for x in self.hinge],
                 "rules": self.rules.to_dict()}  # fmt: skip
 
     def all_faps(self) -> list[int]:
@@ -131,6 +138,7 @@ class OrbicularMuscle:
     inner_groups: list[str] = field(default_factory=list)
     rules: Rules = field(default_factory=Rules)
     unit: str = "MW"
+    param: str = "x"
 
     kind = "orbicular"
 
@@ -142,7 +150,7 @@ class OrbicularMuscle:
             "depth": float(self.depth), "half": self.half, "half_group": self.half_group,
             "controls": [c.to_dict() for c in self.controls], "inner": [c.to_dict() for c in self.inner],
             "blend_group": self.blend_group, "inner_groups": list(self.inner_groups), "unit": self.unit,
-            "rules": self.rules.to_dict(),
+            "param": self.param, "rules": self.rules.to_dict(),
         }  # fmt: skip
 
     def all_faps(self) -> list[int]:
@@ -294,9 +302,13 @@ def _rules(r: _Reader, d: Any, path: str) -> Rules:
         return Rules()
     if not isinstance(d, dict):
         raise r.fail(path, "must be an object")
-    unknown = set(d) - {"exclude", "attenuate", "follow", "only"}
+    unknown = set(d) - {"exclude", "attenuate", "follow", "only", "fade"}
     if unknown:
-        raise r.fail(path, f"unknown rule(s) {', '.join(sorted(unknown))} (exclude, attenuate, follow, only)")
+        raise r.fail(path, f"unknown rule(s) {', '.join(sorted(unknown))} (exclude, attenuate, follow, only, fade)")
+    fade_raw = d.get("fade", {})
+    if not isinstance(fade_raw, dict):
+        raise r.fail(f"{path}.fade", "must be an object {group: distance in mm}")
+    fade = {g: r.number(v, f"{path}.fade.{g}", low=0.0, low_open=True) for g, v in fade_raw.items()}
     att = d.get("attenuate", {})
     if not isinstance(att, dict):
         raise r.fail(f"{path}.attenuate", "must be an object {group: factor}")
@@ -311,6 +323,7 @@ def _rules(r: _Reader, d: Any, path: str) -> Rules:
         attenuate=attenuate,
         follow=r.str_list(d.get("follow", []), f"{path}.follow"),
         only=r.str_list(d.get("only", []), f"{path}.only"),
+        fade=fade,
     )
 
 
@@ -340,6 +353,7 @@ def _muscle(r: _Reader, d: Any, path: str) -> Muscle:
             rules=rules,
             unit=unit,
             family=r.string(d.get("family"), f"{path}.family", allow_none=True),
+            hinge=None if d.get("hinge") is None else r.vec3(d["hinge"], f"{path}.hinge"),
         )
     if kind == "orbicular":
         frame = r.get(d, "frame", path)
@@ -371,7 +385,10 @@ def _muscle(r: _Reader, d: Any, path: str) -> Muscle:
             inner_groups=r.str_list(d.get("inner_groups", []), f"{path}.inner_groups"),
             rules=rules,
             unit=unit,
+            param=r.get(d, "param", path, "x"),
         )
+        if m.param not in ("x", "angle"):
+            raise r.fail(f"{path}.param", f"must be 'x' or 'angle', got {m.param!r}")
         if not m.controls:
             raise r.fail(f"{path}.controls", "must hold at least one control point")
         if m.inner and not m.blend_group:
@@ -528,9 +545,9 @@ EYE_GROUPS = ("eyeball_l", "eyeball_r", "iris_l", "iris_r", "pupil_l", "pupil_r"
 _SKIN_EXCLUDE = list(RIGID_GROUPS) + ["tongue"]
 
 
-def _p(name, point, size, unit, faps, family=None, **rules) -> dict:
+def _p(name, point, size, unit, faps, family=None, hinge=None, **rules) -> dict:
     return {"type": "parallel", "name": name, "point": point, "size": size, "unit": unit, "faps": faps,
-            "family": family, "rules": rules}  # fmt: skip
+            "family": family, "hinge": hinge, "rules": rules}  # fmt: skip
 
 
 def _mouth(half: str) -> dict:
@@ -542,8 +559,7 @@ def _mouth(half: str) -> dict:
         "half": half, "half_group": "upper_lip" if up else "lower_lip", "controls": outer, "inner": inner,
         "blend_group": "upper_lip" if up else "lower_lip", "inner_groups": ["mouth_interior"],
         "outer_ratio": 2.6, "depth": 0.75, "unit": "MW",
-        "rules": {"exclude": _SKIN_EXCLUDE + ["lower_lip" if up else "upper_lip"]
-                  + (["jaw", "chin"] if up else ["nose"]),
+        "rules": {"exclude": _SKIN_EXCLUDE + ["lower_lip" if up else "upper_lip"] + ([] if up else ["nose"]),
                   "attenuate": {"nose": 0.25} if up else {}},
     }  # fmt: skip
 
@@ -557,7 +573,7 @@ def _eye(side: str, half: str) -> dict:
         "type": "orbicular", "name": f"eyelid_{half}_{s}",
         "fit": list(corners) + [{"l": "3.1", "r": "3.2"}[s], {"l": "3.3", "r": "3.4"}[s]],
         "half": half, "half_group": f"eyelid_{half}_{s}", "controls": [corners[0], lid, corners[1]],
-        "outer_ratio": 3.0 if half == "upper" else 2.5, "depth": 0.6, "unit": "ES",
+        "outer_ratio": 3.0 if half == "upper" else 2.5, "depth": 0.6, "unit": "ES", "param": "angle",
         "rules": {"exclude": _SKIN_EXCLUDE + [f"eyelid_{other}_{s}", f"brow_{s}"]},
     }  # fmt: skip
 
@@ -566,9 +582,10 @@ def _eye(side: str, half: str) -> dict:
 #: for orbicular muscles ``depth`` is a fraction of the fitted semi-axis a. Points, FAPs and rules are the
 #: project's own choices (docs/muscles.md explains each).
 LAYOUT: tuple[dict, ...] = (
-    _p("jaw", "2.1", 0.45, "MW", [3, 14, 15], follow=["jaw", "chin", "lower_lip", "teeth_lower", "tongue"],
+    _p("jaw", "2.1", 0.45, "MW", [3, 14, 15], hinge="jaw", follow=["jaw", "chin", "lower_lip", "teeth_lower", "tongue"],
        exclude=["upper_lip", "nose", "teeth_upper", *EYE_GROUPS, "brow_l", "brow_r", "forehead", "ear_l", "ear_r",
-                "eyelid_upper_l", "eyelid_upper_r", "eyelid_lower_l", "eyelid_lower_r"]),
+                "eyelid_upper_l", "eyelid_upper_r", "eyelid_lower_l", "eyelid_lower_r"],
+       fade={"upper_lip": 0.12, "nose": 0.15}),
     _p("chin", "2.10", 0.40, "MW", [18], exclude=_SKIN_EXCLUDE + ["upper_lip", "nose"], attenuate={"lower_lip": 0.5}),
     _mouth("upper"),
     _mouth("lower"),
@@ -577,8 +594,8 @@ LAYOUT: tuple[dict, ...] = (
     _p("push_lower_lip", "2.3", 0.40, "MW", [16], exclude=_SKIN_EXCLUDE + ["upper_lip", "nose"]),
     _eye("l", "upper"), _eye("l", "lower"), _eye("r", "upper"), _eye("r", "lower"),
     *(
-        _p(f"brow_{s}_{part}", pt, 0.30, "ES", faps, family=f"brow_{s}",
-           exclude=_SKIN_EXCLUDE + [f"eyelid_upper_{s}", f"eyelid_lower_{s}"])
+        _p(f"brow_{s}_{part}", pt, 0.40, "ES", faps, family=f"brow_{s}",
+           exclude=_SKIN_EXCLUDE + [f"eyelid_upper_{s}", f"eyelid_lower_{s}"], fade={f"eyelid_upper_{s}": 0.10})
         for s, pts in (("l", ("4.1", "4.3", "4.5")), ("r", ("4.2", "4.4", "4.6")))
         for part, pt, faps in zip(("inner", "middle", "outer"), pts,
                                   ([31, 37], [33], [35]) if s == "l" else ([32, 38], [34], [36]))
@@ -609,13 +626,15 @@ def _face_groups(face) -> dict[str, np.ndarray]:
     return {k: np.asarray(v, dtype=np.int64) for k, v in face.groups.items()}
 
 
-def _filter_rules(rules: dict, groups: dict) -> Rules:
-    """Rules restricted to the groups the face has (a face without ears simply has no ear rule)."""
+def _filter_rules(rules: dict, groups: dict, scale: float) -> Rules:
+    """Rules restricted to the groups the face has (a face without ears simply has no ear rule);
+    fade distances are fractions of the muscle's FAPU distance and become mm with ``scale``."""
     return Rules(
         exclude=[g for g in rules.get("exclude", []) if g in groups],
         attenuate={g: f for g, f in rules.get("attenuate", {}).items() if g in groups},
         follow=[g for g in rules.get("follow", []) if g in groups],
         only=[g for g in rules.get("only", []) if g in groups],
+        fade={g: f * scale for g, f in rules.get("fade", {}).items() if g in groups},
     )
 
 
@@ -642,7 +661,8 @@ def _orbicular_from_spec(spec: dict, positions: dict[str, np.ndarray], fapu: Fap
         inner=ctl(spec.get("inner", []), "inner"),
         blend_group=spec.get("blend_group") if spec.get("blend_group") in groups else None,
         inner_groups=[g for g in spec.get("inner_groups", []) if g in groups],
-        rules=_filter_rules(spec["rules"], groups), unit=spec["unit"],
+        rules=_filter_rules(spec["rules"], groups, _fapu0(fapu, spec["unit"])), unit=spec["unit"],
+        param=spec.get("param", "x"),
     )  # fmt: skip
 
 
@@ -689,7 +709,8 @@ def build_rig(face, template: Rig | None = None, face_ref: str | None = None) ->
             scale = _fapu0(fapu, spec["unit"])
             muscles.append(ParallelMuscle(
                 name=spec["name"], point=spec["point"], radius=spec["size"] * scale, faps=list(spec["faps"]),
-                rules=_filter_rules(spec["rules"], groups), unit=spec["unit"], family=spec.get("family"),
+                rules=_filter_rules(spec["rules"], groups, scale), unit=spec["unit"], family=spec.get("family"),
+                hinge=_hinge(spec, face, template),
             ))  # fmt: skip
         else:
             try:
@@ -729,15 +750,24 @@ def build_rig(face, template: Rig | None = None, face_ref: str | None = None) ->
     return rig
 
 
+def _hinge(spec: dict, face, template: Rig | None) -> np.ndarray | None:
+    """The jaw muscle turns on the face's jaw pivot (when the face has one)."""
+    if spec.get("hinge") and spec["hinge"] in face.pivots:
+        return np.asarray(face.pivots[spec["hinge"]], dtype=np.float64)
+    return None
+
+
 def _template_specs(template: Rig) -> list[dict]:
     """A tuned rig turned back into layout specs: sizes relative to its own FAPU, so they carry over."""
     specs = []
     for m in template.muscles:
         unit0 = _fapu0(template.fapu, m.unit)
         rules = m.rules.to_dict()
+        rules["fade"] = {g: v / unit0 for g, v in rules["fade"].items()}
         if isinstance(m, ParallelMuscle):
             specs.append({"type": "parallel", "name": m.name, "point": m.point, "size": m.radius / unit0,
-                          "unit": m.unit, "faps": list(m.faps), "family": m.family, "rules": rules})
+                          "unit": m.unit, "faps": list(m.faps), "family": m.family, "rules": rules,
+                          "hinge": "jaw" if m.hinge is not None else None})
         else:
             points = [c.point for c in m.controls]
             inner = [c.point for c in m.inner]
@@ -745,7 +775,7 @@ def _template_specs(template: Rig) -> list[dict]:
                 "type": "orbicular", "name": m.name, "fit": _fit_points(m.name, points + inner),
                 "half": m.half, "half_group": m.half_group, "controls": points, "inner": inner,
                 "blend_group": m.blend_group, "inner_groups": list(m.inner_groups), "outer_ratio": m.outer_ratio,
-                "depth": m.depth / m.a, "unit": m.unit, "rules": rules,
+                "depth": m.depth / m.a, "unit": m.unit, "rules": rules, "param": m.param,
                 "faps_by_point": {**{("outer", c.point): list(c.faps) for c in m.controls},
                                   **{("inner", c.point): list(c.faps) for c in m.inner}},
             })  # fmt: skip
@@ -761,3 +791,28 @@ def _fit_points(name: str, fallback: list[str]) -> list[str]:
 
 def fap_label(number: int) -> str:
     return f"{number} {fap(number).name}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Regenerate a rig from a face file: ``python -m muscles.rig [FACE.npz [OUT.json]]``."""
+    import sys  # noqa: PLC0415
+
+    from muscles.face import DEFAULT_FACE_PATH, load_face  # noqa: PLC0415
+
+    args = sys.argv[1:] if argv is None else argv
+    face_path = Path(args[0]) if args else DEFAULT_FACE_PATH
+    out = Path(args[1]) if len(args) > 1 else DEFAULT_RIG_PATH
+    root = Path(__file__).resolve().parents[1]
+    try:
+        ref = str(face_path.resolve().relative_to(root))
+    except ValueError:
+        ref = str(face_path)
+    rig = build_rig(load_face(face_path), face_ref=ref)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    save_rig(rig, out)
+    print(f"wrote {out}: {len(rig.muscles)} muscles, {len(rig.groups)} groups, {rig.n_vertices} vertices")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -151,9 +151,10 @@ def test_open_jaw_moves_lower_lip_and_chin_not_upper_lip_or_nose(setup):
     assert moved(face, pts, "upper_lip") == 0.0
     assert moved(face, pts, "nose") == 0.0
     low = face.groups["lower_lip"]
-    assert np.median(face.points[low, 1] - pts[low, 1]) > 0.9 * drop
     chin = face.groups["chin"]
-    assert np.median(face.points[chin, 1] - pts[chin, 1]) > 0.9 * drop
+    # the jaw turns on its joint: the chin drops most, the lower lip a good part of that
+    assert np.median(face.points[chin, 1] - pts[chin, 1]) > 0.7 * drop
+    assert np.median(face.points[low, 1] - pts[low, 1]) > 0.5 * drop
 
 
 def test_eyelid_faps_leave_the_brows_alone(setup):
@@ -214,7 +215,9 @@ def test_the_back_of_the_head_never_moves(setup):
         if f.number in d.supported_faps and not 48 <= f.number <= 50:
             v[f.index] = f.max_value * 0.5
     pts = d.deform(v)
-    back = np.nonzero(face.points[:, 2] < np.percentile(face.points[:, 2], 20))[0]
+    behind = rig.head.pivot[2] - 0.25 * 1024 * rig.fapu.ES  # well behind the top of the spine (7.1)
+    back = np.nonzero(face.points[:, 2] < behind)[0]
+    assert len(back) > 100
     assert np.abs(pts[back] - face.points[back]).max() == 0.0
 
 

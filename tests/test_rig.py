@@ -36,7 +36,7 @@ def test_build_rig_derives_fapu_and_sizes_from_the_feature_points(face, rig):
     assert rig.fapu.ES == pytest.approx((pts["3.5"][0] - pts["3.6"][0]) / 1024)
     assert rig.fapu.MW == pytest.approx((pts["8.3"][0] - pts["8.4"][0]) / 1024)
     brow = rig.muscle("brow_l_inner")
-    assert isinstance(brow, ParallelMuscle) and brow.radius == pytest.approx(0.30 * rig.fapu.ES * 1024)
+    assert isinstance(brow, ParallelMuscle) and brow.radius == pytest.approx(0.40 * rig.fapu.ES * 1024)
     mouth = rig.muscle("mouth_upper")
     assert isinstance(mouth, OrbicularMuscle)
     assert mouth.a == pytest.approx(27.5, rel=0.05)  # half the outer mouth width
