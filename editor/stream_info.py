@@ -37,6 +37,8 @@ class StreamInfoWidget(QWidget):
         self.groups.setHorizontalHeaderLabels(["FAP group", "kbit/s"])
         self.groups.horizontalHeader().setSectionResizeMode(0, QHeaderView.ResizeMode.Stretch)
         self.groups.verticalHeader().setVisible(False)
+        self.groups.verticalHeader().setDefaultSectionSize(20)
+        self.groups.setMinimumHeight(11 * 20 + 28)
         lay = QVBoxLayout(self)
         lay.addWidget(self.info)
         lay.addWidget(self.plot, 2)
