@@ -47,3 +47,79 @@ def test_quant0_refuses_values_beyond_1860_levels():
     seq.values[0, 48] = 1861
     with pytest.raises(EncodeError, match="head_yaw.*1860"):
         encode(seq, quant=0)
+
+
+def _fixture_like(n: int = 80) -> FapSequence:
+    rng = np.random.default_rng(11)
+    seq = FapSequence.empty(n)
+    seq.mask[:, 2:30] = True
+    seq.values[:, 2:30] = np.cumsum(rng.integers(-20, 21, (n, 28)), axis=0)
+    return seq
+
+
+def test_resync_skips_to_the_next_i_plane_and_reports_the_loss():
+    from codec.bitstream import decode_full
+    from codec.errors import BitstreamError
+
+    seq = _fixture_like()
+    data = bytearray(encode(seq, quant=1, start_codes=True, intra_period=20))
+    planes = [i for i in range(len(data) - 3) if data[i:i + 4] == b"\x00\x00\x01\xbb"]
+    assert len(planes) == 4
+    for i in range(planes[1] + 12, planes[1] + 40):  # wreck the second group of pictures
+        data[i] = 0xFF
+    with pytest.raises(BitstreamError):
+        decode(bytes(data))
+    res = decode_full(bytes(data), resync=True)
+    assert len(res.events) == 1 and res.events[0].resumed_at == planes[2] * 8
+    assert "resync" in res.sequence.comments[0]
+    out = res.sequence
+    assert len(out) < len(seq)
+    # the frames of the third and fourth groups decode exactly (quant 1, QP 1..4 FAPs: within qstep/2)
+    tail = out.values[-40:, 2:30]
+    err = np.abs(tail - seq.values[-40:, 2:30])
+    assert (err <= QP[2:30] / 2).all()
+
+
+def test_cli_encode_info_decode(tmp_path, capsys):
+    from codec.cli import run
+    from codec.fapfile import write_fap
+
+    seq = _fixture_like(30)
+    src = tmp_path / "in.fap"
+    write_fap(seq, src)
+    fba = tmp_path / "out.fba"
+    assert run(["encode", str(src), str(fba), "--quant", "2", "--start-codes", "--policy", "plain"]) == 0
+    assert fba.read_bytes()[:4] == b"\x00\x00\x01\xba"
+    assert run(["info", str(fba)]) == 0
+    info = capsys.readouterr().out
+    assert "frames:      30 planes" in info and "2 I, 28 P" in info and "fap_quant:   2" in info
+    back = tmp_path / "back.fap"
+    assert run(["decode", str(fba), str(back)]) == 0
+    assert len(read_fap(back)) == 30
+    fba.write_bytes(fba.read_bytes()[:-9])
+    assert run(["decode", str(fba), str(back)]) == 1
+    assert "bit offset" in capsys.readouterr().err
+
+
+def test_stream_stats_counts_planes_and_bits():
+    from codec.bitstream import stream_stats
+
+    seq = _fixture_like(60)
+    data = encode(seq, quant=1, policy="plain")
+    s = stream_stats(data)
+    assert (s.frames, s.i_planes, s.p_planes) == (60, 3, 57)
+    overhead = len(data) * 8 - s.bits_per_frame.sum()  # object start code, stuffing (1..8 bits), end code
+    assert 65 <= overhead <= 72
+    assert s.group_bits[0] == 0 and s.group_bits[1] > 0 and s.group_bits[2] > 0
+    assert abs(s.kbit_per_s - len(data) * 8 / (60 / 25) / 1000) < 1e-9
+
+
+def test_dct_mode_dispatch_is_explicit():
+    seq = _fixture_like(5)
+    try:
+        import codec.dct  # noqa: F401
+    except ImportError:
+        with pytest.raises(EncodeError, match="DCT mode not available"):
+            encode(seq, mode="dct")
+    with pytest.raises(EncodeError, match="unknown mode"):
+        encode(seq, mode="wavelet")
