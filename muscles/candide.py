@@ -21,8 +21,9 @@ MPEG-4 feature points: CANDIDE-3's documentation lists which vertex is which FDP
 file. Where a file does carry a mapping, we read it from a ``# FEATURE POINTS:`` (or ``# MPEG-4 FEATURE
 POINTS:``) section; otherwise the user supplies a feature-point file naming vertex ids (``muscles.featurefile``).
 
-CANDIDE's axes are the standard's (+x the face's left, +y up, +z towards the viewer) in arbitrary units;
-``to_face`` scales the model to millimetres by its eye separation.
+CANDIDE's axes are the standard's (+x the face's left, +y up, +z towards the viewer), in its own units; they
+are kept as they are (the FAPU make animation independent of units). Texture coordinates are read but a
+FaceMesh has no place for them yet, so an imported CANDIDE face is drawn in the default face's colours.
 """
 
 from __future__ import annotations

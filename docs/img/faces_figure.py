@@ -1,0 +1,119 @@
+"""Make docs/img/faces_joy.png: one FAP frame (joy) on the default face and on two calibrated faces.
+
+Every step goes through the `fba` command line, as a user would run it:
+
+    fba face features base.txt                    # the default face's feature points
+    (edit them: here, two made-up faces in code)  # calibration targets
+    fba face calibrate wide.txt wide.json         # FDP calibration -> rig + face
+    fba render --face wide.json ...               # the same joy frame on each face
+
+Run from the project root under a display (xvfb-run -a python docs/img/faces_figure.py). Needs ImageMagick
+for the side-by-side montage.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+OUT = ROOT / "docs" / "img" / "faces_joy.png"
+
+
+def fba(*args: str) -> None:
+    cmd = [sys.executable, "-m", "muscles.cli", *args]
+    print("$ fba " + " ".join(args), flush=True)
+    subprocess.run(cmd, check=True, cwd=ROOT)
+
+
+def read_points(path: Path) -> dict[str, np.ndarray]:
+    sys.path.insert(0, str(ROOT))
+    from muscles.featurefile import read_feature_points  # noqa: PLC0415
+
+    return dict(read_feature_points(path).coords)
+
+
+def write_points(path: Path, pts: dict[str, np.ndarray]) -> None:
+    from muscles.featurefile import FeaturePoints, write_feature_points  # noqa: PLC0415
+
+    write_feature_points(path, FeaturePoints.from_coords(pts))
+
+
+def shift(pts: dict[str, np.ndarray], ids: str, dx: float = 0.0, dy: float = 0.0, dz: float = 0.0,
+          mirror: bool = True) -> None:
+    """Move the listed points; with ``mirror``, x moves away from the middle on both sides."""
+    for k in ids.split():
+        p = pts[k]
+        sx = np.sign(p[0]) if mirror and abs(p[0]) > 1e-6 else 1.0
+        pts[k] = p + [sx * dx, dy, dz]
+
+
+def wide_face(base: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """A broad, short face: eyes apart, wide mouth and nose, broad jaw, short chin."""
+    p = {k: v.copy() for k, v in base.items()}
+    shift(p, "3.1 3.2 3.3 3.4 3.5 3.6 3.7 3.8 3.9 3.10 3.11 3.12 3.13 3.14 4.1 4.2 4.3 4.4 4.5 4.6", dx=4.0)
+    shift(p, "8.3 8.4 2.4 2.5", dx=6.0)
+    shift(p, "8.5 8.6 8.7 8.8 2.6 2.7 2.8 2.9 8.9 8.10", dx=3.0)
+    shift(p, "9.1 9.2 9.4 9.5", dx=4.0)
+    shift(p, "2.13 2.14 5.1 5.2 5.3 5.4", dx=9.0)
+    shift(p, "2.1 2.10 2.11 2.12", dy=7.0)
+    shift(p, "2.11 2.12", dx=5.0)
+    return p
+
+
+def long_face(base: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """A narrow, long face: high forehead, long nose, long chin, eyes and mouth closer together."""
+    p = {k: v.copy() for k, v in base.items()}
+    shift(p, "11.1 11.2 11.3 11.4 11.5", dy=10.0)
+    shift(p, "3.1 3.2 3.3 3.4 3.5 3.6 3.7 3.8 3.9 3.10 3.11 3.12 3.13 3.14", dx=-2.5)
+    shift(p, "4.1 4.2 4.3 4.4 4.5 4.6", dx=-2.0, dy=3.0)
+    shift(p, "9.3 9.12", dy=-3.0, dz=7.0)
+    shift(p, "9.1 9.2 9.4 9.5 9.15", dy=-4.0, dz=2.0)
+    shift(p, "8.3 8.4 2.4 2.5", dx=-4.0)
+    shift(p, "2.1 2.10 2.11 2.12", dy=-12.0, dz=3.0)
+    shift(p, "2.13 2.14 5.1 5.2 5.3 5.4", dx=-6.0)
+    return p
+
+
+def main() -> int:
+    work = Path(tempfile.mkdtemp(prefix="faces_figure."))
+    try:
+        base_file = work / "base.txt"
+        fba("face", "features", str(base_file))
+        base = read_points(base_file)
+        faces = {"default": None}
+        for name, make in (("wide", wide_face), ("long", long_face)):
+            targets = work / f"{name}.txt"
+            write_points(targets, make(base))
+            rig = work / f"{name}.json"
+            fba("face", "calibrate", str(targets), str(rig))
+            faces[name] = rig
+        shots = []
+        for name, rig in faces.items():
+            png = work / f"{name}.png"
+            args = ["render", "--expression", "joy", "--size", "480x600", "-o", str(png)]
+            fba(*(args + (["--face", str(rig)] if rig else [])))
+            shots.append(png)
+        labels = []
+        for name, png in zip(faces, shots, strict=True):
+            lab = work / f"{name}_l.png"
+            caption = {"default": "default face", "wide": "calibrated: wide", "long": "calibrated: long"}[name]
+            subprocess.run(["convert", str(png), "-gravity", "south", "-background", "#292b30", "-fill", "#e0e0e0",
+                            "-pointsize", "22", "-splice", "0x36", "-annotate", "+0+6", caption, str(lab)], check=True)
+            labels.append(str(lab))
+        tmp = OUT.with_suffix(".tmp.png")
+        subprocess.run(["convert", *labels, "+append", str(tmp)], check=True)
+        tmp.replace(OUT)
+        print(f"wrote {OUT}")
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
