@@ -149,8 +149,19 @@ def read_blocks(br: BitReader, n: int, *, intra: bool, quant: int, faps: np.ndar
     return reconstruct(levels, dc_step, ac_step).T
 
 
-#: Default I-segment spacing in frames (every 4th segment), so a decoder can join a stream within 64 frames.
+#: Default I-segment spacing in frames with start codes (every 4th segment): a decoder can join within 64 frames.
 DEFAULT_INTRA_PERIOD = 4 * SEGMENT_LENGTH
+
+
+def intra_period_for(intra_period: int | None, start_codes: bool) -> int:
+    """The I-segment spacing to use. None: DEFAULT_INTRA_PERIOD with start codes; without them an I-segment
+    cannot be reached by seeking, so (as codec.encoder's default policy does for I-planes) only mask changes
+    start one. EncodeError for anything but a positive number of frames."""
+    if intra_period is None:
+        return DEFAULT_INTRA_PERIOD if start_codes else 1 << 62
+    if not isinstance(intra_period, int) or intra_period < 1:
+        raise EncodeError(f"intra period must be a positive number of frames, got {intra_period!r}")
+    return intra_period
 
 
 @dataclass
@@ -217,7 +228,7 @@ def encode(seq: FapSequence, *, quant: int = 1, intra_period: int | None = None,
     FAP_SCALE index ``scale_index_for(quant)``. ``scale_index``: the index itself (overrides ``quant``).
 
     ``intra_period``: frames between I-segments, rounded up to whole segments (a mask change also starts one);
-    None: DEFAULT_INTRA_PERIOD. ``start_codes``: a plane start code before every I-segment (resynchronisation
+    None: see ``intra_period_for``. ``start_codes``: a plane start code before every I-segment (resynchronisation
     points). ``mode="auto"``: see ``choose``; ``policy`` is passed to the predictive encoder there.
     ``user_data``: a user_data field after the object start code naming the tables (off until codec.bitstream's
     decoder skips user data).
@@ -229,9 +240,7 @@ def encode(seq: FapSequence, *, quant: int = 1, intra_period: int | None = None,
     index = scale_index_for(quant) if scale_index is None else scale_index
     if not isinstance(index, int) or not 0 <= index < len(FAP_SCALE):
         raise EncodeError(f"FAP_SCALE index must be an integer 0..{len(FAP_SCALE) - 1}, got {index!r}")
-    intra_period = DEFAULT_INTRA_PERIOD if intra_period is None else intra_period
-    if not isinstance(intra_period, int) or intra_period < 1:
-        raise EncodeError(f"intra period must be a positive number of frames, got {intra_period!r}")
+    intra_period = intra_period_for(intra_period, start_codes)
     fns = seq.frame_numbers
     if len(seq) > 1 and (np.diff(fns) <= 0).any():
         t = int(np.nonzero(np.diff(fns) <= 0)[0][0]) + 1
@@ -424,7 +433,7 @@ def choose(seq: FapSequence, *, quant: int = 1, intra_period: int | None = None,
     pred = bitstream.encode(seq, quant=quant, intra_period=intra_period, start_codes=start_codes, policy=policy,
                             mode="predictive")
     target = normalised_rms(seq, bitstream.decode(pred))
-    period = DEFAULT_INTRA_PERIOD if intra_period is None else intra_period
+    period = intra_period_for(intra_period, start_codes)
     best_q = 0
     for q in range(len(FAP_SCALE)):
         if planned_rms(seq, plan(seq, q, period)) <= target + 1e-12:

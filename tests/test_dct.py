@@ -242,3 +242,12 @@ def test_resync_after_damage_recovers_at_the_next_i_segment():
     m = seq.mask[0]
     assert np.array_equal(out.values[-64:][:, m], decode_dct(bytes(dct.encode(seq, quant=2, intra_period=32)))
                           .values[64:][:, m])  # the last two 32-frame groups decode exactly as undamaged
+
+
+def test_default_intra_spacing_follows_start_codes():
+    seq = synthetic("smooth", 130, seed=2)
+    i_without = sum(s.intra for s in plan(seq, 7, dct.intra_period_for(None, False)))
+    i_with = sum(s.intra for s in plan(seq, 7, dct.intra_period_for(None, True)))
+    assert i_without == 1 and i_with == 3  # frames 0, 64, 128
+    with pytest.raises(EncodeError, match="intra period"):
+        dct.encode(seq, intra_period=0)

@@ -119,6 +119,7 @@ def main() -> None:
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt  # noqa: PLC0415
+        from matplotlib import ticker  # noqa: PLC0415
     except ImportError:
         print("\nmatplotlib not installed: no plot")
         return
@@ -132,6 +133,10 @@ def main() -> None:
         ax.plot([r for _b, r, _ in dctc], [b for b, _r, _ in dctc], "s-", label="DCT (project tables)")
         ax.set_xscale("log")
         ax.set_yscale("log")
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_major_locator(ticker.LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+            axis.set_major_formatter(ticker.FormatStrFormatter("%g"))
+            axis.set_minor_formatter(ticker.NullFormatter())
         ax.set_title(name, fontsize=10)
         ax.set_xlabel("RMS error (QP units)")
         ax.set_ylabel("bits/frame")
