@@ -10,7 +10,8 @@ which makes each of its segments a Gabriel edge (the circle on it as diameter is
 keeps every segment; the seam's inner vertices are then doubled, the triangles below the seam taking
 the lower copy. Between the two rims the renderer shows a dark mouth interior.
 
-Coordinates are image pixels (x right, y down) throughout, like the feature points.
+Coordinates are image pixels (x right, y down) throughout, like the feature points: pixel (i, j) has its
+centre at x = i, y = j, so the picture spans -0.5 .. w - 0.5.
 """
 
 from __future__ import annotations
@@ -150,15 +151,16 @@ def build_mesh(face: PhotoFace, detail: float = 1.0) -> PhotoMesh:
     coarse_grid = coarse_grid[~inside_box]
 
     n_side = max(4, int(np.ceil(max(w, h) / coarse)))
-    bx = np.linspace(0.0, w - 1.0, n_side + 1)
-    by = np.linspace(0.0, h - 1.0, n_side + 1)
+    # the border runs along the outer edges of the edge pixels (pixel i spans i - 0.5 .. i + 0.5)
+    bx = np.linspace(-0.5, w - 0.5, n_side + 1)
+    by = np.linspace(-0.5, h - 0.5, n_side + 1)
     border_pts = np.unique(
         np.vstack(
             [
-                np.column_stack([bx, np.zeros_like(bx)]),
-                np.column_stack([bx, np.full_like(bx, h - 1.0)]),
-                np.column_stack([np.zeros_like(by), by]),
-                np.column_stack([np.full_like(by, w - 1.0), by]),
+                np.column_stack([bx, np.full_like(bx, -0.5)]),
+                np.column_stack([bx, np.full_like(bx, h - 0.5)]),
+                np.column_stack([np.full_like(by, -0.5), by]),
+                np.column_stack([np.full_like(by, w - 0.5), by]),
             ]
         ),
         axis=0,

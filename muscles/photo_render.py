@@ -52,7 +52,7 @@ def _view_box(scene) -> tuple[float, float, float, float]:
     w, h = scene.photo.image().shape[1], scene.photo.image().shape[0]
     if scene.photo.view is not None:
         return scene.photo.view
-    return (0.0, 0.0, float(w), float(h))
+    return (-0.5, -0.5, w - 0.5, h - 0.5)  # pixel centres at integers: the picture's outer edges
 
 
 def render_photo(scene, faps: np.ndarray, size: tuple[int, int] | None = None, plotter=None) -> np.ndarray:

@@ -58,7 +58,7 @@ def test_wireframe_is_a_valid_ccw_triangulation(scene):
     # every vertex is used, and the image corners are vertices (the border is anchored)
     assert len(np.unique(pm.triangles)) == pm.n_points
     w, h = pm.size
-    for corner in ((0, 0), (w - 1, 0), (0, h - 1), (w - 1, h - 1)):
+    for corner in ((-0.5, -0.5), (w - 0.5, -0.5), (-0.5, h - 0.5), (w - 0.5, h - 0.5)):
         assert np.min(np.linalg.norm(pm.points - corner, axis=1)) < 1e-9
 
 
