@@ -64,9 +64,10 @@ class ImportReport:
         out = []
         if self.given_vertices:
             out.append(f"{len(self.given_vertices)} feature points given as vertex ids")
-        for fp in sorted(self.snapped, key=sort_key):
-            v, d = self.snapped[fp]
-            out.append(f"feature point {fp}: snapped to vertex {v}, {d:.3f} away")
+        if self.snapped:
+            far = sorted(self.snapped.items(), key=lambda kv: -kv[1][1])
+            out.append(f"{len(far)} feature points snapped to their nearest vertex; farthest: "
+                       + ", ".join(f"{fp} to vertex {v}, {d:.3f} away" for fp, (v, d) in far[:5]))
         if self.estimated:
             virt = [k for k, (v, _) in self.estimated.items() if v is None]
             out.append(
@@ -116,12 +117,19 @@ def read_mesh(path: "str | os.PathLike[str]") -> RawMesh:
     return RawMesh(p, pts, tris, colors)
 
 
-def _resolve_points(mesh: RawMesh, features: FeaturePoints | None, max_snap: float, report: ImportReport
-                    ) -> dict[str, int]:
-    """Feature point -> user vertex: vertex ids checked, coordinates snapped (distance reported, limit enforced)."""
+def _resolve_points(
+    mesh: RawMesh, features: FeaturePoints | None, max_snap: float, report: ImportReport,
+    virtual_ids: "set[str] | frozenset[str]" = frozenset(),
+) -> tuple[dict[str, int], dict[str, np.ndarray]]:
+    """Feature point -> user vertex: vertex ids checked, coordinates snapped (distance reported, limit enforced).
+
+    Points that have no geometry by nature (the template keeps them virtual: 7.1, the top of the spine)
+    stay at their coordinates instead of being snapped.
+    """
     out = dict(mesh.feature_points)
+    virtual: dict[str, np.ndarray] = {}
     if features is None:
-        return out
+        return out, virtual
     n = len(mesh.points)
     for fp, v in features.vertices.items():
         if not 0 <= v < n:
@@ -132,6 +140,9 @@ def _resolve_points(mesh: RawMesh, features: FeaturePoints | None, max_snap: flo
     if features.coords:
         tree = cKDTree(mesh.points)
         for fp, xyz in features.coords.items():
+            if fp in virtual_ids:
+                virtual[fp] = np.asarray(xyz, dtype=float)
+                continue
             d, v = tree.query(xyz)
             if d > max_snap:
                 raise MeshImportError(
@@ -140,7 +151,7 @@ def _resolve_points(mesh: RawMesh, features: FeaturePoints | None, max_snap: flo
                 )
             out[fp] = int(v)
             report.snapped[fp] = (int(v), float(d))
-    return out
+    return out, virtual
 
 
 def _check_fapu(mesh: RawMesh, given: dict[str, int]) -> None:
@@ -177,7 +188,8 @@ def import_face(
     report = ImportReport()
     diag = float(np.linalg.norm(raw.points.max(0) - raw.points.min(0)))
     limit = 0.02 * diag if max_snap is None else float(max_snap)
-    given = _resolve_points(raw, features, limit, report)
+    given, given_virtual = _resolve_points(raw, features, limit, report,
+                                           {k for k in tpl.virtual_points if k not in tpl.feature_points})
     if not given:
         raise MeshImportError(
             f"{raw.path}: no feature points (give a feature-point file naming vertex ids or coordinates)"
@@ -185,9 +197,9 @@ def import_face(
     _check_fapu(raw, given)
 
     # the default face laid over the user mesh, driven by the points both have
-    common = [k for k in sorted(given, key=sort_key) if k in tpl.feature_points or k in tpl.virtual_points]
-    warp = RbfWarp(np.array([tpl.fp_position(k) for k in common]), np.array([raw.points[given[k]] for k in common]),
-                   common)
+    marked = {**{k: raw.points[v] for k, v in given.items()}, **given_virtual}
+    common = [k for k in sorted(marked, key=sort_key) if k in tpl.feature_points or k in tpl.virtual_points]
+    warp = RbfWarp(np.array([tpl.fp_position(k) for k in common]), np.array([marked[k] for k in common]), common)
     laid = warp(tpl.points)
     tree_user = cKDTree(raw.points)
     es0 = Fapu.from_feature_points({k: raw.points[v] for k, v in given.items()}).ES * 1024
@@ -216,9 +228,9 @@ def import_face(
     # feature points the user did not mark: the laid-over default ones, snapped when a vertex is near
     fps = dict(given)
     tree_nudged = cKDTree(user_nudged)
-    virtual: dict[str, np.ndarray] = {}
+    virtual: dict[str, np.ndarray] = dict(given_virtual)
     for k in sorted(set(tpl.feature_points) | set(tpl.virtual_points), key=sort_key):
-        if k in fps:
+        if k in fps or k in virtual:
             continue
         if k in tpl.feature_points:
             xyz = laid[tpl.feature_points[k]]

@@ -93,10 +93,19 @@ def test_feature_points_are_snapped_with_the_distance_reported(face, imported):
     user, report = imported
     assert len(report.given_vertices) == len(range(0, len(face.feature_points), 3))
     assert report.snapped and all(d == pytest.approx(0.05 * np.sqrt(3), abs=1e-3) for _, d in report.snapped.values())
-    assert any("snapped to vertex" in line and "0.087 away" in line for line in report.lines())
+    assert any("snapped to their nearest vertex" in line and "0.087 away" in line for line in report.lines())
     # a snapped point lands on the subdivided mesh's copy of the default face's vertex (or one at the same place)
     for fp, (v, _) in report.snapped.items():
         np.testing.assert_allclose(user.points[v], reshape(face.points[face.feature_points[fp]])[0], atol=1e-4)
+
+
+def test_points_with_no_geometry_stay_where_given(face, user_mesh):
+    coords = {k: reshape(face.fp_position(k))[0] for k in face.feature_points}
+    spine = reshape(face.fp_position("7.1"))[0] + [0.0, 1.0, 0.0]
+    coords["7.1"] = spine  # the top of the spine is inside the head: far from any vertex, and that is right
+    user, report = import_face(user_mesh[0], FeaturePoints.from_coords(coords), template=face)
+    np.testing.assert_array_equal(user.virtual_points["7.1"], spine)
+    assert "7.1" not in report.snapped and "7.1" not in report.estimated
 
 
 def test_groups_come_from_the_feature_points_and_the_lips_are_split(face, imported):
