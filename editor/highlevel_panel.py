@@ -97,7 +97,9 @@ class HighLevelPanel(QWidget):
         self.summary = QLabel("")
         self.summary.setWordWrap(True)
         self.summary.setTextFormat(Qt.TextFormat.RichText)
-        outer.addWidget(QLabel("<b>Low-level FAPs the high-level ones contribute</b>"))
+        heading = QLabel("<b>Low-level FAPs the high-level ones contribute</b> (also shown in orange beside each FAP)")
+        heading.setWordWrap(True)
+        outer.addWidget(heading)
         outer.addWidget(self.summary)
         outer.addStretch(1)
 

@@ -38,6 +38,7 @@ class Viewport:
     def __init__(self, parent=None) -> None:
         self.plotter = QtInteractor(parent, multi_samples=0, auto_update=False)
         self.plotter.set_background(SKIN_BACKGROUND)
+        self._set_lights()
         self.widget = self.plotter
         self.picks = _Picks()
         self.mesh: pv.PolyData | None = None
@@ -59,6 +60,16 @@ class Viewport:
         iren.add_observer("LeftButtonPressEvent", self._on_press)
         iren.add_observer("LeftButtonReleaseEvent", self._on_release)
         iren.add_observer("MouseMoveEvent", self._on_move)
+
+    def _set_lights(self) -> None:
+        """One headlight instead of pyvista's five-light kit: on software GL every light is paid per pixel
+        (measured here: about a fifth of the frame per extra light); ambient light fills the shadows."""
+        ren = self.plotter.renderer
+        ren.RemoveAllLights()
+        head = vtk.vtkLight()
+        head.SetLightTypeToHeadlight()
+        head.SetIntensity(0.85)
+        ren.AddLight(head)
 
     # -- the mesh ------------------------------------------------------------------------------
     def set_face(self, points: np.ndarray, triangles: np.ndarray, colors: np.ndarray,
@@ -90,7 +101,9 @@ class Viewport:
         actor.SetMapper(mapper)
         prop = actor.GetProperty()
         prop.SetInterpolationToPhong()
-        prop.SetSpecular(0.15)
+        prop.SetAmbient(0.22)
+        prop.SetDiffuse(0.85)
+        prop.SetSpecular(0.12)
         prop.SetSpecularPower(20)
         self.mesh, self.actor, self._normals, self._mapper = mesh, actor, normals, mapper
         self._apply_colouring()

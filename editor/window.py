@@ -85,7 +85,7 @@ class MainWindow(QMainWindow):
         #: what the heat map shows: ("fap", number) or ("muscle", name); the last one selected
         self.heat_source: tuple[str, object] | None = None
         self.setCentralWidget(self.viewport.widget)
-        self.viewport.widget.setMinimumSize(520, 400)
+        self.viewport.widget.setMinimumSize(480, 360)
         self.fap_panel = FapPanel()
         self.highlevel_panel = HighLevelPanel()
         self.muscle_panel = MusclePanel()
@@ -384,6 +384,7 @@ class MainWindow(QMainWindow):
         if scroll:
             area_widget = QScrollArea()
             area_widget.setWidgetResizable(True)
+            area_widget.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
             area_widget.setWidget(widget)
             widget = area_widget
         dock.setWidget(widget)

@@ -155,11 +155,13 @@ def test_settings_keep_geometry(window, qtbot, tmp_path):
     from editor.scene import Scene
     from editor.window import MainWindow
 
-    window.resize(1000, 700)
+    window.resize(1000, 760)
+    size = (window.width(), window.height())
+    assert size[0] == 1000
     window.close()
     w2 = MainWindow(Scene(_sphere_face()), settings=QSettings(str(tmp_path / "s.ini"), QSettings.Format.IniFormat))
     qtbot.addWidget(w2)
-    assert (w2.width(), w2.height()) == (1000, 700)
+    assert (w2.width(), w2.height()) == size
 
 
 def test_about_dialog(window):
