@@ -122,13 +122,21 @@ class Deformer:
             self._masks[group] = m
         return self._masks[group]
 
-    def _rule_factor(self, rules, idx: np.ndarray, keep: "np.ndarray | None" = None) -> np.ndarray:
-        """Knowledge-rule factor per vertex; ``keep`` marks vertices no fade applies to (follow groups)."""
+    def _rule_factor(self, rules, idx: np.ndarray, keep: "np.ndarray | None" = None,
+                     anchor: "np.ndarray | None" = None) -> np.ndarray:  # fmt: skip
+        """Knowledge-rule factor per vertex; ``keep`` marks vertices no fade applies to (follow groups).
+
+        A fade never reaches the muscle's control point (``anchor``): on a face where the group lies closer,
+        the fade shortens to 90% of that distance, so the point still moves by the whole FAP.
+        """
         f = np.ones(len(idx))
         for g, dist in rules.fade.items():
             gm = self.mask(g)
             if gm.any() and len(idx):
-                d, _ = cKDTree(self.points0[gm]).query(self.points0[idx], distance_upper_bound=dist)
+                tree = cKDTree(self.points0[gm])
+                if anchor is not None:
+                    dist = min(dist, 0.9 * float(tree.query(anchor)[0]))
+                d, _ = tree.query(self.points0[idx], distance_upper_bound=dist)
                 fade = 1.0 - parallel_falloff(np.minimum(d, dist), dist)
                 if keep is not None:
                     fade[keep] = 1.0
@@ -199,7 +207,7 @@ class Deformer:
         if m.rules.follow and follow.any():
             follow_idx = follow[idx]
             w = w * scale[idx]
-        w = w * self._rule_factor(m.rules, idx, follow_idx)
+        w = w * self._rule_factor(m.rules, idx, follow_idx, self.rig.fp_position(m.point, p))
         if m.family in self._family_axis:
             mean, axis, knots = self._family_axis[m.family]
             names = list(knots)

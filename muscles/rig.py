@@ -595,7 +595,7 @@ LAYOUT: tuple[dict, ...] = (
     _eye("l", "upper"), _eye("l", "lower"), _eye("r", "upper"), _eye("r", "lower"),
     *(
         _p(f"brow_{s}_{part}", pt, 0.40, "ES", faps, family=f"brow_{s}",
-           exclude=_SKIN_EXCLUDE + [f"eyelid_upper_{s}", f"eyelid_lower_{s}"], fade={f"eyelid_upper_{s}": 0.10})
+           exclude=_SKIN_EXCLUDE + [f"eyelid_upper_{s}", f"eyelid_lower_{s}"], fade={f"eyelid_upper_{s}": 0.18})
         for s, pts in (("l", ("4.1", "4.3", "4.5")), ("r", ("4.2", "4.4", "4.6")))
         for part, pt, faps in zip(("inner", "middle", "outer"), pts,
                                   ([31, 37], [33], [35]) if s == "l" else ([32, 38], [34], [36]))
@@ -603,7 +603,7 @@ LAYOUT: tuple[dict, ...] = (
     *(
         _p(f"cheek_{s}_{what}", pt, size, "ES", faps,
            exclude=_SKIN_EXCLUDE + ["upper_lip", "lower_lip", f"eyelid_upper_{s}", f"brow_{s}"],
-           attenuate={f"eyelid_lower_{s}": 0.3, "nose": 0.3})
+           fade={f"eyelid_upper_{s}": 0.15, f"eyelid_lower_{s}": 0.12}, attenuate={"nose": 0.3})
         for s, puff, lift in (("l", ("5.1", [39]), ("5.3", [41])), ("r", ("5.2", [40]), ("5.4", [42])))
         for what, (pt, faps), size in (("puff", puff, 0.32), ("lift", lift, 0.28))
     ),

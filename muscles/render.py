@@ -1,0 +1,215 @@
+"""Off-screen rendering of poses and sequences: pyvista off_screen, per-vertex colours, smooth shading.
+
+One `FaceRenderer` keeps one plotter and one mesh and only writes new points into it per frame (no actor is
+rebuilt). Multisampling is on for stills and video (on software GL it dominates the frame time, see
+../shared/design/FACE.md; interactive views leave it off). The camera is fixed, framing the face from its
+feature points, so every frame of a video and every pose of a contact sheet is shot the same way.
+
+Videos are written through imageio-ffmpeg (the ffmpeg binary shipped inside that package) to a temporary
+file in the target folder and renamed when complete; PNG folders are written to a temporary folder and
+renamed. A cancelled or failed render leaves no partial file under the target name.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from codec.sequence import FapSequence
+
+DEFAULT_SIZE = (640, 800)  # width, height: portrait, like a head
+BACKGROUND = (0.16, 0.17, 0.19)
+
+
+class RenderError(Exception):
+    """Rendering could not produce its output (bad size, unwritable target, ffmpeg failure)."""
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """'640x800' -> (640, 800); both even (video encoders need that) and 16..8192."""
+    try:
+        w, h = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise RenderError(f"size {text!r}: expected WIDTHxHEIGHT, e.g. 640x800") from None
+    for v, what in ((w, "width"), (h, "height")):
+        if not 16 <= v <= 8192 or v % 2:
+            raise RenderError(f"size {text!r}: {what} must be an even number of pixels in 16..8192")
+    return w, h
+
+
+def camera_for(face, aspect: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """(position, focal point, view angle) framing the face: forehead to chin and cheek to cheek, from +z."""
+    fps = face.fp_positions()
+    wanted = ("11.1", "4.5", "4.6", "5.3", "5.4", "2.10", "2.11", "2.12", "2.13", "2.14", "8.3", "8.4")
+    front = [fps[k] for k in wanted if k in fps]
+    pts = np.array(front) if len(front) >= 4 else face.points
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    centre = (lo + hi) / 2
+    height = (hi[1] - lo[1]) * 1.35
+    width = (hi[0] - lo[0]) * 1.5
+    view_angle = 20.0
+    half = max(height, width / max(aspect, 1e-6)) / 2
+    dist = half / np.tan(np.radians(view_angle / 2))
+    focal = np.array([centre[0], centre[1], hi[2] - 0.35 * (hi[2] - lo[2])])
+    return focal + np.array([0.0, 0.0, dist]), focal, view_angle
+
+
+class FaceRenderer:
+    """Renders one face's poses off screen. Use as a context manager, or call close()."""
+
+    def __init__(self, face, size: tuple[int, int] = DEFAULT_SIZE, msaa: bool = True) -> None:
+        import pyvista as pv  # noqa: PLC0415  (heavy; only rendering needs it)
+
+        self.face = face
+        self.size = (int(size[0]), int(size[1]))
+        self.plotter = pv.Plotter(off_screen=True, window_size=list(self.size))
+        self.plotter.set_background(BACKGROUND)
+        if msaa:
+            self.plotter.enable_anti_aliasing("msaa", multi_samples=8)
+        self.mesh = face.to_polydata()
+        self.plotter.add_mesh(
+            self.mesh, scalars="rgb", rgb=True, smooth_shading=True, specular=0.15, specular_power=12,
+            diffuse=0.85, ambient=0.18, show_scalar_bar=False,
+        )  # fmt: skip
+        pos, focal, angle = camera_for(face, self.size[0] / self.size[1])
+        self.plotter.camera.position = tuple(pos)
+        self.plotter.camera.focal_point = tuple(focal)
+        self.plotter.camera.up = (0.0, 1.0, 0.0)
+        self.plotter.camera.view_angle = angle
+        self.plotter.camera.clipping_range = (1.0, 5000.0)
+        self._light()
+
+    def _light(self) -> None:
+        import pyvista as pv  # noqa: PLC0415
+
+        self.plotter.remove_all_lights()
+        key = pv.Light(position=(300, 350, 900), focal_point=(0, 0, 0), intensity=0.85, light_type="scene light")
+        fill = pv.Light(position=(-500, 0, 500), focal_point=(0, 0, 0), intensity=0.35, light_type="scene light")
+        top = pv.Light(position=(0, 800, 200), focal_point=(0, 0, 0), intensity=0.25, light_type="scene light")
+        for light in (key, fill, top):
+            self.plotter.add_light(light)
+
+    def render(self, points: "np.ndarray | None" = None) -> np.ndarray:
+        """One image (H, W, 3) uint8 of the face at ``points`` (the neutral face by default)."""
+        pts = self.face.points if points is None else points
+        self.mesh.points[:] = pts
+        self.mesh.compute_normals(inplace=True, cell_normals=False, split_vertices=False, consistent_normals=False)
+        self.mesh.Modified()
+        self.plotter.render()
+        img = self.plotter.screenshot(return_img=True)
+        return np.ascontiguousarray(img[:, :, :3])
+
+    def close(self) -> None:
+        self.plotter.close()
+
+    def __enter__(self) -> "FaceRenderer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def render_pose(face, points: "np.ndarray | None" = None, size: tuple[int, int] = DEFAULT_SIZE,
+                msaa: bool = True) -> np.ndarray:  # fmt: skip
+    """A single still of the face at ``points`` (neutral by default)."""
+    with FaceRenderer(face, size, msaa) as r:
+        return r.render(points)
+
+
+def write_png(path: "str | os.PathLike[str]", image: np.ndarray) -> None:
+    """Write an image as PNG atomically."""
+    import imageio.v3 as iio  # noqa: PLC0415
+
+    from codec.atomic import atomic_write  # noqa: PLC0415
+
+    atomic_write(path, iio.imwrite("<bytes>", image, extension=".png"))
+
+
+def render_sequence(
+    seq: FapSequence,
+    deformer,
+    out: "str | os.PathLike[str]",
+    size: tuple[int, int] = DEFAULT_SIZE,
+    resolver=None,
+    progress: Callable[[int, int], None] | None = None,
+    cancel: Callable[[], bool] | None = None,
+    msaa: bool = True,
+) -> bool:
+    """Render every frame of ``seq`` to an MP4 (``out`` ends in .mp4) or a folder of PNGs (any other name).
+
+    progress(done, total) is called after each frame; cancel() returning True stops the render and removes
+    what was written. Returns True when the output is complete, False when cancelled.
+    """
+    from muscles.resolve import FrameResolver  # noqa: PLC0415
+
+    resolver = resolver if resolver is not None else FrameResolver()
+    target = Path(out)
+    video = target.suffix.lower() == ".mp4"
+    parent = target.parent if str(target.parent) else Path(".")
+    if not parent.is_dir():
+        raise RenderError(f"{target}: folder {parent} does not exist")
+    if not video and target.exists() and not target.is_dir():
+        raise RenderError(f"{target}: exists and is not a folder")
+    state = resolver.new_state()
+    total = len(seq)
+    tmp_dir = None
+    tmp_file = None
+    writer = None
+    done = False
+    try:
+        if video:
+            import imageio.v2 as iio2  # noqa: PLC0415
+
+            fd, tmp_file = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=".tmp.mp4", dir=parent)
+            os.close(fd)
+            writer = iio2.get_writer(tmp_file, fps=float(seq.fps), codec="libx264", quality=8, macro_block_size=2,
+                                     ffmpeg_log_level="error", pixelformat="yuv420p")  # fmt: skip
+        else:
+            tmp_dir = tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=parent)
+        with FaceRenderer(deformer.face, size, msaa) as r:
+            for i in range(total):
+                if cancel is not None and cancel():
+                    return False
+                pts = deformer.deform(resolver.resolve(seq, i, state))
+                img = r.render(pts)
+                if writer is not None:
+                    writer.append_data(img)
+                else:
+                    import imageio.v3 as iio  # noqa: PLC0415
+
+                    iio.imwrite(Path(tmp_dir) / f"frame_{i:05d}.png", img)
+                if progress is not None:
+                    progress(i + 1, total)
+        if writer is not None:
+            writer.close()
+            writer = None
+            os.replace(tmp_file, target)
+            tmp_file = None
+        else:
+            old = None
+            if target.exists():
+                old = tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old", dir=parent)
+                os.rmdir(old)
+                os.replace(target, old)
+            os.replace(tmp_dir, target)
+            tmp_dir = None
+            if old:
+                shutil.rmtree(old, ignore_errors=True)
+        done = True
+        return True
+    finally:
+        if writer is not None:
+            try:
+                writer.close()
+            except Exception:  # noqa: BLE001  (closing a half-written stream on the way out; the file is removed)
+                pass
+        if not done:
+            if tmp_file and os.path.exists(tmp_file):
+                os.unlink(tmp_file)
+            if tmp_dir and os.path.isdir(tmp_dir):
+                shutil.rmtree(tmp_dir, ignore_errors=True)
