@@ -18,8 +18,9 @@ fap_quant = an index into codec.tables_dct.FAP_SCALE; a P-segment's header is a 
                                   run/level pairs, EOB
 
 Error bounds (codec.dct_transform.error_bounds): per FAP and segment of n frames, with AC step
-s = QP x FAP_SCALE[fap_quant] and DC step 3s, max |error| <= 3s/(2 sqrt n) + s/2 * P(n) + 0.5 with P(16) = 3.42, and
-RMS error <= s sqrt((9 + n - 1)/(4n)) + 0.5; fap_quant 0 is lossless.
+s = QP x FAP_SCALE[fap_quant], DC step 3s and the encoder's AC error a <= s (dead zone, tail dropping),
+max |error| <= 3s/(2 sqrt n) + a P(n) + 0.5 with P(16) = 3.42, and RMS error <= sqrt((9s^2/4 + (n-1) a^2)/n) + 0.5;
+fap_quant 0 is lossless.
 """
 
 from __future__ import annotations

@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from codec.dct_transform import forward, quantise, reconstruct, steps
+from codec.dct_transform import TAIL_DROP_LIMIT, TAIL_LAMBDA, forward, quantise, reconstruct, steps
+from codec.dct_vlc import pair_bits
 from codec.faps import QP
 from codec.sequence import FapSequence
 from codec.tables_dct import SEGMENT_LENGTH
@@ -48,6 +49,41 @@ def predict_dc(prev_level: int, prev_n: int, n: int) -> int:
     return int(np.rint(prev_level * np.sqrt(n / prev_n)))
 
 
+def drop_tails(levels: np.ndarray, coeffs: np.ndarray, ac_step: np.ndarray) -> None:
+    """Zero trailing AC levels of magnitude 1 where that lowers D + lambda R (in place; see TAIL_LAMBDA).
+
+    For each block, every cut after a nonzero level is tried (only levels of magnitude 1 with
+    |c| <= TAIL_DROP_LIMIT x step may fall), and the cut of least cost is kept.
+    """
+    for j in range(levels.shape[0]):
+        row = levels[j]
+        nz = np.nonzero(row[1:])[0] + 1
+        if not len(nz) or abs(int(row[nz[-1]])) != 1:
+            continue
+        step = float(ac_step[j])
+        c = coeffs[j]
+        lam = TAIL_LAMBDA * step * step
+        bits = []
+        total = 0
+        prev = 0
+        for k in nz:
+            total += pair_bits(int(k - prev - 1), int(row[k]))
+            bits.append(total)
+            prev = k
+        best_cost = lam * bits[-1]
+        best_cut = len(nz)
+        added = 0.0
+        for t in range(len(nz) - 1, -1, -1):
+            k = nz[t]
+            if abs(int(row[k])) != 1 or abs(c[k]) > TAIL_DROP_LIMIT * step:
+                break
+            added += c[k] * c[k] - (c[k] - row[k] * step) ** 2
+            cost = added + lam * (bits[t - 1] if t else 0)
+            if cost < best_cost:
+                best_cost, best_cut = cost, t
+        row[nz[best_cut:]] = 0
+
+
 def boundaries(seq: FapSequence, intra_period: int) -> list[tuple[int, int, bool, int]]:
     """(start, n, intra, skipped) of each segment."""
     out: list[tuple[int, int, bool, int]] = []
@@ -74,8 +110,11 @@ def boundaries(seq: FapSequence, intra_period: int) -> list[tuple[int, int, bool
     return out
 
 
-def plan(seq: FapSequence, quant: int, intra_period: int = 4 * SEGMENT_LENGTH) -> list[Segment]:
-    """All segments of ``seq`` with their levels and reconstruction at ``quant`` (fap_quant 0..31)."""
+def plan(seq: FapSequence, quant: int, intra_period: int = 4 * SEGMENT_LENGTH, *, rdo: bool = True) -> list[Segment]:
+    """All segments of ``seq`` with their levels and reconstruction at ``quant`` (fap_quant 0..31).
+
+    ``rdo``: drop tails (``drop_tails``; never at fap_quant 0). The table designer plans without it, so that the
+    tables do not depend on themselves."""
     if not 0 <= quant <= 31:
         raise ValueError(f"fap_quant {quant} outside 0..31")
     if intra_period < 1:
@@ -86,7 +125,13 @@ def plan(seq: FapSequence, quant: int, intra_period: int = 4 * SEGMENT_LENGTH) -
         faps = np.nonzero(seq.mask[start, 2:])[0] + 2
         x = seq.values[start : start + n, faps].T  # (K, n); constant mask: every value sent
         dc_step, ac_step = steps(quant, QP[faps])
-        levels = quantise(forward(x), dc_step, ac_step) if len(faps) else np.zeros((0, n), np.int64)
+        if len(faps):
+            coeffs = forward(x)
+            levels = quantise(coeffs, dc_step, ac_step)
+            if rdo and quant:
+                drop_tails(levels, coeffs, ac_step)
+        else:
+            levels = np.zeros((0, n), np.int64)
         dc_coded = levels[:, 0].copy()
         if not intra:
             for j, f in enumerate(faps):

@@ -58,6 +58,13 @@ def forward(x: np.ndarray) -> np.ndarray:
 #: never sees it; the error bounds below account for it. DC levels are rounded to nearest.
 AC_ROUNDING = 0.35
 
+#: Rate-distortion tail dropping (codec.dct_segments.drop_tails, the encoder's choice): trailing AC levels of
+#: magnitude 1 are set to 0 when that lowers D + lambda R, lambda = TAIL_LAMBDA x AC step^2 (D in squared FAPU,
+#: R in bits), but only coefficients with |c| <= TAIL_DROP_LIMIT x AC step, which caps the error it adds.
+#: Measured with tests/benchmarks/bench_dct.py: about 3 % fewer bits at equal RMS error. Off at fap_quant 0.
+TAIL_LAMBDA = 0.3
+TAIL_DROP_LIMIT = 1.0
+
 
 def quantise(coeffs: np.ndarray, dc_step: np.ndarray, ac_step: np.ndarray) -> np.ndarray:
     """Levels, K x n int64: DC to nearest, AC with the dead zone of AC_ROUNDING (sign kept); the encoder's choice."""
@@ -91,16 +98,17 @@ def _ac_peak(n: int) -> float:
     return float(np.abs(basis(n)[1:, :]).sum(axis=0).max())
 
 
-def error_bounds(n: int, dc_step: float, ac_step: float) -> tuple[float, float]:
+def error_bounds(n: int, dc_step: float, ac_step: float, *, tails_dropped: bool) -> tuple[float, float]:
     """(max |error|, RMS error) bounds for one FAP over one segment of n frames, output rounding included.
 
-    The DC level is within dc/2 of its coefficient and each AC level within a = (1 - AC_ROUNDING) x ac, so the
-    error e = C.T @ E with |E_0| <= dc/2 and |E_k| <= a. Then |e_t| <= dc/2 * C[0,t] + a * sum_k |C[k,t]|, and
+    The DC level is within dc/2 of its coefficient and each AC level within a = (1 - AC_ROUNDING) x ac, or
+    a = TAIL_DROP_LIMIT x ac when the encoder may drop tails (``tails_dropped``), so the error e = C.T @ E with
+    |E_0| <= dc/2 and |E_k| <= a. Then |e_t| <= dc/2 * C[0,t] + a * sum_k |C[k,t]|, and
     by Parseval the RMS over the segment is at most sqrt((dc^2 / 4 + (n-1) a^2) / n). Rounding the result to
     integers adds at most 0.5 to either bound; when the unrounded max bound is below 0.5, rounding restores
     every value exactly (max 0).
     """
-    a = (1.0 - min(AC_ROUNDING, 0.5)) * ac_step
+    a = max(1.0 - min(AC_ROUNDING, 0.5), TAIL_DROP_LIMIT if tails_dropped else 0.0) * ac_step
     peak = dc_step / 2 / np.sqrt(n) + a * _ac_peak(n)
     rms = float(np.sqrt((dc_step**2 / 4 + (n - 1) * a**2) / n))
     if peak < 0.5:

@@ -45,6 +45,16 @@ def ac_symbol(run: int, magnitude: int) -> int:
     return 2 + run * AC_MAX_CATEGORY + cat - 1
 
 
+def pair_bits(run: int, level: int) -> int:
+    """Bits of one (run, level) pair as write_block writes it: code, sign, mantissa (or the escape's fields)."""
+    mag = abs(int(level))
+    sym = ac_symbol(run, mag)
+    ac_tab = tables()[2]
+    if sym == AC_ESC:
+        return ac_tab.bits(sym) + AC_RUN_BITS + 1 + 2 * mag.bit_length() - 1
+    return ac_tab.bits(sym) + mag.bit_length()
+
+
 def dc_category(value: int) -> int:
     return abs(int(value)).bit_length()
 

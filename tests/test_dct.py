@@ -9,7 +9,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from codec import bitstream, dct
-from codec.bitio import FBA_OBJECT_PLANE_START_CODE, FBA_OBJECT_START_CODE, VISUAL_OBJECT_SEQUENCE_END_CODE, BitReader
+from codec.bitio import (
+    FBA_OBJECT_PLANE_START_CODE,
+    FBA_OBJECT_START_CODE,
+    VISUAL_OBJECT_SEQUENCE_END_CODE,
+    BitReader,
+    BitWriter,
+)
 from codec.bitstream_syntax import CoderState, read_mask_section, read_plane_header
 from codec.dct_segments import boundaries, plan
 from codec.dct_synthetic import synthetic
@@ -36,7 +42,7 @@ def assert_within_bounds(seq: FapSequence, out: FapSequence, index: int) -> None
         dc_step, ac_step = steps(index, QP[s.faps])
         err = (out.values[s.start : s.start + s.n, s.faps] - seq.values[s.start : s.start + s.n, s.faps]).T
         for j in range(len(s.faps)):
-            max_b, rms_b = error_bounds(s.n, float(dc_step[j]), float(ac_step[j]))
+            max_b, rms_b = error_bounds(s.n, float(dc_step[j]), float(ac_step[j]), tails_dropped=index > 0)
             e = err[j].astype(float)
             assert np.abs(e).max() <= max_b + 1e-9, (s.start, s.faps[j], index)
             assert np.sqrt((e**2).mean()) <= rms_b + 1e-9
@@ -60,7 +66,7 @@ def test_short_segment_has_no_padding_artefacts():
     seq.values[:, 30] = 40 * np.arange(len(seq))
     out = decode_dct(dct.encode(seq, quant=1))
     tail = out.values[SEGMENT_LENGTH:, 30] - seq.values[SEGMENT_LENGTH:, 30]
-    assert np.abs(tail).max() <= error_bounds(3, 6.0, 2.0)[0]
+    assert np.abs(tail).max() <= error_bounds(3, 6.0, 2.0, tails_dropped=True)[0]
 
 
 def test_mask_changes_start_i_segments():
@@ -251,3 +257,30 @@ def test_default_intra_spacing_follows_start_codes():
     assert i_without == 1 and i_with == 3  # frames 0, 64, 128
     with pytest.raises(EncodeError, match="intra period"):
         dct.encode(seq, intra_period=0)
+
+
+def test_tail_dropping_saves_bits_and_only_drops_small_trailing_ones():
+    seq = synthetic("smooth", 200, seed=9)
+    plain = plan(seq, 9, rdo=False)
+    tuned = plan(seq, 9)
+    dropped = 0
+    for a, b in zip(plain, tuned):
+        diff = a.levels != b.levels
+        assert (np.abs(a.levels[diff]) == 1).all() and (b.levels[diff] == 0).all()
+        for j in range(len(a.faps)):
+            nz = np.nonzero(b.levels[j, 1:])[0]
+            last = nz[-1] + 1 if len(nz) else 0
+            assert not diff[j, : last + 1].any()  # only after the last kept level
+        dropped += diff.sum()
+    assert dropped > 20
+
+    def block_bits(segments):
+        bw = BitWriter()
+        for sg in segments:
+            dct.write_blocks(bw, sg)
+        return bw.bit_length
+
+    assert block_bits(tuned) < 0.97 * block_bits(plain)
+    assert_within_bounds(seq, decode_dct(dct.encode(seq, scale_index=9)), 9)
+    assert dct.planned_rms(seq, tuned) > dct.planned_rms(seq, plain)  # it trades a little error for bits
+    assert plan(seq, 0)[0].levels.tolist() == plan(seq, 0, rdo=False)[0].levels.tolist()  # never when lossless

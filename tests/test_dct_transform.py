@@ -52,7 +52,7 @@ def test_round_trip_error_within_the_documented_bounds(n, quant, qp, data):
     x = np.array([data.draw(st.lists(st.integers(-hi, hi), min_size=n, max_size=n))])
     dc, ac = steps(quant, np.array([qp]))
     y = reconstruct(quantise(forward(x), dc, ac), dc, ac)
-    max_bound, rms_bound = error_bounds(n, float(dc[0]), float(ac[0]))
+    max_bound, rms_bound = error_bounds(n, float(dc[0]), float(ac[0]), tails_dropped=False)
     err = (y - x).astype(float)
     assert np.abs(err).max() <= max_bound + 1e-9
     assert np.sqrt((err**2).mean()) <= rms_bound + 1e-9
@@ -63,5 +63,5 @@ def test_quant_zero_is_lossless_on_large_values():
     x = rng.integers(-200000, 200000, (50, SEGMENT_LENGTH))
     dc, ac = steps(0, np.full(50, 170))
     assert np.array_equal(reconstruct(quantise(forward(x), dc, ac), dc, ac), x)
-    assert error_bounds(SEGMENT_LENGTH, float(dc[0]), float(ac[0])) == (0.0, 0.0)
+    assert error_bounds(SEGMENT_LENGTH, float(dc[0]), float(ac[0]), tails_dropped=False) == (0.0, 0.0)
 

@@ -6,7 +6,16 @@ import numpy as np
 import pytest
 
 from codec.bitio import BitReader, BitWriter
-from codec.dct_vlc import N_AC_SYMBOLS, ac_pairs, ac_symbol, block_symbols, read_block, tables, write_block
+from codec.dct_vlc import (
+    N_AC_SYMBOLS,
+    ac_pairs,
+    ac_symbol,
+    block_symbols,
+    pair_bits,
+    read_block,
+    tables,
+    write_block,
+)
 from codec.errors import BitstreamError, EncodeError
 from codec.tables_dct import AC_EOB, AC_ESC, AC_MAX_CATEGORY, DC_EMPTY, DC_MAX_CATEGORY, SEGMENT_LENGTH
 
@@ -108,3 +117,15 @@ def test_truncated_block_is_an_error_not_a_crash():
     for cut in range(len(data)):
         with pytest.raises(BitstreamError):
             read_block(BitReader(data[:cut]), 4, True, "f")
+
+
+def test_pair_bits_counts_what_write_block_writes():
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        run = int(rng.integers(0, SEGMENT_LENGTH - 1))
+        level = int(rng.choice([-1, 1]) * rng.integers(1, 1 << (AC_MAX_CATEGORY + 3)))
+        levels = [0] * (run + 1) + [level]
+        bw_one = BitWriter()
+        write_block(bw_one, levels, 0, True)
+        dc_tab, _, ac_tab = tables()
+        assert bw_one.bit_length == dc_tab.bits(0) + pair_bits(run, level) + ac_tab.bits(AC_EOB)

@@ -4,7 +4,8 @@ How the tables are made (documented in docs/dct.md as well):
 1. codec.dct_synthetic makes SEEDS x 3 kinds of deterministic sequences (smooth motion, speech-like mouth
    motion, blinks and saccades), FRAMES frames each at 25 fps.
 2. Each is cut into segments exactly as the encoder does (codec.dct_segments.plan, an I-segment every
-   INTRA_PERIOD frames) and quantised at every quantiser in QUANTS.
+   INTRA_PERIOD frames) and quantised at every quantiser in QUANTS, without the encoder's tail dropping
+   (which weighs bits by these very tables: designing from it would make the tables depend on themselves).
 3. The symbols the coder would write are counted: DC categories of I-segments (intra table), of P-segment DC
    differences (inter table), and AC run/level/EOB/ESC symbols. Every symbol gets a count of at least 1, so
    every table is a complete code covering the whole alphabet.
@@ -54,7 +55,7 @@ def count_symbols() -> tuple[list[int], list[int], list[int]]:
         for kind in KINDS:
             seq = synthetic(kind, FRAMES, seed)
             for q in QUANTS:
-                for seg in plan(seq, q, INTRA_PERIOD):
+                for seg in plan(seq, q, INTRA_PERIOD, rdo=False):
                     for j in range(len(seg.faps)):
                         cat, syms = block_symbols(seg.levels[j], int(seg.dc_coded[j]))
                         (dc_i if seg.intra else dc_p)[cat] += 1
