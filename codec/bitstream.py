@@ -45,7 +45,7 @@ from codec.sequence import FapSequence
 
 MODES = ("predictive", "dct", "auto")
 DEFAULT_FPS = Fraction(25)  # when no I-plane carries a frame rate (the .fap default; visage's encoder default)
-MAX_FRAMES = 2_000_000  # bounded memory on hostile input
+MAX_FRAMES = 2_000_000  # frame numbers (planes + skipped frames) per stream: bounded memory on hostile input
 
 
 # --- encoding ----------------------------------------------------------------------------------------------------
@@ -149,7 +149,7 @@ class _Decoder:
         r, st = self.r, self.st
         start = r.pos
         r.frame = len(self.frames)
-        h = read_plane_header(r)
+        h = read_plane_header(r, self.max_frames)
         gbits = [0.0] * 10 if self.collect else None
         if h.is_intra:
             if h.frame_rate is not None:
@@ -207,8 +207,9 @@ class _Decoder:
             for k, s, mn, step in zip(st.faps, syms, st.p_min, st.steps):
                 pred[k] += (s + mn) * step
         self.frame_number += h.skip + 1
-        if len(self.frames) >= self.max_frames:
-            raise r.error(f"more than {self.max_frames} frames", "fba_object_plane")
+        if self.frame_number >= self.max_frames:
+            raise r.error(f"frame number {self.frame_number} beyond this decoder's limit of {self.max_frames} "
+                          "frames (hostile skip counts?)", "number_of_frames_to_skip")
         self.frames.append(DecodedFrame(list(pred), st.mask, self.interp, vis, exp, self.frame_number))
         if gbits is not None:
             seg_bits = r.pos - seg_at
@@ -315,30 +316,38 @@ def _group_of(fap_index: int) -> int:
     raise ValueError(fap_index)
 
 
-def decode_full(data: bytes, *, resync: bool = False, collect: bool = False) -> DecodeResult:
-    """Decode with everything the decoder learnt: resync events, notes and (with ``collect``) per-plane bits."""
+def decode_full(data: bytes, *, resync: bool = False, collect: bool = False,
+                fill_skipped: bool = True) -> DecodeResult:
+    """Decode with everything the decoder learnt: resync events, notes and (with ``collect``) per-plane bits.
+
+    ``fill_skipped``: one frame per frame period, skipped frames holding the frame before them (what a player
+    shows); False: one frame per plane, the skips visible as gaps in ``frame_numbers``.
+    """
     d = _Decoder(data, collect=collect)
     events = d.run(resync)
     seq = d.sequence()
+    if fill_skipped:
+        seq = _fill(seq)
     for e in events:
         seq.comments.append(f"resync: {e}")
     seq.comments.extend(d.result_notes)
     return DecodeResult(seq, events, d.result_notes, d.planes, d.quants, d.mask_types, d.coding_types)
 
 
-def decode(data: bytes, *, resync: bool = False) -> FapSequence:
-    """Decode an FBA stream: one frame per plane, frame numbers advanced by skipped frames (see fill_skipped).
+def decode(data: bytes, *, resync: bool = False, fill_skipped: bool = True) -> FapSequence:
+    """Decode an FBA stream into one frame per frame period (skipped frames hold the previous frame).
 
     Any truncated, corrupt or hostile input raises BitstreamError naming the bit offset, frame and field. With
     ``resync``, errors skip to the next I-plane start code and are reported in the sequence's comments.
+    ``fill_skipped=False`` gives one frame per plane instead, with the skips as gaps in ``frame_numbers``.
     """
-    return decode_full(data, resync=resync).sequence
+    return decode_full(data, resync=resync, fill_skipped=fill_skipped).sequence
 
 
-def decode_file(path: "str | os.PathLike[str]", *, resync: bool = False) -> FapSequence:
+def decode_file(path: "str | os.PathLike[str]", *, resync: bool = False, fill_skipped: bool = True) -> FapSequence:
     data = Path(path).read_bytes()
     try:
-        seq = decode(data, resync=resync)
+        seq = decode(data, resync=resync, fill_skipped=fill_skipped)
     except BitstreamError as e:
         raise BitstreamError(f"{path}: {e.detail}", bit=e.bit, frame=e.frame, field=e.field) from None
     seq.name = Path(path).name
@@ -347,6 +356,10 @@ def decode_file(path: "str | os.PathLike[str]", *, resync: bool = False) -> FapS
 
 def fill_skipped(seq: FapSequence) -> FapSequence:
     """One frame per frame number from the first to the last: skipped frames repeat the frame before them."""
+    return _fill(seq)
+
+
+def _fill(seq: FapSequence) -> FapSequence:
     if not len(seq):
         return seq.copy()
     fns = seq.frame_numbers
@@ -388,7 +401,7 @@ class StreamStats:
 
 def stream_stats(data: bytes) -> StreamStats:
     """Frames, rate, mode, quantiser, I/P counts, bits per plane and per FAP group, kbit/s."""
-    res = decode_full(data, collect=True)
+    res = decode_full(data, collect=True, fill_skipped=False)
     seq = res.sequence
     planes = res.planes
     span = int(seq.frame_numbers[-1] + 1) if len(seq) else 0

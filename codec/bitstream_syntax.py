@@ -166,7 +166,7 @@ def read_plane_header(r: BitReader, max_skip: int = 1 << 40) -> PlaneHeader:
             if g < 15:
                 break
             if total > max_skip:
-                raise r.error(f"skip count above {max_skip}", "number_of_frames_to_skip")
+                raise r.error(f"skip count above the limit of {max_skip} frames", "number_of_frames_to_skip")
         h.skip = total
     return h
 

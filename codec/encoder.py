@@ -62,10 +62,30 @@ def quantise_plain(x: int, step: int) -> int:
 
 def _tie_alternative(x: int, step: int, lv: int) -> int | None:
     """The other level within |x - L*step| <= step/2 of ``lv``, if there is one (only at exact half-step ties)."""
-    for alt in (lv - 1, lv + 1):
-        if 2 * abs(x - alt * step) <= step:
-            return alt
-    return None
+    if step & 1 or x % step != step >> 1:
+        return None
+    return lv - 1 if lv * step > x else lv + 1
+
+
+def _cheaper_tie(lv: int, alt: int, d: int, step: int, nxt: int | None, recon: int, counts: dict[int, int]) -> int:
+    """Of two levels within the bound, the one whose symbol and the next frame's (straight-rounded) symbol have
+    been seen more often (a product of counts ~ the adaptive model's probabilities); ties to the smaller level."""
+
+    def score(level: int) -> int:
+        sc = counts.get(level, 0) + 1
+        if nxt is not None:
+            sc *= counts.get(quantise_plain(nxt - recon - level * step, step), 0) + 1
+        return sc
+
+    a, b = score(alt), score(lv)
+    return alt if a > b or (a == b and abs(alt) < abs(lv)) else lv
+
+
+def _hl_key(t: int, mask: list[bool], vis, exp, quant: int, fns) -> tuple:
+    """What the viseme/expression part of frame ``t`` codes (levels and flags), for the skip test."""
+    v = (tuple(viseme_levels(vis[t], quant, fns[t])), vis[t][3]) if mask[0] else None
+    e = (tuple(expression_levels(exp[t], quant, fns[t])), exp[t][4], exp[t][5]) if mask[1] else None
+    return v, e
 
 
 def _adaptive_cost(n: int, k: int) -> float:
@@ -180,6 +200,7 @@ def encode_predictive(seq: FapSequence, *, quant: int = 1, intra_period: int | N
         gop_skips = [skips[i]]
         gop_levels = [ilev]
         counts: list[dict[int, int]] = [{} for _ in faps]
+        hl_prev = _hl_key(t0, mask, vis, exp, quant, fns)
         j = i + 1
         while j < len(coded):
             t = coded[j]
@@ -191,19 +212,25 @@ def encode_predictive(seq: FapSequence, *, quant: int = 1, intra_period: int | N
             for m, (k, step) in enumerate(zip(faps, steps)):
                 d = row[k] - recon[m]
                 lv = quantise_plain(d, step)
-                if smart:
-                    alt = _tie_alternative(d, step, lv)
-                    if alt is not None:
-                        c = counts[m]
-                        ca, cl = c.get(alt, 0), c.get(lv, 0)
-                        if ca > cl or (ca == cl and abs(alt) < abs(lv)):
-                            lv = alt
+                if smart and not step & 1 and d % step == step >> 1:
+                    # a tie: two levels are within the bound; code the one that, with the next frame's level it
+                    # implies, the adaptive model has seen more often
+                    alt = lv - 1 if lv * step > d else lv + 1
+                    nxt = vals[coded[j + 1]][k] if j + 1 < len(coded) else None
+                    lv = _cheaper_tie(lv, alt, d, step, nxt, recon[m], counts[m])
                 if lv > maxl or -lv > maxl:
                     ok = False
                     break
                 plev.append(lv)
             if not ok:
                 break  # decision 7: a P difference that does not fit forces a new I-plane
+            hl_now = _hl_key(t, mask, vis, exp, quant, fns)
+            if smart and j + 1 < len(coded) and hl_now == hl_prev and not any(plev):
+                # holding the previous frame keeps every value of this one within the bound: skip it
+                skips[j + 1] += skips[j] + 1
+                j += 1
+                continue
+            hl_prev = hl_now
             for m, lv in enumerate(plev):
                 recon[m] += lv * steps[m]
                 if smart:

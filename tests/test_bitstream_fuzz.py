@@ -60,8 +60,8 @@ def test_fuzz_every_case_decodes_or_raises_bitstream_error(resync):
         data = _mutations(rng, STREAMS[case % len(STREAMS)])
         t0 = time.perf_counter()
         try:
-            seq = decode(data, resync=resync)
-            assert len(seq) <= len(data) * 8  # a plane costs at least a few bits
+            seq = decode(data, resync=resync, fill_skipped=case % 2 == 0)
+            assert len(seq) <= len(data) * 8 * 16  # a plane costs at least a few bits, a skip group 4 bits
             outcomes["decoded"] += 1
         except BitstreamError as e:
             assert e.bit is None or 0 <= e.bit <= len(data) * 8 + 64, (case, str(e))
@@ -73,7 +73,20 @@ def test_fuzz_every_case_decodes_or_raises_bitstream_error(resync):
 
 def test_intact_streams_decode():
     for data in STREAMS:
-        assert len(decode(data)) == 14
+        assert len(decode(data, fill_skipped=False)) == 14
+
+
+def test_huge_skip_counts_are_refused_not_filled():
+    from codec.bitio import BitWriter
+
+    w = BitWriter()
+    w.write(0x000001BA, 32)
+    w.write_bits_str("1 01 0 0 1")  # I-plane, no rate, no time code, skip_frames 1
+    for _ in range(140_000):
+        w.write(15, 4)  # 2.1 million frames skipped: a 70 kB stream asking for gigabytes
+    w.write(0, 4)
+    with pytest.raises(BitstreamError, match="limit"):
+        decode(w.getvalue())
 
 
 def test_hostile_skip_count_is_bounded():

@@ -45,7 +45,8 @@ def _sequence(seed: int, n: int, quant: int, extreme: bool, repeats: bool, gaps:
 
 def _check(seq: FapSequence, out: FapSequence, quant: int, plain: bool) -> None:
     fns = seq.frame_numbers
-    assert set(out.frame_numbers.tolist()) <= set(fns.tolist())
+    if not np.array_equal(out.frame_numbers, np.arange(fns[0], fns[-1] + 1) if len(fns) else fns):
+        assert set(out.frame_numbers.tolist()) <= set(fns.tolist())
     if plain:
         assert np.array_equal(out.frame_numbers, fns)
     idx = np.searchsorted(out.frame_numbers, fns, side="right") - 1
@@ -74,8 +75,11 @@ def test_round_trip_within_the_quantiser_bound(seed, n, quant, policy, start_cod
                                                period):
     seq = _sequence(seed, n, quant, extreme, repeats, gaps, hl)
     data = encode(seq, quant=quant, policy=policy, start_codes=start_codes, intra_period=period)
-    out = decode(data)
+    out = decode(data, fill_skipped=False)
     _check(seq, out, quant, policy == "plain")
+    filled = decode(data)
+    assert len(filled) == (seq.frame_numbers[-1] - seq.frame_numbers[0] + 1 if n else 0)
+    _check(seq, filled, quant, False)
 
 
 @settings(max_examples=5, deadline=None)
@@ -83,5 +87,5 @@ def test_round_trip_within_the_quantiser_bound(seed, n, quant, policy, start_cod
 def test_no_drift_over_long_sequences(seed, quant):
     seq = _sequence(seed, 1000, quant, False, False, False, False)
     seq.mask[:] = seq.mask[0]
-    out = decode(encode(seq, quant=quant, intra_period=10_000))
+    out = decode(encode(seq, quant=quant, intra_period=10_000), fill_skipped=False)
     _check(seq, out, quant, False)
