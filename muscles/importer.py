@@ -4,9 +4,10 @@ feature points from a feature-point file, and everything else carried over from 
 Why carry over from the default face: a user mesh has no vertex groups, pivots or colours, and usually only
 a few marked feature points. Warping the default face onto the marked points (the same thin-plate RBF as
 FDP calibration) lays its vertex groups, pivots, colours and unmarked feature points over the user mesh;
-each user vertex then takes the groups of the nearest warped default vertex. Inner parts (eyeballs, teeth,
-tongue, mouth interior) are taken only where the user mesh has geometry close to them, so a mesh without
-eyeballs does not get its eyelids called eyeballs.
+each user vertex then takes the groups of the nearest warped default vertex. Separate parts (eyeballs with
+iris and pupil, teeth, tongue) go only to pieces of the user mesh that are separate too and lie mostly where
+the default face has such a part, so a mesh without eyeballs does not get its eyelids called eyeballs; the
+mouth interior only to vertices right next to the default one.
 
 Vertex ids in a feature-point file refer to the mesh as pyvista reads it. For OBJ files without per-corner
 texture coordinates or normals, and for PLY and VTK files, that is the file's own order; STL has no shared
@@ -30,11 +31,14 @@ from muscles.calibrate_warp import RbfWarp
 from muscles.face import FaceMesh, load_face
 from muscles.featurefile import FeaturePoints
 
-#: Groups that are separate inner parts in the default face: only given to user vertices right next to them.
-INNER_GROUPS: tuple[str, ...] = (
-    "eyeball_l", "eyeball_r", "iris_l", "iris_r", "pupil_l", "pupil_r",
-    "teeth_upper", "teeth_lower", "tongue", "mouth_interior",
+#: Groups that are separate pieces of the default face (own connected components): given only to whole
+#: pieces of a user mesh that lie mostly where these parts are.
+PART_GROUPS: tuple[str, ...] = (
+    "eyeball_l", "eyeball_r", "iris_l", "iris_r", "pupil_l", "pupil_r", "teeth_upper", "teeth_lower", "tongue",
 )  # fmt: skip
+#: Groups inside the head but joined to the skin: given only to user vertices right next to them.
+NEAR_GROUPS: tuple[str, ...] = ("mouth_interior",)
+INNER_GROUPS: tuple[str, ...] = PART_GROUPS + NEAR_GROUPS
 
 
 class MeshImportError(FbaError):
@@ -163,11 +167,17 @@ def _check_fapu(mesh: RawMesh, given: dict[str, int]) -> None:
         raise MeshImportError(f"{mesh.path}: {e} (the FAPU need feature points {', '.join(need)})") from None
 
 
+def _edges(tris: np.ndarray, n: int) -> np.ndarray:
+    """Unique undirected edges (E, 2) of a triangle list, smaller id first."""
+    e = np.sort(np.vstack([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1).astype(np.int64)
+    key = np.unique(e[:, 0] * n + e[:, 1])
+    return np.c_[key // n, key % n]
+
+
 def _nudged(points: np.ndarray, tris: np.ndarray, t: float = 0.2) -> np.ndarray:
     """Each vertex moved a fraction ``t`` towards the mean of its edge neighbours (isolated vertices stay)."""
     n = len(points)
-    e = np.vstack([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
-    e = np.unique(np.sort(e, axis=1), axis=0)
+    e = _edges(tris, n)
     a = coo_matrix((np.ones(2 * len(e)), (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n)).tocsr()
     deg = np.asarray(a.sum(axis=1)).ravel()
     mean = (a @ points) / np.maximum(deg, 1)[:, None]
@@ -255,8 +265,9 @@ def import_face(
         member[tpl.groups[g], j] = True
     user_member = member[nn]
     for j, g in enumerate(names):
-        if g in INNER_GROUPS:
+        if g in NEAR_GROUPS:
             user_member[:, j] &= d_nn <= near
+    _assign_parts(raw, tpl, laid_nudged, user_nudged, names, member, user_member)
     groups = {g: np.flatnonzero(user_member[:, j]).astype(np.int64) for j, g in enumerate(names)}
     inner_absent = [g for g in INNER_GROUPS if g in tpl.groups and len(tpl.groups[g]) and not len(groups[g])]
     if inner_absent:
@@ -279,6 +290,35 @@ def import_face(
     )
     face.validate(raw.path)
     return face, report
+
+
+def _assign_parts(raw: RawMesh, tpl: FaceMesh, laid_nudged: np.ndarray, user_nudged: np.ndarray, names: list[str],
+                  member: np.ndarray, user_member: np.ndarray) -> None:
+    """Separate parts by whole pieces: a piece of the user mesh lying mostly (over half its vertices) where the
+    default face has a part becomes that part (each vertex: the part vertex nearest to it, and no skin group);
+    every other piece loses any part label (an eyelid over a missing eyeball stays an eyelid)."""
+    part_cols = [j for j, g in enumerate(names) if g in PART_GROUPS]
+    if not part_cols:
+        return
+    is_part_tpl = member[:, part_cols].any(axis=1)
+    labels = _component_labels(len(raw.points), raw.triangles)
+    near_part = user_member[:, part_cols].any(axis=1)
+    frac = np.bincount(labels, weights=near_part) / np.bincount(labels)
+    part_piece = frac[labels] > 0.5
+    user_member[:, part_cols] = False
+    if part_piece.any() and is_part_tpl.any():
+        tpl_ids = np.flatnonzero(is_part_tpl)
+        nearest = tpl_ids[cKDTree(laid_nudged[tpl_ids]).query(user_nudged[part_piece])[1]]
+        user_member[part_piece] = False
+        user_member[np.ix_(np.flatnonzero(part_piece), part_cols)] = member[np.ix_(nearest, part_cols)]
+
+
+def _component_labels(n: int, tris: np.ndarray) -> np.ndarray:
+    from scipy.sparse.csgraph import connected_components  # noqa: PLC0415
+
+    e = np.vstack([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
+    g = coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n))
+    return connected_components(g, directed=False)[1]
 
 
 #: Points of the upper inner lip and their partners on the lower one (they touch in the neutral face).
@@ -328,9 +368,9 @@ def _path_length(points: np.ndarray, tris: np.ndarray, a: int, b: int, limit: fl
     """Shortest distance over the mesh edges from a to b (inf beyond ``limit``)."""
     from scipy.sparse.csgraph import dijkstra  # noqa: PLC0415
 
-    e = np.unique(np.sort(np.vstack([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1), axis=0)
-    w = np.linalg.norm(points[e[:, 0]] - points[e[:, 1]], axis=1)
     n = len(points)
+    e = _edges(tris, n)
+    w = np.linalg.norm(points[e[:, 0]] - points[e[:, 1]], axis=1)
     g = coo_matrix((np.r_[w, w], (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n)).tocsr()
     d = dijkstra(g, indices=a, limit=limit)
     return float(d[b])

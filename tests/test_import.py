@@ -146,6 +146,34 @@ def test_a_mesh_closed_along_the_mouth_line_is_reported(face, template_rig, user
     assert moved[1] == pytest.approx(200 * rig.fapu.MNS, rel=0.02)
 
 
+def test_a_mesh_without_eyeballs_or_mouth_parts_says_so_and_still_rigs(face, template_rig, tmp_path):
+    import pyvista as pv
+
+    inner = np.concatenate([face.groups[g] for g in ("eyeball_l", "eyeball_r", "iris_l", "iris_r", "pupil_l",
+                                                      "pupil_r", "teeth_upper", "teeth_lower", "tongue")])
+    keep = np.ones(face.n_vertices, bool)
+    keep[inner] = False
+    new_id = np.cumsum(keep) - 1
+    tris = face.triangles[keep[face.triangles].all(axis=1)]
+    pts = reshape(face.points[keep])
+    path = tmp_path / "shell.vtk"
+    pv.PolyData(pts, np.c_[np.full(len(tris), 3), new_id[tris]].ravel()).save(path)
+    coords = {k: reshape(face.fp_position(k))[0] for k, v in face.feature_points.items() if keep[v]}
+    coords["3.5"] = reshape(face.fp_position("3.1"))[0] * [1, 0, 1] + [0, reshape(face.fp_position("3.5"))[0][1], 0]
+    coords["3.6"] = reshape(face.fp_position("3.2"))[0] * [1, 0, 1] + [0, reshape(face.fp_position("3.6"))[0][1], 0]
+    user, report = import_face(path, FeaturePoints.from_coords(coords), template=face)
+    note = next(n for n in report.notes if n.startswith("no geometry for"))
+    for g in ("eyeball_l", "pupil_r", "teeth_upper", "tongue"):
+        assert g in note and len(user.groups[g]) == 0
+    rig = build_rig(user, template=template_rig)
+    assert not rig.eyes  # no rigid eyes to turn: the deformer reports FAPs 23-26 as unsupported
+    frame = np.zeros(68, dtype=np.int64)
+    frame[fap("raise_l_i_eyebrow").index] = 200
+    vid = user.feature_points["4.1"]
+    moved = Deformer(user, rig).deform(frame)[vid] - user.points[vid]
+    assert moved[1] == pytest.approx(200 * rig.fapu.ENS, rel=0.02)
+
+
 @pytest.mark.parametrize("ext", ["ply", "vtk", "stl"])
 def test_other_formats_read_the_same_geometry(user_mesh, tmp_path, ext):
     path = tmp_path / f"head.{ext}"
