@@ -60,7 +60,7 @@ class FapRow(QWidget):
         lay.setContentsMargins(2, 0, 2, 0)
         lay.setSpacing(4)
         self.label = QLabel(f"{f.number:>2} {f.name} <span style='color:gray'>[{f.unit}]</span>")
-        self.label.setMinimumWidth(168)
+        self.label.setMinimumWidth(160)
         self.slider = QSlider(Qt.Orientation.Horizontal)
         self.slider.setRange(f.min_value, f.max_value)
         self.slider.setSingleStep(max(1, f.qp))
@@ -77,7 +77,7 @@ class FapRow(QWidget):
         self.reset_button.setText("↺")
         self.reset_button.setToolTip(f"reset {f.name} to 0")
         self.contribution = QLabel("")
-        self.contribution.setFixedWidth(40)
+        self.contribution.setFixedWidth(46)
         self.contribution.setStyleSheet("color:#d08020")
         for w in (self.label, self.slider, self.spin):
             w.setToolTip(fap_tooltip(f))

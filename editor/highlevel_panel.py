@@ -106,7 +106,7 @@ class HighLevelPanel(QWidget):
     def _wire_combo(self, key: str, combo: QComboBox) -> None:
         combo.setObjectName(key)
         combo.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
-        combo.setMinimumContentsLength(12)
+        combo.setMinimumContentsLength(9)
         combo.currentIndexChanged.connect(lambda _i: self.edited.emit(key, int(combo.currentData())))
         self.combos[key] = combo
 

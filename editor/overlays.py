@@ -88,7 +88,7 @@ class Overlays:
         if shape.kind == "parallel":
             sphere = pv.Sphere(radius=shape.radius, center=shape.centre, theta_resolution=24, phi_resolution=16)
             self.spheres[name] = sphere
-            actors.append(plotter.add_mesh(sphere, color=colour or REGION_COLOR, opacity=0.18, lighting=False,
+            actors.append(plotter.add_mesh(sphere, color=colour or REGION_COLOR, opacity=0.13, lighting=False,
                                            pickable=False, reset_camera=False, render=False))
         else:
             self.curves[name] = {}

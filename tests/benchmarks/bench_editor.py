@@ -65,6 +65,12 @@ def main() -> None:
         app.processEvents()
     slider.sliderReleased.emit()
     rendered = w.viewport.render_count - n0
+    still = []
+    for _ in range(30):  # the GL part alone: render the unchanged scene
+        t0 = time.perf_counter()
+        w.viewport.plotter._render()
+        rw.WaitForCompletion()
+        still.append(time.perf_counter() - t0)
     ms = np.array(times) * 1000
     size = w.viewport.plotter.size()
     print(f"window {w.width()}x{w.height()}, viewport {size.width()}x{size.height()}, "
@@ -74,6 +80,7 @@ def main() -> None:
     print(f"slider change to rendered frame over {len(ms)} changes ({rendered} renders): "
           f"median {np.median(ms):.1f} ms, p95 {np.percentile(ms, 95):.1f} ms, max {ms.max():.1f} ms "
           "(targets: median <= 33 ms, p95 <= 50 ms)")
+    print(f"of which GL: rendering the unchanged scene takes median {np.median(still) * 1000:.1f} ms")
     print(f"undo steps for the whole drag: {w.undo_stack.count()}")
     w.close()
 
