@@ -29,8 +29,9 @@ from tests.conftest import xface_params
 
 
 def decode_dct(data: bytes) -> FapSequence:
-    """The product path: codec.bitstream's decoder, which hands coding_type-1 planes to codec.dct."""
-    return bitstream.decode(data)
+    """The product path: codec.bitstream's decoder, which hands coding_type-1 planes to codec.dct (one frame per
+    plane, so that frame-number gaps stay visible)."""
+    return bitstream.decode(data, fill_skipped=False)
 
 
 def assert_within_bounds(seq: FapSequence, out: FapSequence, index: int) -> None:
