@@ -91,3 +91,21 @@ def test_import_errors_are_one_line_naming_the_place(face, tmp_path, capsys):
     bad.write_text("3.5 1 2\n")
     assert fba("face", "calibrate", str(bad), str(tmp_path / "y.json")) == 1
     assert f"{bad}:1: point 3.5: expected" in capsys.readouterr().err
+
+
+def test_import_of_a_wfm_with_its_own_mapping_needs_no_feature_file(face, tmp_path, capsys):
+    lines = ["# VERTEX LIST:", str(face.n_vertices)] + [f"{x:.5f} {y:.5f} {z:.5f}" for x, y, z in face.points]
+    lines += ["# FACE LIST:", str(len(face.triangles))] + [f"{a} {b} {c}" for a, b, c in face.triangles]
+    lines += ["# FEATURE POINTS:", str(len(face.feature_points))]
+    lines += [f"{v} {k}" for k, v in face.feature_points.items()] + ["# END OF FILE"]
+    wfm = tmp_path / "candide_like.wfm"
+    wfm.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "c.json"
+    assert fba("face", "import", str(wfm), "-", str(out)) == 0
+    f, rig = load_face_and_rig(out)
+    assert f.feature_points == face.feature_points and rig.n_vertices == face.n_vertices
+    # without the mapping and without a feature file there is nothing to go by: a one-line error
+    bare = tmp_path / "bare.wfm"
+    bare.write_text("\n".join(lines[: lines.index("# FEATURE POINTS:")]) + "\n")
+    assert fba("face", "import", str(bare), "-", str(tmp_path / "d.json")) == 1
+    assert "bare.wfm: no feature points" in capsys.readouterr().err
