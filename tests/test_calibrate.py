@@ -60,6 +60,14 @@ def test_scaling_the_feature_points_by_1_2_scales_fapu_and_displacements_by_1_2(
     rig2 = build_rig(out, template=rig)
     for k in ("ES", "ENS", "MNS", "MW", "IRISD"):
         assert rig2.fapu[k] == pytest.approx(1.2 * rig.fapu[k], rel=1e-9)
+    # muscles refitted, radii kept in proportion to the FAPU
+    assert [m.name for m in rig2.muscles] == [m.name for m in rig.muscles]
+    for m0, m1 in zip(rig.muscles, rig2.muscles, strict=True):
+        if m0.kind == "parallel":
+            assert m1.radius == pytest.approx(1.2 * m0.radius, rel=1e-9), m0.name
+        else:
+            assert (m1.a, m1.b) == pytest.approx((1.2 * m0.a, 1.2 * m0.b), rel=1e-9), m0.name
+            np.testing.assert_allclose(m1.centre, 1.2 * m0.centre, atol=1e-7)
     frame = joy_frame()
     d0 = Deformer(face, rig).deform(frame) - face.points
     d1 = Deformer(out, rig2).deform(frame) - out.points
