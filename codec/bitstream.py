@@ -126,6 +126,7 @@ class DecodeResult:
     quants: list[int] = field(default_factory=list)  # fap_quant of each I-plane
     mask_types: list[list[int]] = field(default_factory=list)  # per I-plane
     coding_types: list[int] = field(default_factory=list)
+    dct_lines: list[str] = field(default_factory=list)  # codec.dct's own `fba info` lines, for DCT streams
 
 
 class _Decoder:
@@ -159,30 +160,26 @@ class _Decoder:
                 elif rate != self.fps:
                     self.result_notes.append(
                         f"plane {len(self.frames)}: frame rate changes to {rate} (kept {self.fps})")
-            at = r.pos
             p = read_mask_section(r)
+            if gbits is not None:
+                self.quants.append(p.fap_quant)
+                self.mask_types.append(list(p.mask_types))
+                self.coding_types.append(p.coding_type)
             if p.coding_type == DCT:
-                self._dct(h, p)
+                self._dct(h, p, start)
                 return
-            codes = read_new_minmax(r, p.mask)
-            if not st.have_intra:
-                pass  # decoder defaults fill what the first I-plane does not send (spec 5.4)
+            codes = read_new_minmax(r, p.mask)  # what the first I-plane does not send keeps the spec 5.4 defaults
             st.begin_intra(p, codes)
             self.interp = [False] * N_FAPS
             for g in range(10):
                 if p.mask_types[g] == MASK_INTERPOLATE:
                     for i in range(GROUP_BOUNDS[g], GROUP_BOUNDS[g + 1]):
                         self.interp[i] = not p.mask[i]
-            if gbits is not None:
-                self.quants.append(p.fap_quant)
-                self.mask_types.append(list(p.mask_types))
-                self.coding_types.append(p.coding_type)
-                _ = at
         else:
             if not st.have_intra:
                 raise r.error("P-plane before any I-plane", "is_intra", start)
             if st.coding_type == DCT:
-                self._dct(h, None)
+                self._dct(h, None, start)
                 return
         intra = h.is_intra
         vis = [0, 0, 0, 0]
@@ -220,15 +217,25 @@ class _Decoder:
             total = r.pos - start
             self.planes.append(PlaneInfo(start, total, intra, h.skip, gbits, total - sum(gbits)))
 
-    def _dct(self, h: PlaneHeader, p: IntraParams | None) -> None:
+    def _dct(self, h: PlaneHeader, p: IntraParams | None, start: int) -> None:
+        """The seam to codec.dct (see the module docstring): a whole segment of planes."""
         try:
             from codec.dct import decode_segment_planes  # noqa: PLC0415
         except ImportError:
             raise self.r.error("coding_type 1 (DCT) not supported", "fba_object_coding_type") from None
-        frames = decode_segment_planes(self.r, h, p, self.st)
+        frames = decode_segment_planes(self.r, h, p, self.st, self.frame_number)
+        if frames and frames[-1].frame_number >= self.max_frames:
+            raise self.r.error(f"frame number beyond this decoder's limit of {self.max_frames} frames",
+                               "number_of_frames_to_skip")
         for f in frames:
             self.frame_number = f.frame_number
             self.frames.append(f)
+        if self.collect and frames:
+            bits = self.r.pos - start  # a segment's bits, shared out evenly over its frames (no per-group split)
+            for k in range(len(frames)):
+                share = bits // len(frames) + (k < bits % len(frames))
+                self.planes.append(PlaneInfo(start, share, h.is_intra and k == 0, h.skip if k == 0 else 0,
+                                             [0.0] * 10, float(share)))
 
     def run(self, resync: bool) -> list[ResyncEvent]:
         r = self.r
@@ -331,7 +338,12 @@ def decode_full(data: bytes, *, resync: bool = False, collect: bool = False,
     for e in events:
         seq.comments.append(f"resync: {e}")
     seq.comments.extend(d.result_notes)
-    return DecodeResult(seq, events, d.result_notes, d.planes, d.quants, d.mask_types, d.coding_types)
+    dct_lines: list[str] = []
+    if collect and DCT in d.coding_types:
+        from codec.dct import dct_state_of, describe  # noqa: PLC0415
+
+        dct_lines = describe(dct_state_of(d.st), len(data) * 8)
+    return DecodeResult(seq, events, d.result_notes, d.planes, d.quants, d.mask_types, d.coding_types, dct_lines)
 
 
 def decode(data: bytes, *, resync: bool = False, fill_skipped: bool = True) -> FapSequence:
@@ -385,6 +397,7 @@ class StreamStats:
     group_bits: np.ndarray  # 10 groups, float (arithmetic segments shared out by symbol information)
     other_bits: float  # start/end codes, headers, masks, ranges
     mask_types: list[list[int]]
+    notes: list[str] = field(default_factory=list)  # decoder notes and, for DCT streams, codec.dct's lines
 
     @property
     def seconds(self) -> float:
@@ -420,6 +433,7 @@ def stream_stats(data: bytes) -> StreamStats:
         skipped_frames=sum(p.skip for p in planes), total_bits=len(data) * 8,
         bits_per_frame=np.array([p.bits for p in planes], dtype=np.int64), group_bits=group,
         other_bits=len(data) * 8 - float(group.sum()), mask_types=res.mask_types,
+        notes=res.dct_lines + res.notes,
     )
 
 
@@ -453,5 +467,7 @@ def describe_stream(path: "str | os.PathLike[str]") -> list[str]:
     for g in GROUPS:
         types = "/".join(sorted({_MASK_TYPE_NAMES[m[g.number - 1]] for m in distinct})) or "-"
         out.append(f"  group {g.number:2d} {g.title:48s} {types:18s} {s.group_bits[g.number - 1]:10.0f} bits")
-    out.append(f"  headers, masks, ranges, start codes                                   {s.other_bits:10.0f} bits")
+    label = "headers, masks, ranges, start codes" + (" (and DCT segments)" if s.mode != "predictive" else "")
+    out.append(f"  {label:70s}{s.other_bits:10.0f} bits")
+    out.extend(s.notes)
     return out

@@ -115,11 +115,20 @@ def test_stream_stats_counts_planes_and_bits():
 
 
 def test_dct_mode_dispatch_is_explicit():
-    seq = _fixture_like(5)
+    seq = _fixture_like(40)
     try:
         import codec.dct  # noqa: F401
     except ImportError:
         with pytest.raises(EncodeError, match="DCT mode not available"):
             encode(seq, mode="dct")
+    else:  # the seam: encode dispatches to codec.dct, decode hands coding_type 1 planes to it
+        from codec.bitstream import stream_stats
+
+        data = encode(seq, quant=1, mode="dct")
+        out = decode(data)
+        assert len(out) == 40 and np.array_equal(out.mask, seq.mask)
+        stats = stream_stats(data)
+        assert stats.mode == "dct" and len(stats.bits_per_frame) == 40
+        assert any("DCT" in line for line in stats.notes)
     with pytest.raises(EncodeError, match="unknown mode"):
         encode(seq, mode="wavelet")
