@@ -140,6 +140,7 @@ DRIVER = textwrap.dedent(
         w.close()
         QApplication.instance().quit()
 
+    editor.window.application([sys.argv[0]])  # before any timer: main() reuses it
     QTimer.singleShot(0, edit if phase == "edit" else report)
     sys.exit(editor.app.main(args))
     """

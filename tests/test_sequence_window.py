@@ -174,31 +174,46 @@ def test_fap_to_fba_and_back_within_the_quantiser_bound(window, fixture_fap, tmp
     assert window.sequence.stream_panel.summary.frames == len(seq)
 
 
-def test_fba_studio_file_opens_the_sequence(qtbot, tmp_path, monkeypatch, fixture_fap):
-    """`fba-studio FILE.fap` (editor.app.main) opens the sequence in the new window."""
-    import editor.app
-    import editor.window
-    from editor.scene import Scene
+APP_DRIVER = """
+import json, sys
+from PySide6.QtCore import QTimer
+from PySide6.QtWidgets import QApplication
+import editor.app, editor.scene, editor.window
+from editor.window import application
+from tests.test_sequence_window import small_face
+
+editor.window.load_scene = lambda *a: editor.scene.Scene(small_face())  # the small face, for speed
+
+def look():
     from editor.window import MainWindow
+    w = [w for w in QApplication.topLevelWidgets() if isinstance(w, MainWindow)][0]
+    print("STATE " + json.dumps({"source": w.sequence.doc.source, "length": w.sequence.doc.length}), flush=True)
+    w.prompt_unsaved = False
+    w.close()
+    QApplication.instance().quit()
 
-    monkeypatch.setenv("FBA_STUDIO_RECOVERY_DIR", str(tmp_path / "recovery"))
-    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
-    monkeypatch.setattr(editor.window, "load_scene", lambda *a: Scene(small_face()))
-    seen = {}
+application([sys.argv[0]])  # before any timer: main() reuses it
+QTimer.singleShot(100, look)
+sys.exit(editor.app.main(sys.argv[1:]))
+"""
 
-    def look() -> None:
-        ws = [w for w in QApplication.topLevelWidgets() if isinstance(w, MainWindow) and w.isVisible()]
-        w = ws[-1]
-        seen["source"], seen["length"] = w.sequence.doc.source, w.sequence.doc.length
-        w.prompt_unsaved = False
-        w.close()
-        QApplication.instance().quit()
 
-    from PySide6.QtCore import QTimer
+def test_fba_studio_file_opens_the_sequence(tmp_path, fixture_fap):
+    """`fba-studio FILE.fap` (editor.app.main, in its own process) opens the sequence in the new window."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
 
-    QTimer.singleShot(200, look)
-    assert editor.app.main([str(fixture_fap)]) == 0
-    assert seen == {"source": str(fixture_fap), "length": 108}
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=str(root), FBA_STUDIO_RECOVERY_DIR=str(tmp_path / "recovery"),
+               XDG_CONFIG_HOME=str(tmp_path / "config"))
+    r = subprocess.run([sys.executable, "-c", APP_DRIVER, str(fixture_fap)], env=env, cwd=tmp_path,
+                       capture_output=True, text=True, timeout=120)
+    states = [ln for ln in r.stdout.splitlines() if ln.startswith("STATE ")]
+    assert states, r.stderr[-3000:]
+    assert json.loads(states[0][6:]) == {"source": str(fixture_fap), "length": 108}
 
 
 def test_unsaved_changes_prompt_before_opening_a_sequence(window, fixture_fap, monkeypatch):
