@@ -85,6 +85,7 @@ class DctState:
     frame_number: int = -1
     interpolate: list[bool] = field(default_factory=lambda: [False] * 68)
     scale_index: int = 0  # the last I-segment's fap_quant: an index into FAP_SCALE
+    group_bits: list[int] = field(default_factory=lambda: [0] * 10)  # bits per FAP group (group 1: viseme/expr.)
 
 
 def group1_quant(scale_index: int) -> int:
@@ -131,11 +132,14 @@ def read_blocks(br: BitReader, n: int, *, intra: bool, quant: int, faps: np.ndar
     k = len(faps)
     levels = np.zeros((k, n), np.int64)
     prev = state.prev_dc
+    group_bits = state.group_bits
     for j, f in enumerate(faps):
         f = int(f)
-        name = FAPS[f].name
+        fap = FAPS[f]
+        name = fap.name
         at = br.pos
         dc, ac = read_block(br, n, intra, name)
+        group_bits[fap.group - 1] += br.pos - at
         if not intra:
             if f not in prev:
                 raise BitstreamError(f"P-segment for {name} with no previous segment to predict its DC from",
@@ -292,6 +296,7 @@ def decode_segment(br: BitReader, st: CoderState, state: DctState, *, intra: boo
     faps = np.array(st.faps, dtype=np.int64)
     values = read_blocks(br, n, intra=intra, quant=state.scale_index, faps=faps, state=state)
     state.group1_bits += mid - at
+    state.group_bits[0] += mid - at
     state.block_bits += br.pos - mid
     state.frames += n
     state.short_segments += n < SEGMENT_LENGTH
@@ -311,6 +316,10 @@ def describe(state: DctState, total_bits: int | None = None) -> list[str]:
         f"segments:     {segs} ({state.i_segments} I, {state.p_segments} P, {state.short_segments} shorter than "
         f"{SEGMENT_LENGTH}) for {state.frames} frames",
     ]
+    if segs:
+        i = state.scale_index
+        step = "lossless" if i == 0 else f"AC step QP x {FAP_SCALE[i]:g}, DC step 3x that"
+        lines.append(f"quantiser:    fap_quant {i} is a FAP_SCALE index here: {step} (last I-segment)")
     if state.frames:
         per = f"{state.block_bits / state.frames:.1f} bits/frame FAPs 3-68"
         if state.group1_bits:
@@ -318,6 +327,9 @@ def describe(state: DctState, total_bits: int | None = None) -> list[str]:
         if total_bits is not None:
             per += f", {total_bits / state.frames:.1f} bits/frame in all"
         lines.append(f"DCT bits:     {per}")
+        used = [(g + 1, b) for g, b in enumerate(state.group_bits) if b]
+        if used:
+            lines.append("DCT bits per group: " + ", ".join(f"{g}: {b}" for g, b in used))
     return lines
 
 

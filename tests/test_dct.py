@@ -22,7 +22,7 @@ from codec.dct_synthetic import synthetic
 from codec.dct_transform import error_bounds, steps
 from codec.errors import BitstreamError, EncodeError
 from codec.fapfile import read_fap
-from codec.faps import QP
+from codec.faps import FAPS, QP
 from codec.sequence import FapSequence
 from codec.tables_dct import FAP_SCALE, SEGMENT_LENGTH
 from tests.conftest import xface_params
@@ -143,8 +143,13 @@ def test_stats_for_fba_info():
         frames += dct.decode_segment_planes(br, h, read_mask_section(br) if h.is_intra else None, st)
     assert [f.frame_number for f in frames] == list(range(50))
     assert br.start_code_next() == VISUAL_OBJECT_SEQUENCE_END_CODE
-    lines = "\n".join(dct.describe(dct.dct_state_of(st), len(data) * 8))
+    state = dct.dct_state_of(st)
+    lines = "\n".join(dct.describe(state, len(data) * 8))
     assert "4 (2 I, 2 P, 1 shorter than 16) for 50 frames" in lines
+    assert "fap_quant 11 is a FAP_SCALE index here: AC step QP x 2, DC step 3x that" in lines
+    used_groups = {FAPS[i].group for i in np.nonzero(seq.mask[0])[0]}
+    assert {g + 1 for g, b in enumerate(state.group_bits) if b} == used_groups
+    assert sum(state.group_bits) == state.block_bits + state.group1_bits
     assert "decodes only with FBA Studio" in lines and "not normative" in lines
 
 
