@@ -20,13 +20,14 @@ from pathlib import Path
 
 import numpy as np
 
+from codec.errors import FbaError
 from codec.sequence import FapSequence
 
 DEFAULT_SIZE = (640, 800)  # width, height: portrait, like a head
 BACKGROUND = (0.16, 0.17, 0.19)
 
 
-class RenderError(Exception):
+class RenderError(FbaError):
     """Rendering could not produce its output (bad size, unwritable target, ffmpeg failure)."""
 
 

@@ -535,6 +535,31 @@ def save_rig(rig: Rig, path: "str | os.PathLike[str]") -> None:
     atomic_write(path, f'{body},\n "groups": {{\n{gl}\n }},\n "muscles": [\n{ml}\n ]\n}}\n')
 
 
+def face_file_of(rig: Rig, rig_path: "str | os.PathLike[str]") -> Path:
+    """The face file a rig file points at: its ``face`` field, relative to the rig's folder."""
+    ref = Path(rig.face)
+    return ref if ref.is_absolute() else Path(rig_path).parent / ref
+
+
+def load_face_and_rig(path: "str | os.PathLike[str] | None" = None):
+    """(face, rig) for ``--face``: a rig file and the face it points at, a bare face file (.npz, rig built
+    from the default layout), or the default face and rig when ``path`` is None."""
+    from muscles.face import load_face  # noqa: PLC0415
+
+    if path is None:
+        face = load_face()
+        return face, default_rig() if DEFAULT_RIG_PATH.is_file() else build_rig(face)
+    p = Path(path)
+    if p.suffix.lower() == ".npz":
+        face = load_face(p)
+        return face, build_rig(face, face_ref=p.name)
+    rig = load_rig(p)
+    face = load_face(face_file_of(rig, p))
+    if face.n_vertices != rig.n_vertices:
+        raise RigError(f"{p}: the rig is for {rig.n_vertices} vertices, its face {rig.face} has {face.n_vertices}")
+    return face, rig
+
+
 def default_rig() -> Rig:
     """The committed rig of the default face (assets/rigs/default.json)."""
     return load_rig(DEFAULT_RIG_PATH)
@@ -574,6 +599,7 @@ def _eye(side: str, half: str) -> dict:
         "fit": list(corners) + [{"l": "3.1", "r": "3.2"}[s], {"l": "3.3", "r": "3.4"}[s]],
         "half": half, "half_group": f"eyelid_{half}_{s}", "controls": [corners[0], lid, corners[1]],
         "outer_ratio": 3.0 if half == "upper" else 2.5, "depth": 0.6, "unit": "ES", "param": "angle",
+        "fit_mode": "axes",
         "rules": {"exclude": _SKIN_EXCLUDE + [f"eyelid_{other}_{s}", f"brow_{s}"]},
     }  # fmt: skip
 
@@ -638,13 +664,37 @@ def _filter_rules(rules: dict, groups: dict, scale: float) -> Rules:
     )
 
 
+def fit_axes(corner_a: np.ndarray, corner_b: np.ndarray, top: np.ndarray, bottom: np.ndarray):
+    """An ellipse from its two ends and two mid points (an eye's corners and lid centres): (centre, a, b, frame).
+
+    The a-axis runs from ``corner_a`` to ``corner_b`` (towards +x), the normal is the +z direction made
+    perpendicular to it; robust where the four points do not lie in one plane, as on a curved eye.
+    """
+    u = corner_b - corner_a
+    a = float(np.linalg.norm(u)) / 2
+    u = u / (2 * a)
+    n = np.array([0.0, 0.0, 1.0]) - u[2] * u
+    n /= np.linalg.norm(n)
+    v = np.cross(n, u)
+    mid = (corner_a + corner_b) / 2
+    centre = mid + float(((top + bottom) / 2 - mid) @ v) * v
+    b = abs(float((top - bottom) @ v)) / 2
+    if not (a > 0 and b > 0):
+        raise ValueError("degenerate ellipse: the corners or the mid points coincide")
+    return centre, a, b, np.vstack([u, v, n])
+
+
 def _orbicular_from_spec(spec: dict, positions: dict[str, np.ndarray], fapu: Fapu, groups: dict) -> OrbicularMuscle:
     pts3 = np.array([positions[i] for i in spec["fit"]])
-    frame = plane_frame(pts3)
-    c0 = pts3.mean(axis=0)
-    local = to_frame(pts3, c0, frame)
-    centre2, a, b, angle = fit_ellipse(local[:, :2], angle=spec.get("angle", 0.0))
-    centre = c0 + centre2[0] * frame[0] + centre2[1] * frame[1]
+    if spec.get("fit_mode") == "axes":
+        centre, a, b, frame = fit_axes(*pts3[:4])
+        angle = 0.0
+    else:
+        frame = plane_frame(pts3)
+        c0 = pts3.mean(axis=0)
+        local = to_frame(pts3, c0, frame)
+        centre2, a, b, angle = fit_ellipse(local[:, :2], angle=spec.get("angle", 0.0))
+        centre = c0 + centre2[0] * frame[0] + centre2[1] * frame[1]
 
     def ctl(points: list[str], role: str) -> list[Control]:
         out = []
@@ -776,10 +826,18 @@ def _template_specs(template: Rig) -> list[dict]:
                 "half": m.half, "half_group": m.half_group, "controls": points, "inner": inner,
                 "blend_group": m.blend_group, "inner_groups": list(m.inner_groups), "outer_ratio": m.outer_ratio,
                 "depth": m.depth / m.a, "unit": m.unit, "rules": rules, "param": m.param,
+                "fit_mode": _layout_value(m.name, "fit_mode"),
                 "faps_by_point": {**{("outer", c.point): list(c.faps) for c in m.controls},
                                   **{("inner", c.point): list(c.faps) for c in m.inner}},
             })  # fmt: skip
     return specs
+
+
+def _layout_value(name: str, key: str):
+    for spec in LAYOUT:
+        if spec["name"] == name:
+            return spec.get(key)
+    return None
 
 
 def _fit_points(name: str, fallback: list[str]) -> list[str]:
@@ -802,13 +860,9 @@ def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     face_path = Path(args[0]) if args else DEFAULT_FACE_PATH
     out = Path(args[1]) if len(args) > 1 else DEFAULT_RIG_PATH
-    root = Path(__file__).resolve().parents[1]
-    try:
-        ref = str(face_path.resolve().relative_to(root))
-    except ValueError:
-        ref = str(face_path)
-    rig = build_rig(load_face(face_path), face_ref=ref)
     out.parent.mkdir(parents=True, exist_ok=True)
+    ref = os.path.relpath(face_path.resolve(), out.parent.resolve())  # rig.face is relative to the rig's folder
+    rig = build_rig(load_face(face_path), face_ref=ref)
     save_rig(rig, out)
     print(f"wrote {out}: {len(rig.muscles)} muscles, {len(rig.groups)} groups, {rig.n_vertices} vertices")
     return 0

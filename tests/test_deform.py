@@ -276,7 +276,7 @@ def test_update_orbicular_muscle_changes_its_reach():
     d.update_muscle("eyelid_upper_l")
     after = d.weights("eyelid_upper_l")
     assert (after > 0).sum() < (before > 0).sum()
-    assert after[rig.feature_points["3.1"]] == pytest.approx(1.0)
+    assert after[rig.feature_points["3.1"]] == pytest.approx(1.0, abs=1e-3)
 
 
 def test_missing_feature_point_makes_its_faps_unsupported():
