@@ -28,9 +28,11 @@ from muscles.deform import Deformer
 from muscles.face import FaceMesh
 from muscles.photo_face import HIDDEN_POINTS, PhotoFace, PhotoFaceError, load_photo_face
 from muscles.photo_groups import build_groups
-from muscles.photo_mesh import PhotoMesh, build_mesh, signed_areas
+from muscles.photo_mesh import PhotoMesh, build_mesh
 from muscles.rig import Rig, build_rig
 
+#: Depth of the mouth interior behind the picture (pixels): hidden while the lips touch.
+CAVITY_DEPTH = -0.5
 #: A triangle may shrink to this fraction of its neutral area before a frame is scaled back.
 MIN_AREA_FRACTION = 0.02
 
@@ -57,32 +59,69 @@ def _sample_colours(image: np.ndarray, xy: np.ndarray) -> np.ndarray:
     return image[iy, ix].astype(np.uint8)
 
 
+@dataclass
+class PhotoTexture:
+    """How to draw a photo FaceMesh textured: the picture plus one white row (the mouth interior's texel),
+    per-vertex texture coordinates, and per-vertex colours that modulate the texture (white on the photo,
+    dark red to near black inside the mouth)."""
+
+    image: np.ndarray  # (H + 1, W, 3) uint8
+    tcoords: np.ndarray  # (N, 2) u right, v up, 0..1
+    colors: np.ndarray  # (N, 3) uint8
+
+
 def photo_face_mesh(face: PhotoFace, mesh: PhotoMesh | None = None) -> FaceMesh:
     """The photo face as a FaceMesh (z = 0 plane, pixels) with the groups the rig's rules name.
 
-    It carries two extra attributes for the renderer and the editor: ``photo`` (the PhotoFace) and
-    ``photo_mesh`` (the wireframe in image pixels, with the seam).
+    Its first vertices are the wireframe's; then come three rows of the mouth interior (upper rim, middle,
+    lower rim) at a small depth behind the picture, which `PhotoDeformer` keeps between the two lip rims,
+    so an opened mouth shows a cavity in any renderer that draws the mesh. Extra attributes: ``photo`` (the
+    PhotoFace), ``photo_mesh`` (the wireframe in image pixels), ``cavity`` (the three rows' vertex ids),
+    ``texture`` (a PhotoTexture).
     """
+    from muscles.photo_render import CAVITY_DEEP, CAVITY_RIM  # noqa: PLC0415
+
     mesh = mesh or build_mesh(face)
     es0 = face.fapu().ES * 1024.0
     groups = build_groups(mesh, face.points, es0)
     missing = {k: "hidden in a frontal photograph" for k in HIDDEN_POINTS}
-    for k in ("7.1",):
-        missing[k] = "a photograph has no head pivot"
+    missing["7.1"] = "a photograph has no head pivot"
     name = f"photo:{face.source.stem}" if face.source is not None else "photo"
+    n = mesh.n_points
+    s = len(mesh.seam_upper)
+    rows = [np.arange(n + i * s, n + (i + 1) * s) for i in range(3)]
+    seam_xy = mesh.points[mesh.seam_upper]
+    cav_pts = to_model(np.vstack([seam_xy, seam_xy, seam_xy]))
+    cav_pts[:, 2] = CAVITY_DEPTH
+    cav_tri = []
+    for top, bottom in ((rows[0], rows[1]), (rows[1], rows[2])):
+        for i in range(s - 1):
+            cav_tri.append([top[i], bottom[i], top[i + 1]])
+            cav_tri.append([top[i + 1], bottom[i], bottom[i + 1]])
+    image = face.image()
+    h, w = image.shape[:2]
+    colours = _sample_colours(image, mesh.points)
+    cav_col = np.vstack([np.tile(CAVITY_RIM, (s, 1)), np.tile(CAVITY_DEEP, (s, 1)), np.tile(CAVITY_RIM, (s, 1))])
     fm = FaceMesh(
-        points=to_model(mesh.points),
-        triangles=mesh.triangles.copy(),
-        colors=_sample_colours(face.image(), mesh.points),
-        groups=groups,
+        points=np.vstack([to_model(mesh.points), cav_pts]),
+        triangles=np.vstack([mesh.triangles, np.asarray(cav_tri, dtype=np.int64)]),
+        colors=np.vstack([colours, cav_col]).astype(np.uint8),
+        groups={**groups, "mouth_cavity": np.concatenate(rows).astype(np.int64)},
         feature_points=dict(mesh.feature_points),
         virtual_points={},
         missing=missing,
         name=name,
         pivots={},
     )
+    # the texture: the photo with one white row below it; the cavity's vertices sample that row
+    tex = np.vstack([image, np.full((1, w, 3), 255, dtype=np.uint8)])
+    tc = np.column_stack([(mesh.points[:, 0] + 0.5) / w, 1.0 - (mesh.points[:, 1] + 0.5) / (h + 1)])
+    tc_cav = np.column_stack([np.full(3 * s, 0.5), np.full(3 * s, 0.5 / (h + 1))])
+    white = np.full((n, 3), 255, dtype=np.uint8)
     fm.photo = face  # type: ignore[attr-defined]
     fm.photo_mesh = mesh  # type: ignore[attr-defined]
+    fm.cavity = tuple(rows)  # type: ignore[attr-defined]
+    fm.texture = PhotoTexture(tex, np.vstack([tc, tc_cav]), np.vstack([white, cav_col]).astype(np.uint8))  # type: ignore[attr-defined]
     return fm
 
 
@@ -211,14 +250,20 @@ class PhotoDeformer(Deformer):
         self.seam_upper = pm.seam_upper
         self.seam_lower = pm.seam_lower
         self.seam_normal = np.column_stack([pm.seam_normal[:, 0], -pm.seam_normal[:, 1]])  # model axes
-        self.triangles = np.asarray(face.triangles)
-        self.area0 = signed_areas(pm.points, pm.triangles)
+        self.triangles = np.asarray(pm.triangles)  # the picture's triangles (the cavity may be flat)
+        self.n_photo = pm.n_points
+        self.cavity = face.cavity
+        self.frame_listeners: list = []  # called with the new points after each frame
         self.last_clamp = Clamp(1.0, 0)
         self.warn = False  # the CLI turns this on: a clamped still says so on stderr
 
     def _muscle_weights(self, m):
         if m.name not in CORNERS:
+            n_photo = self.face.photo_mesh.n_points
             contribs = super()._muscle_weights(m)
+            for c in contribs:  # the mouth interior is placed between the lips, not moved by muscles
+                keep = c.idx < n_photo
+                c.idx, c.w = c.idx[keep], c.w[keep]
             side = SIDES.get(m.name)
             if side is not None:
                 s = self.face.photo_mesh.lowerness
@@ -242,6 +287,7 @@ class PhotoDeformer(Deformer):
         from muscles.photo_groups import polyline_distance  # noqa: PLC0415
 
         d = polyline_distance(p[:, :2], np.array(seg))
+        d[self.face.photo_mesh.n_points :] = np.inf  # not the mouth interior
         idx = np.nonzero(d < m.radius)[0]
         w = parallel_falloff(d[idx], m.radius) * self._rule_factor(m.rules, idx)
         lam = self._outer_share(idx)
@@ -290,13 +336,26 @@ class PhotoDeformer(Deformer):
         pts[:, 2] = 0.0  # a photograph stays flat (depth FAPs have no picture to show)
         met = self._lips_meet(pts)
         pts, scale = self._unfold(pts)
+        self._place_cavity(pts)
         self.last_clamp = Clamp(scale, met, limited)
+        for listener in self.frame_listeners:
+            listener(pts)
         if self.last_clamp.clamped and self.warn:
             warnings.warn(self.last_clamp.message(), PhotoClampWarning, stacklevel=2)
         if out is not None:
             out[...] = pts
             return out
         return pts
+
+    def _place_cavity(self, pts: np.ndarray) -> None:
+        """The mouth interior spans the gap between the two rims of the lip seam, just behind the picture."""
+        top, mid, bottom = self.cavity
+        up = pts[self.seam_upper]
+        lo = pts[self.seam_lower]
+        pts[top] = up
+        pts[bottom] = lo
+        pts[mid] = 0.5 * (up + lo)
+        pts[np.concatenate(self.cavity), 2] = CAVITY_DEPTH
 
     def _lips_meet(self, pts: np.ndarray) -> int:
         """Knowledge rule of a flat mouth: the lower lip stops where it would pass above the upper one.
@@ -317,7 +376,7 @@ class PhotoDeformer(Deformer):
 
     def _area_terms(self, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """area(s) = A0 + s·B + s²·C (twice the signed area, y up) of each triangle for displacements s·d."""
-        p0 = self.points0[:, :2]
+        p0 = self.points0[: self.n_photo, :2]
         t = self.triangles
         e1, e2 = p0[t[:, 1]] - p0[t[:, 0]], p0[t[:, 2]] - p0[t[:, 0]]
         f1, f2 = d[t[:, 1]] - d[t[:, 0]], d[t[:, 2]] - d[t[:, 0]]
@@ -334,7 +393,7 @@ class PhotoDeformer(Deformer):
         if number not in self._safe:
             unit = np.zeros(N_FAPS)
             unit[number - 1] = 1.0
-            col = (self.matrix @ couple_lips(unit)).reshape(self.n, 3)[:, :2]
+            col = (self.matrix @ couple_lips(unit)).reshape(self.n, 3)[: self.n_photo, :2]
             A0, B, C = self._area_terms(col)
             target = MIN_AREA_FRACTION * A0
             hi = float(first_crossing(A0, B, C, target).min())
@@ -359,7 +418,7 @@ class PhotoDeformer(Deformer):
         """Scale the displacement back (exactly, per triangle) so that no triangle gets below the minimum area."""
         p0 = self.points0[:, :2]
         d = pts[:, :2] - p0
-        A0, B, C = self._area_terms(d)
+        A0, B, C = self._area_terms(d[: self.n_photo])
         target = MIN_AREA_FRACTION * A0
         if np.all(A0 + B + C >= target):
             return pts, 1.0

@@ -1,9 +1,10 @@
 """Render a photo face through pyvista: the picture texture-mapped onto its deformed wireframe.
 
 Each vertex keeps its neutral texture coordinate (where it sat in the photo), so moving a vertex drags
-the picture content with it. Behind the wireframe lies the mouth interior: a strip between the upper
-and lower rims of the lip seam, dark red at the lips and near black in the middle, so an opened mouth
-shows a cavity and not the background. The camera is a parallel projection framed on the face's
+the picture content with it. The photo FaceMesh also holds the mouth interior (a strip between the upper
+and lower rims of the lip seam, just behind the picture), coloured dark red at the lips and near black in
+the middle through vertex colours that modulate a white texel, so an opened mouth shows a cavity.
+The camera is a parallel projection framed on the face's
 ``view`` (or the whole image), lighting off, so an undeformed render reproduces the photo.
 """
 
@@ -21,31 +22,19 @@ def _faces(tri: np.ndarray) -> np.ndarray:
     return np.hstack([np.full((len(tri), 1), 3, np.int64), tri]).ravel()
 
 
-def texture_coords(photo_mesh) -> np.ndarray:
-    """(N,2) texture coordinates of the neutral wireframe (u right, v up, 0..1 over the image)."""
-    w, h = photo_mesh.size
-    p = photo_mesh.points
-    return np.column_stack([(p[:, 0] + 0.5) / w, 1.0 - (p[:, 1] + 0.5) / h])
+def textured_polydata(face_mesh, points: np.ndarray | None = None):
+    """A pyvista mesh of a photo FaceMesh (cavity included) with texture coordinates and colours, and its texture."""
+    import pyvista as pv  # noqa: PLC0415
 
-
-def cavity_strip(points_model: np.ndarray, seam_upper: np.ndarray, seam_lower: np.ndarray, depth: float = -1.0):
-    """Points (3S,3), triangles and colours of the mouth interior between the two rims of the seam."""
-    up = points_model[seam_upper].copy()
-    lo = points_model[seam_lower].copy()
-    mid = 0.5 * (up + lo)
-    pts = np.vstack([up, mid, lo])
-    pts[:, 2] = depth
-    s = len(seam_upper)
-    tris = []
-    for row in (0, 1):
-        a0, b0 = row * s, (row + 1) * s
-        for i in range(s - 1):
-            tris.append([a0 + i, b0 + i, a0 + i + 1])
-            tris.append([a0 + i + 1, b0 + i, b0 + i + 1])
-    colours = np.vstack(
-        [np.tile(CAVITY_RIM, (s, 1)), np.tile(CAVITY_DEEP, (s, 1)), np.tile(CAVITY_RIM, (s, 1))]
-    ).astype(np.uint8)
-    return pts, np.asarray(tris, dtype=np.int64), colours
+    tex = face_mesh.texture
+    pts = face_mesh.points if points is None else points
+    mesh = pv.PolyData(np.asarray(pts, dtype=np.float64).copy(), _faces(face_mesh.triangles))
+    mesh.active_texture_coordinates = tex.tcoords
+    mesh.point_data["rgb"] = tex.colors
+    texture = pv.Texture(np.ascontiguousarray(tex.image))
+    texture.interpolate = True
+    texture.repeat = False
+    return mesh, texture
 
 
 def _view_box(scene) -> tuple[float, float, float, float]:
@@ -59,7 +48,6 @@ def render_photo(scene, faps: np.ndarray, size: tuple[int, int] | None = None, p
     """The photo face in the pose ``faps`` as an (H, W, 3) uint8 image, rendered off screen."""
     import pyvista as pv  # noqa: PLC0415
 
-    pm = scene.face.photo_mesh
     pts = np.asarray(scene.deformer.deform(np.asarray(faps)), dtype=np.float64)
     x0, y0, x1, y1 = _view_box(scene)
     vw, vh = x1 - x0, y1 - y0
@@ -71,20 +59,13 @@ def render_photo(scene, faps: np.ndarray, size: tuple[int, int] | None = None, p
         s = min(size[0] / vw, size[1] / vh)
         size = (max(2, int(round(vw * s))), max(2, int(round(vh * s))))
 
-    mesh = pv.PolyData(pts.copy(), _faces(scene.face.triangles))
-    mesh.active_texture_coordinates = texture_coords(pm)
-    tex = pv.Texture(np.ascontiguousarray(scene.photo.image()))
-    tex.interpolate = True
-    cpts, ctri, ccol = cavity_strip(pts, pm.seam_upper, pm.seam_lower)
-    cav = pv.PolyData(cpts, _faces(ctri))
-    cav.point_data["rgb"] = ccol
+    mesh, tex = textured_polydata(scene.face, pts)
 
     own = plotter is None
     if own:
         plotter = pv.Plotter(off_screen=True, window_size=list(size))
     plotter.set_background("black")
-    plotter.add_mesh(cav, scalars="rgb", rgb=True, lighting=False, show_scalar_bar=False)
-    plotter.add_mesh(mesh, texture=tex, lighting=False)
+    plotter.add_mesh(mesh, texture=tex, scalars="rgb", rgb=True, lighting=False, show_scalar_bar=False)
     cam = plotter.camera
     cx, cy = (x0 + x1) / 2.0, -(y0 + y1) / 2.0
     cam.parallel_projection = True

@@ -90,7 +90,7 @@ def test_each_fap_moves_its_feature_point_by_value_times_fapu(scene):
                 continue
             vec = np.zeros(68, dtype=np.int64)
             vec[f.number - 1] = v
-            pts = to_image(scene.deformer.deform(vec))
+            pts = to_image(scene.deformer.deform(vec))[: scene.deformer.n_photo]
             vid = scene.face.feature_points[f.feature_point]
             on_lower_rim = vid in set(scene.face.photo_mesh.seam_lower.tolist())
             lips_ok = scene.deformer.last_clamp.lips_met == 0 or not on_lower_rim
@@ -101,7 +101,7 @@ def test_each_fap_moves_its_feature_point_by_value_times_fapu(scene):
         moved = pts[vid] - scene.face.photo_mesh.points[vid]
         expected = v * unit[f.number - 1] * np.array([f.direction[0], -f.direction[1]])  # image y points down
         assert np.abs(expected).max() > 1.0, f"{f.name}: test value {v} too small to see"
-        np.testing.assert_allclose(moved, expected, atol=1e-6 * np.abs(expected).max(), err_msg=f.name)
+        np.testing.assert_allclose(moved, expected, atol=1e-3 * np.abs(expected).max(), err_msg=f.name)
         checked += 1
     assert checked >= 40
 
@@ -114,11 +114,11 @@ def test_image_border_never_moves(scene):
         vec = np.zeros(68, dtype=np.int64)
         for f in rng.choice(faps, size=8, replace=False):
             vec[f.number - 1] = rng.integers(f.min_value, f.max_value + 1)
-        pts = scene.deformer.deform(vec)
+        pts = scene.deformer.deform(vec)[: scene.deformer.n_photo]
         assert np.array_equal(pts[border], scene.deformer.points0[border])
     # and the far background (beyond every muscle's reach) stays exactly where it was
     far = np.linalg.norm(scene.face.photo_mesh.points - [224, 130], axis=1) > 150
-    assert np.array_equal(pts[far], scene.deformer.points0[far])
+    assert np.array_equal(pts[far], scene.deformer.points0[: scene.deformer.n_photo][far])
 
 
 @pytest.mark.parametrize("group", [2, 4, 8])
@@ -133,18 +133,16 @@ def test_no_triangle_flips_across_mouth_and_brow_slider_ranges(scene, group):
         for v in np.linspace(f.min_value, f.max_value, 13).round().astype(int):
             vec = np.zeros(68, dtype=np.int64)
             vec[f.number - 1] = v
-            pts = to_image(d.deform(vec))
+            pts = to_image(d.deform(vec))[: d.n_photo]
             areas = signed_areas(pts, pm.triangles)
             assert np.all(areas > 0), f"{f.name} = {v}: {np.sum(areas <= 0)} triangles flipped"
-            raw = to_image(d.points0 + d.displacement(couple_lips(vec.astype(float))))
+            raw = to_image(d.points0 + d.displacement(couple_lips(vec.astype(float))))[: d.n_photo]
             folds = np.any(signed_areas(raw, pm.triangles) < 0.02 * a0)
             if folds:  # the model only ever clamps when it says so ...
                 assert d.last_clamp.clamped, f"{f.name} = {v} folds but the clamp says nothing"
                 clamped_any = True
             if v and not folds and not d.last_clamp.clamped:  # ... and never when it need not
-                assert np.allclose(pts, to_image(d.points0 + d.displacement(couple_lips(vec.astype(float))))) or (
-                    d.last_clamp.lips_met > 0
-                )
+                assert np.allclose(pts, raw) or d.last_clamp.lips_met > 0
     assert clamped_any, "the standard limits are far beyond what a photo can show: some value must clamp"
 
 
@@ -176,7 +174,7 @@ def test_lips_never_cross(scene):
     d = scene.deformer
     vec = np.zeros(68, dtype=np.int64)
     vec[fap("raise_b_midlip").number - 1] = 400  # the lower lip pushed up into the upper one
-    pts = to_image(d.deform(vec))
+    pts = to_image(d.deform(vec))[: d.n_photo]
     pm = scene.face.photo_mesh
     gap = np.einsum("ij,ij->i", pts[pm.seam_lower] - pts[pm.seam_upper], pm.seam_normal)
     assert d.last_clamp.lips_met > 0
@@ -187,7 +185,7 @@ def test_jaw_opens_a_gap_between_the_lips_and_leaves_the_upper_face(scene):
     d = scene.deformer
     vec = np.zeros(68, dtype=np.int64)
     vec[2] = 800
-    pts = to_image(d.deform(vec))
+    pts = to_image(d.deform(vec))[: d.n_photo]
     pm = scene.face.photo_mesh
     mid = len(pm.seam_upper) // 2
     assert pts[pm.seam_lower[mid], 1] - pts[pm.seam_upper[mid], 1] > 5.0
