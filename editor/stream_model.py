@@ -40,7 +40,7 @@ def have_bitstream() -> bool:
 class EncodeOptions:
     mode: str = "predictive"
     quant: int = 1  # fap_quant 0..31 (0: unquantised)
-    intra_period: int = 25  # an I-plane every this many frames
+    intra_period: int | None = 25  # an I-plane at least every this many frames; None: the codec's choice
     start_codes: bool = False  # a plane start code before every plane
 
     def __post_init__(self) -> None:
@@ -48,7 +48,7 @@ class EncodeOptions:
             raise ValueError(f"coding mode {self.mode!r} is not one of {', '.join(MODES)}")
         if not 0 <= self.quant <= 31:
             raise ValueError(f"fap_quant must be 0..31, got {self.quant}")
-        if self.intra_period < 1:
+        if self.intra_period is not None and self.intra_period < 1:
             raise ValueError(f"intra period must be at least 1 frame, got {self.intra_period}")
 
     def kwargs(self) -> dict[str, Any]:
@@ -126,8 +126,9 @@ class StreamSummary:
     p_planes: int
     n_bytes: int
     kbps: float
-    bits_per_frame: np.ndarray  # per plane, header included
-    intra: np.ndarray  # per plane: an I-plane
+    skipped: int  # frames the stream skips (they repeat the frame before)
+    bits_per_frame: np.ndarray  # per decoded frame, header included (0 for a skipped frame)
+    intra: np.ndarray  # per decoded frame: coded as an I-plane
     group_kbps: dict[str, float] = field(default_factory=dict)  # "2 jaw, chin, ..." -> kbit/s
     other_kbps: float = 0.0  # start codes, headers, masks, ranges
 
@@ -137,7 +138,8 @@ class StreamSummary:
             f"frame rate: {self.fps:g} fps",
             f"coding mode: {self.mode}",
             f"fap_quant: {self.quant}",
-            f"I / P planes: {self.i_planes} / {self.p_planes}",
+            f"I / P planes: {self.i_planes} / {self.p_planes}"
+            + (f", {self.skipped} frames skipped" if self.skipped else ""),
             f"size: {self.n_bytes} bytes, {self.kbps:.2f} kbit/s",
         ]
 
@@ -156,10 +158,11 @@ def summarize(data: bytes) -> StreamSummary:
         quant=", ".join(str(q) for q in s.quant),
         i_planes=int(s.i_planes),
         p_planes=int(s.p_planes),
+        skipped=int(s.skipped_frames),
         n_bytes=len(data),
         kbps=float(s.kbit_per_s),
         bits_per_frame=np.asarray(s.bits_per_frame, dtype=np.float64),
-        intra=np.array([bool(p.intra) for p in planes], dtype=bool),
+        intra=np.array([bool(p.intra) and not getattr(p, "skipped", False) for p in planes], dtype=bool),
         group_kbps={f"{g.number} {g.title}": float(per_group[i]) for i, g in enumerate(GROUPS)},
         other_kbps=float(s.other_bits) / seconds / 1000.0 if seconds else 0.0,
     )

@@ -42,9 +42,11 @@ class SaveBitstreamDialog(QDialog):
         self.quant.setValue(1)
         self.quant.setToolTip("fap_quant: 0 codes the values exactly; larger steps cost fewer bits")
         self.intra = QSpinBox()
-        self.intra.setRange(1, 10000)
+        self.intra.setRange(0, 10000)
         self.intra.setValue(25)
         self.intra.setSuffix(" frames")
+        self.intra.setSpecialValueText("as the codec needs")  # 0: no forced period
+        self.intra.setToolTip("an I-plane at least every this many frames (random access, error recovery)")
         self.start_codes = QCheckBox("plane start code before every frame")
         self.result = QLabel()
         self.result.setWordWrap(True)
@@ -68,7 +70,7 @@ class SaveBitstreamDialog(QDialog):
         self.update_preview()
 
     def options(self) -> EncodeOptions:
-        return EncodeOptions(self.mode.currentText(), self.quant.value(), self.intra.value(),
+        return EncodeOptions(self.mode.currentText(), self.quant.value(), self.intra.value() or None,
                              self.start_codes.isChecked())
 
     def update_preview(self) -> None:
