@@ -93,7 +93,8 @@ class DecodedFrame:
 
 @dataclass
 class PlaneInfo:
-    """What stream_stats and describe_stream report per plane."""
+    """What stream_stats and describe_stream report per decoded frame: a plane, or a skipped frame (0 bits), so
+    that the list lines up with decode()'s frames."""
 
     bit: int
     bits: int
@@ -101,6 +102,7 @@ class PlaneInfo:
     skip: int
     group_bits: list[float]  # 10 groups; the header/mask/range fields not tied to a group are in `other_bits`
     other_bits: float
+    skipped: bool = False  # a frame not coded (held from the frame before it)
 
 
 @dataclass
@@ -215,7 +217,14 @@ class _Decoder:
                 gbits[_group_of(k)] += c * seg_bits / total_info if costs else 0.0
             gbits[0] += hl_bits
             total = r.pos - start
+            self._skipped_slots(start, h.skip)
             self.planes.append(PlaneInfo(start, total, intra, h.skip, gbits, total - sum(gbits)))
+
+    def _skipped_slots(self, bit: int, skip: int) -> None:
+        """Zero-bit entries for the frames skipped before a plane (not before the first: decode starts there)."""
+        if self.planes:
+            for _ in range(skip):
+                self.planes.append(PlaneInfo(bit, 0, False, 0, [0.0] * 10, 0.0, True))
 
     def _dct(self, h: PlaneHeader, p: IntraParams | None, start: int) -> None:
         """The seam to codec.dct (see the module docstring): a whole segment of planes."""
@@ -232,6 +241,7 @@ class _Decoder:
             self.frames.append(f)
         if self.collect and frames:
             bits = self.r.pos - start  # a segment's bits, shared out evenly over its frames (no per-group split)
+            self._skipped_slots(start, h.skip)
             for k in range(len(frames)):
                 share = bits // len(frames) + (k < bits % len(frames))
                 self.planes.append(PlaneInfo(start, share, h.is_intra and k == 0, h.skip if k == 0 else 0,
@@ -384,8 +394,8 @@ def _fill(seq: FapSequence) -> FapSequence:
 # --- statistics --------------------------------------------------------------------------------------------------
 @dataclass
 class StreamStats:
-    frames: int  # decoded planes
-    frame_span: int  # frames covered including skipped ones
+    frames: int  # decoded frames, skipped ones included (= len(decode(data)))
+    planes: int  # coded planes
     fps: Fraction
     mode: str
     quant: list[int]  # distinct fap_quant values, in order of appearance
@@ -393,7 +403,7 @@ class StreamStats:
     p_planes: int
     skipped_frames: int
     total_bits: int
-    bits_per_frame: np.ndarray  # per plane, header included
+    bits_per_frame: np.ndarray  # per decoded frame, header included; 0 for a skipped frame
     group_bits: np.ndarray  # 10 groups, float (arithmetic segments shared out by symbol information)
     other_bits: float  # start/end codes, headers, masks, ranges
     mask_types: list[list[int]]
@@ -401,7 +411,7 @@ class StreamStats:
 
     @property
     def seconds(self) -> float:
-        return float(self.frame_span / self.fps) if self.frame_span else 0.0
+        return float(self.frames / self.fps) if self.frames else 0.0
 
     @property
     def kbit_per_s(self) -> float:
@@ -409,15 +419,14 @@ class StreamStats:
 
     @property
     def mean_bits_per_frame(self) -> float:
-        return self.total_bits / self.frame_span if self.frame_span else 0.0
+        return self.total_bits / self.frames if self.frames else 0.0
 
 
 def stream_stats(data: bytes) -> StreamStats:
-    """Frames, rate, mode, quantiser, I/P counts, bits per plane and per FAP group, kbit/s."""
-    res = decode_full(data, collect=True, fill_skipped=False)
+    """Frames, rate, mode, quantiser, I/P counts, bits per frame and per FAP group, kbit/s."""
+    res = decode_full(data, collect=True)
     seq = res.sequence
     planes = res.planes
-    span = int(seq.frame_numbers[-1] + 1) if len(seq) else 0
     group = np.zeros(10)
     for p in planes:
         group += np.asarray(p.group_bits)
@@ -427,10 +436,11 @@ def stream_stats(data: bytes) -> StreamStats:
             quants.append(q)
     mode = "dct" if res.coding_types and all(c == DCT for c in res.coding_types) else (
         "mixed" if DCT in res.coding_types else "predictive")
+    coded = [p for p in planes if not p.skipped]
     return StreamStats(
-        frames=len(seq), frame_span=span, fps=seq.fps, mode=mode, quant=quants,
-        i_planes=sum(p.intra for p in planes), p_planes=sum(not p.intra for p in planes),
-        skipped_frames=sum(p.skip for p in planes), total_bits=len(data) * 8,
+        frames=len(seq), planes=len(coded), fps=seq.fps, mode=mode, quant=quants,
+        i_planes=sum(p.intra for p in coded), p_planes=sum(not p.intra for p in coded),
+        skipped_frames=len(planes) - len(coded), total_bits=len(data) * 8,
         bits_per_frame=np.array([p.bits for p in planes], dtype=np.int64), group_bits=group,
         other_bits=len(data) * 8 - float(group.sum()), mask_types=res.mask_types,
         notes=res.dct_lines + res.notes,
@@ -449,7 +459,8 @@ def describe_stream(path: "str | os.PathLike[str]") -> list[str]:
         raise BitstreamError(f"{path}: {e.detail}", bit=e.bit, frame=e.frame, field=e.field) from None
     out = [
         f"file:        {Path(path).name} ({len(data)} bytes, FBA bitstream, {s.mode} mode)",
-        f"frames:      {s.frames} planes" + (f" + {s.skipped_frames} skipped" if s.skipped_frames else ""),
+        f"frames:      {s.frames}" + (f" ({s.planes} planes, {s.skipped_frames} skipped)" if s.skipped_frames
+                                      else ""),
         f"frame rate:  {float(s.fps):g} fps" + (f" ({s.fps})" if s.fps.denominator != 1 else ""),
         f"duration:    {s.seconds:.3f} s",
         f"planes:      {s.i_planes} I, {s.p_planes} P",

@@ -92,7 +92,7 @@ def test_cli_encode_info_decode(tmp_path, capsys):
     assert fba.read_bytes()[:4] == b"\x00\x00\x01\xba"
     assert run(["info", str(fba)]) == 0
     info = capsys.readouterr().out
-    assert "frames:      30 planes" in info and "2 I, 28 P" in info and "fap_quant:   2" in info
+    assert "frames:      30\n" in info and "2 I, 28 P" in info and "fap_quant:   2" in info
     back = tmp_path / "back.fap"
     assert run(["decode", str(fba), str(back)]) == 0
     assert len(read_fap(back)) == 30
@@ -112,6 +112,23 @@ def test_stream_stats_counts_planes_and_bits():
     assert 65 <= overhead <= 72
     assert s.group_bits[0] == 0 and s.group_bits[1] > 0 and s.group_bits[2] > 0
     assert abs(s.kbit_per_s - len(data) * 8 / (60 / 25) / 1000) < 1e-9
+
+
+def test_skipped_frames_line_up_in_decode_and_stats():
+    from codec.bitstream import decode_full, stream_stats
+
+    seq = _fixture_like(40)
+    seq.values[10:20] = seq.values[10]  # a hold: frames 11..19 repeat frame 10
+    data = encode(seq, quant=1)
+    planes = decode(data, fill_skipped=False)
+    assert len(planes) == 31 and 11 not in planes.frame_numbers
+    out = decode(data)
+    assert len(out) == 40 and (out.values[11:20] == out.values[10]).all()
+    assert _max_ratio(seq, out, 1) <= 1.0
+    s = stream_stats(data)
+    assert (s.frames, s.planes, s.skipped_frames) == (40, 31, 9)
+    assert len(s.bits_per_frame) == 40 and (s.bits_per_frame[11:20] == 0).all()
+    assert len(decode_full(data, collect=True).planes) == 40
 
 
 def test_dct_mode_dispatch_is_explicit():
