@@ -256,3 +256,28 @@ def test_window_autosaves_unsaved_work_and_forgets_it_once_saved(window, tmp_pat
     window.close()
     QApplication.processEvents()
     assert not s.store.path.exists()  # a clean close leaves no recovery file
+
+
+@needs_bitstream
+def test_save_as_bitstream_from_the_menu(window, fixture_fap, tmp_path, monkeypatch):
+    from PySide6.QtWidgets import QDialog, QFileDialog
+
+    from editor.stream_save import SaveBitstreamDialog
+
+    window.open_file(str(fixture_fap))
+    out = tmp_path / "menu.fba"
+    shown = {}
+
+    def run_dialog(dlg):
+        dlg.quant.setValue(4)  # the user picks fap_quant 4, reads the preview, presses Save
+        shown["text"] = dlg.result.text()
+        shown["preview"] = dlg.preview
+        return QDialog.DialogCode.Accepted
+
+    monkeypatch.setattr(SaveBitstreamDialog, "exec", run_dialog)
+    monkeypatch.setattr(QFileDialog, "getSaveFileName", lambda *a, **k: (str(out), ""))
+    window.sequence.actions["save_bitstream"].trigger()
+    assert out.read_bytes() == shown["preview"].data
+    assert f"{shown['preview'].n_bytes} bytes" in shown["text"]
+    assert window.sequence.stream_panel.summary.quant == "4"
+    assert "menu.fba" in window.sequence.stream_panel.info.text()
