@@ -5,7 +5,7 @@ Every step goes through the `fba` command line, as a user would run it:
     fba face features base.txt                    # the default face's feature points
     (edit them: here, two made-up faces in code)  # calibration targets
     fba face calibrate wide.txt wide.json         # FDP calibration -> rig + face
-    fba render --face wide.json ...               # the same joy frame on each face
+    fba render --pose joy --face wide.json OUT    # the same joy frame on each face
 
 Run from the project root under a display (xvfb-run -a python docs/img/faces_figure.py). Needs ImageMagick
 for the side-by-side montage.
@@ -96,7 +96,7 @@ def main() -> int:
         shots = []
         for name, rig in faces.items():
             png = work / f"{name}.png"
-            args = ["render", "--expression", "joy", "--size", "480x600", "-o", str(png)]
+            args = ["render", "--pose", "joy", "--size", "480x600", str(png)]
             fba(*(args + (["--face", str(rig)] if rig else [])))
             shots.append(png)
         labels = []
