@@ -22,10 +22,17 @@ def face_path_for(rig_path: "str | Path") -> Path:
 
 
 def load_face_and_rig(rig_path: "str | Path | None" = None):
-    """A rig and the face it points at (its ``face`` field, relative to the rig's folder); default: the default.
+    """A rig and the face it points at (``--face RIG``); the default face and rig for None.
 
-    The default rig is built from the default face when its committed file is absent.
+    muscles.rig owns the rule (`muscles.rig.load_face_and_rig`); the fallback below only serves a checkout
+    where that function has not landed yet.
     """
+    try:
+        from muscles.rig import load_face_and_rig as from_rig  # noqa: PLC0415
+    except ImportError:
+        from_rig = None
+    if from_rig is not None:
+        return from_rig(rig_path)
     from muscles.face import DEFAULT_FACE_PATH, load_face  # noqa: PLC0415
     from muscles.rig import DEFAULT_RIG_PATH, build_rig, default_rig, load_rig  # noqa: PLC0415
 
@@ -34,10 +41,7 @@ def load_face_and_rig(rig_path: "str | Path | None" = None):
         return face, default_rig() if DEFAULT_RIG_PATH.is_file() else build_rig(face, face_ref=DEFAULT_FACE_PATH.name)
     rig = load_rig(rig_path)
     ref = Path(rig.face)
-    face_file = ref if ref.is_absolute() else Path(rig_path).parent / ref
-    if not face_file.is_file() and rig.face in ("default", DEFAULT_FACE_PATH.name):
-        face_file = DEFAULT_FACE_PATH
-    return load_face(face_file), rig
+    return load_face(ref if ref.is_absolute() else Path(rig_path).parent / ref), rig
 
 
 def _load_base(args: argparse.Namespace):
