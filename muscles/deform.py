@@ -318,9 +318,8 @@ class Deformer:
                 if neck.any() and (~neck).any():
                     dist, _ = cKDTree(p[~neck]).query(p[neck])
                     w[neck] = parallel_falloff(dist, h.neck_falloff)
-            full = np.nonzero(w >= 1.0 - 1e-12)[0]
-            part = np.nonzero((w > 1e-9) & (w < 1.0 - 1e-12))[0]
-            self._head = {"pivot": h.pivot, "w": w, "full": full, "part": part}
+            rest = np.nonzero(w < 1.0 - 1e-12)[0]  # the neck: turned by part of the angle, or not at all
+            self._head = {"pivot": h.pivot, "w": w, "rest": rest, "w_rest": w[rest]}
 
     # ------------------------------------------------------------------------------------------ assembly
     def _assemble(self) -> None:
@@ -449,19 +448,27 @@ class Deformer:
             if yaw or pitch:
                 pivot = e["pivot"] + np.array([0.0, 0.0, f[EYE_THRUST_FAPS[key] - 1] * au[EYE_THRUST_FAPS[key] - 1]])
                 ids = e["ids"]
-                pts[ids] = pivot + (pts[ids] - pivot) @ eye_rotation(yaw, pitch).T
+                pts[ids] = pivot + np.einsum("nj,ij->ni", pts[ids] - pivot, eye_rotation(yaw, pitch))
         if self._head is not None:
             pitch, yaw, roll = (f[n - 1] * au[n - 1] for n in HEAD_FAPS)
             if pitch or yaw or roll:
                 h = self._head
                 R = head_rotation(pitch, yaw, roll)
                 c = h["pivot"]
-                full = h["full"]
-                pts[full] = c + (pts[full] - c) @ R.T
-                part = h["part"]
-                if len(part):
+                rest = h["rest"]
+                before = pts[rest] - c
+                # turn everything, then redo the few neck vertices with their own angle; einsum, not BLAS
+                # matmul, whose thread start-up costs more than this small product on a busy machine
+                rel = pts - c
+                np.einsum("nj,ij->ni", rel, R, out=pts)
+                pts += c
+                if len(rest):
                     rv = Rotation.from_matrix(R).as_rotvec()
-                    pts[part] = c + Rotation.from_rotvec(h["w"][part, None] * rv).apply(pts[part] - c)
+                    angle = float(np.linalg.norm(rv))
+                    k = rv / angle if angle > 0 else np.array([1.0, 0.0, 0.0])
+                    t = h["w_rest"] * angle
+                    cos, sin = np.cos(t)[:, None], np.sin(t)[:, None]
+                    pts[rest] = c + before * cos + np.cross(k, before) * sin + np.outer(before @ k, k) * (1 - cos)
         return pts
 
     def feature_point_positions(self, pts: np.ndarray) -> dict[str, np.ndarray]:
