@@ -9,6 +9,7 @@ data; this module owns what follows the header of a segment's plane.
 Segment data (after the plane header; an I-segment's header is an I-plane header with coding_type 1 and
 fap_quant = an index into codec.tables_dct.FAP_SCALE; a P-segment's header is a P-plane header):
 
+    dct_tables_id           4     I-segments only: which table set codes the stream (TABLES_STREAM_ID)
     segment_full            1     1: SEGMENT_LENGTH frames; 0: a short segment, the length follows
     segment_frames_minus1   4     only if segment_full == 0 (1..15 frames)
     group 1                       if FAP 1 or 2 is masked: per frame, codec.bitstream's predictive viseme and
@@ -58,16 +59,13 @@ from codec.dct_vlc import read_block, write_block
 from codec.errors import BitstreamError, EncodeError
 from codec.faps import FAPS, QP
 from codec.sequence import FapSequence
-from codec.tables_dct import FAP_SCALE, SEGMENT_LENGTH, TABLES_ID
+from codec.tables_dct import FAP_SCALE, SEGMENT_LENGTH, TABLES_ID, TABLES_STREAM_ID
 
-USER_DATA_START_CODE = 0x000001B2
 #: What ``fba info`` and the docs say about these streams (one sentence, one place).
 NOT_NORMATIVE = (
     f"DCT mode uses {TABLES_ID}: the standard's tables are not public, so this stream decodes only with "
     "FBA Studio; predictive-mode streams are the interoperable ones"
 )
-#: user_data carried in DCT streams, so the stream itself says where its tables come from.
-USER_DATA = ("FBA Studio: " + TABLES_ID + "; decodes only with FBA Studio").encode("ascii")
 
 
 @dataclass
@@ -101,7 +99,9 @@ def begin_i_segment(st: CoderState, params: IntraParams) -> None:
     st.begin_intra(replace(params, fap_quant=group1_quant(params.fap_quant)), [None, None, None, None])
 
 
-def write_segment_header(bw: BitWriter, n: int) -> None:
+def write_segment_header(bw: BitWriter, n: int, intra: bool) -> None:
+    if intra:
+        bw.write(TABLES_STREAM_ID, 4)
     if n == SEGMENT_LENGTH:
         bw.write_bit(1)
     else:
@@ -109,7 +109,13 @@ def write_segment_header(bw: BitWriter, n: int) -> None:
         bw.write(n - 1, 4)
 
 
-def read_segment_header(br: BitReader) -> int:
+def read_segment_header(br: BitReader, intra: bool) -> int:
+    if intra:
+        at = br.pos
+        tid = br.read(4, "dct_tables_id")
+        if tid != TABLES_STREAM_ID:
+            raise BitstreamError(f"DCT tables id {tid}: this decoder has only table set {TABLES_STREAM_ID} "
+                                 f"({TABLES_ID})", bit=at, frame=br.frame, field="dct_tables_id")
     if br.read_bit("segment_full"):
         return SEGMENT_LENGTH
     at = br.pos
@@ -225,8 +231,7 @@ def scale_index_for(quant: int) -> int:
 
 
 def encode(seq: FapSequence, *, quant: int = 1, intra_period: int | None = None, start_codes: bool = False,
-           policy: str = "default", mode: str = "dct", scale_index: int | None = None,
-           user_data: bool = False) -> bytes:
+           policy: str = "default", mode: str = "dct", scale_index: int | None = None) -> bytes:
     """An FBA stream of ``seq`` in DCT mode; codec.bitstream.encode's ``mode="dct"`` and ``mode="auto"`` come here.
 
     ``quant``: predictive mode's fap_quant (0 = lossless); the AC step is QP x ``quant`` as there, sent as the
@@ -235,8 +240,6 @@ def encode(seq: FapSequence, *, quant: int = 1, intra_period: int | None = None,
     ``intra_period``: frames between I-segments, rounded up to whole segments (a mask change also starts one);
     None: see ``intra_period_for``. ``start_codes``: a plane start code before every I-segment (resynchronisation
     points). ``mode="auto"``: see ``choose``; ``policy`` is passed to the predictive encoder there.
-    ``user_data``: a user_data field after the object start code naming the tables (off until codec.bitstream's
-    decoder skips user data).
     """
     if mode == "auto":
         return choose(seq, quant=quant, intra_period=intra_period, start_codes=start_codes, policy=policy).data
@@ -250,19 +253,17 @@ def encode(seq: FapSequence, *, quant: int = 1, intra_period: int | None = None,
     if len(seq) > 1 and (np.diff(fns) <= 0).any():
         t = int(np.nonzero(np.diff(fns) <= 0)[0][0]) + 1
         raise EncodeError(f"frame numbers must increase: frame index {t} has number {fns[t]} after {fns[t - 1]}")
+    if len(seq) and fns[0] < 0:
+        raise EncodeError(f"frame numbers must not be negative (first is {fns[0]})")
     if len(seq) == 0:
         raise EncodeError("an empty sequence has no frames to code")
     segments = plan(seq, index, intra_period)
     fps = frame_rate_fields(seq.fps)
     bw = BitWriter()
     bw.write(FBA_OBJECT_START_CODE, 32)  # a stream opens with a bare start code (what `fba info` looks for)
-    if user_data:
-        bw.start_code(USER_DATA_START_CODE)
-        for byte in USER_DATA:
-            bw.write(byte, 8)
     st = CoderState()
     for seg in segments:
-        if seg.intra and (start_codes or (user_data and seg.start == 0)):
+        if seg.intra and start_codes:
             bw.start_code(FBA_OBJECT_PLANE_START_CODE)
         write_plane_header(bw, PlaneHeader(seg.intra, frame_rate=fps if seg.intra else None, skip=seg.skipped))
         if seg.intra:
@@ -271,7 +272,7 @@ def encode(seq: FapSequence, *, quant: int = 1, intra_period: int | None = None,
             params = IntraParams(index, mask_types_for(mask, interp), mask, 0, DCT)
             write_mask_section(bw, params)
             begin_i_segment(st, params)
-        write_segment_header(bw, seg.n)
+        write_segment_header(bw, seg.n, seg.intra)
         if seq.mask[seg.start, 0] or seq.mask[seg.start, 1]:
             _write_group1(bw, st, seq, seg)
         write_blocks(bw, seg, int(seq.frame_numbers[seg.start]))
@@ -286,7 +287,7 @@ def decode_segment(br: BitReader, st: CoderState, state: DctState, *, intra: boo
         raise br.error("P-segment before any I-segment", "is_intra")
     if intra:
         state.prev_dc = {}
-    n = read_segment_header(br)
+    n = read_segment_header(br, intra)
     mask = st.mask
     vis = exp = None
     at = br.pos

@@ -6,7 +6,8 @@ and the reconstruction without writing bits.
 Rules (this project's design; spec 5.9 is UNVERIFIED):
 * a segment holds at most SEGMENT_LENGTH consecutive frames;
 * a mask change ends the segment and starts an I-segment (the mask is sent only in I-planes);
-* a gap in the frame numbers ends the segment; the next one says how many frames were skipped;
+* a gap in the frame numbers ends the segment; the next one says how many frames were skipped (the first
+  segment skips the frames before the first frame number);
 * an I-segment starts when ``intra_period`` frames or more have passed since the last I-segment began;
 * a segment cut short by any of these (or by the end) is coded with a transform of its own length.
 """
@@ -104,7 +105,7 @@ def boundaries(seq: FapSequence, intra_period: int) -> list[tuple[int, int, bool
         intra = mask_changed or last_i is None or start - last_i >= intra_period
         if intra:
             last_i = start
-        skipped = 0 if start == 0 else int(nums[start] - nums[start - 1] - 1)
+        skipped = int(nums[0]) if start == 0 else int(nums[start] - nums[start - 1] - 1)
         out.append((start, n, intra, skipped))
         start += n
     return out

@@ -14,8 +14,12 @@ length-limited Huffman codes from the symbol counts. Rerun it after changing any
     python tools/design_dct_tables.py          # rewrites the generated block of this file
 """
 
-#: Identifies this table set in streams (user data) and in ``fba info`` output.
+#: Names this table set in ``fba info`` output and error messages.
 TABLES_ID = "FBA Studio DCT tables v1 (project design, not normative)"
+
+#: Sent in every I-segment (4 bits, ``dct_tables_id``), so a stream says which tables it needs and a decoder
+#: refuses, with a clear message, a stream coded with tables it does not have. 0 is left for the normative set.
+TABLES_STREAM_ID = 1
 
 #: Frames per segment (spec 5.9 SEG_LENGTH; the one number that is corroborated by the visage stubs).
 SEGMENT_LENGTH = 16

@@ -24,7 +24,7 @@ from codec.errors import BitstreamError, EncodeError
 from codec.fapfile import read_fap
 from codec.faps import FAPS, QP
 from codec.sequence import FapSequence
-from codec.tables_dct import FAP_SCALE, SEGMENT_LENGTH
+from codec.tables_dct import FAP_SCALE, SEGMENT_LENGTH, TABLES_STREAM_ID
 from tests.conftest import xface_params
 
 
@@ -290,3 +290,58 @@ def test_tail_dropping_saves_bits_and_only_drops_small_trailing_ones():
     assert_within_bounds(seq, decode_dct(dct.encode(seq, scale_index=9)), 9)
     assert dct.planned_rms(seq, tuned) > dct.planned_rms(seq, plain)  # it trades a little error for bits
     assert plan(seq, 0)[0].levels.tolist() == plan(seq, 0, rdo=False)[0].levels.tolist()  # never when lossless
+
+
+def test_a_stream_names_its_tables_and_other_tables_are_refused():
+    seq = synthetic("smooth", 20, seed=1)
+    data = dct.encode(seq, quant=1)
+    br = BitReader(data)
+    br.pos = 32
+    read_plane_header(br)
+    read_mask_section(br)
+    at = br.pos
+    assert br.read(4) == TABLES_STREAM_ID
+    bad = bytearray(data)
+    for bit in (at + 2, at + 3):  # tables id 0001 -> 0010
+        bad[bit >> 3] ^= 0x80 >> (bit & 7)
+    with pytest.raises(BitstreamError) as e:
+        decode_dct(bytes(bad))
+    assert e.value.field == "dct_tables_id" and e.value.bit == at and "table set 1" in str(e.value)
+
+
+@st.composite
+def sequences(draw):
+    n = draw(st.integers(1, 70))
+    seq = FapSequence.empty(n)
+    faps = draw(st.lists(st.integers(2, 67), min_size=1, max_size=6, unique=True))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    for f in faps:
+        walk = np.cumsum(rng.normal(0, 20, n)) * QP[f]
+        seq.values[:, f] = np.rint(walk).astype(np.int64)
+        seq.mask[:, f] = True
+    for cut in draw(st.lists(st.integers(1, max(1, n - 1)), max_size=3)):
+        if cut < n:
+            seq.mask[cut:, faps[0]] = not seq.mask[cut, faps[0]]  # mask changes
+    gaps = draw(st.lists(st.integers(0, 3), min_size=n, max_size=n))
+    seq.frame_numbers = np.cumsum(np.array(gaps) * (rng.random(n) < 0.1) + 1) - 1
+    return seq
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seq=sequences(), index=st.integers(0, len(FAP_SCALE) - 1), period=st.sampled_from([None, 16, 40]))
+def test_random_sequences_with_mask_changes_and_gaps_stay_within_bounds(seq, index, period):
+    data = dct.encode(seq, scale_index=index, intra_period=period)
+    assert_within_bounds(seq, decode_dct(data), index)
+
+
+def test_a_sequence_may_start_after_frame_zero():
+    seq = synthetic("smooth", 20, seed=1)
+    seq.frame_numbers = np.arange(5, 25)
+    out = decode_dct(dct.encode(seq, quant=1))
+    assert np.array_equal(out.frame_numbers, seq.frame_numbers)
+    seq.frame_numbers = np.arange(-1, 19)
+    with pytest.raises(EncodeError, match="negative"):
+        dct.encode(seq)
+    seq.frame_numbers = np.r_[0, 0, np.arange(2, 20)]
+    with pytest.raises(EncodeError, match="frame index 1 has number 0 after 0"):
+        dct.encode(seq)

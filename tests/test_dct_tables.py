@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from codec import tables_dct
-from codec.dct import NOT_NORMATIVE, USER_DATA
+from codec.dct import NOT_NORMATIVE
 from codec.huffman import canonical_codes
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -42,5 +42,4 @@ def test_each_table_is_a_complete_limited_code(name):
 
 def test_streams_and_info_say_the_tables_are_not_normative():
     assert "not normative" in tables_dct.TABLES_ID
-    assert tables_dct.TABLES_ID.encode() in USER_DATA and b"\x00\x00\x01" not in USER_DATA
     assert "decodes only with FBA Studio" in NOT_NORMATIVE and "interoperable" in NOT_NORMATIVE
