@@ -222,6 +222,7 @@ def decode_segment(r: BitReader, models: list[Model], adapt: bool, field: str = 
     inside the segment is not '1' (decision 2). With ``costs``, appends each symbol's information in bits.
     """
     bits = r.bit_array  # one byte per bit, zero-padded: look-ahead past the end reads '0'
+    packed = r.padded  # the same bits packed, for reading several at once
     nbits = r.nbits
     pos = r.pos
     start = pos
@@ -283,21 +284,32 @@ def decode_segment(r: BitReader, models: list[Model], adapt: bool, field: str = 
             while i <= n:
                 tree[i] += 1
                 i += i & -i
-        while True:
-            if high < Q2:
-                pass
-            elif low >= Q2:
-                low -= Q2
-                high -= Q2
-                code -= Q2
-            elif low >= Q1 and high < Q3:
-                low -= Q1
-                high -= Q1
-                code -= Q1
+        # renormalise (spec 5.7): first the k top bits on which low and high agree, shifted out at once (the
+        # spec's "high < q2" / "low >= q2" steps; code shares those bits), then the underflow steps
+        k = 16 - (low ^ high).bit_length()
+        if k:
+            low = (low << k) & 0xFFFF
+            high = ((high << k) & 0xFFFF) | ((1 << k) - 1)
+            if zr + k <= zmax:  # no stuffing bit can fall among these k bits: read them in one go
+                end = pos + k
+                e8 = (end + 7) >> 3
+                v = (int.from_bytes(packed[pos >> 3:e8], "big") >> ((e8 << 3) - end)) & ((1 << k) - 1)
+                pos = end
+                zr = (v & -v).bit_length() - 1 if v else zr + k
+                code = ((code << k) & 0xFFFF) | v
             else:
-                break
-            low <<= 1
-            high = (high << 1) | 1
+                for _ in range(k):
+                    if zr == zmax:
+                        discards.append((pos - start - len(discards) + 1, bits[pos], pos))
+                        pos += 1
+                        zr = 0
+                    b = bits[pos]
+                    pos += 1
+                    zr = 0 if b else zr + 1
+                    code = ((code << 1) & 0xFFFF) | b
+        while low >= Q1 and high < Q3:
+            low = (low - Q1) << 1
+            high = ((high - Q1) << 1) | 1
             if zr == zmax:
                 discards.append((pos - start - len(discards) + 1, bits[pos], pos))
                 pos += 1
@@ -305,7 +317,7 @@ def decode_segment(r: BitReader, models: list[Model], adapt: bool, field: str = 
             b = bits[pos]
             pos += 1
             zr = 0 if b else zr + 1
-            code = (code << 1) | b
+            code = ((code - Q1) << 1) | b
         if pos > limit:
             raise BitstreamError("arithmetic segment runs past the end of the stream", bit=start,
                                  frame=r.frame, field=field)

@@ -4,7 +4,7 @@
 
 For each fixture, quant 1, 2, 4, 8 and both policies (plus the default policy held to an I-plane every 25 frames,
 for an honest like-for-like view): bits/frame, kbit/s at the file's frame rate, RMS and max error in FAPU over the
-sent low-level values, encode and decode frames/s (best of N runs, one core, pure Python). Then per quant the
+sent low-level values, encode and decode frames per CPU second (best of N runs, one core, pure Python). Then per quant the
 mean bits/frame of each policy over the fixtures and the default policy's saving.
 """
 
@@ -30,9 +30,9 @@ VARIANTS = (("plain", {"policy": "plain"}), ("default", {"policy": "default"}),
 def _best(fn, arg, kwargs: dict, repeat: int) -> tuple[float, object]:
     best, out = float("inf"), None
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = time.process_time()  # CPU time of this process: less disturbed by other jobs on a shared machine
         out = fn(arg, **kwargs)
-        best = min(best, time.perf_counter() - t)
+        best = min(best, time.process_time() - t)
     return best, out
 
 
