@@ -1,0 +1,104 @@
+"""A photo face in the main window: menu actions, opening, sliders, overlays, heat map, timeline and export."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from codec.faps import fap
+from editor import photo_hooks
+from muscles.photo import PhotoDeformer
+from tests.test_photo import DEMO
+
+pytestmark = pytest.mark.gui
+pytest.importorskip("skimage", reason="the demo portrait ships inside scikit-image (the photo extra)")
+SAMPLE = Path(__file__).resolve().parents[1] / "assets" / "samples" / "talking.fap"  # open_jaw keys
+
+
+@pytest.fixture
+def window(qtbot):
+    from editor.window import MainWindow
+
+    w = MainWindow()
+    qtbot.addWidget(w)
+    w.show()
+    qtbot.waitExposed(w)
+    photo_hooks.install(w)
+    yield w
+    w.undo_stack.setClean()  # nothing to ask about when the test closes it
+
+
+@pytest.fixture
+def photo_window(window):
+    assert window.open_file(DEMO)  # through the .json opener the hooks registered
+    return window
+
+
+def test_install_adds_file_actions_before_quit(window):
+    texts = [a.text() for a in window.menus["File"].actions()]
+    assert "Open p&hoto face…" in texts and "Place points on a photo…" in texts
+    assert texts.index("Place points on a photo…") < texts.index("&Quit")
+    assert ".json" in window.file_openers
+
+
+def test_open_photo_face_shows_the_textured_photo(photo_window):
+    w = photo_window
+    assert w.face.name == "photo:astronaut"
+    assert isinstance(w.scene.deformer, PhotoDeformer)
+    assert w.viewport.actor.GetTexture() is not None
+    assert w.viewport.mesh.active_texture_coordinates.shape == (w.face.n_vertices, 2)
+    img = w.viewport.render_still(multi_samples=0)
+    h, wd = img.shape[:2]
+    centre = img[h // 3 : 2 * h // 3, wd // 3 : 2 * wd // 3].reshape(-1, 3).astype(float)
+    # skin tones of the portrait, not the flat vertex-colour shading of a mesh: red above blue, varied
+    assert centre[:, 0].mean() > centre[:, 2].mean() + 20 and centre.std(axis=0).mean() > 10
+    assert "pixels per unit" in w.fapu_label.text()
+
+
+def test_sliders_move_the_photo_and_undo_restores(photo_window):
+    w = photo_window
+    vid = w.face.feature_points["8.3"]
+    before = w.viewport.points[vid].copy()
+    w.edit("fap:59", 400)  # raise_l_cornerlip_o
+    moved = w.viewport.points[vid] - before
+    np.testing.assert_allclose(moved[:2], [0.0, 400 * w.scene.rig.fapu.MNS], atol=1e-3)
+    w.undo_stack.undo()
+    np.testing.assert_allclose(w.viewport.points[vid], before, atol=1e-9)
+
+
+def test_overlays_and_heat_map_work_on_the_photo(photo_window):
+    w = photo_window
+    for kind in ("feature_points", "regions", "ellipses"):
+        w.set_overlay(kind, True)
+    w.set_overlay("heat_map", True)
+    w.set_heat_source("fap", fap("raise_l_i_eyebrow").number)
+    weights = w.heat_weights()
+    assert weights is not None and weights[w.face.feature_points["4.1"]] == pytest.approx(1.0, abs=0.05)
+    w.refresh()
+
+
+def test_timeline_plays_a_sequence_on_the_photo_and_export_renders_it(photo_window, tmp_path):
+    w = photo_window
+    assert w.sequence.open_sequence(SAMPLE)
+    doc = w.sequence.doc
+    seq = doc.sequence()
+    k = int(np.argmax(seq.values[:, 2]))  # the widest open jaw
+    assert seq.values[k, 2] > 0
+    doc.set_playhead(k)
+    pk = w.viewport.points.copy()
+    chin = w.face.feature_points["2.1"]
+    assert doc.frame(k)[0][2] > 0  # the timeline sent the frame to the pose ...
+    shown = w.resolved[2]  # ... and the window resolved it (visemes add their own open_jaw)
+    np.testing.assert_allclose(pk[chin, 1] - w.face.points[chin, 1], -shown * w.scene.rig.fapu.MNS, atol=1e-3)
+    doc.set_playhead(0)
+    np.testing.assert_allclose(w.viewport.points[chin, 1] - w.face.points[chin, 1],
+                               -w.resolved[2] * w.scene.rig.fapu.MNS, atol=1e-3)  # fmt: skip
+    from editor.export import render_frames
+
+    frames = render_frames(w, seq, (160, 120), multi_samples=0)
+    first = [next(frames) for _ in range(k + 1)]
+    frames.close()
+    assert first[0].shape == (120, 160, 3)
+    assert np.any(first[0] != first[k]), "the exported frames do not follow the sequence"
