@@ -38,15 +38,27 @@ class Overlays:
         self.selected: str | None = None
         self._face = None
         self._rig = None
+        self.built = False
 
     # -- building ------------------------------------------------------------------------------
     def rebuild(self, face, rig) -> None:
-        """Build every overlay actor for a new face/rig (hidden ones too, so toggling is cheap)."""
+        """Forget the old face's overlays; the new ones are built when an overlay is first shown (all kinds
+        at once, so later toggling is cheap) — a window that never shows them never pays for them."""
         plotter = self.viewport.plotter
         for a in self._fp_actors + [x for v in self._muscle_actors.values() for x in v]:
             plotter.remove_actor(a, render=False)
         self._fp_actors, self._muscle_actors = [], {}
+        self.shapes, self.spheres, self.curves = {}, {}, {}
+        self.fp_mesh = None
         self._face, self._rig = face, rig
+        self.built = False
+        if any(self.visible.values()):
+            self._build()
+
+    def _build(self) -> None:
+        plotter = self.viewport.plotter
+        face, rig = self._face, self._rig
+        self.built = True
         fps = face.fp_positions()
         self.fp_ids = list(fps)
         self.fp_vertices = np.array([face.feature_points.get(i, -1) for i in self.fp_ids], np.int64)
@@ -102,12 +114,16 @@ class Overlays:
 
     def update_muscle(self, name: str) -> None:
         """Redraw one muscle's overlay after its parameters changed."""
+        if not self.built:
+            return
         self.shapes[name] = muscle_shapes(self._face, self._rig, [name])[name]
         self._build_muscle(name)
         self._apply_visibility()
 
     def select(self, name: str | None) -> None:
         old, self.selected = self.selected, name
+        if not self.built:
+            return
         for n in {old, name} - {None}:
             if n in self.shapes:
                 self._build_muscle(n)
@@ -128,6 +144,8 @@ class Overlays:
         if kind not in self.visible:
             raise KeyError(f"no overlay {kind!r} (one of {', '.join(KINDS)})")
         self.visible[kind] = bool(on)
+        if on and not self.built and self._face is not None:
+            self._build()
         if kind == "feature_points" and on:
             self.follow(self.viewport.points)
         self._apply_visibility()
