@@ -268,12 +268,12 @@ def import_face(
         if g in NEAR_GROUPS:
             user_member[:, j] &= d_nn <= near
     _assign_parts(raw, tpl, laid_nudged, user_nudged, names, member, user_member)
+    _feature_point_groups(fps, tpl, member, user_member, report)
     groups = {g: np.flatnonzero(user_member[:, j]).astype(np.int64) for j, g in enumerate(names)}
     inner_absent = [g for g in INNER_GROUPS if g in tpl.groups and len(tpl.groups[g]) and not len(groups[g])]
     if inner_absent:
         report.notes.append("no geometry for " + ", ".join(inner_absent)
                             + ": the FAPs that move those parts move nothing on this mesh")
-    _unshare_lip_line(groups, fps, report)
     report.lips = _lip_report(raw, groups, fps)
 
     colors = raw.colors if raw.colors is not None else tpl.colors[nn]
@@ -325,16 +325,27 @@ def _component_labels(n: int, tris: np.ndarray) -> np.ndarray:
 LIP_PAIRS = (("2.2", "2.3"), ("2.6", "2.8"), ("2.7", "2.9"))
 
 
-def _unshare_lip_line(groups: dict[str, np.ndarray], fps: dict[str, int], report: ImportReport) -> None:
-    """A vertex carrying both an upper- and a lower-lip point (a mesh closed along the mouth line) belongs to
-    neither lip group: the muscles of both lips then move it, instead of one lip's rules excluding its own point."""
-    shared = sorted({fps[a] for a, b in LIP_PAIRS if a in fps and fps.get(b) == fps[a]})
-    if not shared:
-        return
-    for g in ("upper_lip", "lower_lip"):
-        if g in groups:
-            groups[g] = np.setdiff1d(groups[g], shared)
-    report.notes.append(f"{len(shared)} vertices carry points of both lips; they are in neither lip group")
+def _feature_point_groups(fps: dict[str, int], tpl: FaceMesh, member: np.ndarray, user_member: np.ndarray,
+                          report: ImportReport) -> None:
+    """A vertex carrying feature points is in exactly the groups the default face's vertices of those points
+    share (separate parts only where the piece test found them). The muscles' knowledge rules name groups
+    relative to their own control points (the upper lip's muscle leaves the jaw alone); a nearest-vertex guess
+    near a group border must not break them. A vertex carrying points of both lips (a mesh closed along the
+    mouth line) so ends up in neither lip group, and the muscles of both lips move it."""
+    by_vertex: dict[int, list[str]] = {}
+    for fp, v in fps.items():
+        if fp in tpl.feature_points:
+            by_vertex.setdefault(v, []).append(fp)
+    both_lips = 0
+    part = np.isin(list(tpl.groups), PART_GROUPS)
+    for v, ids in by_vertex.items():
+        want = np.logical_and.reduce([member[tpl.feature_points[k]] for k in ids])
+        # separate parts stay as the piece test left them (a pupil point on a mesh without eyeballs is skin)
+        user_member[v] = np.where(part, want & user_member[v], want)
+        if any(a in ids and b in ids for a, b in LIP_PAIRS):
+            both_lips += 1
+    if both_lips:
+        report.notes.append(f"{both_lips} vertices carry points of both lips; they are in neither lip group")
 
 
 def _lip_report(raw: RawMesh, groups: dict[str, np.ndarray], fps: dict[str, int]) -> str:
