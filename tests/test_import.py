@@ -174,6 +174,24 @@ def test_a_mesh_without_eyeballs_or_mouth_parts_says_so_and_still_rigs(face, tem
     assert moved[1] == pytest.approx(200 * rig.fapu.ENS, rel=0.02)
 
 
+def test_a_coarse_mesh_still_rigs(face, template_rig, tmp_path):
+    """Regression: on a decimated head a lip point snapped into the jaw group, and build_rig refused the rig
+    ("group 'jaw' holds the muscle's own control point 2.2")."""
+    coarse = face.to_polydata().triangulate().decimate(0.9)
+    path = tmp_path / "coarse.ply"
+    coarse.save(path)
+    fps = FeaturePoints.from_coords({k: face.fp_position(k) for k in face.feature_points})
+    user, report = import_face(path, fps, template=face, max_snap=10.0)
+    assert user.n_vertices < face.n_vertices / 5
+    rig = build_rig(user, template=template_rig)
+    d = Deformer(user, rig)
+    frame = np.zeros(68, dtype=np.int64)
+    frame[fap("raise_l_i_eyebrow").index] = 200
+    vid = user.feature_points["4.1"]
+    assert (d.deform(frame)[vid] - user.points[vid])[1] == pytest.approx(200 * rig.fapu.ENS, rel=0.02)
+    assert all(why for why in d.unsupported_faps.values())  # what it cannot show, it says why
+
+
 @pytest.mark.parametrize("ext", ["ply", "vtk", "stl"])
 def test_other_formats_read_the_same_geometry(user_mesh, tmp_path, ext):
     path = tmp_path / f"head.{ext}"
