@@ -93,12 +93,24 @@ class SequenceDocument:
             self.selection_changed.emit()
 
     def replace(self, track: KeyTrack, source: str | None = None, stream: bytes | None = None) -> None:
-        """Load a whole new animation (opening a file): not an undoable edit."""
+        """Load a whole new animation (opening a file): not an undoable edit. With no FAPs picked for
+        the curves yet, the three that move most are picked."""
         self.track, self.source, self.stream = track, source, stream
         self.selected_keys = set()
         self.playhead = 0
         self.touch()
+        if not self.selected_faps:
+            self.select_faps(self.most_moving_faps(3))
         self.playhead_changed.emit(0)
+
+    def most_moving_faps(self, n: int) -> list[int]:
+        """Up to ``n`` low-level FAP numbers with the largest spread over the animation (none that stand still)."""
+        seq = self.sequence()
+        if not len(seq):
+            return []
+        spread = np.ptp(seq.values[:, 2:], axis=0)
+        order = [int(i) + 3 for i in np.argsort(-spread, kind="stable") if spread[i] > 0]
+        return sorted(order[:n])
 
     # ---------------------------------------------------------------- persistence
     def to_dict(self) -> dict[str, Any]:

@@ -70,6 +70,9 @@ class _CurvePoints(pg.ScatterPlotItem):
                 return
             self._frame = int(round(pts[0].pos().x()))
             self._drag = next(_drag_ids)
+            vb = self.getViewBox()
+            if vb is not None:
+                vb.disableAutoRange()  # the axes hold still under the mouse while the value changes
         if self._frame is None:
             ev.ignore()
             return
@@ -77,6 +80,9 @@ class _CurvePoints(pg.ScatterPlotItem):
         self.on_drag(self.fap_number, self._frame, float(ev.pos().y()), self._drag)
         if ev.isFinish():
             self._frame = None
+            vb = self.getViewBox()
+            if vb is not None:
+                vb.enableAutoRange(axis=pg.ViewBox.YAxis)
 
 
 class _KeyMarkers(pg.ScatterPlotItem):

@@ -155,3 +155,18 @@ def test_clock_stops_at_the_end_or_loops():
     clock.t += 0.3
     t = c.tick()
     assert t.frame == 1 and not t.finished and t.dropped == 2
+
+
+def test_opening_picks_the_most_moving_faps_for_the_curves():
+    t = KeyTrack(20)
+    t.record(0, pose(0))
+    v = pose(900)
+    v[30] = 40  # FAP 31 moves a little
+    v[40] = -300  # FAP 41 moves more
+    t.record(10, v)
+    doc = SequenceDocument()
+    doc.replace(t)
+    assert doc.selected_faps == [3, 31, 41]
+    doc.select_faps([5])
+    doc.replace(t.copy())
+    assert doc.selected_faps == [5]  # a choice the user made is kept

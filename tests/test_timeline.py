@@ -185,3 +185,21 @@ def test_drag_on_the_key_strip_moves_the_key(tl, qtbot):
     assert doc.track.frames == [0, 14]
     stack.undo()
     assert doc.track.frames == [0, 8]
+
+
+def test_curve_drag_with_auto_ranged_axes_lands_where_the_mouse_is(tl, qtbot):
+    """The axes would re-fit to the changing curve during a drag; they hold still until it ends."""
+    w, doc, stack, rig, _ = tl
+    qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    w.frame_spin.setValue(10)
+    rig.values[JAW] = 400
+    qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    doc.select_faps([3])
+    qtbot.wait(20)
+    vb = w.curves_plot.getPlotItem().getViewBox()
+    assert vb.autoRangeEnabled()[1]  # y follows the data
+    lo, hi = vb.viewRange()[1]
+    target = lo + 0.25 * (hi - lo)
+    _drag(qtbot, w.curves_plot, (10, 400), (10, target))
+    span = hi - lo
+    assert abs(doc.track[10].values[JAW] - target) <= 0.02 * span
