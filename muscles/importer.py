@@ -164,7 +164,9 @@ def _check_fapu(mesh: RawMesh, given: dict[str, int]) -> None:
     try:
         Fapu.from_feature_points(pos)
     except FapuError as e:
-        raise MeshImportError(f"{mesh.path}: {e} (the FAPU need feature points {', '.join(need)})") from None
+        hint = (f"the FAPU need feature points {', '.join(need)}" if str(e).startswith("missing") else
+                "is the mesh in the standard's axes: +x to the face's own left, +y up, facing +z?")
+        raise MeshImportError(f"{mesh.path}: {e} ({hint})") from None
 
 
 def _edges(tris: np.ndarray, n: int) -> np.ndarray:

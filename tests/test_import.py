@@ -221,8 +221,18 @@ def test_degenerate_fapu_is_named(face, user_mesh):
     def swap(c):
         c["8.3"], c["8.4"] = c["8.4"].copy(), c["8.3"].copy()
 
-    with pytest.raises(MeshImportError, match=r"degenerate FAPU MW: 8\.3 - 8\.4 along x is -"):
+    with pytest.raises(MeshImportError, match=r"degenerate FAPU MW: 8\.3 - 8\.4 along x is -.*standard's axes"):
         import_face(user_mesh[0], _fps(face, edit=swap), template=face)
+
+
+def test_a_mesh_facing_the_other_way_gets_a_hint(face, tmp_path):
+    turned = face.to_polydata()
+    turned.points = np.asarray(turned.points) * [-1, 1, -1]  # turned 180 degrees about y: faces -z
+    path = tmp_path / "turned.ply"
+    turned.save(path)
+    fps = FeaturePoints(path="ids.txt", vertices=dict(face.feature_points))
+    with pytest.raises(MeshImportError, match=r"turned\.ply: degenerate FAPU ES: 3\.5 - 3\.6 along x is -.*facing \+z"):
+        import_face(path, fps, template=face)
 
 
 def test_a_point_far_from_any_vertex_is_named_with_its_distance(face, user_mesh):
