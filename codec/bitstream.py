@@ -9,10 +9,10 @@ Seam for the DCT coder (issue 7), agreed by name only:
   policy=, mode=)`` (imported lazily; EncodeError "DCT mode not available" while it does not exist). ``auto``
   is decided there (fewer bits at the same error bound).
 * ``decode`` meets an I-plane whose ``fba_object_coding_type`` is 1 after reading its plane header and mask
-  section; it then calls ``codec.dct.decode_segment_planes(reader, header, params, state)`` which must return a
-  list of ``DecodedFrame`` (this module) and leave the reader after the segment, the predictive ``state``
-  (CoderState) being left to it to update as it sees fit. Until it exists: BitstreamError "coding_type 1 (DCT)
-  not supported".
+  section; it then calls ``codec.dct.decode_segment_planes(reader, header, params, state, frame_number)``
+  (``params`` None for the P-planes that follow), which returns ``DecodedFrame`` objects and leaves the reader
+  after the segment. Without codec.dct: BitstreamError "coding_type 1 (DCT) not supported".
+* Both reuse codec.bitstream_syntax (plane header, mask section, viseme/expression coding, CoderState).
 """
 
 from __future__ import annotations
