@@ -1,18 +1,15 @@
 """Export video (MP4) or PNG frames of the animation at a chosen size, with a cancellable progress dialog.
 
-Frames are rendered off screen with the window's own scene (its face, rig and library: the same
-``scene.resolve`` and ``scene.deform`` the viewport uses) and its current camera, with multisampling,
-so the export looks like the viewport, only sharper. ``editor.export_writer`` guarantees that a
-cancelled export leaves nothing under the target name.
-
-UNVERIFIED seam: the issue plans ``muscles.render.render_sequence`` for this; when it lands, the frame
-source below should become a call to it (one renderer), and this module keeps the dialog only.
+The frames are rendered by ``muscles.render.render_sequence`` (the project's one off-screen renderer,
+which also writes MP4 through imageio-ffmpeg or a PNG folder, and removes its partial output when
+cancelled or failed). This module adds the dialog and two adapters that make the export show what the
+viewport shows: the window's scene deforms (its face, rig and library; the neutral face when no rig is
+loaded) and the pose of each frame is resolved the way the window resolves its pose.
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -34,53 +31,80 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from codec.errors import FbaError
 from codec.sequence import FapSequence
-from editor.export_writer import ExportError, make_writer, write_frames
 from editor.pose import PoseState
 from editor.sequence_model import SequenceDocument
 
+KINDS = ("mp4", "png")
 KIND_LABELS = {"mp4": "MP4 video (H.264)", "png": "PNG frames (a folder)"}
 
 
-def render_frames(window, seq: FapSequence, size: tuple[int, int], multi_samples: int = 4) -> Iterator[np.ndarray]:
-    """Each frame of ``seq`` as an (h, w, 3) uint8 image, rendered off screen with the window's scene."""
-    import pyvista as pv  # noqa: PLC0415
+class ExportError(ValueError):
+    """An export that cannot start; names the path."""
 
-    scene = window.scene
-    face = scene.face
-    tri = np.asarray(face.triangles, dtype=np.int64)
-    faces = np.hstack([np.full((len(tri), 1), 3, np.int64), tri]).ravel()
-    mesh = pv.PolyData(np.asarray(face.points, dtype=np.float64).copy(), faces)
-    mesh.point_data["rgb"] = np.asarray(face.colors, dtype=np.uint8).reshape(-1, 3)
-    pl = pv.Plotter(off_screen=True, window_size=list(size))
-    try:
-        pl.render_window.SetMultiSamples(multi_samples)
-        bg = window.viewport.plotter.background_color
-        pl.set_background(bg)
-        pl.add_mesh(mesh, scalars="rgb", rgb=True, smooth_shading=True, specular=0.15, specular_power=20,
-                    show_scalar_bar=False)
-        src = window.viewport.plotter.camera
-        cam = pl.camera
-        cam.position, cam.focal_point, cam.up = src.position, src.focal_point, src.up
-        cam.view_angle = src.view_angle
-        pl.renderer.ResetCameraClippingRange()
-        held = seq.held()
-        for i in range(len(seq)):
-            state = PoseState(tuple(int(v) for v in held.values[i]), tuple(int(v) for v in held.viseme[i]),
-                              tuple(int(v) for v in held.expression[i]))
-            mesh.points[:] = scene.deform(scene.resolve(state))
-            mesh.GetPoints().Modified()
-            pl.render()
-            yield np.asarray(pl.screenshot(return_img=True))[..., :3]
-    finally:
-        pl.close()
+
+class _SceneDeformer:
+    """The window's scene in the shape render_sequence expects (``face``, ``deform``)."""
+
+    def __init__(self, scene) -> None:
+        self.scene = scene
+        self.face = scene.face
+
+    def deform(self, resolved68: np.ndarray) -> np.ndarray:
+        return self.scene.deform(np.asarray(np.rint(resolved68), dtype=np.int64))
+
+
+class _SceneResolver:
+    """Resolves each frame as the window resolves its pose (held values, the scene's library)."""
+
+    def __init__(self, scene) -> None:
+        self.scene = scene
+        self._held: tuple[int, FapSequence] | None = None
+
+    def new_state(self) -> None:
+        return None
+
+    def resolve(self, seq: FapSequence, i: int, state=None) -> np.ndarray:
+        if self._held is None or self._held[0] != id(seq):
+            self._held = (id(seq), seq.held())
+        h = self._held[1]
+        pose = PoseState(tuple(int(v) for v in h.values[i]), tuple(int(v) for v in seq.viseme[i]),
+                         tuple(int(v) for v in seq.expression[i]))
+        return self.scene.resolve(pose)
+
+
+def check_target(path: "str | os.PathLike[str]", kind: str, size: tuple[int, int]) -> Path:
+    """The export target, refused (ExportError naming it) before anything is rendered when unusable."""
+    p = Path(path)
+    if kind not in KINDS:
+        raise ExportError(f"{p}: unknown export kind {kind!r} (one of {', '.join(KINDS)})")
+    w, h = size
+    if w < 16 or h < 16:
+        raise ExportError(f"{p}: frame size {w}x{h} is too small (16x16 at least)")
+    if kind == "mp4":
+        if p.suffix.lower() != ".mp4":
+            raise ExportError(f"{p}: a video export needs a name ending in .mp4")
+        if w % 2 or h % 2:
+            raise ExportError(f"{p}: H.264 needs an even frame size, got {w}x{h}")
+    elif p.exists() and (not p.is_dir() or any(p.iterdir())):
+        raise ExportError(f"{p}: exists and is not an empty folder; choose a new folder for the frames")
+    if not p.parent.is_dir():
+        raise ExportError(f"{p}: folder {p.parent} does not exist")
+    return p
 
 
 def export_sequence(window, seq: FapSequence, path: "str | os.PathLike[str]", kind: str, size: tuple[int, int],
                     progress=None, cancel=None) -> Path | None:
-    """Render and write; None when cancelled. ExportError for a bad target (before anything is rendered)."""
-    writer = make_writer(kind, path, size, float(seq.fps))
-    return write_frames(render_frames(window, seq, size), len(seq), writer, progress, cancel)
+    """Render and write every frame; None when cancelled (nothing left behind)."""
+    from muscles.render import render_sequence  # noqa: PLC0415
+
+    target = check_target(path, kind, size)
+    if kind == "png" and target.exists():
+        target.rmdir()  # empty (checked): the renderer writes a fresh folder under this name
+    done = render_sequence(seq, _SceneDeformer(window.scene), target, size=tuple(size),
+                           resolver=_SceneResolver(window.scene), progress=progress, cancel=cancel)
+    return target if done else None
 
 
 class ExportDialog(QDialog):
@@ -164,7 +188,7 @@ class ExportDialog(QDialog):
         try:
             out = export_sequence(self.window_, seq, self.path_edit.text(), self.kind_key(), self.frame_size(),
                                   progress, self.progress.wasCanceled)
-        except (ExportError, OSError) as e:
+        except (ExportError, FbaError, OSError) as e:
             self.progress.close()
             self.note.setText(f"<span style='color:#b00'>{e}</span>")
             return None

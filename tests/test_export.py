@@ -8,7 +8,7 @@ import pytest
 
 pytest.importorskip("pyvistaqt")
 
-from editor.export_writer import ExportError, PngWriter, VideoWriter, write_frames  # noqa: E402
+from editor.export import ExportError, check_target  # noqa: E402
 from tests.test_sequence_window import make_window  # noqa: E402
 
 pytestmark = pytest.mark.gui
@@ -93,19 +93,27 @@ def test_cancelled_export_leaves_nothing_behind(window, tmp_path, qtbot):
     assert list(out.parent.iterdir()) == []
 
 
-def test_writer_errors_name_the_path_and_clean_up(tmp_path):
+def test_unusable_targets_are_refused_before_rendering(tmp_path):
     with pytest.raises(ExportError, match="even frame size"):
-        VideoWriter(tmp_path / "a.mp4", (161, 120), 25)
+        check_target(tmp_path / "a.mp4", "mp4", (161, 120))
+    with pytest.raises(ExportError, match="needs a name ending in .mp4"):
+        check_target(tmp_path / "a.avi", "mp4", (160, 120))
     (tmp_path / "full").mkdir()
     (tmp_path / "full" / "x").write_text("")
     with pytest.raises(ExportError, match="full: exists and is not an empty folder"):
-        PngWriter(tmp_path / "full", (32, 32))
-    w = PngWriter(tmp_path / "f", (32, 32))
+        check_target(tmp_path / "full", "png", (32, 32))
+    with pytest.raises(ExportError, match="does not exist"):
+        check_target(tmp_path / "no" / "a.mp4", "mp4", (32, 32))
+    assert (tmp_path / "full" / "x").exists()  # a refused export touches nothing
 
-    def frames():
-        yield np.zeros((32, 32, 3), np.uint8)
-        yield np.zeros((10, 10, 3), np.uint8)  # wrong size: the export fails
 
-    with pytest.raises(ExportError, match="frame 1 is 10x10, expected 32x32"):
-        write_frames(frames(), 2, w)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["full"]
+def test_export_error_is_shown_in_the_dialog(window, tmp_path, qtbot):
+    from editor.export import ExportDialog
+
+    _keys(window, 4)
+    dlg = ExportDialog(window, window.sequence.doc)
+    qtbot.addWidget(dlg)
+    dlg.width_box.setValue(161)
+    dlg.path_edit.setText(str(tmp_path / "a.mp4"))
+    dlg.export_button.click()
+    assert dlg.result_path is None and "even frame size" in dlg.note.text()
