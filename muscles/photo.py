@@ -15,7 +15,6 @@ split lip line and still image borders), `photo_groups` (the regions the knowled
 
 from __future__ import annotations
 
-import sys
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -478,41 +477,8 @@ def pose_vector(scene: PhotoScene, name: str) -> np.ndarray:
     )
 
 
-def _size(value) -> tuple[int, int] | None:
-    if value is None:
-        return None
-    if isinstance(value, int | float):
-        return int(value), int(value)
-    if isinstance(value, list | tuple) and len(value) == 2:
-        return int(value[0]), int(value[1])
-    text = str(value).lower()
-    if "x" in text:
-        w, h = text.split("x", 1)
-        return int(w), int(h)
-    return int(text), int(text)
-
-
 def render_cli(args) -> int:
-    """`fba render --photo PHOTOFACE.json --pose NAME OUT.png [--size N|WxH]`: one still, headless."""
-    from muscles.photo_render import render_photo  # noqa: PLC0415
+    """What `fba render --photo PHOTOFACE.json --pose NAME[,NAME...] OUT.png [--size WxH]` runs (muscles.photo_cli)."""
+    from muscles.photo_cli import render_cli as run  # noqa: PLC0415
 
-    out = getattr(args, "output", None) or getattr(args, "out", None)
-    if out is None:
-        raise PhotoFaceError("fba render --photo: an output image path is needed")
-    scene = photo_scene(args.photo)
-    pose = getattr(args, "pose", None) or "neutral"
-    faps = pose_vector(scene, pose)
-    scene.deformer.warn = True
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", PhotoClampWarning)
-        image = render_photo(scene, faps, size=_size(getattr(args, "size", None)))
-    for w in caught:
-        print(f"fba render: {w.message}", file=sys.stderr)
-    import imageio.v3 as iio  # noqa: PLC0415
-
-    from codec.atomic import atomic_write  # noqa: PLC0415
-
-    suffix = Path(out).suffix.lower() or ".png"
-    atomic_write(out, iio.imwrite("<bytes>", image, extension=suffix))
-    print(f"wrote {out} ({image.shape[1]}x{image.shape[0]}, pose {pose})")
-    return 0
+    return run(args)

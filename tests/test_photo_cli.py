@@ -1,0 +1,73 @@
+"""`fba render --photo` through the project's real command line, the captioned figure, and its errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+
+from codec.faps import fap
+from muscles.cli import main as fba
+from muscles.photo_cli import describe_pose, parse_size
+from muscles.photo_face import PhotoFaceError
+from tests.test_photo import DEMO
+
+pytestmark = pytest.mark.gui
+
+
+def needs_demo_image() -> None:
+    pytest.importorskip("skimage", reason="the demo portrait ships inside scikit-image (the photo extra)")
+
+
+@pytest.mark.parametrize("pose", ["joy", "sadness"])
+def test_fba_render_photo_pose(tmp_path: Path, pose, capsys):
+    needs_demo_image()
+    out = tmp_path / f"{pose}.png"
+    assert fba(["render", "--photo", str(DEMO), "--pose", pose, str(out), "--size", "256x256"]) == 0
+    img = iio.imread(out)
+    assert img.shape == (256, 256, 3)
+    assert f"wrote {out}" in capsys.readouterr().out
+
+
+def test_fba_render_photo_figure_has_one_captioned_tile_per_pose(tmp_path: Path):
+    needs_demo_image()
+    out = tmp_path / "fig3.png"
+    assert fba(["render", "--photo", str(DEMO), "--pose", "neutral,joy,sadness", str(out), "--size", "200x200"]) == 0
+    img = iio.imread(out)
+    assert img.shape[1] == 3 * 200 + 2 * 8  # three tiles and two gaps
+    assert img.shape[0] > 200  # plus the caption strip
+    tiles = [img[:200, i * 208 : i * 208 + 200] for i in range(3)]
+    assert not np.array_equal(tiles[0], tiles[1]) and not np.array_equal(tiles[1], tiles[2])
+    strip = img[200:, :200]
+    assert strip.min() < 100 and strip.max() == 255  # dark caption text on white
+
+
+def test_fba_render_photo_refuses_a_video_target(tmp_path: Path, capsys):
+    needs_demo_image()
+    code = fba(["render", "--photo", str(DEMO), "--pose", "joy", str(tmp_path / "x.mp4")])
+    assert code != 0
+    assert "x.mp4" in capsys.readouterr().err
+
+
+def test_unknown_pose_is_a_clear_error(tmp_path: Path, capsys):
+    needs_demo_image()
+    code = fba(["render", "--photo", str(DEMO), "--pose", "smirk", str(tmp_path / "x.png")])
+    assert code != 0
+    assert "smirk" in capsys.readouterr().err
+
+
+def test_describe_pose_reads_the_fap_values():
+    v = np.zeros(68, dtype=np.int64)
+    assert describe_pose("neutral", v) == "neutral: the photograph as it is"
+    v[fap("raise_l_cornerlip").number - 1] = -200
+    v[fap("raise_r_i_eyebrow").number - 1] = 100
+    assert describe_pose("sad", v) == "sad: mouth corners down, inner brows raised"
+
+
+def test_parse_size():
+    assert parse_size("320x200") == (320, 200) and parse_size(64) == (64, 64) and parse_size(None) is None
+    for bad in ("big", "0x10", "10x99999"):
+        with pytest.raises(PhotoFaceError, match="--size"):
+            parse_size(bad)
