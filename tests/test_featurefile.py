@@ -6,10 +6,15 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from codec.fdp import FEATURE_POINT_IDS
 from muscles.featurefile import (
     FeatureFileError,
     FeaturePoints,
+    format_json,
+    format_text,
     parse_json,
     parse_text,
     read_feature_points,
@@ -100,3 +105,29 @@ def test_json_is_recognised_by_content_not_extension(tmp_path):
     out = tmp_path / "points.fdp"
     out.write_text('{"format": "fba-feature-points", "version": 1, "points": {"3.6": {"vertex": 3}}}')
     assert read_feature_points(out).vertices == {"3.6": 3}
+
+_coord = st.floats(allow_nan=False, allow_infinity=False, min_value=-1e6, max_value=1e6)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.dictionaries(
+        st.sampled_from(FEATURE_POINT_IDS),
+        st.one_of(st.tuples(_coord, _coord, _coord), st.integers(min_value=0, max_value=10**7)),
+        min_size=1,
+    ),
+    st.sampled_from(["json", "text"]),
+)
+def test_any_points_round_trip_exactly(points, form):
+    pts = FeaturePoints(path="p")
+    for k, v in points.items():
+        if isinstance(v, int):
+            pts.vertices[k] = v
+        else:
+            pts.coords[k] = np.array(v)
+    text = format_json(pts) if form == "json" else format_text(pts)
+    back = parse_json(text, "p") if form == "json" else parse_text(text, "p")
+    assert back.vertices == pts.vertices
+    assert set(back.coords) == set(pts.coords)
+    for k, v in pts.coords.items():
+        np.testing.assert_array_equal(back.coords[k], v)
