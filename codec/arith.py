@@ -31,6 +31,7 @@ LOOKAHEAD_EXCESS = 14
 Model = list  # [total: int, freq: list[int], tree: list[int], top: int]
 
 _TREES: dict[int, list[int]] = {}
+_TREE_CACHE_SIZE = 256
 
 
 def uniform_model(n: int) -> Model:
@@ -39,6 +40,8 @@ def uniform_model(n: int) -> Model:
         raise ValueError(f"alphabet of {n} symbols")
     tree = _TREES.get(n)
     if tree is None:
+        if len(_TREES) >= _TREE_CACHE_SIZE:  # hostile streams may cycle through every size: stay bounded
+            _TREES.clear()
         tree = _TREES[n] = [0] + [i & -i for i in range(1, n + 1)] + _padding(n)  # Fenwick tree of all-ones
     return [n, [1] * n, tree[:], 1 << (n.bit_length() - 1)]
 

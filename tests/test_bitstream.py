@@ -149,3 +149,22 @@ def test_dct_mode_dispatch_is_explicit():
         assert any("DCT" in line for line in stats.notes)
     with pytest.raises(EncodeError, match="unknown mode"):
         encode(seq, mode="wavelet")
+
+
+@pytest.mark.parametrize("path", xface_params())
+def test_every_quant_within_bound(path):
+    seq = read_fap(path).slice(0, 40)
+    for quant in range(1, 32):
+        assert _max_ratio(seq, decode(encode(seq, quant=quant)), quant) <= 1.0
+
+
+def test_bare_plane_start_code_is_accepted_and_reported():
+    from codec.bitstream import decode_full
+
+    seq = _fixture_like(10)
+    data = encode(seq, quant=1, start_codes=True)
+    assert data[4:9] == b"\x7f\x00\x00\x01\xbb"  # stuffing after the (aligned) object start code
+    bare = data[:4] + data[5:]
+    res = decode_full(bare)
+    assert res.sequence.equals(decode(data))
+    assert any("without next_start_code() stuffing" in n for n in res.notes)
