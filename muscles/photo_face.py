@@ -136,9 +136,11 @@ class PhotoFace:
         return out
 
     def save(self, path: "str | os.PathLike[str]") -> None:
+        """Write the file; a relative image path is rewritten relative to the new file's folder."""
         path = Path(path)
-        atomic_write(path, json.dumps(self.to_json(relative_to=path.parent), indent=1) + "\n")
-        self.source = path
+        doc = self.to_json(relative_to=path.parent)
+        atomic_write(path, json.dumps(doc, indent=1) + "\n")
+        self.image_ref, self.source = doc["image"], path  # the face now lives there
 
 
 def _key(item: tuple[str, object]) -> tuple[int, int]:
