@@ -53,7 +53,7 @@ from codec.bitstream_syntax import (
     write_mask_section,
     write_plane_header,
 )
-from codec.dct_segments import Segment, plan, predict_dc, reconstruction
+from codec.dct_segments import Segment, plan, predict_dc
 from codec.dct_transform import reconstruct, steps
 from codec.dct_vlc import read_block, write_block
 from codec.errors import BitstreamError, EncodeError
@@ -242,6 +242,8 @@ def encode(seq: FapSequence, *, quant: int = 1, intra_period: int | None = None,
     points). ``mode="auto"``: see ``choose``; ``policy`` is passed to the predictive encoder there.
     """
     if mode == "auto":
+        from codec.dct_auto import choose  # noqa: PLC0415 (dct_auto builds on this module)
+
         return choose(seq, quant=quant, intra_period=intra_period, start_codes=start_codes, policy=policy).data
     if mode != "dct":
         raise EncodeError(f"codec.dct encodes mode 'dct' or 'auto', not {mode!r}")
@@ -394,65 +396,3 @@ def interpolate_flags(params: IntraParams) -> list[bool]:
             for i in range(GROUP_BOUNDS[g], GROUP_BOUNDS[g + 1]):
                 flags[i] = not params.mask[i]
     return flags
-
-
-# --- auto: the mode with fewer bits at the same error -----------------------------------------------------------
-def normalised_rms(seq: FapSequence, decoded: FapSequence) -> float:
-    """RMS error over the sent FAP 3..68 values, each divided by its FAP's QP (so rotations in AU and
-    displacements in small FAPU weigh alike). ``decoded`` may lack skipped frames: it is matched by frame number."""
-    idx = np.searchsorted(decoded.frame_numbers, seq.frame_numbers, side="right") - 1
-    if len(decoded) == 0 or (idx < 0).any():
-        raise ValueError("decoded sequence does not cover the original's frames")
-    m = seq.mask[:, 2:]
-    if not m.any():
-        return 0.0
-    err = (decoded.values[idx, 2:] - seq.values[:, 2:]) / QP[2:]
-    return float(np.sqrt((err[m] ** 2).mean()))
-
-
-def planned_rms(seq: FapSequence, segments: list[Segment]) -> float:
-    """normalised_rms of what the DCT decoder will output for ``segments`` (no bits written)."""
-    m = seq.mask[:, 2:]
-    if not m.any():
-        return 0.0
-    err = (reconstruction(seq, segments)[:, 2:] - seq.values[:, 2:]) / QP[2:]
-    return float(np.sqrt((err[m] ** 2).mean()))
-
-
-@dataclass
-class Choice:
-    """What ``choose`` compared: the winner's bytes and both modes' bits and errors."""
-
-    mode: str
-    data: bytes
-    predictive_bits: int
-    predictive_rms: float
-    dct_bits: int
-    dct_rms: float
-    dct_quant: int
-
-    def summary(self) -> str:
-        return (f"auto chose {self.mode}: predictive {self.predictive_bits} bits (RMS {self.predictive_rms:.3f} QP), "
-                f"DCT at scale {FAP_SCALE[self.dct_quant]:g} (index {self.dct_quant}) {self.dct_bits} bits "
-                f"(RMS {self.dct_rms:.3f} QP)")
-
-
-def choose(seq: FapSequence, *, quant: int = 1, intra_period: int | None = None, start_codes: bool = False,
-           policy: str = "default") -> Choice:
-    """Per sequence, the mode with fewer bits at the same error: predictive mode at ``quant`` sets the error
-    (its normalised RMS, measured by decoding), DCT mode takes the coarsest FAP_SCALE index whose RMS is no larger,
-    and the smaller stream wins (predictive on a tie: it is the interoperable one)."""
-    import codec.bitstream as bitstream  # noqa: PLC0415 (codec.bitstream imports this module lazily)
-
-    pred = bitstream.encode(seq, quant=quant, intra_period=intra_period, start_codes=start_codes, policy=policy,
-                            mode="predictive")
-    target = normalised_rms(seq, bitstream.decode(pred))
-    period = intra_period_for(intra_period, start_codes)
-    best_q = 0
-    for q in range(len(FAP_SCALE)):
-        if planned_rms(seq, plan(seq, q, period)) <= target + 1e-12:
-            best_q = q
-    data = encode(seq, scale_index=best_q, intra_period=period, start_codes=start_codes)
-    dct_rms = planned_rms(seq, plan(seq, best_q, period))
-    winner = "dct" if len(data) < len(pred) else "predictive"
-    return Choice(winner, data if winner == "dct" else pred, len(pred) * 8, target, len(data) * 8, dct_rms, best_q)

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from codec import bitstream, dct
+from codec import bitstream, dct, dct_auto
 from codec.bitio import (
     FBA_OBJECT_PLANE_START_CODE,
     FBA_OBJECT_START_CODE,
@@ -221,13 +221,13 @@ def test_quant_means_the_same_step_in_both_modes():
 @pytest.mark.parametrize("quant", [1, 4])
 def test_auto_takes_the_smaller_stream_at_no_larger_error(kind, quant):
     seq = synthetic(kind, 120, seed=6)
-    c = dct.choose(seq, quant=quant)
+    c = dct_auto.choose(seq, quant=quant)
     pred = bitstream.encode(seq, quant=quant, mode="predictive")
     assert c.predictive_bits == len(pred) * 8
     assert c.dct_rms <= c.predictive_rms
     out = decode_dct(c.data)
-    assert dct.normalised_rms(seq, out) <= c.predictive_rms + 1e-12
-    assert len(c.data) * 8 == min(c.predictive_bits, c.dct_bits)
+    assert dct_auto.normalised_rms(seq, out) <= c.predictive_rms + 1e-12
+    assert len(c.data) * 8 <= min(c.predictive_bits, c.dct_bits)
     assert bitstream.encode(seq, quant=quant, mode="auto") == c.data
     assert c.mode in c.summary()
 
@@ -238,7 +238,7 @@ def test_auto_keeps_predictive_when_dct_cannot_win():
     seq = FapSequence.empty(64)
     seq.mask[:, 2:18] = True
     seq.values[:, 2:18] = rng.integers(-300, 300, (64, 16))
-    c = dct.choose(seq, quant=2)
+    c = dct_auto.choose(seq, quant=2)
     assert c.mode == "predictive" and c.data == bitstream.encode(seq, quant=2)
 
 
@@ -288,7 +288,7 @@ def test_tail_dropping_saves_bits_and_only_drops_small_trailing_ones():
 
     assert block_bits(tuned) < 0.97 * block_bits(plain)
     assert_within_bounds(seq, decode_dct(dct.encode(seq, scale_index=9)), 9)
-    assert dct.planned_rms(seq, tuned) > dct.planned_rms(seq, plain)  # it trades a little error for bits
+    assert dct_auto.planned_rms(seq, tuned) > dct_auto.planned_rms(seq, plain)  # it trades a little error for bits
     assert plan(seq, 0)[0].levels.tolist() == plan(seq, 0, rdo=False)[0].levels.tolist()  # never when lossless
 
 
@@ -345,3 +345,42 @@ def test_a_sequence_may_start_after_frame_zero():
     seq.frame_numbers = np.r_[0, 0, np.arange(2, 20)]
     with pytest.raises(EncodeError, match="frame index 1 has number 0 after 0"):
         dct.encode(seq)
+
+
+def _smooth_then_blinks(gap: int = 0) -> FapSequence:
+    a, b = synthetic("smooth", 192, 5), synthetic("blinks", 192, 5)
+    seq = FapSequence.empty(384)
+    seq.mask[:192], seq.values[:192] = a.mask, a.values
+    seq.mask[192:], seq.values[192:] = b.mask, b.values
+    seq.frame_numbers = np.r_[np.arange(192), np.arange(192, 384) + gap]
+    return seq
+
+
+@pytest.mark.parametrize("quant", [1, 4])
+def test_auto_per_chunk_mixes_modes_and_beats_both(quant):
+    seq = _smooth_then_blinks(gap=7)
+    c = dct_auto.choose(seq, quant=quant)
+    assert c.mode == "chunks" and "dct" in c.chunk_modes and "predictive" in c.chunk_modes
+    assert len(c.data) * 8 < min(c.predictive_bits, c.dct_bits)
+    out = bitstream.decode(c.data)  # predictive chunks skip frames: filled, one frame per frame number
+    assert np.array_equal(out.frame_numbers, np.arange(seq.frame_numbers[-1] + 1))
+    assert np.array_equal(out.mask[seq.frame_numbers], seq.mask)  # the gap of 7 frames survives the join
+    assert dct_auto.normalised_rms(seq, out) <= c.predictive_rms + 1e-12
+    info = bitstream.stream_stats(c.data)
+    assert info.mode == "mixed"
+
+
+def test_auto_with_start_codes_decides_per_sequence():
+    c = dct_auto.choose(_smooth_then_blinks(), quant=2, start_codes=True)
+    assert c.mode in ("dct", "predictive") and c.chunk_modes is None
+    assert bitstream.decode_full(c.data, resync=True).events == []
+
+
+def test_auto_keeps_the_viseme_step_of_the_requested_quantiser():
+    seq = synthetic("smooth", 64, seed=2)
+    seq.mask[:, 0] = True
+    seq.viseme[:, 0] = 3
+    seq.viseme[:, 2] = np.arange(64) % 64
+    c = dct_auto.choose(seq, quant=1)
+    out = bitstream.decode(c.data)
+    assert np.array_equal(out.viseme[:, 2], seq.viseme[:, 2])  # blend step 1, as predictive at quant 1
