@@ -1,0 +1,56 @@
+"""Photo faces: how long building, deforming and rendering take (prints figures; not a test).
+
+    xvfb-run -a python tests/benchmarks/bench_photo.py
+
+Uses the demo photo's points on a synthetic 512 x 512 picture (no scikit-image needed).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from muscles.photo import PhotoDeformer, PhotoScene, photo_face_mesh, photo_rig, pose_vector  # noqa: E402
+from muscles.photo_face import load_photo_face  # noqa: E402
+from muscles.photo_render import render_photo  # noqa: E402
+from tests.test_photo import DEMO, noise_image  # noqa: E402
+
+
+def timed(fn, repeat: int) -> float:
+    t0 = time.perf_counter()
+    for _ in range(repeat):
+        fn()
+    return (time.perf_counter() - t0) / repeat
+
+
+def main() -> None:
+    photo = load_photo_face(DEMO)
+    photo.set_image(noise_image())
+    t0 = time.perf_counter()
+    fm = photo_face_mesh(photo)
+    t1 = time.perf_counter()
+    rig = photo_rig(fm)
+    d = PhotoDeformer(fm, rig)
+    t2 = time.perf_counter()
+    scene = PhotoScene(photo, fm, rig, d)
+    print(f"wireframe: {fm.photo_mesh.n_points} vertices, {len(fm.photo_mesh.triangles)} triangles "
+          f"(+{len(fm.points) - fm.photo_mesh.n_points} mouth-interior vertices)")
+    print(f"build wireframe + groups: {1000 * (t1 - t0):.0f} ms; rig + deformer: {1000 * (t2 - t1):.0f} ms")
+    joy = pose_vector(scene, "joy").astype(float)
+    print(f"deform (joy, with the fold guard): {1000 * timed(lambda: d.deform(joy), 200):.2f} ms per frame")
+    strong = np.zeros(68)
+    strong[30] = 1800  # far beyond what a photo can show: both guards work
+    print(f"deform (clamped frame): {1000 * timed(lambda: d.deform(strong), 50):.2f} ms per frame")
+    render_photo(scene, joy, size=(512, 512))  # warm up VTK
+    print(f"render 512x512 off screen (new plotter each still): "
+          f"{1000 * timed(lambda: render_photo(scene, joy, size=(512, 512)), 5):.0f} ms per still")
+
+
+if __name__ == "__main__":
+    main()
