@@ -262,7 +262,7 @@ class _Progress:
 
 def contact_sheet(face, deformer, names: list[str], size: tuple[int, int], columns: int) -> np.ndarray:
     """A grid of labelled poses, one tile per name, all shot by the same camera."""
-    from muscles.render import FaceRenderer  # noqa: PLC0415
+    from muscles.render import BACKGROUND, FaceRenderer  # noqa: PLC0415
 
     tiles = []
     with FaceRenderer(face, size) as r:
@@ -273,7 +273,9 @@ def contact_sheet(face, deformer, names: list[str], size: tuple[int, int], colum
     rows = []
     for i in range(0, len(tiles), columns):
         row = tiles[i : i + columns]
-        row += [np.zeros_like(tiles[0])] * (columns - len(row))
+        blank = np.empty_like(tiles[0])
+        blank[:] = np.round(np.array(BACKGROUND) * 255).astype(np.uint8)
+        row += [blank] * (columns - len(row))
         rows.append(np.hstack(row))
     return np.vstack(rows)
 

@@ -130,6 +130,10 @@ class Deformer:
         the fade shortens to 90% of that distance, so the point still moves by the whole FAP.
         """
         f = np.ones(len(idx))
+        for fp_id, (factor, dist) in rules.hold.items():
+            if fp_id in self.rig.feature_points or fp_id in self.rig.virtual_points:
+                near = np.linalg.norm(self.points0[idx] - self.rig.fp_position(fp_id, self.points0), axis=1)
+                f *= 1.0 - (1.0 - factor) * parallel_falloff(near, dist)
         for g, dist in rules.fade.items():
             gm = self.mask(g)
             if gm.any() and len(idx):

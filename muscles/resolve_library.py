@@ -62,11 +62,11 @@ VISEMES: dict[int, dict[str, float]] = {
     7: _mouth(jaw=70, upper=-50, lower=-40, wide=90),  # SS: teeth nearly closed, lips spread
     8: {**_mouth(jaw=200, upper=-30, lower=-30, wide=20), "raise_tongue_tip": 380},  # nn
     9: _mouth(jaw=150, upper=-50, lower=-40, wide=-80, push=160),  # RR: slightly rounded
-    10: _mouth(jaw=720, upper=-80, lower=0, wide=30),  # aa: wide open
+    10: _mouth(jaw=900, upper=-90, lower=0, wide=30),  # aa: wide open
     11: _mouth(jaw=380, upper=-70, lower=-20, wide=110, corners_up=40),  # E: open, spread
     12: _mouth(jaw=220, upper=-60, lower=-30, wide=150, corners_up=50),  # ih: spread, less open
-    13: _mouth(jaw=520, upper=-60, lower=-20, wide=-140, push=160),  # oh: open and rounded
-    14: _mouth(jaw=230, upper=-40, lower=-20, wide=-230, push=340),  # ou: small round protruded opening
+    13: _mouth(jaw=650, upper=-60, lower=-20, wide=-110, push=160),  # oh: open and rounded
+    14: _mouth(jaw=230, upper=-40, lower=-20, wide=-160, push=300),  # ou: small round protruded opening
 }
 
 EXPRESSIONS: dict[int, dict[str, float]] = {

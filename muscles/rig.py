@@ -50,7 +50,9 @@ class Rules:
                with follow groups, the falloff is measured from the nearest follow vertex instead of the point;
     only:      if not empty, the muscle moves these groups and nothing else (the tongue);
     fade:      {group: mm}: the weight falls smoothly to 0 over that distance towards the group, so skin that
-               borders an excluded part (the fold above an eyelid) does not tear away from it.
+               borders an excluded part (the fold above an eyelid) does not tear away from it;
+    hold:      {feature point: [factor, mm]}: near that point the muscle moves only ``factor`` of its motion,
+               blending back to full over the distance (the mouth corners follow the jaw by half).
     """
 
     exclude: list[str] = field(default_factory=list)
@@ -58,10 +60,12 @@ class Rules:
     follow: list[str] = field(default_factory=list)
     only: list[str] = field(default_factory=list)
     fade: dict[str, float] = field(default_factory=dict)
+    hold: dict[str, list[float]] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         return {"exclude": list(self.exclude), "attenuate": dict(self.attenuate), "follow": list(self.follow),
-                "only": list(self.only), "fade": {g: float(v) for g, v in self.fade.items()}}  # fmt: skip
+                "only": list(self.only), "fade": {g: float(v) for g, v in self.fade.items()},
+                "hold": {k: [float(f), float(r)] for k, (f, r) in self.hold.items()}}  # fmt: skip
 
     def groups(self) -> set[str]:
         return set(self.exclude) | set(self.attenuate) | set(self.follow) | set(self.only) | set(self.fade)
@@ -302,9 +306,19 @@ def _rules(r: _Reader, d: Any, path: str) -> Rules:
         return Rules()
     if not isinstance(d, dict):
         raise r.fail(path, "must be an object")
-    unknown = set(d) - {"exclude", "attenuate", "follow", "only", "fade"}
+    unknown = set(d) - {"exclude", "attenuate", "follow", "only", "fade", "hold"}
     if unknown:
-        raise r.fail(path, f"unknown rule(s) {', '.join(sorted(unknown))} (exclude, attenuate, follow, only, fade)")
+        raise r.fail(path, f"unknown rule(s) {', '.join(sorted(unknown))} (exclude, attenuate, follow, only, fade, "
+                     "hold)")  # fmt: skip
+    hold = {}
+    for k, v in (d.get("hold") or {}).items():
+        _check_fp(r, k, f"{path}.hold.{k}")
+        if not isinstance(v, list) or len(v) != 2:
+            raise r.fail(f"{path}.hold.{k}", "must be [factor, distance in mm]")
+        f = r.number(v[0], f"{path}.hold.{k}[0]", low=0.0)
+        if f > 1:
+            raise r.fail(f"{path}.hold.{k}[0]", f"must be in 0..1, got {f:g}")
+        hold[k] = [f, r.number(v[1], f"{path}.hold.{k}[1]", low=0.0, low_open=True)]
     fade_raw = d.get("fade", {})
     if not isinstance(fade_raw, dict):
         raise r.fail(f"{path}.fade", "must be an object {group: distance in mm}")
@@ -324,6 +338,7 @@ def _rules(r: _Reader, d: Any, path: str) -> Rules:
         follow=r.str_list(d.get("follow", []), f"{path}.follow"),
         only=r.str_list(d.get("only", []), f"{path}.only"),
         fade=fade,
+        hold=hold,
     )
 
 
@@ -544,11 +559,19 @@ def face_file_of(rig: Rig, rig_path: "str | os.PathLike[str]") -> Path:
 def load_face_and_rig(path: "str | os.PathLike[str] | None" = None):
     """(face, rig) for ``--face``: a rig file and the face it points at, a bare face file (.npz, rig built
     from the default layout), or the default face and rig when ``path`` is None."""
-    from muscles.face import load_face  # noqa: PLC0415
+    from muscles.face import DEFAULT_FACE_PATH, load_face  # noqa: PLC0415
 
     if path is None:
         face = load_face()
-        return face, default_rig() if DEFAULT_RIG_PATH.is_file() else build_rig(face)
+        rig = default_rig() if DEFAULT_RIG_PATH.is_file() else None
+        if rig is None or rig.n_vertices != face.n_vertices:
+            import warnings  # noqa: PLC0415
+
+            if rig is not None:
+                warnings.warn(f"{DEFAULT_RIG_PATH} is older than the default face; using a rig built from the face "
+                              "(regenerate it with: python -m muscles.rig)", stacklevel=2)  # fmt: skip
+            rig = build_rig(face, face_ref=os.path.relpath(DEFAULT_FACE_PATH, DEFAULT_RIG_PATH.parent))
+        return face, rig
     p = Path(path)
     if p.suffix.lower() == ".npz":
         face = load_face(p)
@@ -611,7 +634,7 @@ LAYOUT: tuple[dict, ...] = (
     _p("jaw", "2.1", 0.45, "MW", [3, 14, 15], hinge="jaw", follow=["jaw", "chin", "lower_lip", "teeth_lower", "tongue"],
        exclude=["upper_lip", "nose", "teeth_upper", *EYE_GROUPS, "brow_l", "brow_r", "forehead", "ear_l", "ear_r",
                 "eyelid_upper_l", "eyelid_upper_r", "eyelid_lower_l", "eyelid_lower_r"],
-       fade={"upper_lip": 0.12, "nose": 0.15}),
+       fade={"upper_lip": 0.12, "nose": 0.15}, hold={p: [0.5, 0.22] for p in ("8.3", "8.4", "2.4", "2.5")}),
     _p("chin", "2.10", 0.40, "MW", [18], exclude=_SKIN_EXCLUDE + ["upper_lip", "nose"], attenuate={"lower_lip": 0.5}),
     _mouth("upper"),
     _mouth("lower"),
@@ -661,6 +684,7 @@ def _filter_rules(rules: dict, groups: dict, scale: float) -> Rules:
         follow=[g for g in rules.get("follow", []) if g in groups],
         only=[g for g in rules.get("only", []) if g in groups],
         fade={g: f * scale for g, f in rules.get("fade", {}).items() if g in groups},
+        hold={k: [f, r * scale] for k, (f, r) in rules.get("hold", {}).items()},
     )
 
 
@@ -814,6 +838,7 @@ def _template_specs(template: Rig) -> list[dict]:
         unit0 = _fapu0(template.fapu, m.unit)
         rules = m.rules.to_dict()
         rules["fade"] = {g: v / unit0 for g, v in rules["fade"].items()}
+        rules["hold"] = {k: [f, v / unit0] for k, (f, v) in rules["hold"].items()}
         if isinstance(m, ParallelMuscle):
             specs.append({"type": "parallel", "name": m.name, "point": m.point, "size": m.radius / unit0,
                           "unit": m.unit, "faps": list(m.faps), "family": m.family, "rules": rules,
