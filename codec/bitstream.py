@@ -30,6 +30,7 @@ from codec.bitstream_syntax import (
     DCT,
     GROUP_BOUNDS,
     MASK_INTERPOLATE,
+    MAX_FRAMES,
     CoderState,
     IntraParams,
     PlaneHeader,
@@ -45,7 +46,6 @@ from codec.sequence import FapSequence
 
 MODES = ("predictive", "dct", "auto")
 DEFAULT_FPS = Fraction(25)  # when no I-plane carries a frame rate (the .fap default; visage's encoder default)
-MAX_FRAMES = 2_000_000  # frame numbers (planes + skipped frames) per stream: bounded memory on hostile input
 
 
 # --- encoding ----------------------------------------------------------------------------------------------------

@@ -30,6 +30,10 @@ QP_LIST = [int(q) for q in QP]
 DEFAULT_I_CODE = [-(-int(v) // RANGE_DELTA) for v in I_RANGE]
 DEFAULT_P_CODE = [-(-int(v) // RANGE_DELTA) for v in P_RANGE]
 
+#: Frame numbers (planes + skipped frames) per stream the decoder accepts: bounded memory on hostile skip counts;
+#: the encoder refuses longer sequences so that what it writes always decodes.
+MAX_FRAMES = 2_000_000
+
 MAX_SELECT_VISEME = 14
 MAX_SELECT_EXPRESSION = 6
 MAX_INTENSITY = 63

@@ -25,6 +25,7 @@ from codec.arith import encode_segment
 from codec.bitio import FBA_OBJECT_PLANE_START_CODE, FBA_OBJECT_START_CODE, VISUAL_OBJECT_SEQUENCE_END_CODE, BitWriter
 from codec.bitstream_syntax import (
     LOW_LEVEL,
+    MAX_FRAMES,
     RANGE_SLOTS,
     CoderState,
     IntraParams,
@@ -142,6 +143,8 @@ def encode_predictive(seq: FapSequence, *, quant: int = 1, intra_period: int | N
             raise EncodeError(f"frame numbers must increase: frame index {t} has number {fns[t]} after {fns[t - 1]}")
     if n and fns[0] < 0:
         raise EncodeError(f"frame numbers must not be negative (first is {fns[0]})")
+    if n and fns[-1] >= MAX_FRAMES:
+        raise EncodeError(f"frame number {fns[-1]} is beyond the {MAX_FRAMES} frames a stream may hold here")
 
     # which frames become planes, and the skip count of each
     coded: list[int] = []
