@@ -16,7 +16,9 @@ from muscles.rig import build_rig
 
 #: FAPs whose feature point the rig moves by exactly value x FAPU x direction on the default face.
 TRANSLATION_FAPS = (
-    "lower_t_midlip", "raise_b_midlip", "lower_t_lip_lm", "lower_t_lip_rm", "raise_b_lip_lm", "raise_b_lip_rm",
+    "open_jaw", "thrust_jaw", "shift_jaw", "stretch_l_cornerlip", "stretch_r_cornerlip", "raise_l_cornerlip",
+    "raise_r_cornerlip", "lower_t_midlip", "raise_b_midlip", "lower_t_lip_lm", "lower_t_lip_rm", "raise_b_lip_lm",
+    "raise_b_lip_rm",
     "push_b_lip", "push_t_lip", "depress_chin", "thrust_l_eyeball", "thrust_r_eyeball",
     "raise_l_i_eyebrow", "raise_r_i_eyebrow", "raise_l_m_eyebrow", "raise_r_m_eyebrow", "raise_l_o_eyebrow",
     "raise_r_o_eyebrow", "squeeze_l_eyebrow", "squeeze_r_eyebrow", "puff_l_cheek", "puff_r_cheek",
