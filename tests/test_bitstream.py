@@ -1,5 +1,7 @@
 """Round trips of the predictive-mode FBA codec on the Xface fixtures and synthetic sequences."""
 
+from fractions import Fraction
+
 import numpy as np
 import pytest
 
@@ -168,3 +170,38 @@ def test_bare_plane_start_code_is_accepted_and_reported():
     res = decode_full(bare)
     assert res.sequence.equals(decode(data))
     assert any("without next_start_code() stuffing" in n for n in res.notes)
+
+
+@pytest.mark.parametrize("fps", [Fraction(25), Fraction(30000, 1001), Fraction(24000, 1001), Fraction(25, 2),
+                                 Fraction(255), Fraction(1, 16)])
+def test_frame_rates_round_trip(fps):
+    seq = _fixture_like(5)
+    seq.fps = fps
+    assert decode(encode(seq)).fps == fps
+
+
+@pytest.mark.parametrize("fps", [Fraction(256), Fraction(1, 3)])
+def test_unrepresentable_frame_rate_refused(fps):
+    seq = _fixture_like(5)
+    seq.fps = fps
+    with pytest.raises(EncodeError, match="frame rate"):
+        encode(seq)
+
+
+def test_time_code_is_parsed_and_marker_checked():
+    from codec.bitio import BitWriter
+    from codec.errors import BitstreamError
+
+    def stream(marker: str) -> bytes:
+        w = BitWriter()
+        w.write(0x000001BA, 32)
+        # I-plane with a time code 01:02:03 and nothing masked; the (empty) FAP segment is '01'
+        w.write_bits_str("1 01 0 1 00001 000010 " + marker + " 000011 0")
+        w.write_bits_str("00000" + "100" * 10 + "00" + "0000" + "01")
+        w.next_start_code()
+        w.write(0x000001B1, 32)
+        return w.getvalue()
+
+    assert len(decode(stream("1"))) == 1
+    with pytest.raises(BitstreamError, match="marker"):
+        decode(stream("0"))
