@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 import pyvista as pv
-import vtk
+from vtkmodules.vtkCommonCore import vtkStringArray
+from vtkmodules.vtkRenderingCore import vtkActor2D
+from vtkmodules.vtkRenderingLabel import vtkLabeledDataMapper
 
 from editor.muscle_geometry import MuscleShape, muscle_shapes
 
@@ -64,14 +66,14 @@ class Overlays:
         self.fp_vertices = np.array([face.feature_points.get(i, -1) for i in self.fp_ids], np.int64)
         self.fp_static = np.array([fps[i] for i in self.fp_ids], float).reshape(-1, 3)
         self.fp_mesh = pv.PolyData(self.fp_static.copy())
-        ids = vtk.vtkStringArray()
+        ids = vtkStringArray()
         ids.SetName("ids")
         for i in self.fp_ids:
             ids.InsertNextValue(i)
         self.fp_mesh.GetPointData().AddArray(ids)
         pts_actor = plotter.add_mesh(self.fp_mesh, color=FP_COLOR, point_size=9, render_points_as_spheres=True,
                                      lighting=False, pickable=False, reset_camera=False, render=False)
-        labels = vtk.vtkLabeledDataMapper()
+        labels = vtkLabeledDataMapper()
         labels.SetInputData(self.fp_mesh)
         labels.SetLabelModeToLabelFieldData()
         labels.SetFieldDataName("ids")
@@ -80,7 +82,7 @@ class Overlays:
         tp.SetColor(1.0, 1.0, 0.6)
         tp.SetShadow(True)
         tp.SetBold(False)
-        label_actor = vtk.vtkActor2D()
+        label_actor = vtkActor2D()
         label_actor.SetMapper(labels)
         plotter.add_actor(label_actor, reset_camera=False, render=False)
         self._fp_actors = [pts_actor, label_actor]

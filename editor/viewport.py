@@ -14,9 +14,11 @@ from __future__ import annotations
 
 import numpy as np
 import pyvista as pv
-import vtk
 from PySide6.QtCore import QObject, QTimer, Signal
 from pyvistaqt import QtInteractor
+from vtkmodules.vtkCommonCore import vtkLookupTable
+from vtkmodules.vtkFiltersCore import vtkPolyDataNormals
+from vtkmodules.vtkRenderingCore import vtkActor, vtkLight, vtkPointPicker, vtkPolyDataMapper
 
 SKIN_BACKGROUND = (0.16, 0.17, 0.2)
 
@@ -42,13 +44,13 @@ class Viewport:
         self.widget = self.plotter
         self.picks = _Picks()
         self.mesh: pv.PolyData | None = None
-        self.actor: vtk.vtkActor | None = None
-        self._normals: vtk.vtkPolyDataNormals | None = None
-        self._mapper: vtk.vtkPolyDataMapper | None = None
+        self.actor: vtkActor | None = None
+        self._normals: vtkPolyDataNormals | None = None
+        self._mapper: vtkPolyDataMapper | None = None
         self.heat_map = False
         self._focus: np.ndarray | None = None
         self.render_count = 0
-        self._picker = vtk.vtkPointPicker()
+        self._picker = vtkPointPicker()
         self._picker.SetTolerance(0.004)
         self._press_pos: tuple[int, int] | None = None
         self._hover_pos: tuple[int, int] | None = None
@@ -66,7 +68,7 @@ class Viewport:
         (measured here: about a fifth of the frame per extra light); ambient light fills the shadows."""
         ren = self.plotter.renderer
         ren.RemoveAllLights()
-        head = vtk.vtkLight()
+        head = vtkLight()
         head.SetLightTypeToHeadlight()
         head.SetIntensity(0.85)
         ren.AddLight(head)
@@ -82,22 +84,22 @@ class Viewport:
         mesh = polydata(points, triangles)
         mesh.point_data["rgb"] = np.asarray(colors, dtype=np.uint8).reshape(-1, 3)
         mesh.point_data["weights"] = np.zeros(mesh.n_points)
-        normals = vtk.vtkPolyDataNormals()
+        normals = vtkPolyDataNormals()
         normals.SetInputData(mesh)
         normals.SplittingOff()
         normals.ConsistencyOff()
         normals.AutoOrientNormalsOff()
         normals.ComputePointNormalsOn()
         normals.ComputeCellNormalsOff()
-        mapper = vtk.vtkPolyDataMapper()
+        mapper = vtkPolyDataMapper()
         mapper.SetInputConnection(normals.GetOutputPort())
-        lut = vtk.vtkLookupTable()
+        lut = vtkLookupTable()
         lut.SetHueRange(0.66, 0.0)
         lut.SetTableRange(0.0, 1.0)
         lut.Build()
         mapper.SetLookupTable(lut)
         mapper.SetScalarRange(0.0, 1.0)
-        actor = vtk.vtkActor()
+        actor = vtkActor()
         actor.SetMapper(mapper)
         prop = actor.GetProperty()
         prop.SetInterpolationToPhong()

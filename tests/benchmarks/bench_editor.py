@@ -16,6 +16,7 @@ import time
 T_START = time.perf_counter()
 
 import argparse  # noqa: E402
+import os  # noqa: E402
 import tempfile  # noqa: E402
 from pathlib import Path  # noqa: E402
 
@@ -32,11 +33,16 @@ def main() -> None:
     from PySide6.QtCore import QSettings
 
     from codec.faps import fap
+    from editor.scene import load_scene
     from editor.window import MainWindow, application
 
+    t_imports = time.perf_counter() - T_START
     app = application()
+    scene = load_scene()
+    t_scene = time.perf_counter() - T_START
     settings = QSettings(str(Path(tempfile.mkdtemp()) / "bench.ini"), QSettings.Format.IniFormat)
-    w = MainWindow(settings=settings)
+    w = MainWindow(scene, settings=settings)
+    t_window = time.perf_counter() - T_START
     w.prompt_unsaved = False
     w.resize(1280, 800)
     w.show()
@@ -73,10 +79,14 @@ def main() -> None:
         still.append(time.perf_counter() - t0)
     ms = np.array(times) * 1000
     size = w.viewport.plotter.size()
+    print(f"load average at the end: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (figures are provisional "
+          "when it exceeds the core count)")
     print(f"window {w.width()}x{w.height()}, viewport {size.width()}x{size.height()}, "
           f"{w.face.n_vertices} vertices, multisamples {rw.GetMultiSamples()}, "
           f"overlays {'on' if args.overlays else 'off'}")
-    print(f"start to first frame: {t_first:.2f} s (target <= 4 s)")
+    print(f"start to first frame: {t_first:.2f} s (target <= 4 s): imports {t_imports:.2f} s, face+rig+deformer "
+          f"{t_scene - t_imports:.2f} s, window {t_window - t_scene:.2f} s, "
+          f"show+first render {t_first - t_window:.2f} s")
     print(f"slider change to rendered frame over {len(ms)} changes ({rendered} renders): "
           f"median {np.median(ms):.1f} ms, p95 {np.percentile(ms, 95):.1f} ms, max {ms.max():.1f} ms "
           "(targets: median <= 33 ms, p95 <= 50 ms)")
