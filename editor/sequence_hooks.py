@@ -131,9 +131,23 @@ class SequenceController(QObject):
             acts[key] = act
         if before is not None:
             file_menu.insertSeparator(before)
+        edit_menu, view_menu = w.menus["Edit"], w.menus["View"]
+        edit_menu.addSeparator()
+        for key, menu, text, slot, shortcut in (
+            ("record_key", edit_menu, "Record &key at the playhead", self.timeline.record_key, "Ctrl+K"),
+            ("delete_keys", edit_menu, "Delete selected keys", self.timeline.delete_selected, "Ctrl+Shift+K"),
+            ("play", view_menu, "&Play / pause", self.toggle_play, "Ctrl+Space"),
+        ):
+            act = menu.addAction(text)
+            act.setShortcut(shortcut)
+            act.triggered.connect(slot)
+            acts[key] = act
         self.actions = acts
         if hasattr(w, "actions"):
             w.actions.update(acts)
+
+    def toggle_play(self) -> None:
+        self.timeline.set_playing(not self.timeline.playing)
 
     # ---------------------------------------------------------------- open and save
     def open_sequence_dialog(self) -> None:

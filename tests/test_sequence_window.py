@@ -281,3 +281,57 @@ def test_save_as_bitstream_from_the_menu(window, fixture_fap, tmp_path, monkeypa
     assert f"{shown['preview'].n_bytes} bytes" in shown["text"]
     assert window.sequence.stream_panel.summary.quant == "4"
     assert "menu.fba" in window.sequence.stream_panel.info.text()
+
+
+def test_play_in_the_window_shows_the_frames_due_by_the_clock(window, fixture_fap):
+    clock = {"t": 50.0}
+    tl = window.sequence.timeline
+    tl.now = lambda: clock["t"]  # the timeline's injectable clock: no sleeps
+    window.open_file(str(fixture_fap))
+    held = read_fap(fixture_fap).held()
+    window.sequence.actions["play"].trigger()
+    assert tl.playing
+    for _ in range(20):  # 20 ticks of 20 ms: 0.4 s = 10 frames at 25 fps
+        clock["t"] += 0.02
+        tl.timer.timeout.emit()
+    assert window.sequence.doc.playhead == 10
+    assert np.array_equal(window.pose.values[2:], held.values[10, 2:])
+    window.sequence.actions["play"].trigger()
+    assert not tl.playing and "played 11 frames" in tl.status_label.text()
+
+
+def test_recovery_is_offered_at_start_and_recover_brings_the_work_back(qtbot, tmp_path, monkeypatch):
+    import os
+    import subprocess
+    import sys
+
+    from PySide6.QtWidgets import QMessageBox
+
+    from editor.autosave import RecoveryStore
+    from editor.sequence_model import SequenceDocument
+    from muscles.keyframes import KeyTrack
+
+    p = subprocess.Popen([sys.executable, "-c", "pass"])
+    p.wait()
+    track = KeyTrack(30)
+    v = np.zeros(68, np.int64)
+    v[JAW] = 444
+    track.record(7, v)
+    doc = SequenceDocument(track)
+    project = {"format": "fba-studio-project", "version": 1, "face": None, "rig": None, "library": None,
+               "pose": {"faps": {"open_jaw": 444}}, "extras": {"sequence": doc.to_dict()}}
+    RecoveryStore(tmp_path / "recovery", pid=p.pid).write(project, str(tmp_path / "lost.fbaproj"))
+    monkeypatch.delenv("FBA_STUDIO_RECOVER", raising=False)
+    import editor.scene
+    from editor.scene import Scene
+
+    monkeypatch.setattr(editor.scene, "load_scene", lambda *a: Scene(small_face()))
+    w = make_window(qtbot, tmp_path, monkeypatch)
+    qtbot.waitUntil(lambda: getattr(w.sequence, "recovery_box", None) is not None, timeout=3000)
+    box = w.sequence.recovery_box
+    assert "did not close cleanly" in box.text() and "lost.fbaproj" in box.text()
+    box.button(QMessageBox.StandardButton.Yes).click()
+    qtbot.waitUntil(lambda: w.sequence.doc.track.frames == [7], timeout=3000)
+    assert w.pose.values[JAW] == 444 and w.is_modified()
+    assert str(w.project.path) == str(tmp_path / "lost.fbaproj")
+    assert [f.name for f in (tmp_path / "recovery").iterdir()] == [f"autosave-{os.getpid()}.json"]

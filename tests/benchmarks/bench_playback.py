@@ -37,6 +37,8 @@ def main() -> None:
     ap.add_argument("file", nargs="?", type=Path)
     ap.add_argument("--seconds", type=float, default=8.0)
     ap.add_argument("--fps", type=float, default=None, help="override the stream's frame rate")
+    ap.add_argument("--hide-panels", action="store_true",
+                    help="hide the FAP / high-level / muscle docks (the timeline stays): what the panels cost")
     args = ap.parse_args()
     path = args.file or default_stream()
 
@@ -61,6 +63,10 @@ def main() -> None:
         seq_ctl.doc.track.fps = type(seq_ctl.doc.track.fps)(args.fps).limit_denominator(1001)
         seq_ctl.doc.touch()
     tl = seq_ctl.timeline
+    if args.hide_panels:
+        for name, dock in w.docks.items():
+            if name != "Timeline":
+                dock.hide()
     rw = w.viewport.plotter.render_window
     times: list[float] = []
     original_refresh = w.refresh
@@ -87,7 +93,11 @@ def main() -> None:
     print(f"face: {len(face.points)} vertices, {len(face.triangles)} triangles; window 1280x800")
     print(f"played {args.seconds:g} s: {clock.shown} frames shown, {clock.dropped} dropped")
     print(f"achieved: {achieved:.1f} fps (target {seq_ctl.doc.fps:g})")
-    print(f"time per shown frame: median {np.median(ms):.1f} ms, p95 {np.percentile(ms, 95):.1f} ms")
+    print(f"refresh per shown frame (resolve, deform, panels, render): median {np.median(ms):.1f} ms, "
+          f"p95 {np.percentile(ms, 95):.1f} ms")
+    if clock.shown:
+        per = args.seconds * 1000 / clock.shown
+        print(f"wall time per shown frame: {per:.1f} ms (the rest is Qt painting the window and the X server)")
     w.close()
 
 
