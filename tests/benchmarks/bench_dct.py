@@ -6,6 +6,7 @@ For each Xface fixture (../shared/fixtures/xface-fap, skipped when absent) and t
   indices 3..23 (scales 0.5..16); RMS error = codec.dct.normalised_rms (error / QP over sent FAPs 3..68);
 * the DCT mode's bits at each predictive point's RMS error (log-log interpolation on the DCT curve) and the
   saving, 1 - DCT bits / predictive bits;
+* what ``--mode auto`` writes at each predictive quantiser (codec.dct_auto.choose): bits/frame and the mode;
 * decode speed of both modes (frames/s, best of --repeat runs, codec.bitstream.decode);
 and writes the curves as docs/img/rd_curves.png (needs matplotlib; without it, only the tables).
 
@@ -24,9 +25,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from codec import bitstream, dct  # noqa: E402
+from codec import bitstream, dct, dct_auto  # noqa: E402
 from codec.dct_synthetic import KINDS, synthetic  # noqa: E402
 from codec.fapfile import read_fap  # noqa: E402
+from codec.sequence import FapSequence  # noqa: E402
 from codec.tables_dct import FAP_SCALE  # noqa: E402
 
 FIXTURES = ROOT.parent / "shared" / "fixtures" / "xface-fap"
@@ -37,6 +39,11 @@ DCT_INDICES = (3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23)
 def sequences():
     out = [(p.stem, read_fap(p)) for p in sorted(FIXTURES.glob("*.fap"))] if FIXTURES.is_dir() else []
     out += [(f"synthetic-{k}", synthetic(k, 400, seed=100)) for k in KINDS]
+    a, b = synthetic("smooth", 192, seed=100), synthetic("blinks", 208, seed=100)
+    mix = FapSequence.empty(400, name="smooth+blinks")
+    mix.mask[:192], mix.values[:192] = a.mask, a.values
+    mix.mask[192:], mix.values[192:] = b.mask, b.values
+    out.append(("synthetic-smooth+blinks", mix))
     return out
 
 
@@ -45,7 +52,7 @@ def curve(seq, mode: str, settings) -> list[tuple[float, float, bytes]]:
     pts = []
     for s in settings:
         data = bitstream.encode(seq, quant=s) if mode == "predictive" else dct.encode(seq, scale_index=s)
-        rms = dct.normalised_rms(seq, bitstream.decode(data))
+        rms = dct_auto.normalised_rms(seq, bitstream.decode(data))
         pts.append((len(data) * 8 / len(seq), rms, data))
     return pts
 
@@ -102,6 +109,15 @@ def main() -> None:
                 cells.append(f"{d:6.1f} ({100 * (1 - d / b):+4.0f}%)")
         mean = f"{100 * np.mean(savings):6.1f}%" if savings else "      -"
         print(f"{name:24s} " + " ".join(cells) + f" {mean}")
+
+    print("\n--mode auto: bits/frame and the mode written, at each predictive quantiser (predictive bits/frame)")
+    print(f"{'sequence':24s} " + " ".join(f"{'q ' + str(q):>22s}" for q in PRED_QUANTS))
+    for name, (seq, pred, _dctc) in results.items():
+        cells = []
+        for q, (b, _r, _) in zip(PRED_QUANTS, pred):
+            c = dct_auto.choose(seq, quant=q)
+            cells.append(f"{len(c.data) * 8 / len(seq):6.1f} {c.mode:10s}({b:5.1f})")
+        print(f"{name:24s} " + " ".join(f"{x:>22s}" for x in cells))
 
     print(f"\ndecode speed, frames/s (best of {args.repeat}), at predictive q 1 / DCT scale 1 and q 4 / scale 4")
     print(f"{'sequence':24s} {'pred q1':>9s} {'dct s1':>9s} {'pred q4':>9s} {'dct s4':>9s}")
