@@ -139,7 +139,7 @@ class StreamSummary:
             f"coding mode: {self.mode}",
             f"fap_quant: {self.quant}",
             f"I / P planes: {self.i_planes} / {self.p_planes}"
-            + (f", {self.skipped} frames skipped" if self.skipped else ""),
+            + (f", {self.skipped} frame{'s' if self.skipped > 1 else ''} skipped" if self.skipped else ""),
             f"size: {self.n_bytes} bytes, {self.kbps:.2f} kbit/s",
         ]
 

@@ -91,7 +91,8 @@ class SaveBitstreamDialog(QDialog):
         )
         if p.worst:
             text += f"<br>largest at {p.worst}"
-        text += f"<br>half a quantiser step (largest over the sent FAPs): {bound:g} FAPU"
+        if p.options.mode == "predictive":
+            text += f"<br>half a quantiser step (largest over the sent FAPs): {bound:g} FAPU"
         self.result.setText(text)
         save.setEnabled(True)
 
