@@ -29,6 +29,12 @@ def _sample(seed: int, n: int = 14) -> FapSequence:
 STREAMS = [encode(_sample(s), quant=q, start_codes=sc, policy=p)
            for s, q, sc, p in [(1, 1, False, "default"), (2, 4, True, "plain"), (3, 0, True, "default"),
                                (4, 31, False, "plain")]]
+try:  # the decoder hands coding_type 1 planes to codec.dct: its streams must fail just as cleanly
+    import codec.dct  # noqa: F401
+
+    DCT_STREAMS = [encode(_sample(5), quant=2, mode="dct", start_codes=True)]
+except ImportError:
+    DCT_STREAMS = []
 
 
 def _mutations(rng: random.Random, data: bytes):
@@ -57,7 +63,8 @@ def test_fuzz_every_case_decodes_or_raises_bitstream_error(resync):
     start = time.perf_counter()
     outcomes = {"decoded": 0, "error": 0}
     for case in range(1500):
-        data = _mutations(rng, STREAMS[case % len(STREAMS)])
+        corpus = STREAMS + DCT_STREAMS
+        data = _mutations(rng, corpus[case % len(corpus)])
         t0 = time.perf_counter()
         try:
             seq = decode(data, resync=resync, fill_skipped=case % 2 == 0)
@@ -72,7 +79,7 @@ def test_fuzz_every_case_decodes_or_raises_bitstream_error(resync):
 
 
 def test_intact_streams_decode():
-    for data in STREAMS:
+    for data in STREAMS + DCT_STREAMS:
         assert len(decode(data, fill_skipped=False)) == 14
 
 
