@@ -17,6 +17,7 @@ vertices (pyvista merges coincident ones), so give coordinates for STL.
 from __future__ import annotations
 
 import os
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -96,10 +97,16 @@ def read_mesh(path: "str | os.PathLike[str]") -> RawMesh:
         return RawMesh(p, m.shaped(), m.triangles, None, dict(m.feature_points))
     import pyvista as pv  # noqa: PLC0415
 
-    try:
-        data = pv.read(p)
-    except Exception as e:  # noqa: BLE001  (VTK readers raise anything; the user needs the file named)
-        raise MeshImportError(f"{p}: pyvista cannot read this mesh ({e})") from None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            data = pv.read(p)
+        except Exception as e:  # noqa: BLE001  (VTK readers raise anything; the user needs the file named)
+            raise MeshImportError(f"{p}: pyvista cannot read this mesh ({e})") from None
+    failed = [w for w in caught if "raised an error while reading" in str(w.message)]
+    if failed:
+        reader = str(failed[0].message).split("`")[1] if "`" in str(failed[0].message) else "its reader"
+        raise MeshImportError(f"{p}: pyvista cannot read this mesh ({reader} failed)")
     if isinstance(data, pv.MultiBlock):
         data = data.combine()
     surf = data.extract_surface(algorithm=None) if not isinstance(data, pv.PolyData) else data

@@ -267,3 +267,18 @@ def test_a_candide_file_with_its_own_mapping_imports_without_a_feature_file(face
     assert user.feature_points == face.feature_points
     assert Fapu.from_feature_points(user.fp_positions()).ES == pytest.approx(1.12 * Fapu.from_feature_points(
         face.fp_positions()).ES, rel=1e-4)
+
+
+def test_unreadable_meshes_are_named(tmp_path):
+    import pyvista as pv
+
+    with pytest.raises(MeshImportError, match=r"nothing\.obj: no such mesh file"):
+        read_mesh(tmp_path / "nothing.obj")
+    junk = tmp_path / "junk.ply"
+    junk.write_bytes(b"this is not a ply file\n")
+    with pytest.raises(MeshImportError, match=r"junk\.ply: pyvista cannot read this mesh \(vtkPLYReader failed\)"):
+        read_mesh(junk)
+    cloud = tmp_path / "cloud.vtk"
+    pv.PolyData(np.random.default_rng(0).normal(size=(20, 3))).save(cloud)
+    with pytest.raises(MeshImportError, match=r"cloud\.vtk: the mesh has no triangles"):
+        read_mesh(cloud)
