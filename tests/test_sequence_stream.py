@@ -108,3 +108,21 @@ def test_stream_info_panel_shows_the_streams_figures(qtbot, joy):
 def test_quantiser_bound_is_half_the_step():
     assert np.array_equal(quantiser_bound(4), QP * 2)
     assert not quantiser_bound(0).any()
+
+
+def test_dialog_modes_preview_and_the_panel_names_the_mode(qtbot, joy):
+    from editor.stream_save import SaveBitstreamDialog
+
+    dlg = SaveBitstreamDialog(joy)
+    qtbot.addWidget(dlg)
+    dlg.quant.setValue(4)
+    sizes = {}
+    for mode in ("predictive", "dct", "auto"):
+        dlg.mode.setCurrentText(mode)
+        if dlg.preview is None:  # a codec mode that cannot code this: the dialog says why
+            assert "cannot encode" in dlg.result.text()
+            continue
+        sizes[mode] = dlg.preview.n_bytes
+        assert summarize(dlg.preview.data).mode in (("predictive",) if mode == "predictive" else ("dct", "mixed"))
+        assert ("half a quantiser step" in dlg.result.text()) == (mode == "predictive")
+    assert "predictive" in sizes
