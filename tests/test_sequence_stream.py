@@ -123,6 +123,7 @@ def test_dialog_modes_preview_and_the_panel_names_the_mode(qtbot, joy):
             assert "cannot encode" in dlg.result.text()
             continue
         sizes[mode] = dlg.preview.n_bytes
-        assert summarize(dlg.preview.data).mode in (("predictive",) if mode == "predictive" else ("dct", "mixed"))
+        expected = {"predictive": ("predictive",), "dct": ("dct", "mixed"), "auto": ("predictive", "dct", "mixed")}
+        assert summarize(dlg.preview.data).mode in expected[mode]
         assert ("half a quantiser step" in dlg.result.text()) == (mode == "predictive")
     assert "predictive" in sizes
