@@ -8,6 +8,7 @@ import sys
 from codec.atomic import atomic_write
 from codec.bitstream import MODES, decode_full, encode
 from codec.encoder import POLICIES
+from codec.errors import BitstreamError
 from codec.fapfile import read_fap, write_fap
 
 
@@ -26,7 +27,10 @@ def _cmd_encode(args: argparse.Namespace) -> int:
 def _cmd_decode(args: argparse.Namespace) -> int:
     with open(args.input, "rb") as fh:
         data = fh.read()
-    res = decode_full(data, resync=args.resync)
+    try:
+        res = decode_full(data, resync=args.resync)
+    except BitstreamError as e:
+        raise BitstreamError(f"{args.input}: {e.detail}", bit=e.bit, frame=e.frame, field=e.field) from None
     for e in res.events:
         print(f"fba decode: {args.input}: resync {e}", file=sys.stderr)
     for n in res.notes:
