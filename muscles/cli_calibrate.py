@@ -22,26 +22,10 @@ def face_path_for(rig_path: "str | Path") -> Path:
 
 
 def load_face_and_rig(rig_path: "str | Path | None" = None):
-    """A rig and the face it points at (``--face RIG``); the default face and rig for None.
+    """A rig and the face it points at (``--face RIG``); the default face and rig for None (muscles.rig's rule)."""
+    from muscles.rig import load_face_and_rig as from_rig  # noqa: PLC0415
 
-    muscles.rig owns the rule (`muscles.rig.load_face_and_rig`); the fallback below only serves a checkout
-    where that function has not landed yet.
-    """
-    try:
-        from muscles.rig import load_face_and_rig as from_rig  # noqa: PLC0415
-    except ImportError:
-        from_rig = None
-    if from_rig is not None:
-        return from_rig(rig_path)
-    from muscles.face import DEFAULT_FACE_PATH, load_face  # noqa: PLC0415
-    from muscles.rig import DEFAULT_RIG_PATH, build_rig, default_rig, load_rig  # noqa: PLC0415
-
-    if rig_path is None:
-        face = load_face()
-        return face, default_rig() if DEFAULT_RIG_PATH.is_file() else build_rig(face, face_ref=DEFAULT_FACE_PATH.name)
-    rig = load_rig(rig_path)
-    ref = Path(rig.face)
-    return load_face(ref if ref.is_absolute() else Path(rig_path).parent / ref), rig
+    return from_rig(rig_path)
 
 
 def _load_base(args: argparse.Namespace):
