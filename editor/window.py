@@ -413,6 +413,7 @@ class MainWindow(QMainWindow):
         a["save_as"] = self.add_action("File", "Save project &as…", self.save_project_as, QKeySequence("Ctrl+Shift+S"))
         self.menus["File"].addSeparator()
         a["open_face"] = self.add_action("File", "Open &face…", self.open_face_dialog, QKeySequence("Ctrl+Shift+F"))
+        a["import_face"] = self.add_action("File", "&Import a head mesh…", self.import_face_dialog)
         a["save_pose"] = self.add_action("File", "Save pose to &library…", self.save_pose_dialog,
                                          QKeySequence("Ctrl+K"))
         self.pose_menu = self.menus["File"].addMenu("Load pose from library")
@@ -650,6 +651,35 @@ class MainWindow(QMainWindow):
         for n in self.poses.names():
             self.pose_menu.addAction(n).triggered.connect(lambda _=False, n=n: self.load_pose(n))
         self.pose_menu.setEnabled(bool(self.poses.names()))
+
+    def import_face_dialog(self) -> None:
+        mesh, _ = QFileDialog.getOpenFileName(self, "Import a head mesh", "",
+                                              "Meshes (*.obj *.ply *.stl *.vtk *.vtp *.wfm);;All files (*)")
+        if not mesh:
+            return
+        fps, _ = QFileDialog.getOpenFileName(self, "Its feature points", str(Path(mesh).parent),
+                                             "Feature points (*.json *.txt *.fp);;All files (*)")
+        if fps:
+            self.import_face(mesh, fps)
+
+    def import_face(self, mesh: "str | os.PathLike[str]", feature_points: "str | os.PathLike[str]") -> bool:
+        """Import a user's head (muscles.importer), rig it from the default rig, and show it. The face is
+        written beside the mesh as `<mesh>.face.npz`, so the project can refer to it."""
+        from muscles.face import save_face
+        from muscles.featurefile import read_feature_points
+        from muscles.importer import import_face
+
+        try:
+            face, report = import_face(mesh, read_feature_points(feature_points))
+            target = Path(mesh).with_suffix(".face.npz")
+            save_face(face, target)
+            self.set_face(face)
+        except (FbaError, ValueError, OSError) as e:
+            self.error(str(e))
+            return False
+        self.project.face = str(target)
+        self.statusBar().showMessage(f"imported {mesh} ({face.n_vertices} vertices), saved as {target}", 10000)
+        return True
 
     def maybe_discard(self) -> bool:
         """True if there are no unsaved edits, or the user chose to save or discard them."""

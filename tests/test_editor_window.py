@@ -369,3 +369,4 @@ def test_closing_releases_the_window(qtbot, tmp_path, default_scene, monkeypatch
     QApplication.processEvents()
     gc.collect()
     assert ref() is None
+
