@@ -371,7 +371,7 @@ def decode_file(path: "str | os.PathLike[str]", *, resync: bool = False, fill_sk
     try:
         seq = decode(data, resync=resync, fill_skipped=fill_skipped)
     except BitstreamError as e:
-        raise BitstreamError(f"{path}: {e.detail}", bit=e.bit, frame=e.frame, field=e.field) from None
+        raise BitstreamError(f"{e.detail} (in {path})", bit=e.bit, frame=e.frame, field=e.field) from None
     seq.name = Path(path).name
     return seq
 
@@ -456,7 +456,7 @@ def describe_stream(path: "str | os.PathLike[str]") -> list[str]:
     try:
         s = stream_stats(data)
     except BitstreamError as e:
-        raise BitstreamError(f"{path}: {e.detail}", bit=e.bit, frame=e.frame, field=e.field) from None
+        raise BitstreamError(f"{e.detail} (in {path})", bit=e.bit, frame=e.frame, field=e.field) from None
     out = [
         f"file:        {Path(path).name} ({len(data)} bytes, FBA bitstream, {s.mode} mode)",
         f"frames:      {s.frames}" + (f" ({s.planes} planes, {s.skipped_frames} skipped)" if s.skipped_frames

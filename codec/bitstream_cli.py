@@ -30,7 +30,7 @@ def _cmd_decode(args: argparse.Namespace) -> int:
     try:
         res = decode_full(data, resync=args.resync)
     except BitstreamError as e:
-        raise BitstreamError(f"{args.input}: {e.detail}", bit=e.bit, frame=e.frame, field=e.field) from None
+        raise BitstreamError(f"{e.detail} (in {args.input})", bit=e.bit, frame=e.frame, field=e.field) from None
     for e in res.events:
         print(f"fba decode: {args.input}: resync {e}", file=sys.stderr)
     for n in res.notes:
