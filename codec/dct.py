@@ -22,6 +22,10 @@ Error bounds (codec.dct_transform.error_bounds): per FAP and segment of n frames
 s = QP x FAP_SCALE[fap_quant], DC step 3s and the encoder's AC error a <= s (dead zone, tail dropping),
 max |error| <= 3s/(2 sqrt n) + a P(n) + 0.5 with P(16) = 3.42, and RMS error <= sqrt((9s^2/4 + (n-1) a^2)/n) + 0.5;
 fap_quant 0 is lossless.
+
+Entry points codec.bitstream uses: ``encode(seq, quant=, intra_period=, start_codes=, policy=, mode=)`` for
+modes "dct" and "auto" (auto: codec.dct_auto); ``decode_segment_planes(reader, header, params, state,
+frame_number)`` for each coding_type-1 plane; ``dct_state_of(state)`` and ``describe(...)`` for ``fba info``.
 """
 
 from __future__ import annotations

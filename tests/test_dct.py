@@ -384,3 +384,13 @@ def test_auto_keeps_the_viseme_step_of_the_requested_quantiser():
     c = dct_auto.choose(seq, quant=1)
     out = bitstream.decode(c.data)
     assert np.array_equal(out.viseme[:, 2], seq.viseme[:, 2])  # blend step 1, as predictive at quant 1
+
+
+def test_interpolate_flags_of_mask_type_2_survive():
+    seq = synthetic("smooth", 40, seed=3)
+    seq.mask[:, 30:38] = False
+    seq.mask[:, 30] = True  # group 4 partly sent ...
+    seq.interpolate[:, 31:38] = True  # ... the rest to be interpolated by the decoder (mask type 2)
+    out = decode_dct(dct.encode(seq, quant=2))
+    assert np.array_equal(out.interpolate[:, 30:38], seq.interpolate[:, 30:38])
+    assert not out.interpolate[:, :30].any()
