@@ -33,6 +33,7 @@ _WORDS = (
     (("open_jaw",), "jaw open", "jaw open"),
     (("raise_l_o_eyebrow", "raise_r_o_eyebrow"), "outer brows raised", "outer brows lowered"),
     (("close_t_l_eyelid", "close_t_r_eyelid"), "eyes narrowed", "eyes widened"),
+    (("lower_t_midlip", "lower_t_midlip_o"), "upper lip lowered", "upper lip raised"),
 )  # fmt: skip
 
 
@@ -67,43 +68,66 @@ def parse_size(value) -> tuple[int, int] | None:
     return w, h
 
 
-def _caption_strip(width: int, text: str, height: int) -> np.ndarray:
-    from PIL import Image, ImageDraw, ImageFont  # noqa: PLC0415  (pillow comes with imageio)
+def _font(size: int):
+    from PIL import ImageFont  # noqa: PLC0415  (pillow comes with imageio)
 
-    img = Image.new("RGB", (width, height), (255, 255, 255))
-    draw = ImageDraw.Draw(img)
-    size = max(10, height // 2)
     try:
-        font = ImageFont.load_default(size=size)
+        return ImageFont.load_default(size=size)
     except TypeError:  # pillow < 10.1: the fixed bitmap font
-        font = ImageFont.load_default()
-    while True:
-        box = draw.textbbox((0, 0), text, font=font)
-        if box[2] - box[0] <= width - 8 or size <= 9:
-            break
-        size -= 1
-        try:
-            font = ImageFont.load_default(size=size)
-        except TypeError:
-            break
-    box = draw.textbbox((0, 0), text, font=font)
-    x = (width - (box[2] - box[0])) // 2
-    y = (height - (box[3] - box[1])) // 2 - box[1]
-    draw.text((x, y), text, fill=(20, 20, 20), font=font)
+        return ImageFont.load_default()
+
+
+def _wrap(draw, text: str, font, width: int) -> list[str]:
+    """Break a caption between words so that each line fits the tile."""
+    words = text.replace(" ", " \0").split("\0")
+    lines, line = [], ""
+    for w in words:
+        trial = line + w
+        if line and draw.textlength(trial.rstrip(), font=font) > width:
+            lines.append(line.rstrip())
+            line = w
+        else:
+            line = trial
+    lines.append(line.rstrip())
+    return lines
+
+
+def _caption_strip(width: int, text: str, line_height: int, n_lines: int | None = None) -> np.ndarray:
+    """White strip with the caption centred, wrapped onto as many lines as it needs (or n_lines)."""
+    from PIL import Image, ImageDraw  # noqa: PLC0415
+
+    font = _font(max(10, int(line_height * 0.7)))
+    probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    lines = _wrap(probe, text, font, width - 10)
+    rows = max(len(lines), n_lines or 0)
+    img = Image.new("RGB", (width, rows * line_height + line_height // 3), (255, 255, 255))
+    draw = ImageDraw.Draw(img)
+    for i, line in enumerate(lines):
+        x = (width - draw.textlength(line, font=font)) / 2
+        draw.text((x, line_height // 6 + i * line_height), line, fill=(20, 20, 20), font=font)
     return np.asarray(img)
+
+
+def caption_lines(width: int, text: str, line_height: int) -> int:
+    from PIL import Image, ImageDraw  # noqa: PLC0415
+
+    probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    return len(_wrap(probe, text, _font(max(10, int(line_height * 0.7))), width - 10))
 
 
 def figure(scene: PhotoScene, names: Sequence[str], size: tuple[int, int] | None = None) -> np.ndarray:
     """Stills of the poses side by side, each with its caption (letters (a), (b), ... as in the paper)."""
     from muscles.photo_render import render_photo  # noqa: PLC0415
 
-    tiles = []
+    stills, labels = [], []
     for i, name in enumerate(names):
         faps = pose_vector(scene, name)
-        img = render_photo(scene, faps, size=size)
-        label = f"({chr(ord('a') + i)}) {describe_pose(name, faps)}"
-        strip = _caption_strip(img.shape[1], label, max(24, img.shape[0] // 12))
-        tiles.append(np.vstack([img, strip]))
+        stills.append(render_photo(scene, faps, size=size))
+        labels.append(f"({chr(ord('a') + i)}) {describe_pose(name, faps)}")
+    w = stills[0].shape[1]
+    line = max(22, stills[0].shape[0] // 16)
+    rows = max(caption_lines(w, t, line) for t in labels)
+    tiles = [np.vstack([img, _caption_strip(w, t, line, rows)]) for img, t in zip(stills, labels)]
     gap = np.full((tiles[0].shape[0], 8, 3), 255, dtype=np.uint8)
     row = [tiles[0]]
     for t in tiles[1:]:
