@@ -37,7 +37,15 @@ from PySide6.QtWidgets import (
 
 from codec.faps import FAPS
 from editor.sequence_commands import push
-from editor.sequence_model import DeleteKeys, MoveKeys, RecordKey, SequenceDocument, SetInterp, SetKeyValue
+from editor.sequence_model import (
+    DeleteKeys,
+    MoveKeys,
+    RecordKey,
+    SequenceDocument,
+    SetInterp,
+    SetKeyValue,
+    SetLength,
+)
 from editor.sequence_playback import PlaybackClock
 from muscles.keyframes import INTERPOLATIONS, KeyframeError
 
@@ -166,6 +174,12 @@ class TimelineWidget(QWidget):
         self.frame_spin.setKeyboardTracking(False)
         self.frame_spin.valueChanged.connect(self.doc.set_playhead)
         self.count_label = QLabel()
+        self.length_spin = QSpinBox()
+        self.length_spin.setRange(1, 1_000_000)
+        self.length_spin.setKeyboardTracking(False)
+        self.length_spin.setSuffix(" frames")
+        self.length_spin.setToolTip("length of the animation")
+        self.length_spin.valueChanged.connect(self.set_length)
         self.status_label = QLabel()
         self.record_button = QPushButton("Record key")
         self.record_button.clicked.connect(self.record_key)
@@ -181,7 +195,8 @@ class TimelineWidget(QWidget):
         self.interp_combo.activated.connect(lambda i: self.set_interp(INTERPOLATIONS[i]))
 
         bar = QHBoxLayout()
-        for w in (self.play_button, self.loop_box, QLabel("frame"), self.frame_spin, self.count_label):
+        for w in (self.play_button, self.loop_box, QLabel("frame"), self.frame_spin, self.count_label,
+                  QLabel("length"), self.length_spin):
             bar.addWidget(w)
         bar.addSpacing(12)
         for w in (self.record_button, self.delete_button, self.left_button, self.right_button, self.interp_combo):
@@ -241,6 +256,9 @@ class TimelineWidget(QWidget):
         self.frame_spin.blockSignals(True)
         self.frame_spin.setRange(0, doc.length - 1)
         self.frame_spin.blockSignals(False)
+        self.length_spin.blockSignals(True)
+        self.length_spin.setValue(doc.length)
+        self.length_spin.blockSignals(False)
         self.count_label.setText(f"/ {doc.length - 1}  ({doc.length} frames at {doc.fps:g} fps, {len(doc.track)} keys)")
         self._draw_keys()
         self._draw_curves()
@@ -339,6 +357,12 @@ class TimelineWidget(QWidget):
     def set_interp(self, interp: str) -> None:
         if self.doc.selected_keys:
             self._push(lambda: SetInterp(self.doc, self.doc.selected_keys, interp))
+
+    def set_length(self, length: int) -> None:
+        if length != self.doc.length and not self._push(lambda: SetLength(self.doc, length)):
+            self.length_spin.blockSignals(True)
+            self.length_spin.setValue(self.doc.length)
+            self.length_spin.blockSignals(False)
 
     def click_key(self, frame: int, add: bool) -> None:
         self.doc.select_keys([frame], add=add)

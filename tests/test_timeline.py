@@ -203,3 +203,16 @@ def test_curve_drag_with_auto_ranged_axes_lands_where_the_mouse_is(tl, qtbot):
     _drag(qtbot, w.curves_plot, (10, 400), (10, target))
     span = hi - lo
     assert abs(doc.track[10].values[JAW] - target) <= 0.02 * span
+
+
+def test_length_of_the_animation_is_an_undoable_edit(tl, qtbot):
+    w, doc, stack, rig, _ = tl
+    w.frame_spin.setValue(20)
+    qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    w.length_spin.setValue(200)
+    assert doc.length == 200 and w.frame_spin.maximum() == 199
+    stack.undo()
+    assert doc.length == 25 and w.length_spin.value() == 25
+    w.length_spin.setValue(10)  # shorter than the key at frame 20: refused, the box shows the length again
+    assert doc.length == 25 and w.length_spin.value() == 25
+    assert "last key at frame 20" in w.status_label.text()
