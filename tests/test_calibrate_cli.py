@@ -109,3 +109,18 @@ def test_import_of_a_wfm_with_its_own_mapping_needs_no_feature_file(face, tmp_pa
     bare.write_text("\n".join(lines[: lines.index("# FEATURE POINTS:")]) + "\n")
     assert fba("face", "import", str(bare), "-", str(tmp_path / "d.json")) == 1
     assert "bare.wfm: no feature points" in capsys.readouterr().err
+
+
+def test_render_takes_a_calibrated_rig(face, tmp_path):
+    import imageio.v3 as iio
+
+    fp = tmp_path / "wide.txt"
+    assert fba("face", "features", str(fp), "--scale", "1.3", "1.0", "1.0") == 0
+    rig = tmp_path / "wide.json"
+    assert fba("face", "calibrate", str(fp), str(rig)) == 0
+    a, b = tmp_path / "default.png", tmp_path / "wide.png"
+    assert fba("render", "--pose", "joy", "--size", "96x120", str(a)) == 0
+    assert fba("render", "--pose", "joy", "--size", "96x120", "--face", str(rig), str(b)) == 0
+    ia, ib = iio.imread(a), iio.imread(b)
+    assert ia.shape[:2] == ib.shape[:2] == (120, 96)
+    assert np.abs(ia.astype(int) - ib.astype(int)).mean() > 1.0  # a different face, not the default again
