@@ -415,7 +415,7 @@ class MainWindow(QMainWindow):
         a["open_face"] = self.add_action("File", "Open &face…", self.open_face_dialog, QKeySequence("Ctrl+Shift+F"))
         a["import_face"] = self.add_action("File", "&Import a head mesh…", self.import_face_dialog)
         a["save_pose"] = self.add_action("File", "Save pose to &library…", self.save_pose_dialog,
-                                         QKeySequence("Ctrl+K"))
+                                         QKeySequence("Ctrl+Shift+L"))
         self.pose_menu = self.menus["File"].addMenu("Load pose from library")
         a["open_library"] = self.add_action("File", "Open pose library…", self.open_pose_library_dialog)
         self.menus["File"].addSeparator()
@@ -438,12 +438,12 @@ class MainWindow(QMainWindow):
         self.fap_panel.mirror_box.toggled.connect(a["mirror"].setChecked)
         a["front"] = self.add_action("View", "&Front view", self._front_view, QKeySequence("Ctrl+1"))
         self.menus["View"].addSeparator()
-        titles = {"feature_points": ("Feature &points", "F"), "regions": ("Parallel muscles' &R regions", "R"),
-                  "ellipses": ("Orbicular &ellipses", "E"), "heat_map": ("Weight &heat map", "H")}
+        titles = {"feature_points": ("Feature &points", "F5"), "regions": ("Parallel muscles' &R regions", "F6"),
+                  "ellipses": ("Orbicular &ellipses", "F7"), "heat_map": ("Weight &heat map", "F8")}
         for kind in (*KINDS, "heat_map"):
             text, key = titles[kind]
             a[f"overlay:{kind}"] = self.add_action("View", text, lambda on, k=kind: self.set_overlay(k, on),
-                                                   QKeySequence(f"Ctrl+Shift+{key}"), checkable=True)
+                                                   QKeySequence(key), checkable=True)
         self.menus["View"].addSeparator()
         for dock in self.docks.values():
             self.menus["View"].addAction(dock.toggleViewAction())

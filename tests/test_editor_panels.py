@@ -168,3 +168,15 @@ def test_about_dialog(window):
     box = window.show_about()
     assert "Yu Lu" in box.text()
     box.close()
+
+
+def test_no_two_actions_share_a_shortcut(window):
+    from PySide6.QtGui import QAction
+
+    seen = {}
+    for act in window.findChildren(QAction):
+        for seq in act.shortcuts():
+            key = seq.toString()
+            assert key not in seen, f"{key} is both {seen[key]!r} and {act.text()!r}"
+            seen[key] = act.text()
+    assert "F5" in seen and "Ctrl+Z" in seen
