@@ -282,3 +282,16 @@ def test_unreadable_meshes_are_named(tmp_path):
     pv.PolyData(np.random.default_rng(0).normal(size=(20, 3))).save(cloud)
     with pytest.raises(MeshImportError, match=r"cloud\.vtk: the mesh has no triangles"):
         read_mesh(cloud)
+
+
+def test_the_mesh_file_s_own_colours_are_kept(face, tmp_path):
+    mesh = face.to_polydata()
+    colours = np.zeros((face.n_vertices, 3), np.uint8)
+    colours[:, 1] = 200  # a green head
+    mesh.point_data["RGB"] = colours
+    path = tmp_path / "green.ply"
+    mesh.save(path, texture="RGB")
+    raw = read_mesh(path)
+    assert raw.colors is not None and (raw.colors[:, 1] == 200).all()
+    user, _ = import_face(raw, FeaturePoints(vertices=dict(face.feature_points)), template=face)
+    assert (user.colors[:, 1] == 200).all() and (user.colors[:, 0] == 0).all()
