@@ -49,7 +49,6 @@ class SequenceController(QObject):
         window.menus["View"].addAction(self.timeline_dock.toggleViewAction())
         window.menus["View"].addAction(self.stream_dock.toggleViewAction())
         self.timeline.message.connect(lambda text: window.statusBar().showMessage(text, 8000))
-        self.doc.changed.connect(self._sync_extras)
         self._build_actions()
         for s in SEQUENCE_SUFFIXES:
             window.file_openers[s] = self.open_sequence
@@ -76,7 +75,10 @@ class SequenceController(QObject):
         self.window.pose.set_frame(values, viseme, expression)
 
     def _sync_extras(self) -> None:
-        self.window.project.extras[EXTRAS_KEY] = self.doc.to_dict()
+        """Put the sequence into the project's extras (just before the project is written: serialising a
+        long stream on every edit would make curve drags sluggish)."""
+        if len(self.doc.track) or EXTRAS_KEY in self.window.project.extras:
+            self.window.project.extras[EXTRAS_KEY] = self.doc.to_dict()
 
     def load_from_project(self) -> None:
         """Take the sequence from the window's project (after a project was opened or recovered)."""
@@ -108,6 +110,13 @@ class SequenceController(QObject):
             return ok
 
         w.open_project = open_project  # the dialog and the recent menu look it up on the instance
+        original_save = w.save_project_to
+
+        def save_project_to(path) -> bool:
+            self._sync_extras()
+            return original_save(path)
+
+        w.save_project_to = save_project_to  # save and save-as call it through the instance
         for suffix, opener in list(w.file_openers.items()):
             if getattr(opener, "__func__", None) is type(w).open_project:
                 w.file_openers[suffix] = open_project

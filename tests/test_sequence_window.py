@@ -148,6 +148,15 @@ def test_timeline_edits_are_undoable_and_saved_in_the_project(window, tmp_path, 
     assert window.sequence.doc.track.frames == [0, 10]
     assert window.sequence.doc.frame(5)[0][JAW] == 500
     assert not window.is_modified()
+    # File > Save (the window's own save) writes the sequence as it is now
+    tl.frame_spin.setValue(20)
+    window.edit("fap:3", 100)
+    tl.record_key()
+    assert window.save_project()
+    import json
+
+    saved = json.loads(proj.read_text())["extras"]["sequence"]["track"]["keys"]
+    assert [k["frame"] for k in saved] == [0, 10, 20]
 
 
 @needs_bitstream
