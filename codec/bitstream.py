@@ -285,8 +285,12 @@ class _Decoder:
             self.resuming = False
             r.read(32, "start_code")
             if code == VISUAL_OBJECT_SEQUENCE_END_CODE:
-                if r.bits_left:
-                    self.result_notes.append(f"{r.bits_left // 8} bytes after the end code ignored")
+                rest = r.data[r.pos >> 3:]
+                if rest.strip(b"\x00"):  # an end code in the middle of data: corruption, not padding
+                    raise r.error(f"{len(rest)} bytes of data after visual_object_sequence_end_code",
+                                  "visual_object_sequence_end_code", r.pos - 32)
+                if rest:
+                    self.result_notes.append(f"{len(rest)} zero bytes after the end code ignored")
                 return True
             if code != FBA_OBJECT_PLANE_START_CODE:
                 raise r.error(f"unexpected start code 0x{code:08X}", "start_code", r.pos - 32)

@@ -108,3 +108,10 @@ def test_hostile_skip_count_is_bounded():
     with pytest.raises(BitstreamError) as e:
         decode(data)
     assert e.value.field is not None
+
+
+def test_data_after_the_end_code_is_an_error_zero_padding_is_not():
+    data = STREAMS[0]
+    assert len(decode(data + bytes(7), fill_skipped=False)) == 14
+    with pytest.raises(BitstreamError, match="after visual_object_sequence_end_code"):
+        decode(data + b"\x00\x42")
