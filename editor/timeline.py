@@ -262,7 +262,9 @@ class TimelineWidget(QWidget):
         self.count_label.setText(f"/ {doc.length - 1}  ({doc.length} frames at {doc.fps:g} fps, {len(doc.track)} keys)")
         self._draw_keys()
         self._draw_curves()
-        self.keys_plot.setXRange(0, max(doc.length - 1, 1), padding=0.02)
+        if getattr(self, "_framed", None) != (id(doc.track), doc.length):
+            self._framed = (id(doc.track), doc.length)  # re-frame on a new animation or length, not on edits
+            self.keys_plot.setXRange(0, max(doc.length - 1, 1), padding=0.02)
         if self.clock is not None:
             self.clock.n_frames = doc.length
         self._show_frame(doc.playhead)

@@ -216,3 +216,16 @@ def test_length_of_the_animation_is_an_undoable_edit(tl, qtbot):
     w.length_spin.setValue(10)  # shorter than the key at frame 20: refused, the box shows the length again
     assert doc.length == 25 and w.length_spin.value() == 25
     assert "last key at frame 20" in w.status_label.text()
+
+
+def test_an_edit_keeps_the_users_zoom(tl, qtbot):
+    w, doc, stack, rig, _ = tl
+    qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    w.keys_plot.setXRange(5, 12, padding=0)
+    w.frame_spin.setValue(8)
+    qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    lo, hi = w.keys_plot.getPlotItem().getViewBox().viewRange()[0]
+    assert (round(lo), round(hi)) == (5, 12)
+    w.length_spin.setValue(60)  # a new length frames the whole animation again
+    lo, hi = w.keys_plot.getPlotItem().getViewBox().viewRange()[0]
+    assert lo <= 0 and hi >= 59
