@@ -9,9 +9,9 @@ iris and pupil, teeth, tongue) go only to pieces of the user mesh that are separ
 the default face has such a part, so a mesh without eyeballs does not get its eyelids called eyeballs; the
 mouth interior only to vertices right next to the default one.
 
-Vertex ids in a feature-point file refer to the mesh as pyvista reads it. For OBJ files without per-corner
-texture coordinates or normals, and for PLY and VTK files, that is the file's own order; STL has no shared
-vertices (pyvista merges coincident ones), so give coordinates for STL.
+Vertex ids in a feature-point file are the file's own: OBJ is read here (vertex i is the i-th ``v`` line,
+whatever the texture coordinates), PLY and VTK by pyvista in file order. STL has no shared vertices (the
+reader merges coincident corners), so give coordinates for STL.
 """
 
 from __future__ import annotations
@@ -95,6 +95,8 @@ def read_mesh(path: "str | os.PathLike[str]") -> RawMesh:
 
         m = read_wfm(p)
         return RawMesh(p, m.shaped(), m.triangles, None, dict(m.feature_points))
+    if p.lower().endswith(".obj"):
+        return _read_obj(p)
     import pyvista as pv  # noqa: PLC0415
 
     with warnings.catch_warnings(record=True) as caught:
@@ -126,6 +128,54 @@ def read_mesh(path: "str | os.PathLike[str]") -> RawMesh:
                 colors = (c[:, :3] * (255 if c.dtype.kind == "f" and c.max() <= 1 else 1)).astype(np.uint8)
                 break
     return RawMesh(p, pts, tris, colors)
+
+
+def _read_obj(path: str) -> RawMesh:
+    """OBJ read by us: VTK's reader splits a vertex wherever its texture coordinates or normals differ from
+    face to face, which would renumber the vertices a feature-point file names. Here vertex i is the file's
+    i-th ``v`` line; polygons are fanned into triangles; ``v x y z r g b`` colours (0..1) are kept."""
+    pts: list[list[float]] = []
+    cols: list[list[float]] = []
+    tris: list[tuple[int, int, int]] = []
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        for n, line in enumerate(fh, start=1):
+            tok = line.split()
+            if not tok:
+                continue
+            if tok[0] == "v":
+                try:
+                    vals = [float(t) for t in tok[1:7]]
+                except ValueError:
+                    raise MeshImportError(f"{path}:{n}: expected 'v x y z', got {line.strip()!r}") from None
+                if len(vals) < 3:
+                    raise MeshImportError(f"{path}:{n}: expected 'v x y z', got {line.strip()!r}")
+                pts.append(vals[:3])
+                if len(vals) == 6:
+                    cols.append(vals[3:])
+            elif tok[0] == "f":
+                idx = []
+                for t in tok[1:]:
+                    try:
+                        i = int(t.split("/")[0])
+                    except ValueError:
+                        raise MeshImportError(f"{path}:{n}: bad face corner {t!r}") from None
+                    i = i - 1 if i > 0 else len(pts) + i  # 1-based, or relative when negative
+                    if not 0 <= i < len(pts):
+                        raise MeshImportError(f"{path}:{n}: face corner {t!r} names no vertex defined so far")
+                    idx.append(i)
+                if len(idx) < 3:
+                    raise MeshImportError(f"{path}:{n}: a face needs 3 corners, got {len(idx)}")
+                tris.extend((idx[0], idx[k], idx[k + 1]) for k in range(1, len(idx) - 1))
+    if not pts or not tris:
+        raise MeshImportError(f"{path}: the mesh has no triangles")
+    points = np.array(pts, dtype=np.float64)
+    if not np.isfinite(points).all():
+        raise MeshImportError(f"{path}: the mesh has NaN or infinite coordinates")
+    colors = None
+    if len(cols) == len(pts):
+        c = np.array(cols)
+        colors = np.clip(np.rint(c * 255 if c.max() <= 1 else c), 0, 255).astype(np.uint8)
+    return RawMesh(path, points, np.array(tris, dtype=np.int64), colors)
 
 
 def _resolve_points(

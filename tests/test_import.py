@@ -295,3 +295,16 @@ def test_the_mesh_file_s_own_colours_are_kept(face, tmp_path):
     assert raw.colors is not None and (raw.colors[:, 1] == 200).all()
     user, _ = import_face(raw, FeaturePoints(vertices=dict(face.feature_points)), template=face)
     assert (user.colors[:, 1] == 200).all() and (user.colors[:, 0] == 0).all()
+
+
+def test_obj_vertex_ids_are_the_file_s_own_even_with_texture_coordinates(tmp_path):
+    path = tmp_path / "quad.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0 \nv 1 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvt 1 1\nvt .5 .5\n"
+                    "f 1/1 2/2 3/3\nf 2/5 4/4 3/3\nf -1 -2 -3 -4\n")
+    raw = read_mesh(path)
+    np.testing.assert_array_equal(raw.points, [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]])
+    assert raw.triangles.tolist() == [[0, 1, 2], [1, 3, 2], [3, 2, 1], [3, 1, 0]]
+    bad = tmp_path / "bad.obj"
+    bad.write_text("v 0 0 0\nv 1 0 0\nf 1 2 7\n")
+    with pytest.raises(MeshImportError, match=r"bad\.obj:3: face corner '7' names no vertex"):
+        read_mesh(bad)
