@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from codec.errors import FbaError
-from codec.faps import N_FAPS, fap_name
+from codec.faps import N_FAPS, fap, fap_name
 from muscles.deform import Deformer
 from muscles.face import FaceMesh
 from muscles.photo_face import HIDDEN_POINTS, PhotoFace, PhotoFaceError, load_photo_face
@@ -290,9 +290,31 @@ class PhotoDeformer(Deformer):
         idx = np.nonzero(d < m.radius)[0]
         w = parallel_falloff(d[idx], m.radius) * self._rule_factor(m.rules, idx)
         lam = self._outer_share(idx)
+        fps = self.rig.feature_points
+        if inner_fp in fps and fps.get(m.point) == fps[inner_fp]:
+            lam[idx == fps[inner_fp]] = 0.5  # one vertex for both corners: the two FAPs share it (see couple_lips)
         out = [_Contribution(f, idx, w * (1.0 - lam)) for f in inner]
         out += [_Contribution(f, idx, w * lam) for f in outer]
         return out
+
+    def _check_support(self) -> None:
+        """As the Deformer's, but a lip FAP counts its twin's share too: `couple_lips` moves them together."""
+        super()._check_support()
+        sup = set(self.supported_faps)
+        twins = {**LIP_TWINS, **{b: a for a, b in LIP_TWINS.items()}}
+        for n in list(self.unsupported_faps):
+            if n not in twins:
+                continue
+            fp = fap(n).feature_point
+            if fp not in self.rig.feature_points:
+                continue
+            v = self.rig.feature_points[fp]
+            total = sum(float(c.w[c.idx == v].sum()) for cs in self._contrib.values() for c in cs
+                        if c.fap in (n, twins[n]))  # fmt: skip
+            if abs(total - 1.0) <= 0.02:
+                sup.add(n)
+                del self.unsupported_faps[n]
+        self.supported_faps = frozenset(sup)
 
     def _corner_taper(self) -> np.ndarray:
         """The jaw opens the mouth from its middle: 0 at the lip corners, 1 from JAW_TAPER × MW0 away."""

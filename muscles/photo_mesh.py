@@ -28,7 +28,8 @@ from muscles.photo_face import PhotoFace, PhotoFaceError
 #: The lip-contact line, from the face's right corner (image left) to its left corner (image right),
 #: along the lower inner lip (which is where the lips meet in the neutral face).
 SEAM_POINTS = ("2.5", "2.9", "2.3", "2.8", "2.4")
-UPPER_INNER = ("2.7", "2.2", "2.6")
+#: Feature points of the lower lip: on the seam they take its lower rim (all others the upper one).
+LOWER_LIP_POINTS = frozenset({"2.3", "2.8", "2.9", "8.2", "8.7", "8.8"})
 JAW_LINE = ("2.14", "2.12", "2.1", "2.11", "2.13")
 HAIRLINE = ("11.2", "11.1", "11.3")
 EYES = {"left": ("3.11", "3.1", "3.7", "3.3"), "right": ("3.12", "3.2", "3.8", "3.4")}
@@ -219,10 +220,10 @@ def build_mesh(face: PhotoFace, detail: float = 1.0) -> PhotoMesh:
         if k in pts:
             j = int(seam_tree.query(pts[k])[1])
             fp_map[k] = int(seam_lower[j])
-    for k in UPPER_INNER:
-        if k in pts and k not in fp_map:
+    for k in pts:  # points that sit on the seam (a closed mouth's inner lip, corners close to it)
+        if k not in fp_map:
             j = int(seam_tree.query(pts[k])[1])
-            fp_map[k] = int(seam_upper[j])
+            fp_map[k] = int(seam_lower[j] if k in LOWER_LIP_POINTS else seam_upper[j])
 
     border = np.arange(n - len(border_pts), n)
     lowerness = _lowerness(verts, seam, normal, seam_upper, seam_lower)

@@ -239,3 +239,29 @@ def test_demo_file_is_valid_json_with_the_anchor_points():
     assert data["image"] == "skimage:astronaut"
     for k in ("3.5", "3.6", "9.3", "8.3", "8.4", "2.1"):
         assert k in data["points"]
+
+
+@pytest.mark.parametrize("scale, jitter", [(1.0, 0.0), (0.6, 2.0), (1.4, 3.0)])
+def test_a_face_fitted_from_the_anchors_alone_is_usable(scale, jitter):
+    """The placement path without corrections (it once failed: an outer mouth corner on the lip seam)."""
+    from muscles.photo_face import ANCHOR_IDS, from_json
+    from muscles.photo_fit import fit_points
+
+    doc = json.loads(DEMO.read_text())
+    rng = np.random.default_rng(7)
+    anchors = {k: (np.array(doc["points"][k]) - 256) * scale + 256 + rng.normal(0, jitter, 2) for k in ANCHOR_IDS}
+    doc["points"] = fit_points(anchors, image_size=(512, 512))
+    doc.pop("view")
+    photo = from_json(doc)
+    photo.set_image(noise_image())
+    fm = photo_face_mesh(photo)
+    d = PhotoDeformer(fm, photo_rig(fm))
+    pm = fm.photo_mesh
+    for n in list(range(3, 14)) + list(range(31, 39)) + list(range(51, 61)):
+        assert n in d.supported_faps, f"FAP {n}: {d.unsupported_faps.get(n)}"
+        f = fap(n)
+        for v in (f.min_value, f.max_value // 3, f.max_value):
+            vec = np.zeros(68, dtype=np.int64)
+            vec[n - 1] = v
+            pts = to_image(d.deform(vec))[: d.n_photo]
+            assert np.all(signed_areas(pts, pm.triangles) > 0), f"{f.name} = {v}"
