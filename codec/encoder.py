@@ -36,6 +36,7 @@ from codec.bitstream_syntax import (
     max_levels,
     qstep,
     range_code_for,
+    range_levels,
     viseme_levels,
     write_high_level,
     write_mask_section,
@@ -284,8 +285,6 @@ def _fitted_codes(g: _Gop, quant: int) -> list[list[int]]:
 
 def _choose_codes(st: CoderState, g: _Gop, fitted: list[list[int]], quant: int, mask: list[bool]) -> list:
     """Default policy: per pair (I max/min, P max/min) the cheapest of keep/send combinations that covers the data."""
-    from codec.bitstream_syntax import range_levels  # noqa: PLC0415 (local alias for the hot expressions below)
-
     field_bits = _range_field_bits(mask)
     n_p = len(g.levels) - 1
     chosen: list[list[int] | None] = [None] * 4
