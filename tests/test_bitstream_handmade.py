@@ -66,3 +66,43 @@ def test_hand_built_stream_decodes_to_the_intended_values():
 
 def test_encoder_reproduces_the_hand_built_stream_bit_for_bit():
     assert encode(_intended(), quant=31, policy="plain") == _hand_stream()
+
+
+def _ref_segment(sizes: list[int], symbols: list[int]) -> str:
+    """Bits of one intra segment from the literal spec 5.7 coder of tests/test_arith.py."""
+    from tests.test_arith import reference_encode
+
+    return reference_encode([[n - k for k in range(n + 1)] for n in sizes], symbols, adapt=False)
+
+
+def test_hand_built_viseme_and_expression_plane():
+    """One I-plane, fap_quant 31, only FAPs 1 and 2 sent (group 1 mask type 3): spec 5.6 alphabets are
+    viseme (15, 15, blend 0..2) and expression (7, blend 0..2, 7, blend 0..2) at fap_quant 31
+    (floor((63 + 15) / 31) = 2), each segment followed by its raw bits."""
+    w = BitWriter()
+    w.write(0x000001BA, 32)
+    w.write_bits_str("1 01 1 00011001 0000 0 0 0")  # I-plane header, 25 fps
+    w.write_bits_str("11111")  # fap_quant 31
+    w.write_bits_str("1 11")  # group 1: mask type 3 (both sent)
+    for _ in range(9):
+        w.write_bits_str("1 00")
+    w.write_bits_str("0 0")  # gender, coding type
+    w.write_bits_str("1 1 1 1")  # new ranges: no FAP 3..68 masked, so only the markers
+    for _ in range(4):
+        w.write_bits_str("1" * 18)  # 4+3+2+1+2+1+3+1+1 markers
+    w.write_bits_str(_ref_segment([15, 15, 3], [9, 4, 2]))  # viseme 9 (RR), 4 (DD), blend level 2 = 62
+    w.write_bits_str("1")  # viseme_def
+    w.write_bits_str(_ref_segment([7, 3, 7, 3], [1, 1, 6, 2]))  # joy at 31, surprise at 62
+    w.write_bits_str("0 1")  # init_face, expression_def
+    w.write_bits_str("01")  # the (empty) FAP 3..68 segment, decision 3
+    w.next_start_code()
+    w.write(0x000001B1, 32)
+    data = w.getvalue()
+
+    seq = FapSequence.empty(1, fps=25)
+    seq.mask[0, :2] = True
+    seq.viseme[0] = [9, 4, 62, 1]
+    seq.expression[0] = [1, 31, 6, 62, 0, 1]
+    out = decode(data)
+    assert out.equals(seq)
+    assert encode(seq, quant=31, policy="plain") == data
