@@ -3,9 +3,9 @@
     python tests/benchmarks/bench_codec.py [--repeat N] [--fixtures DIR]
 
 For each fixture, quant 1, 2, 4, 8 and both policies (plus the default policy held to an I-plane every 25 frames,
-for an honest like-for-like view): bits/frame, kbit/s at the file's frame rate, RMS and max error in FAPU over the
-sent low-level values, encode and decode frames per CPU second (best of N runs, one core, pure Python). Then per quant the
-mean bits/frame of each policy over the fixtures and the default policy's saving.
+for an honest like-for-like view): bits/frame, kbit/s at the file's frame rate, RMS and max error in FAPU over
+the sent low-level values, encode and decode frames per CPU second (best of N runs, one core, pure Python).
+Then per quant the mean bits/frame of each policy over the fixtures and the default policy's saving.
 """
 
 from __future__ import annotations
