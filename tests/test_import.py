@@ -55,6 +55,22 @@ def user_mesh(face, tmp_path_factory):
     return path, mesh
 
 
+@pytest.fixture(scope="module")
+def user_raw(user_mesh):
+    """The OBJ read once (the error tests reuse it)."""
+    return read_mesh(user_mesh[0])
+
+
+@pytest.fixture(scope="module")
+def small_mesh(face, tmp_path_factory):
+    """The default face reshaped, not subdivided (for tests that need any other head, quickly)."""
+    mesh = face.to_polydata()
+    mesh.points = reshape(np.asarray(mesh.points))
+    path = tmp_path_factory.mktemp("small") / "small_head.ply"
+    mesh.save(path)
+    return path
+
+
 def feature_file(face) -> FeaturePoints:
     """Every third point by vertex id, the others by coordinates 0.05 mm off their vertex (to be snapped)."""
     lines = []
@@ -68,8 +84,8 @@ def feature_file(face) -> FeaturePoints:
 
 
 @pytest.fixture(scope="module")
-def imported(face, user_mesh):
-    return import_face(user_mesh[0], feature_file(face), template=face)
+def imported(face, user_raw):
+    return import_face(user_raw, feature_file(face), template=face)
 
 
 def test_imported_mesh_animates_with_its_own_fapu(face, template_rig, imported):
@@ -101,11 +117,11 @@ def test_feature_points_are_snapped_with_the_distance_reported(face, imported):
         np.testing.assert_allclose(user.points[v], reshape(face.points[face.feature_points[fp]])[0], atol=1e-4)
 
 
-def test_points_with_no_geometry_stay_where_given(face, user_mesh):
+def test_points_with_no_geometry_stay_where_given(face, small_mesh):
     coords = {k: reshape(face.fp_position(k))[0] for k in face.feature_points}
     spine = reshape(face.fp_position("7.1"))[0] + [0.0, 1.0, 0.0]
     coords["7.1"] = spine  # the top of the spine is inside the head: far from any vertex, and that is right
-    user, report = import_face(user_mesh[0], FeaturePoints.from_coords(coords), template=face)
+    user, report = import_face(small_mesh, FeaturePoints.from_coords(coords), template=face)
     np.testing.assert_array_equal(user.virtual_points["7.1"], spine)
     assert "7.1" not in report.snapped and "7.1" not in report.estimated
 
@@ -132,8 +148,10 @@ def test_eyes_of_an_imported_mesh_turn(face, template_rig, imported):
     assert np.linalg.norm(pts[pupil] - user.points[pupil], axis=1).min() > 1.0
 
 
-def test_a_mesh_closed_along_the_mouth_line_is_reported(face, template_rig, user_mesh, tmp_path):
-    closed = user_mesh[1].clean(tolerance=1e-9)  # merges the two lip rims into one surface
+def test_a_mesh_closed_along_the_mouth_line_is_reported(face, template_rig, tmp_path):
+    closed = face.to_polydata()
+    closed.points = reshape(np.asarray(closed.points))
+    closed = closed.clean(tolerance=1e-9)  # merges the two lip rims into one surface
     path = tmp_path / "closed.ply"
     closed.save(path)
     fps = FeaturePoints.from_coords({k: reshape(face.fp_position(k))[0] for k in face.feature_points})
@@ -213,18 +231,18 @@ def _fps(face, drop=(), edit=None) -> FeaturePoints:
     return FeaturePoints.from_coords(coords, path="pts.json")
 
 
-def test_missing_fapu_points_are_named(face, user_mesh):
+def test_missing_fapu_points_are_named(face, user_raw):
     with pytest.raises(MeshImportError, match=r"user_head\.obj: missing feature points for FAPU: ES needs 3\.5, 3\.6; "
                                               r"ENS needs 3\.5"):
-        import_face(user_mesh[0], _fps(face, drop=("3.5", "3.6")), template=face)
+        import_face(user_raw, _fps(face, drop=("3.5", "3.6")), template=face)
 
 
-def test_degenerate_fapu_is_named(face, user_mesh):
+def test_degenerate_fapu_is_named(face, user_raw):
     def swap(c):
         c["8.3"], c["8.4"] = c["8.4"].copy(), c["8.3"].copy()
 
     with pytest.raises(MeshImportError, match=r"degenerate FAPU MW: 8\.3 - 8\.4 along x is -.*standard's axes"):
-        import_face(user_mesh[0], _fps(face, edit=swap), template=face)
+        import_face(user_raw, _fps(face, edit=swap), template=face)
 
 
 def test_a_mesh_facing_the_other_way_gets_a_hint(face, tmp_path):
@@ -237,20 +255,20 @@ def test_a_mesh_facing_the_other_way_gets_a_hint(face, tmp_path):
         import_face(path, fps, template=face)
 
 
-def test_a_point_far_from_any_vertex_is_named_with_its_distance(face, user_mesh):
+def test_a_point_far_from_any_vertex_is_named_with_its_distance(face, user_raw):
     def push(c):
         c["9.3"] = c["9.3"] + [0, 0, 40.0]
 
     with pytest.raises(MeshImportError, match=r"pts\.json, point 9\.3: feature point 9\.3 at .* is 40\.000 from the "
                                               r"nearest vertex .* the limit is"):
-        import_face(user_mesh[0], _fps(face, edit=push), template=face)
+        import_face(user_raw, _fps(face, edit=push), template=face)
 
 
-def test_a_vertex_id_beyond_the_mesh_names_file_and_line(face, user_mesh):
+def test_a_vertex_id_beyond_the_mesh_names_file_and_line(face, user_raw):
     pts = parse_text("3.5 vertex 1\n3.6 vertex 99999999\n", "ids.txt")
     with pytest.raises(MeshImportError, match=r"ids\.txt:2: feature point 3\.6 names vertex 99999999, but .*user_head"
                                               r"\.obj has vertices 0\.\.\d+"):
-        import_face(user_mesh[0], pts, template=face)
+        import_face(user_raw, pts, template=face)
 
 
 def test_a_candide_file_with_its_own_mapping_imports_without_a_feature_file(face, tmp_path):
