@@ -216,7 +216,13 @@ class TimelineWidget(QWidget):
         self.keys_plot = pg.PlotWidget()
         self.keys_plot.setMaximumHeight(70)
         self.keys_plot.setMouseEnabled(x=True, y=False)
-        self.keys_plot.hideAxis("left")
+        # both plots get a left axis of the same width, so that their frames line up (the key strip's
+        # axis is blank): pyqtgraph's x-link aligns the views by screen position
+        keys_axis = self.keys_plot.getAxis("left")
+        keys_axis.setStyle(showValues=False)
+        keys_axis.setTicks([[]])
+        keys_axis.setWidth(56)
+        keys_axis.setLabel("keys")
         self.keys_plot.setYRange(-1, 1)
         self.keys_plot.getPlotItem().setMenuEnabled(False)
         self.key_markers = _KeyMarkers(self, size=12, symbol="d", pen=pg.mkPen("k"))
@@ -228,6 +234,7 @@ class TimelineWidget(QWidget):
 
         self.curves_plot = pg.PlotWidget()
         self.curves_plot.setLabel("left", "FAPU")
+        self.curves_plot.getAxis("left").setWidth(56)
         self.curves_plot.setLabel("bottom", "frame")
         self.curves_plot.addLegend(offset=(5, 5))
         self.curves_plot.setXLink(self.keys_plot)
