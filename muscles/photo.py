@@ -288,7 +288,7 @@ class PhotoDeformer(Deformer):
         d = polyline_distance(p[:, :2], np.array(seg))
         d[self.face.photo_mesh.n_points :] = np.inf  # not the mouth interior
         idx = np.nonzero(d < m.radius)[0]
-        w = parallel_falloff(d[idx], m.radius) * self._rule_factor(m.rules, idx)
+        w = self._rules(parallel_falloff(d[idx], m.radius), m.rules, idx)
         lam = self._outer_share(idx)
         fps = self.rig.feature_points
         if inner_fp in fps and fps.get(m.point) == fps[inner_fp]:
@@ -296,6 +296,12 @@ class PhotoDeformer(Deformer):
         out = [_Contribution(f, idx, w * (1.0 - lam)) for f in inner]
         out += [_Contribution(f, idx, w * lam) for f in outer]
         return out
+
+    def _rules(self, w: np.ndarray, rules, idx: np.ndarray) -> np.ndarray:
+        """The rig's knowledge rules on a corner muscle's weights, through the Deformer's own rule code."""
+        if hasattr(self, "_apply_rules"):
+            return self._apply_rules(w, rules, idx)
+        return w * self._rule_factor(rules, idx)  # older Deformer
 
     def _check_support(self) -> None:
         """As the Deformer's, but a lip FAP counts its twin's share too: `couple_lips` moves them together."""

@@ -104,8 +104,8 @@ def build_mesh(face: PhotoFace, detail: float = 1.0) -> PhotoMesh:
             raise PhotoFaceError(f"{face.source or 'photo face'}: points.{k}: ({x:g}, {y:g}) is not inside the image")
     es0 = face.fapu().ES * 1024.0
     mw0 = face.fapu().MW * 1024.0
-    fine = es0 / 10.0 / detail
-    coarse = es0 / 2.5 / detail
+    fine = max(1.5, es0 / 10.0 / detail)
+    coarse = max(es0 / 2.5, max(w, h) / 40.0) / detail  # the background needs few triangles
 
     # the seam: corner to corner along the lower inner lip, finely sampled
     seam_src = [pts[k] for k in SEAM_POINTS if k in pts]
