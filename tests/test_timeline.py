@@ -229,3 +229,18 @@ def test_an_edit_keeps_the_users_zoom(tl, qtbot):
     w.length_spin.setValue(60)  # a new length frames the whole animation again
     lo, hi = w.keys_plot.getPlotItem().getViewBox().viewRange()[0]
     assert lo <= 0 and hi >= 59
+
+
+def test_key_strip_and_curves_line_up_frame_by_frame(tl, qtbot):
+    w, doc, *_ = tl
+    doc.select_faps([3])
+    qtbot.wait(30)
+
+    def screen_x(plot, frame):
+        vb = plot.getPlotItem().getViewBox()
+        return plot.mapToGlobal(plot.mapFromScene(vb.mapViewToScene(QPointF(frame, 0)))).x()
+
+    for f in (0, 10, 24):
+        assert abs(screen_x(w.keys_plot, f) - screen_x(w.curves_plot, f)) <= 1
+    vb = w.curves_plot.getPlotItem().getViewBox()
+    assert vb.viewRange()[0][0] <= 0  # frame 0 is in view, not under the axis
