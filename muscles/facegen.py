@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from muscles.face import DEFAULT_FACE_PATH, FaceMesh, save_face
-from muscles.facegen_grid import Grid, Slit, cast, directions, make_angles, nearest_index
+from muscles.facegen_grid import Grid, Slit, angles_of, cast_angles, make_angles, nearest_index, taubin
 from muscles.facegen_layout import L
 from muscles.facegen_parts import (
     INTERIOR,
@@ -32,15 +32,11 @@ LIP = (184, 98, 96)
 LIP_WET = (150, 70, 74)
 BROW = (104, 74, 54)
 NOSTRIL = (120, 76, 70)
-N_HALF_COLUMNS = 84
-N_ROWS = 104
+N_HALF_COLUMNS = 76
+N_ROWS = 96
+SMOOTHING_ITERATIONS = 8
 
-O = np.array(L.origin)
-
-
-def _angles_of(p) -> tuple[float, float]:
-    d = np.asarray(p, float) - O
-    return float(np.arctan2(d[0], d[2])), float(np.arctan2(d[1], np.hypot(d[0], d[2])))
+_angles_of = angles_of
 
 
 def _smooth_step(s: np.ndarray) -> np.ndarray:
@@ -90,10 +86,8 @@ class SkinBuilder:
             cols = np.array(list(s.inner_cols))
             e0 = self.grid.el[s.row]
             az = self.grid.az[cols]
-            rays_up = directions(np.repeat(az, len(H)), np.tile(e0 + H, len(cols)))
-            rays_dn = directions(np.repeat(az, len(H)), np.tile(e0 - H, len(cols)))
-            y_up = cast(O, rays_up).reshape(len(cols), len(H), 3)
-            y_dn = cast(O, rays_dn).reshape(len(cols), len(H), 3)
+            y_up = cast_angles(np.repeat(az, len(H)), np.tile(e0 + H, len(cols))).reshape(len(cols), len(H), 3)
+            y_dn = cast_angles(np.repeat(az, len(H)), np.tile(e0 - H, len(cols))).reshape(len(cols), len(H), 3)
             x0 = sign * y_up[:, 0, 0]
             cx = L.eye_c[0]
             t = np.where(x0 < cx, (x0 - cx) / (cx - L.eye_inner_x), (x0 - cx) / (L.eye_outer_x - cx))
@@ -118,7 +112,7 @@ class SkinBuilder:
         g = self.grid
         R, C = g.shape
         self.open_eyes()
-        dirs = [directions(self.A.ravel(), self.E.ravel())]
+        params = [(self.A.ravel(), self.E.ravel())]
         dup_params = []
         next_id = R * C
         for s in g.slits:
@@ -128,12 +122,16 @@ class SkinBuilder:
                 e = getattr(s, "lower_e", {}).get(c, g.el[s.row])
                 dup_params.append((g.az[c], e))
         dp = np.array(dup_params)
-        dirs.append(directions(dp[:, 0], dp[:, 1]))
-        dirs.append(np.array([[0.0, 1.0, 0.0], [0.0, -1.0, 0.0]]))
-        pts = cast(O, np.vstack(dirs))
+        params.append((dp[:, 0], dp[:, 1]))
+        params.append((np.zeros(2), np.array([np.pi / 2, -np.pi / 2])))
+        pts = cast_angles(np.concatenate([a for a, _ in params]), np.concatenate([e for _, e in params]))
         self.top, self.bottom = next_id, next_id + 1
         self.n_grid = next_id + 2
         tris = self._grid_triangles()
+        pinned = [self.top, self.bottom]
+        for s in g.slits:
+            pinned += self.rim(s.name, True) + self.rim(s.name, False)
+        pts = taubin(pts, tris, np.array(pinned), iterations=SMOOTHING_ITERATIONS)
         return {"points": pts, "triangles": tris}
 
     def _quad(self, v00, v01, v10, v11, mirror: bool) -> list[tuple[int, int, int]]:
@@ -219,7 +217,7 @@ def build_face() -> FaceMesh:
     rim_xyz = skin_pts[up_rim]
     t = np.clip(rim_xyz[:, 0] / max(abs(rim_xyz[0, 0]), abs(rim_xyz[-1, 0])), -1, 1)
     taper = np.sqrt(np.clip(1 - t**2, 0, 1))
-    steps = [(0.2, -1.6), (0.8, -3.4), (2.2, -5.0), (5.0, -6.0), (9.0, -6.6), (14.0, -7.0)]
+    steps = [(0.2, -1.6), (0.6, -3.4), (1.5, -5.2), (3.0, -7.0), (5.0, -9.0), (7.0, -11.5)]
     mirror_at = (rim_xyz[:-1, 0] + rim_xyz[1:, 0]) / 2 < 0
     sleeve_ids = {}
     for upper, rim in ((True, up_rim), (False, lo_rim)):
@@ -272,7 +270,7 @@ def build_face() -> FaceMesh:
     add_part("teeth_lower", teeth(stom[1] - 0.8, z_front - 1.2, False))
     tip = np.array([0.0, stom[1] - 1.5, z_front - L.teeth_thickness - 1.5])
     add_part("tongue", tongue(tip))
-    add_part("mouth_interior", mouth_bag(np.array([0.0, stom[1] - 2.0, stom[2] - 22.0]), np.array([23.0, 19.0, 20.0])))
+    add_part("mouth_interior", mouth_bag(np.array([0.0, stom[1] - 2.0, stom[2] - 22.0]), np.array([20.0, 18.0, 20.0])))
     for name, side in (("l", 1.0), ("r", -1.0)):
         c = np.array([side * L.ear_c[0], L.ear_c[1], L.ear_c[2]])
         add_part(f"ear_{name}", ear(c, side, SKIN))

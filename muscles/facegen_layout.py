@@ -15,29 +15,30 @@ from dataclasses import dataclass
 class Layout:
     # --- ray origin for sampling the implicit surface (inside the head, behind the face)
     origin: tuple = (0.0, -10.0, 20.0)
+    origin_low: tuple = (0.0, -84.0, 24.0)  # for rays below the nose (see facegen_grid.ray_origin)
     # --- big masses
     cranium_c: tuple = (0.0, 28.0, -6.0)
     cranium_r: tuple = (74.0, 80.0, 96.0)
     midface_c: tuple = (0.0, -20.0, 30.0)
     midface_r: tuple = (62.0, 40.0, 58.0)
-    jaw_c: tuple = (0.0, -72.0, 28.0)
-    jaw_r: tuple = (50.0, 42.0, 60.0)
-    temple_c: tuple = (52.0, 28.0, 40.0)
-    temple_r: tuple = (16.0, 22.0, 30.0)
-    cheekbone_c: tuple = (46.0, -12.0, 62.0)
-    cheekbone_r: tuple = (20.0, 12.0, 20.0)
-    cheek_c: tuple = (38.0, -42.0, 62.0)
-    cheek_r: tuple = (20.0, 20.0, 18.0)
+    jaw_c: tuple = (0.0, -70.0, 25.0)
+    jaw_r: tuple = (52.0, 44.0, 64.0)
+    cheekbone_c: tuple = (46.0, -14.0, 56.0)
+    cheekbone_r: tuple = (18.0, 11.0, 16.0)
+    cheek_c: tuple = (38.0, -45.0, 50.0)
+    cheek_r: tuple = (28.0, 30.0, 28.0)
     brow_c: tuple = (0.0, 15.0, 84.0)
     brow_r: tuple = (50.0, 9.0, 12.0)
-    muzzle_c: tuple = (0.0, -58.0, 74.0)
-    muzzle_r: tuple = (30.0, 24.0, 24.0)
-    chin_c: tuple = (0.0, -103.0, 80.0)
-    chin_r: tuple = (18.0, 14.0, 13.0)
+    muzzle_c: tuple = (0.0, -61.0, 74.0)
+    muzzle_r: tuple = (38.0, 24.0, 24.0)
+    mandible_a: tuple = (7.0, -108.0, 75.0)  # along the jaw line, chin to angle (mirrored)
+    mandible_b: tuple = (47.0, -84.0, 8.0)
+    chin_c: tuple = (0.0, -102.0, 78.0)
+    chin_r: tuple = (20.0, 14.0, 14.0)
     neck_c: tuple = (0.0, 0.0, -10.0)
-    neck_r: tuple = (50.0, 52.0)
+    neck_r: tuple = (48.0, 52.0)
     neck_bottom: float = -215.0
-    neck_top: float = -30.0
+    neck_top: float = 25.0
     # --- eyes: pupils at y = 0, 62 mm apart (ES0); eyeball 24 mm, iris 11.7 mm, pupil 1/3 of the iris
     eye_c: tuple = (31.0, 0.0, 76.0)
     eyeball_radius: float = 12.0
@@ -49,33 +50,37 @@ class Layout:
     eye_inner_x: float = 15.5  # endocanthion (33 mm apart)
     eye_outer_x: float = 46.5  # exocanthion (93 mm apart; eye opening 31 mm wide)
     # --- nose
-    nose_root: tuple = (0.0, 4.0, 86.0)
-    nose_bump: tuple = (0.0, -14.0, 100.0)
-    nose_lobule: tuple = (0.0, -27.0, 107.5)
-    lobule_r: tuple = (9.0, 7.5, 8.0)
-    ala_c: tuple = (11.5, -37.0, 98.0)
-    ala_r: tuple = (6.0, 6.0, 7.5)
+    nose_root: tuple = (0.0, 5.0, 88.0)
+    nose_bump: tuple = (0.0, -14.0, 101.0)
+    nose_lobule: tuple = (0.0, -24.0, 107.0)
+    nose_body_c: tuple = (0.0, -18.0, 92.0)
+    nose_body_r: tuple = (9.0, 22.0, 12.0)
+    lobule_c: tuple = (0.0, -28.0, 106.0)
+    lobule_r: tuple = (9.5, 8.0, 9.0)
+    ala_c: tuple = (9.5, -36.0, 96.5)
+    ala_r: tuple = (7.5, 5.5, 7.5)
     columella_a: tuple = (0.0, -35.0, 106.0)
     columella_b: tuple = (0.0, -44.0, 99.0)
     nostril_c: tuple = (6.5, -40.5, 102.0)
     nostril_r: tuple = (3.5, 2.6, 5.5)
-    # --- mouth: stomion at y = -73 (subnasale about -45: MNS0 about 28), corners at x = +-26.5
-    stomion_y: float = -73.0
+    # --- mouth: stomion at y = -76 (subnasale about -48: MNS0 about 28), corners at x = +-25.5
+    stomion_y: float = -76.0
     mouth_corner_x: float = 25.5
-    lip_upper_c: tuple = (0.0, -68.5, 91.5)
-    lip_upper_r: tuple = (22.0, 5.5, 6.5)
-    lip_lower_c: tuple = (0.0, -78.5, 90.0)
-    lip_lower_r: tuple = (20.0, 6.0, 7.0)
+    lip_upper_c: tuple = (0.0, -71.0, 90.5)
+    lip_upper_r: tuple = (24.0, 5.0, 6.0)
+    lip_lower_c: tuple = (0.0, -81.5, 89.0)
+    lip_lower_r: tuple = (22.0, 6.0, 6.5)
+    lip_bend: float = 30.0  # radius (mm) of the arch the lips are bent around, seen from above
     vermilion_upper: float = 8.0  # height of the upper vermilion at the midline
     vermilion_lower: float = 9.5
     # --- teeth and tongue (relative to the stomion's depth, set by the generator)
-    teeth_behind_lips: float = 7.5
+    teeth_behind_lips: float = 9.5
     teeth_thickness: float = 3.0
     teeth_height: float = 10.0
-    arch_half_width: float = 23.0
-    arch_depth: float = 20.0
+    arch_half_width: float = 20.0
+    arch_depth: float = 22.0
     # --- ears (left): centre, size
-    ear_c: tuple = (70.0, -9.0, -8.0)
+    ear_c: tuple = (71.5, -9.0, -8.0)
     ear_height: float = 62.0
     ear_width: float = 33.0
     # --- brows (left): inner end, top, outer end (x, y) on the front

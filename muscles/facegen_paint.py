@@ -10,12 +10,13 @@ import numpy as np
 
 from codec.fdp import FEATURE_POINT_IDS
 from muscles.face import FaceMesh
+from muscles.facegen_grid import angles_of, cast_angles
 from muscles.facegen_layout import L
 from muscles.facegen_parts import INTERIOR
 from muscles.facegen_sdf import ellipsoid, nose
 
 SKIN = np.array((222, 184, 160), float)
-LIP = np.array((178, 92, 92), float)
+LIP = np.array((188, 110, 106), float)
 BROW = np.array((96, 68, 50), float)
 NOSTRIL = np.array((110, 66, 62), float)
 
@@ -29,7 +30,7 @@ def upper_border(x: np.ndarray, stom_y: float) -> np.ndarray:
     """Upper vermilion border (with the Cupid's bow: 8.9/8.10 high points at x = +-6 mm, a dip at 8.1)."""
     xc = L.mouth_corner_x + 0.5
     base = L.vermilion_upper * np.clip(1 - (x / xc) ** 2, 0, 1) ** 0.55
-    bow = 1.0 * np.exp(-(((np.abs(x) - 6.0) / 3.5) ** 2)) - 1.1 * np.exp(-((x / 2.5) ** 2))
+    bow = 0.7 * np.exp(-(((np.abs(x) - 6.0) / 4.0) ** 2)) - 0.5 * np.exp(-((x / 3.0) ** 2))
     return stom_y + base + bow
 
 
@@ -57,7 +58,7 @@ def brow_weight(p: np.ndarray, side: float) -> tuple[np.ndarray, np.ndarray]:
     hw = 3.6 * (1 - s) + 1.3 * s + 0.6 * np.sin(np.pi * s)
     dist = d[np.arange(len(p)), k] - hw
     front = (p[:, 2] > 50) & (side * p[:, 0] > 0)
-    w = np.where(front, _smooth(-dist / 1.2 + 0.5), 0.0)
+    w = np.where(front, _smooth(-dist / 2.6 + 0.5), 0.0)
     return w, np.where(front, dist, np.inf)
 
 
@@ -101,7 +102,7 @@ def assemble(sb, points, triangles, skin_total, extra_color, sleeve_ids, lid_sle
     front = is_grid & (z > 70)
     xc = L.mouth_corner_x + 0.5
     ub, lb = upper_border(x, stom_y), lower_border(x, stom_y)
-    w_lip = np.where(front & (np.abs(x) < xc + 1), _smooth((ub - y) / 0.9 + 0.5) * _smooth((y - lb) / 0.9 + 0.5), 0.0)
+    w_lip = np.where(front & (np.abs(x) < xc + 1), _smooth((ub - y) / 1.6 + 0.5) * _smooth((y - lb) / 1.6 + 0.5), 0.0)
     col = col * (1 - w_lip[:, None]) + LIP * w_lip[:, None]
     for side in (1.0, -1.0):
         wb, _ = brow_weight(P, side)
@@ -194,14 +195,12 @@ def assemble(sb, points, triangles, skin_total, extra_color, sleeve_ids, lid_sle
     # ---------------------------------------------------------------- feature points
     fp: dict[str, int] = {}
     grid_ids = np.flatnonzero(is_grid & ~is_dup)
-    O = np.array(L.origin)
-    dirs = P - O
-    dirs = dirs / np.maximum(np.linalg.norm(dirs, axis=1, keepdims=True), 1e-9)
 
     def snap_dir(target, among=grid_ids) -> int:
-        d = np.asarray(target, float) - O
-        d /= np.linalg.norm(d)
-        return int(among[np.argmax(dirs[among] @ d)])
+        """The vertex nearest to where the grid ray through `target` meets the skin."""
+        a, e = angles_of(target)
+        on_skin = cast_angles(np.array([a]), np.array([e]))[0]
+        return int(among[np.argmin(np.linalg.norm(P[among] - on_skin, axis=1))])
 
     def snap(target, among) -> int:
         return int(among[np.argmin(np.linalg.norm(P[among] - np.asarray(target, float), axis=1))])
@@ -212,7 +211,8 @@ def assemble(sb, points, triangles, skin_total, extra_color, sleeve_ids, lid_sle
     backline = np.array([g.vid(r, c_back) for r in range(R)])
     mid_front = midline[P[midline, 2] > 40]
 
-    fp["2.1"] = int(mid_front[np.argmin(P[mid_front, 1])])
+    chin_front = mid_front[(P[mid_front, 2] > 55) & (P[mid_front, 1] > -150)]  # not the neck below it
+    fp["2.1"] = int(chin_front[np.argmin(P[chin_front, 1])])
     up_rim, lo_rim = sb.rim("mouth", True), sb.rim("mouth", False)
     mid_k = len(up_rim) // 2
     fp["2.2"], fp["2.3"] = up_rim[mid_k], lo_rim[mid_k]

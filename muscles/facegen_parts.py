@@ -112,8 +112,8 @@ def sweep(path: np.ndarray, frames: np.ndarray, section: np.ndarray) -> tuple[np
     pts = np.vstack([pts, path[0], path[-1]])
     ring0 = np.arange(K)
     ring1 = (S - 1) * K + np.arange(K)
-    tris.append(np.stack([np.full(K, c0), np.roll(ring0, -1), ring0], axis=1))
-    tris.append(np.stack([np.full(K, c1), ring1, np.roll(ring1, -1)], axis=1))
+    tris.append(np.stack([np.full(K, c0), ring0, np.roll(ring0, -1)], axis=1))  # wound like the tube's ends
+    tris.append(np.stack([np.full(K, c1), np.roll(ring1, -1), ring1], axis=1))
     tris = np.vstack(tris).astype(np.int64)
     return pts, orient_outward(pts, tris)
 
@@ -183,20 +183,23 @@ def ear(center: np.ndarray, side: float, skin: tuple) -> Part:
     sx, sy, sz = unit.T
     rho = np.sin(theta)
     W, H = L.ear_width / 2, L.ear_height / 2
-    u = sx * W * (1.0 - 0.35 * np.clip(-sy, 0, 1) ** 2) * (1.0 + 0.1 * np.clip(sy, 0, 1))
+    u = sx * W * (1.0 - 0.2 * np.clip(-sy, 0, 1) ** 2) * (1.0 + 0.08 * np.clip(sy, 0, 1))
     v = sy * H
     front = 9.0 * np.sqrt(np.clip(sz, 0, 1)) * rho**3 - 1.5
     back = -4.0 * np.abs(np.clip(sz, -1, 0)) ** 0.7 - 1.5
     w = np.where(sz >= 0, front, back)
     lobe = np.clip(-sy - 0.45, 0, 1)  # the lobe is solid, not hollow
     w = np.where(sz >= 0, w + 2.5 * lobe * (1 - rho), w)
-    a_flare, a_tilt = np.radians(22), np.radians(14)
-    u_dir = np.array([np.sin(a_flare), 0.0, -np.cos(a_flare)])
-    v_dir = np.array([0.0, 1.0, 0.0])
+    a_flare, a_tilt, a_lean = np.radians(18), np.radians(14), np.radians(12)
+    u_dir = np.array([np.sin(a_flare), 0.0, -np.cos(a_flare)])  # backwards, the back edge standing out
+    v_dir = np.array([np.sin(a_lean), np.cos(a_lean), 0.0])  # upwards, leaning out like the side of the skull
+    v_dir -= (v_dir @ u_dir) * u_dir
+    v_dir /= np.linalg.norm(v_dir)
     c, s = np.cos(a_tilt), np.sin(a_tilt)
-    u_dir, v_dir = c * u_dir + s * v_dir, -s * u_dir + c * v_dir
+    u_dir, v_dir = c * u_dir + s * v_dir, -s * u_dir + c * v_dir  # the top leans back
     w_dir = np.cross(u_dir, v_dir)
-    pts = center + u[:, None] * u_dir + v[:, None] * v_dir + w[:, None] * w_dir
+    left_centre = np.array([abs(center[0]), center[1], center[2]])
+    pts = left_centre + u[:, None] * u_dir + v[:, None] * v_dir + w[:, None] * w_dir
     if side < 0:
         pts[:, 0] *= -1
     tris = orient_outward(pts, tris)

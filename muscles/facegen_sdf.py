@@ -51,10 +51,10 @@ def _mirror(p: np.ndarray) -> np.ndarray:
 
 def jaw_mass(p: np.ndarray) -> np.ndarray:
     """Lower face: an ellipsoid narrowing towards the chin (the mandible seen from outside)."""
-    y = p[..., 1]
-    taper = 1.0 + 0.0045 * np.clip(y - L.jaw_c[1], -60, 40)  # narrower below, wider above
+    z = p[..., 2]
+    taper = 1.0 - 0.0045 * np.clip(z - 10.0, 0, 90)  # a U seen from below: narrow at the chin, wide at the angles
     q = p.copy()
-    q[..., 0] = q[..., 0] / np.maximum(taper, 0.3)
+    q[..., 0] = q[..., 0] / taper
     return ellipsoid(q, L.jaw_c, L.jaw_r)
 
 
@@ -69,9 +69,10 @@ def nose(p: np.ndarray) -> np.ndarray:
     m = _mirror(p)
     d = capsule(p, L.nose_root, L.nose_bump, 5.0, 5.6)
     d = smin(d, capsule(p, L.nose_bump, L.nose_lobule, 5.6, 6.5), 3.0)
-    d = smin(d, ellipsoid(p, L.nose_lobule, L.lobule_r), 3.0)
-    d = smin(d, ellipsoid(m, L.ala_c, L.ala_r), 3.0)
-    d = smin(d, capsule(p, L.columella_a, L.columella_b, 3.0, 3.4), 2.0)
+    d = smin(d, ellipsoid(p, L.nose_body_c, L.nose_body_r), 4.0)
+    d = smin(d, ellipsoid(p, L.lobule_c, L.lobule_r), 3.0)
+    d = smin(d, ellipsoid(m, L.ala_c, L.ala_r), 8.0)
+    d = smin(d, capsule(p, L.columella_a, L.columella_b, 3.5, 4.0), 5.0)
     return d
 
 
@@ -81,19 +82,21 @@ def head_sdf(p: np.ndarray) -> np.ndarray:
     d = ellipsoid(p, L.cranium_c, L.cranium_r)
     d = smin(d, ellipsoid(p, L.midface_c, L.midface_r), 18.0)
     d = smin(d, jaw_mass(p), 16.0)
-    d = smin(d, ellipsoid(m, L.temple_c, L.temple_r), 10.0)
-    d = smin(d, ellipsoid(m, L.cheekbone_c, L.cheekbone_r), 10.0)
-    d = smin(d, ellipsoid(m, L.cheek_c, L.cheek_r), 12.0)
+    d = smin(d, ellipsoid(m, L.cheekbone_c, L.cheekbone_r), 12.0)
+    d = smin(d, ellipsoid(m, L.cheek_c, L.cheek_r), 16.0)
     d = smin(d, ellipsoid(p, L.brow_c, L.brow_r), 8.0)
     d = smin(d, ellipsoid(p, L.muzzle_c, L.muzzle_r), 10.0)
-    d = smin(d, ellipsoid(p, L.chin_c, L.chin_r), 9.0)
+    d = smin(d, capsule(m, L.mandible_a, L.mandible_b, 9.0, 12.0), 14.0)
+    d = smin(d, ellipsoid(p, L.chin_c, L.chin_r), 12.0)
     d = smin(d, neck(p), 22.0)
     # eye sockets, then the lid shells over the eyeballs
     d = ssub(d, ellipsoid(m, L.socket_c, L.socket_r), 5.0)
     d = smin(d, ellipsoid(m, L.eye_c, (L.lid_radius,) * 3), 2.5)
     # nose and lips
-    d = smin(d, nose(p), 4.0)
-    d = ssub(d, ellipsoid(m, L.nostril_c, L.nostril_r), 1.2)
-    d = smin(d, ellipsoid(p, L.lip_upper_c, L.lip_upper_r), 2.5)
-    d = smin(d, ellipsoid(p, L.lip_lower_c, L.lip_lower_r), 2.5)
+    d = smin(d, nose(p), 5.0)
+    d = ssub(d, ellipsoid(m, L.nostril_c, L.nostril_r), 2.0)
+    bent = p.copy()
+    bent[..., 2] += p[..., 0] ** 2 / (2.0 * L.lip_bend)  # lips follow the dental arch
+    d = smin(d, ellipsoid(bent, L.lip_upper_c, L.lip_upper_r), 4.5)
+    d = smin(d, ellipsoid(bent, L.lip_lower_c, L.lip_lower_r), 4.5)
     return d
