@@ -122,18 +122,16 @@ class Deformer:
             self._masks[group] = m
         return self._masks[group]
 
-    def _rule_factor(self, rules, idx: np.ndarray, keep: "np.ndarray | None" = None,
-                     anchor: "np.ndarray | None" = None) -> np.ndarray:  # fmt: skip
-        """Knowledge-rule factor per vertex; ``keep`` marks vertices no fade applies to (follow groups).
+    def _apply_rules(self, w: np.ndarray, rules, idx: np.ndarray, keep: "np.ndarray | None" = None,
+                     anchor: "np.ndarray | None" = None, carry: "np.ndarray | None" = None) -> np.ndarray:  # fmt: skip
+        """Apply a muscle's knowledge rules to its weights ``w`` on vertices ``idx``.
 
-        A fade never reaches the muscle's control point (``anchor``): on a face where the group lies closer,
-        the fade shortens to 90% of that distance, so the point still moves by the whole FAP.
+        Order: fades (never on ``keep``, the follow groups; a fade never reaches the control point ``anchor``:
+        where the group lies closer, it shortens to 90% of that distance), then holds (near the point the
+        weight becomes factor × ``carry``, whatever the fades made of it), then only / exclude / attenuate,
+        which always win, so an excluded group stays still even beside a held point.
         """
-        f = np.ones(len(idx))
-        for fp_id, (factor, dist) in rules.hold.items():
-            if fp_id in self.rig.feature_points or fp_id in self.rig.virtual_points:
-                near = np.linalg.norm(self.points0[idx] - self.rig.fp_position(fp_id, self.points0), axis=1)
-                f *= 1.0 - (1.0 - factor) * parallel_falloff(near, dist)
+        w = np.array(w, dtype=np.float64)
         for g, dist in rules.fade.items():
             gm = self.mask(g)
             if gm.any() and len(idx):
@@ -144,17 +142,23 @@ class Deformer:
                 fade = 1.0 - parallel_falloff(np.minimum(d, dist), dist)
                 if keep is not None:
                     fade[keep] = 1.0
-                f *= fade
+                w *= fade
+        for fp_id, (factor, dist) in rules.hold.items():
+            if fp_id in self.rig.feature_points or fp_id in self.rig.virtual_points:
+                near = np.linalg.norm(self.points0[idx] - self.rig.fp_position(fp_id, self.points0), axis=1)
+                h = parallel_falloff(near, dist)
+                target = factor * (np.ones(len(idx)) if carry is None else carry)
+                w = w * (1.0 - h) + target * h
         if rules.only:
-            keep = np.zeros(len(idx), dtype=bool)
+            inside = np.zeros(len(idx), dtype=bool)
             for g in rules.only:
-                keep |= self.mask(g)[idx]
-            f[~keep] = 0.0
+                inside |= self.mask(g)[idx]
+            w[~inside] = 0.0
         for g in rules.exclude:
-            f[self.mask(g)[idx]] = 0.0
+            w[self.mask(g)[idx]] = 0.0
         for g, a in rules.attenuate.items():
-            f[self.mask(g)[idx]] *= a
-        return f
+            w[self.mask(g)[idx]] *= a
+        return w
 
     # ------------------------------------------------------------------------------------------ muscles
     def _build_families(self) -> None:
@@ -207,11 +211,13 @@ class Deformer:
             dist = np.linalg.norm(p - self.rig.fp_position(m.point, p), axis=1)
         idx = np.nonzero(dist < m.radius)[0]
         follow_idx = None
+        carry_idx = None
         w = parallel_falloff(dist[idx], m.radius)
         if m.rules.follow and follow.any():
             follow_idx = follow[idx]
+            carry_idx = carry[idx]
             w = w * scale[idx]
-        w = w * self._rule_factor(m.rules, idx, follow_idx, self.rig.fp_position(m.point, p))
+        w = self._apply_rules(w, m.rules, idx, follow_idx, self.rig.fp_position(m.point, p), carry_idx)
         if m.family in self._family_axis:
             mean, axis, knots = self._family_axis[m.family]
             names = list(knots)
@@ -247,7 +253,7 @@ class Deformer:
                 side = side | self.mask(m.half_group)
         reach = ((dn <= m.outer_ratio) | blend | inner_grp) & side & (wdepth > 0)
         idx = np.nonzero(reach)[0]
-        base = wdepth[idx] * self._rule_factor(m.rules, idx)
+        base = self._apply_rules(wdepth[idx], m.rules, idx)
         if m.param == "angle":  # along the ellipse by angle (an eyelid), 0 at the +x end, π at the −x end
             par = np.arctan2(np.abs(y) / m.b, x / m.a)
         else:  # along it by x (a lip, whose inner contour has no usable angle when the mouth is closed)
@@ -269,8 +275,14 @@ class Deformer:
                 d_in = _point_polyline_distance(q, line_in)
                 d_out = _point_polyline_distance(q, line_out)
                 lam[b_idx] = d_in / np.maximum(d_in + d_out, 1e-12)
-        radial = np.where(blend[idx] | inner_grp[idx], 1.0, orbicular_falloff(np.minimum(dn[idx], m.outer_ratio),
-                                                                                 m.outer_ratio))  # fmt: skip
+        paper = orbicular_falloff(np.minimum(dn[idx], m.outer_ratio), m.outer_ratio)
+        if m.inner:
+            # two contours: inside the outer ellipse the inner/outer split λ takes the place of the paper's
+            # sin(dn·π/2); outside it, lip and skin alike follow the paper's cos profile, so a lip vertex that
+            # lies beyond the outer contour moves as the skin beside it does
+            radial = np.where(dn[idx] <= 1.0, 1.0, paper)
+        else:
+            radial = np.where(inner_grp[idx], 1.0, paper)
         out: list[_Contribution] = []
         for controls, share in ((m.controls, lam * radial), (m.inner, 1.0 - lam)):
             if not controls or not any(c.faps for c in controls):

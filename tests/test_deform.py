@@ -157,6 +157,14 @@ def test_open_jaw_moves_lower_lip_and_chin_not_upper_lip_or_nose(setup):
     assert np.median(face.points[low, 1] - pts[low, 1]) > 0.5 * drop
 
 
+def test_open_jaw_drops_the_mouth_corners_by_about_half(setup):
+    face, rig, d = setup
+    pts = d.deform(vec(open_jaw=800))
+    drop = {fp: face.points[rig.feature_points[fp], 1] - pts[rig.feature_points[fp], 1] for fp in ("2.3", "8.3", "8.4")}
+    for corner in ("8.3", "8.4"):
+        assert 0.3 * drop["2.3"] < drop[corner] < 0.7 * drop["2.3"], drop
+
+
 def test_eyelid_faps_leave_the_brows_alone(setup):
     face, rig, d = setup
     for name, brow in (("close_t_l_eyelid", "brow_l"), ("close_t_r_eyelid", "brow_r"), ("close_b_l_eyelid", "brow_l")):

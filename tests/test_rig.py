@@ -79,6 +79,11 @@ def _bad(rig, mutate):
         (lambda d: d["muscles"][3].__setitem__("type", "spiral"), r"muscles\[3\]\.type: must be 'parallel' or"),
         (lambda d: d["muscles"][1].__setitem__("name", d["muscles"][0]["name"]), r"muscles\[1\]\.name: 'jaw' is used"),
         (lambda d: d["muscles"][2]["frame"].__setitem__(0, [2, 0, 0]), r"muscles\[2\]\.frame: must be orthonormal"),
+        (lambda d: d["muscles"][0]["rules"]["fade"].__setitem__("nose", 0), r"rules\.fade\.nose: must be > 0"),
+        (lambda d: d["muscles"][0]["rules"]["hold"].__setitem__("8.3", [1.5, 3]), r"hold\.8\.3\[0\]: must be in 0"),
+        (lambda d: d["muscles"][0]["rules"]["hold"].__setitem__("8.3", 0.5), r"hold\.8\.3: must be \[factor, distance"),
+        (lambda d: d["muscles"][0]["rules"].__setitem__("sometimes", []), r"unknown rule\(s\) sometimes"),
+        (lambda d: d["muscles"][2].__setitem__("param", "t"), r"muscles\[2\]\.param: must be 'x' or 'angle'"),
     ],
 )
 def test_validation_names_the_field(rig, mutate, message):
@@ -108,6 +113,7 @@ def test_template_carries_tuned_sizes_in_proportion_to_the_fapu(face, rig):
     tuned = rig_from_dict(json.loads(json.dumps(rig.to_dict())))
     tuned.muscle("chin").radius *= 1.3
     tuned.muscle("mouth_upper").outer_ratio = 3.1
+    tuned.muscle("jaw").rules.fade["nose"] = 9.0
     bigger = synthetic_face()
     bigger.points = bigger.points * 1.2
     bigger.pivots = {k: v * 1.2 for k, v in bigger.pivots.items()}
@@ -115,6 +121,9 @@ def test_template_carries_tuned_sizes_in_proportion_to_the_fapu(face, rig):
     out = build_rig(bigger, template=tuned)
     assert out.muscle("chin").radius == pytest.approx(tuned.muscle("chin").radius * 1.2)
     assert out.muscle("mouth_upper").outer_ratio == pytest.approx(3.1)
+    assert out.muscle("jaw").rules.fade["nose"] == pytest.approx(9.0 * 1.2)
+    assert out.muscle("jaw").rules.hold["8.3"][1] == pytest.approx(rig.muscle("jaw").rules.hold["8.3"][1] * 1.2)
+    assert out.muscle("jaw").hinge == pytest.approx(bigger.pivots["jaw"])
     assert out.muscle("mouth_upper").a == pytest.approx(rig.muscle("mouth_upper").a * 1.2)
     assert [c.faps for c in out.muscle("mouth_lower").controls] == [c.faps for c in rig.muscle("mouth_lower").controls]
 
