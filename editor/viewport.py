@@ -18,7 +18,7 @@ from PySide6.QtCore import QObject, QTimer, Signal
 from pyvistaqt import QtInteractor
 from vtkmodules.vtkCommonCore import vtkLookupTable
 from vtkmodules.vtkFiltersCore import vtkPolyDataNormals
-from vtkmodules.vtkRenderingCore import vtkActor, vtkLight, vtkPointPicker, vtkPolyDataMapper
+from vtkmodules.vtkRenderingCore import vtkActor, vtkCellPicker, vtkLight, vtkPolyDataMapper
 
 SKIN_BACKGROUND = (0.16, 0.17, 0.2)
 
@@ -50,14 +50,26 @@ class Viewport:
         self.heat_map = False
         self._focus: np.ndarray | None = None
         self.render_count = 0
-        self._picker = vtkPointPicker()
-        self._picker.SetTolerance(0.004)
+        # a cell picker finds the front-most surface under the pointer (a point picker takes the point
+        # nearest the ray, which may lie behind the face: inside the mouth, at the back of the head)
+        self._picker = vtkCellPicker()
+        self._picker.SetTolerance(0.0005)
         self._press_pos: tuple[int, int] | None = None
         self._hover_pos: tuple[int, int] | None = None
         self._hover_timer = QTimer()
         self._hover_timer.setSingleShot(True)
         self._hover_timer.setInterval(60)
         self._hover_timer.timeout.connect(self._pick_hover)
+        #: an object with begin(x, y) -> bool, move(x, y), end(): Shift + left drag goes to it instead of the
+        #: camera when begin accepts (the window uses it to drag a muscle's R in the view)
+        self.drag_handler = None
+        self._handler_drag = False
+        style = self.plotter.iren.interactor.GetInteractorStyle()
+        # an observer on the style replaces its default handler; these call the default unless a drag is ours
+        style.AddObserver("LeftButtonPressEvent", self._style_press)
+        style.AddObserver("MouseMoveEvent", self._style_move)
+        style.AddObserver("LeftButtonReleaseEvent", self._style_release)
+        self._style = style
         iren = self.plotter.iren
         iren.add_observer("LeftButtonPressEvent", self._on_press)
         iren.add_observer("LeftButtonReleaseEvent", self._on_release)
@@ -190,6 +202,38 @@ class Viewport:
             return -1
         return int(self._picker.GetPointId())
 
+    def display_to_world(self, x: float, y: float, like: np.ndarray) -> np.ndarray:
+        """The world point under display (x, y) at the depth of the world point `like` (a plane facing the camera)."""
+        ren = self.plotter.renderer
+        ren.SetWorldPoint(*like, 1.0)
+        ren.WorldToDisplay()
+        z = ren.GetDisplayPoint()[2]
+        ren.SetDisplayPoint(x, y, z)
+        ren.DisplayToWorld()
+        w = ren.GetWorldPoint()
+        return np.array(w[:3]) / w[3]
+
+    def _style_press(self, _obj, _event) -> None:
+        iren = self.plotter.iren.interactor
+        if iren.GetShiftKey() and self.drag_handler is not None and self.drag_handler.begin(*self._event_position()):
+            self._handler_drag = True
+            return
+        self._style.OnLeftButtonDown()
+
+    def _style_move(self, _obj, _event) -> None:
+        if self._handler_drag:
+            self.drag_handler.move(*self._event_position())
+            return
+        self._style.OnMouseMove()
+
+    def _style_release(self, _obj, _event) -> None:
+        if self._handler_drag:
+            self._handler_drag = False
+            self.drag_handler.end()
+            self._press_pos = None
+            return
+        self._style.OnLeftButtonUp()
+
     def _event_position(self) -> tuple[int, int]:
         return tuple(self.plotter.iren.interactor.GetEventPosition())
 
@@ -198,6 +242,8 @@ class Viewport:
 
     def _on_release(self, _obj, _event) -> None:
         pos = self._event_position()
+        if self._press_pos is None:
+            return
         if self._press_pos is not None and max(abs(pos[0] - self._press_pos[0]), abs(pos[1] - self._press_pos[1])) < 4:
             vid = self.pick_vertex(*pos)
             if vid >= 0:

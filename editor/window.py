@@ -58,6 +58,37 @@ def fap_label(key: str) -> str:
     return f"{kind} {name}"
 
 
+class RadiusDrag:
+    """Shift + drag in the view sets the selected parallel muscle's R to the pointer's distance from its
+    control point (measured on the plane through the point facing the camera); one drag is one undo step."""
+
+    def __init__(self, window: "MainWindow") -> None:
+        self.window = window
+        self.key: str | None = None
+        self.centre: np.ndarray | None = None
+
+    def begin(self, x: int, y: int) -> bool:
+        w = self.window
+        name = w.selected_muscle
+        if not name or not w.overlays.visible["regions"] or w.rig.muscle(name).kind != "parallel":
+            return False
+        m = w.rig.muscle(name)
+        self.centre = w.rig.fp_position(m.point, w.face.points)
+        self.key = f"muscle:{name}:radius"
+        w.drags.start(self.key)
+        return True
+
+    def move(self, x: int, y: int) -> None:
+        p = self.window.viewport.display_to_world(x, y, self.centre)
+        r = round(float(np.linalg.norm(p - self.centre)), 3)
+        if r > 0.5:
+            self.window.edit_muscle(self.key, r)
+
+    def end(self) -> None:
+        self.window.drags.stop(self.key)
+        self.key = None
+
+
 class MainWindow(QMainWindow):
     """The editor window. `prompt_unsaved` can be turned off by scripts and tests."""
 
@@ -116,6 +147,7 @@ class MainWindow(QMainWindow):
         self.fap_panel.mirror_toggled.connect(self._set_mirror)
         self.pose.changed.connect(self.refresh)
         self.undo_stack.cleanChanged.connect(self._update_title)
+        self.viewport.drag_handler = RadiusDrag(self)
         self.viewport.picks.clicked.connect(self._on_vertex_clicked)
         self.viewport.picks.hovered.connect(self._on_vertex_hovered)
 

@@ -155,9 +155,11 @@ def test_settings_keep_geometry(window, qtbot, tmp_path):
     from editor.scene import Scene
     from editor.window import MainWindow
 
-    window.resize(1000, 760)
+    hint = window.minimumSizeHint()
+    target = (max(1000, hint.width()) + 37, max(700, hint.height()) + 23)
+    window.resize(*target)
     size = (window.width(), window.height())
-    assert size[0] == 1000
+    assert size == target
     window.close()
     w2 = MainWindow(Scene(_sphere_face()), settings=QSettings(str(tmp_path / "s.ini"), QSettings.Format.IniFormat))
     qtbot.addWidget(w2)

@@ -174,18 +174,12 @@ def test_heat_map_shows_the_selected_muscles_weights(window):
 
 
 def test_clicking_a_feature_point_in_the_view_selects_it(window, qtbot):
-    ren = window.viewport.plotter.renderer
-    p = window.face.points[fp_vertex(window, "2.1")]
-    ren.SetWorldPoint(*p, 1.0)
-    ren.WorldToDisplay()
-    x, y, _ = ren.GetDisplayPoint()
-    h = window.viewport.plotter.height()
-    ratio = window.viewport.plotter.devicePixelRatioF()
-    pos = QPoint(int(round(x / ratio)), int(round(h - y / ratio)))
+    # 2.10 (chin boss) faces the camera; 2.1 (the chin's lowest point) lies on the silhouette from the front
+    pos = _display(window, window.face.points[fp_vertex(window, "2.10")])
     qtbot.mousePress(window.viewport.plotter, Qt.MouseButton.LeftButton, pos=pos)
     qtbot.mouseRelease(window.viewport.plotter, Qt.MouseButton.LeftButton, pos=pos)
-    assert window.selected_fp == "2.1"
-    assert window.fap_panel.visible_faps() == [3, 14, 15]
+    assert window.selected_fp == "2.10"
+    assert window.fap_panel.visible_faps() == [18]
 
 
 def test_status_bar_shows_fapu(window):
@@ -370,3 +364,41 @@ def test_closing_releases_the_window(qtbot, tmp_path, default_scene, monkeypatch
     gc.collect()
     assert ref() is None
 
+
+
+def _display(window, p):
+    ren = window.viewport.plotter.renderer
+    ren.SetWorldPoint(*p, 1.0)
+    ren.WorldToDisplay()
+    x, y, _ = ren.GetDisplayPoint()
+    h = window.viewport.plotter.height()
+    return QPoint(int(round(x)), int(round(h - y)))
+
+
+def test_shift_drag_in_the_view_sets_r_and_plain_drag_turns_the_camera(window, qtbot):
+    plotter = window.viewport.plotter
+    name = "brow_l_inner"
+    m = window.rig.muscle(name)
+    r0 = m.radius
+    window.set_overlay("regions", True)
+    window.select_muscle(name)
+    centre = window.face.points[fp_vertex(window, m.point)]
+    start = _display(window, centre)
+    end = QPoint(start.x() + 40, start.y())
+    # the distance 40 px away, on the plane through the control point facing the camera
+    expected = np.linalg.norm(window.viewport.display_to_world(start.x() + 40, plotter.height() - start.y(), centre)
+                              - centre)
+    cam = plotter.camera.position
+    qtbot.mousePress(plotter, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.ShiftModifier, start)
+    qtbot.mouseMove(plotter, QPoint(start.x() + 20, start.y()))
+    qtbot.mouseMove(plotter, end)
+    qtbot.mouseRelease(plotter, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.ShiftModifier, end)
+    assert m.radius == pytest.approx(expected, rel=0.05) and m.radius != pytest.approx(r0)
+    assert window.undo_stack.count() == 1 and plotter.camera.position == cam
+    b = np.array(window.overlays.spheres[name].bounds).reshape(3, 2)
+    assert (b[:, 1] - b[:, 0]).max() / 2 == pytest.approx(m.radius, rel=1e-3)
+    qtbot.mousePress(plotter, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier, start)
+    qtbot.mouseMove(plotter, QPoint(start.x() + 30, start.y() + 10))
+    qtbot.mouseMove(plotter, end)
+    qtbot.mouseRelease(plotter, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier, end)
+    assert plotter.camera.position != cam and window.undo_stack.count() == 1
