@@ -17,6 +17,7 @@ reader merges coincident corners), so give coordinates for STL.
 from __future__ import annotations
 
 import os
+import re
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -133,39 +134,78 @@ def read_mesh(path: "str | os.PathLike[str]") -> RawMesh:
 def _read_obj(path: str) -> RawMesh:
     """OBJ read by us: VTK's reader splits a vertex wherever its texture coordinates or normals differ from
     face to face, which would renumber the vertices a feature-point file names. Here vertex i is the file's
-    i-th ``v`` line; polygons are fanned into triangles; ``v x y z r g b`` colours (0..1) are kept."""
+    i-th ``v`` line; polygons are fanned into triangles; ``v x y z r g b`` colours (0..1) are kept.
+
+    A vectorised pass reads well-formed files (every ``v`` line alike, positive indices); anything else goes
+    line by line, which also names the line of an error.
+    """
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        text = fh.read()
+    fast = _read_obj_fast(path, text)
+    return fast if fast is not None else _read_obj_lines(path, text)
+
+
+def _read_obj_fast(path: str, text: str) -> RawMesh | None:
+    lines = text.splitlines()
+    v = [ln[2:] for ln in lines if ln.startswith("v ")]
+    f = [ln[2:] for ln in lines if ln.startswith("f ")]
+    if not v or not f:
+        return None
+    width = len(v[0].split())
+    if width not in (3, 6) or len(f[0].split()) != 3:
+        return None
+    try:
+        vals = np.array(" ".join(v).split(), dtype=np.float64)
+        with warnings.catch_warnings():  # a malformed token ends the parse early: caught by the size check
+            warnings.simplefilter("ignore", DeprecationWarning)
+            idx = np.fromstring(re.sub(r"/\S*", "", " ".join(f)), dtype=np.int64, sep=" ") - 1
+    except ValueError:
+        return None
+    if vals.size != width * len(v) or idx.size != 3 * len(f):
+        return None  # lines of different lengths (or polygons): the careful reader sorts them out
+    vals = vals.reshape(-1, width)
+    idx = idx.reshape(-1, 3)
+    if idx.min() < 0 or idx.max() >= len(vals) or not np.isfinite(vals).all():
+        return None
+    colors = None
+    if width == 6:
+        c = vals[:, 3:]
+        colors = np.clip(np.rint(c * 255 if c.max() <= 1 else c), 0, 255).astype(np.uint8)
+    return RawMesh(path, np.ascontiguousarray(vals[:, :3]), idx, colors)
+
+
+def _read_obj_lines(path: str, text: str) -> RawMesh:
     pts: list[list[float]] = []
     cols: list[list[float]] = []
     tris: list[tuple[int, int, int]] = []
-    with open(path, encoding="utf-8", errors="replace") as fh:
-        for n, line in enumerate(fh, start=1):
-            tok = line.split()
-            if not tok:
-                continue
-            if tok[0] == "v":
+    for n, line in enumerate(text.splitlines(), start=1):
+        tok = line.split()
+        if not tok:
+            continue
+        if tok[0] == "v":
+            try:
+                vals = [float(t) for t in tok[1:7]]
+            except ValueError:
+                raise MeshImportError(f"{path}:{n}: expected 'v x y z', got {line.strip()!r}") from None
+            if len(vals) < 3:
+                raise MeshImportError(f"{path}:{n}: expected 'v x y z', got {line.strip()!r}")
+            pts.append(vals[:3])
+            if len(vals) == 6:
+                cols.append(vals[3:])
+        elif tok[0] == "f":
+            idx = []
+            for t in tok[1:]:
                 try:
-                    vals = [float(t) for t in tok[1:7]]
+                    i = int(t.split("/")[0])
                 except ValueError:
-                    raise MeshImportError(f"{path}:{n}: expected 'v x y z', got {line.strip()!r}") from None
-                if len(vals) < 3:
-                    raise MeshImportError(f"{path}:{n}: expected 'v x y z', got {line.strip()!r}")
-                pts.append(vals[:3])
-                if len(vals) == 6:
-                    cols.append(vals[3:])
-            elif tok[0] == "f":
-                idx = []
-                for t in tok[1:]:
-                    try:
-                        i = int(t.split("/")[0])
-                    except ValueError:
-                        raise MeshImportError(f"{path}:{n}: bad face corner {t!r}") from None
-                    i = i - 1 if i > 0 else len(pts) + i  # 1-based, or relative when negative
-                    if not 0 <= i < len(pts):
-                        raise MeshImportError(f"{path}:{n}: face corner {t!r} names no vertex defined so far")
-                    idx.append(i)
-                if len(idx) < 3:
-                    raise MeshImportError(f"{path}:{n}: a face needs 3 corners, got {len(idx)}")
-                tris.extend((idx[0], idx[k], idx[k + 1]) for k in range(1, len(idx) - 1))
+                    raise MeshImportError(f"{path}:{n}: bad face corner {t!r}") from None
+                i = i - 1 if i > 0 else len(pts) + i  # 1-based, or relative when negative
+                if not 0 <= i < len(pts):
+                    raise MeshImportError(f"{path}:{n}: face corner {t!r} names no vertex defined so far")
+                idx.append(i)
+            if len(idx) < 3:
+                raise MeshImportError(f"{path}:{n}: a face needs 3 corners, got {len(idx)}")
+            tris.extend((idx[0], idx[k], idx[k + 1]) for k in range(1, len(idx) - 1))
     if not pts or not tris:
         raise MeshImportError(f"{path}: the mesh has no triangles")
     points = np.array(pts, dtype=np.float64)
