@@ -242,6 +242,8 @@ class TimelineWidget(QWidget):
         self.curves_playhead = pg.InfiniteLine(0, movable=False, pen=pg.mkPen("r", width=1))
         self.curves_plot.addItem(self.curves_playhead)
         self.curve_items: dict[int, tuple[pg.PlotDataItem, _CurvePoints]] = {}
+        for plot in (self.keys_plot, self.curves_plot):
+            plot.scene().sigMouseClicked.connect(lambda ev, plot=plot: self._on_plot_click(plot, ev))
 
         plots = QWidget()
         pl = QVBoxLayout(plots)
@@ -366,6 +368,15 @@ class TimelineWidget(QWidget):
     def set_interp(self, interp: str) -> None:
         if self.doc.selected_keys:
             self._push(lambda: SetInterp(self.doc, self.doc.selected_keys, interp))
+
+    def _on_plot_click(self, plot: pg.PlotWidget, ev) -> None:
+        """A click on the plots' background (not on a key) moves the playhead there."""
+        if ev.isAccepted() or ev.button() != Qt.MouseButton.LeftButton:
+            return
+        vb = plot.getPlotItem().getViewBox()
+        if not vb.sceneBoundingRect().contains(ev.scenePos()):
+            return
+        self.doc.set_playhead(int(round(vb.mapSceneToView(ev.scenePos()).x())))
 
     def set_length(self, length: int) -> None:
         if length != self.doc.length and not self._push(lambda: SetLength(self.doc, length)):

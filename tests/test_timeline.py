@@ -244,3 +244,14 @@ def test_key_strip_and_curves_line_up_frame_by_frame(tl, qtbot):
         assert abs(screen_x(w.keys_plot, f) - screen_x(w.curves_plot, f)) <= 1
     vb = w.curves_plot.getPlotItem().getViewBox()
     assert vb.viewRange()[0][0] <= 0  # frame 0 is in view, not under the axis
+
+
+def test_clicking_the_plot_background_moves_the_playhead(tl, qtbot):
+    w, doc, *_ = tl
+    w.curves_plot.setXRange(0, 24, padding=0)
+    qtbot.wait(20)
+    vb = w.curves_plot.getPlotItem().getViewBox()
+    y = sum(vb.viewRange()[1]) / 2
+    pos = w.curves_plot.mapFromScene(vb.mapViewToScene(QPointF(17, y)))
+    qtbot.mouseClick(w.curves_plot.viewport(), Qt.MouseButton.LeftButton, pos=pos)
+    assert doc.playhead == 17 and w.frame_spin.value() == 17
