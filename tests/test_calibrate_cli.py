@@ -56,7 +56,7 @@ def test_features_then_calibrate_writes_a_rig_that_loads_with_its_face(face, tmp
     again = tmp_path / "again.json"
     assert fba("face", "calibrate", str(fp), str(again), "--face", str(out)) == 0
     f2, _ = load_face_and_rig(again)
-    np.testing.assert_allclose(f2.points, big_face.points, atol=1e-6)  # its own points: nothing changes
+    np.testing.assert_allclose(f2.points, big_face.points, rtol=0, atol=1e-9)  # its own points: nothing changes
 
 
 def test_import_writes_a_rig_and_reports_snapping(face, tmp_path, capsys):
