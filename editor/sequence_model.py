@@ -8,12 +8,13 @@ the same document is what autosave and the project file store (under ``project.e
 from __future__ import annotations
 
 from collections.abc import Iterable
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
 from psygnal import Signal
 
-from codec.sequence import FapSequence
+from codec.sequence import FapSequence, frame_rate
 from muscles.keyframes import KeyframeError, KeyTrack
 
 SCHEMA = "fba-studio.sequence"
@@ -312,4 +313,25 @@ class SetLength(Command):
 
     def undo(self) -> None:
         self.doc.track.length = self._old
+        self.doc.touch()
+
+
+class SetFps(Command):
+    """The animation's frame rate (what playback runs at and what a saved stream carries)."""
+
+    def __init__(self, doc, fps: "float | str") -> None:
+        super().__init__(doc)
+        try:
+            self.fps = frame_rate(Fraction(str(fps)).limit_denominator(1001))
+        except (ValueError, ZeroDivisionError):
+            raise KeyframeError(f"frame rate must be a positive number, got {fps!r}") from None
+        self._old = doc.track.fps
+        self.text = f"frame rate {float(self.fps):g} fps"
+
+    def redo(self) -> None:
+        self.doc.track.fps = self.fps
+        self.doc.touch()
+
+    def undo(self) -> None:
+        self.doc.track.fps = self._old
         self.doc.touch()

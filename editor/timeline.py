@@ -24,6 +24,7 @@ from PySide6.QtWidgets import (
     QCheckBox,
     QComboBox,
     QDockWidget,
+    QDoubleSpinBox,
     QHBoxLayout,
     QLabel,
     QListWidget,
@@ -42,6 +43,7 @@ from editor.sequence_model import (
     MoveKeys,
     RecordKey,
     SequenceDocument,
+    SetFps,
     SetInterp,
     SetKeyValue,
     SetLength,
@@ -180,6 +182,13 @@ class TimelineWidget(QWidget):
         self.length_spin.setSuffix(" frames")
         self.length_spin.setToolTip("length of the animation")
         self.length_spin.valueChanged.connect(self.set_length)
+        self.fps_spin = QDoubleSpinBox()
+        self.fps_spin.setRange(0.5, 240.0)
+        self.fps_spin.setDecimals(3)
+        self.fps_spin.setKeyboardTracking(False)
+        self.fps_spin.setSuffix(" fps")
+        self.fps_spin.setToolTip("frame rate of the animation (playback and saved streams)")
+        self.fps_spin.valueChanged.connect(self.set_fps)
         self.status_label = QLabel()
         self.record_button = QPushButton("Record key")
         self.record_button.clicked.connect(self.record_key)
@@ -196,7 +205,7 @@ class TimelineWidget(QWidget):
 
         bar = QHBoxLayout()
         for w in (self.play_button, self.loop_box, QLabel("frame"), self.frame_spin, self.count_label,
-                  QLabel("length"), self.length_spin):
+                  QLabel("length"), self.length_spin, self.fps_spin):
             bar.addWidget(w)
         bar.addSpacing(12)
         for w in (self.record_button, self.delete_button, self.left_button, self.right_button, self.interp_combo):
@@ -268,6 +277,9 @@ class TimelineWidget(QWidget):
         self.length_spin.blockSignals(True)
         self.length_spin.setValue(doc.length)
         self.length_spin.blockSignals(False)
+        self.fps_spin.blockSignals(True)
+        self.fps_spin.setValue(doc.fps)
+        self.fps_spin.blockSignals(False)
         self.count_label.setText(f"/ {doc.length - 1}  ({doc.length} frames at {doc.fps:g} fps, {len(doc.track)} keys)")
         self._draw_keys()
         self._draw_curves()
@@ -383,6 +395,10 @@ class TimelineWidget(QWidget):
             self.length_spin.blockSignals(True)
             self.length_spin.setValue(self.doc.length)
             self.length_spin.blockSignals(False)
+
+    def set_fps(self, fps: float) -> None:
+        if abs(fps - self.doc.fps) > 5e-4:
+            self._push(lambda: SetFps(self.doc, round(fps, 3)))
 
     def click_key(self, frame: int, add: bool) -> None:
         self.doc.select_keys([frame], add=add)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import numpy as np
 import pytest
 from PySide6.QtCore import QEvent, QPoint, QPointF, Qt
@@ -255,3 +257,18 @@ def test_clicking_the_plot_background_moves_the_playhead(tl, qtbot):
     pos = w.curves_plot.mapFromScene(vb.mapViewToScene(QPointF(17, y)))
     qtbot.mouseClick(w.curves_plot.viewport(), Qt.MouseButton.LeftButton, pos=pos)
     assert doc.playhead == 17 and w.frame_spin.value() == 17
+
+
+def test_frame_rate_is_an_undoable_edit_and_playback_follows_it(tl, qtbot):
+    w, doc, stack, rig, clock = tl
+    qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    w.fps_spin.setValue(29.97)
+    assert doc.track.fps == Fraction(2997, 100)
+    w.fps_spin.setValue(10)
+    qtbot.mouseClick(w.play_button, Qt.MouseButton.LeftButton)
+    clock.t += 0.55
+    w.timer.timeout.emit()
+    assert doc.playhead == 5  # 0.55 s at 10 fps
+    w.set_playing(False)
+    stack.undo()
+    assert abs(doc.fps - 29.97) < 1e-9 and abs(w.fps_spin.value() - 29.97) < 1e-9
