@@ -441,8 +441,27 @@ class Deformer:
         """The linear part only: (N,3) displacements of M @ faps."""
         return (self.matrix @ faps).reshape(self.n, 3)
 
-    def deform(self, faps: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-        """Vertex positions (N,3) float64 for a length-68 FAP vector in FAPU (indices 0, 1 are ignored)."""
+    def head_matrix(self, faps: np.ndarray) -> np.ndarray:
+        """The head rotation of FAPs 48–50 as a 4×4 transform about 7.1 (identity without a head pivot).
+
+        With ``deform(faps, head=False)`` a viewport can apply it as the actor's matrix instead of turning every
+        vertex (the neck then turns with the head, without its fade).
+        """
+        m = np.eye(4)
+        if self._head is None:
+            return m
+        f = np.asarray(faps, dtype=np.float64)
+        R = head_rotation(*(f[n - 1] * self.unit[n - 1] for n in HEAD_FAPS))
+        c = self._head["pivot"]
+        m[:3, :3] = R
+        m[:3, 3] = c - R @ c
+        return m
+
+    def deform(self, faps: np.ndarray, out: np.ndarray | None = None, head: bool = True) -> np.ndarray:
+        """Vertex positions (N,3) float64 for a length-68 FAP vector in FAPU (indices 0, 1 are ignored).
+
+        ``head=False`` leaves out the head rotation (see `head_matrix`).
+        """
         f = np.asarray(faps, dtype=np.float64)
         if f.shape != (N_FAPS,):
             raise ValueError(f"a FAP vector has {N_FAPS} values, got shape {f.shape}")
@@ -465,7 +484,7 @@ class Deformer:
                 pivot = e["pivot"] + np.array([0.0, 0.0, f[EYE_THRUST_FAPS[key] - 1] * au[EYE_THRUST_FAPS[key] - 1]])
                 ids = e["ids"]
                 pts[ids] = pivot + np.einsum("nj,ij->ni", pts[ids] - pivot, eye_rotation(yaw, pitch))
-        if self._head is not None:
+        if self._head is not None and head:
             pitch, yaw, roll = (f[n - 1] * au[n - 1] for n in HEAD_FAPS)
             if pitch or yaw or roll:
                 h = self._head

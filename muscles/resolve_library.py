@@ -66,7 +66,7 @@ VISEMES: dict[int, dict[str, float]] = {
     11: _mouth(jaw=380, upper=-70, lower=-20, wide=110, corners_up=40),  # E: open, spread
     12: _mouth(jaw=220, upper=-60, lower=-30, wide=150, corners_up=50),  # ih: spread, less open
     13: _mouth(jaw=650, upper=-60, lower=-20, wide=-110, push=160),  # oh: open and rounded
-    14: _mouth(jaw=230, upper=-40, lower=-20, wide=-160, push=300),  # ou: small round protruded opening
+    14: _mouth(jaw=230, upper=-40, lower=-20, wide=-120, push=360),  # ou: small round protruded opening
 }
 
 EXPRESSIONS: dict[int, dict[str, float]] = {

@@ -124,6 +124,18 @@ def test_head_rotation_is_rigid_above_the_neck_and_fades_down_it(setup):
     assert disp.min() < 0.05 * disp.max()  # the bottom of the neck stays put
 
 
+def test_head_matrix_matches_the_rigid_part_of_the_head_rotation(setup):
+    face, rig, d = setup
+    v = vec(head_pitch=9000, head_yaw=-12000, head_roll=7000, open_jaw=300)
+    full = d.deform(v)
+    local = d.deform(v, head=False)
+    m = d.head_matrix(v)
+    above = np.nonzero(d.weights("head_yaw") == 1.0)[0]
+    moved_by_matrix = local[above] @ m[:3, :3].T + m[:3, 3]
+    assert np.allclose(moved_by_matrix, full[above], atol=1e-9)
+    assert np.allclose(d.head_matrix(np.zeros(68)), np.eye(4))
+
+
 def test_pupil_dilation_and_eyeball_thrust(setup):
     face, rig, d = setup
     pupil = face.groups["pupil_l"]
