@@ -8,6 +8,7 @@ Rules (this project's design; spec 5.9 is UNVERIFIED):
 * a mask change ends the segment and starts an I-segment (the mask is sent only in I-planes);
 * a gap in the frame numbers ends the segment; the next one says how many frames were skipped (the first
   segment skips the frames before the first frame number);
+* runs of SKIP_MIN_RUN or more frames that repeat the frame before them are left out the same way;
 * an I-segment starts when ``intra_period`` frames or more have passed since the last I-segment began;
 * a segment cut short by any of these (or by the end) is coded with a transform of its own length.
 """
@@ -85,44 +86,99 @@ def drop_tails(levels: np.ndarray, coeffs: np.ndarray, ac_step: np.ndarray) -> N
         row[nz[best_cut:]] = 0
 
 
-def boundaries(seq: FapSequence, intra_period: int) -> list[tuple[int, int, bool, int]]:
-    """(start, n, intra, skipped) of each segment."""
+#: Runs of at least this many frames that repeat the frame before them are not coded: the segment ends, the
+#: next one skips them (skip_frames), and a decoder holds the last frame, as it does for any skipped frame. A
+#: held pose then costs nothing and decodes at no cost. Shorter runs stay inside segments, where they are cheap
+#: and where cutting the segment would cost more than it saves.
+SKIP_MIN_RUN = 8
+
+
+def repeats(seq: FapSequence) -> np.ndarray:
+    """Per frame: it equals the frame before it (mask, sent values, high-level fields, interpolation flags) and
+    follows it without a gap in the frame numbers."""
+    F = len(seq)
+    out = np.zeros(F, bool)
+    if F < 2:
+        return out
+    m = seq.mask
+    same = (m[1:] == m[:-1]).all(axis=1)
+    same &= (np.where(m[1:], seq.values[1:] - seq.values[:-1], 0) == 0).all(axis=1)
+    same &= ~m[1:, 0] | (seq.viseme[1:] == seq.viseme[:-1]).all(axis=1)
+    same &= ~m[1:, 1] | (seq.expression[1:] == seq.expression[:-1]).all(axis=1)
+    same &= (seq.interpolate[1:] == seq.interpolate[:-1]).all(axis=1)
+    same &= np.diff(seq.frame_numbers) == 1
+    out[1:] = same
+    return out
+
+
+def coded_frames(seq: FapSequence, skip_repeats: bool = True) -> np.ndarray:
+    """Per frame: whether it is coded (False inside runs of SKIP_MIN_RUN repeated frames; the last frame, which
+    tells the decoder where the sequence ends, is always coded)."""
+    F = len(seq)
+    coded = np.ones(F, bool)
+    if not skip_repeats:
+        return coded
+    rep = repeats(seq)
+    t = 1
+    while t < F - 1:
+        if rep[t]:
+            r = t
+            while r < F - 1 and rep[r]:
+                r += 1
+            if r - t >= SKIP_MIN_RUN:
+                coded[t:r] = False
+            t = r
+        t += 1
+    return coded
+
+
+def boundaries(seq: FapSequence, intra_period: int, skip_repeats: bool = True) -> list[tuple[int, int, bool, int]]:
+    """(start, n, intra, skipped) of each segment; ``skipped`` counts frame numbers between this segment and the
+    previous coded frame (gaps in the input and repeated frames left out)."""
     out: list[tuple[int, int, bool, int]] = []
     F = len(seq)
     nums = seq.frame_numbers
+    coded = coded_frames(seq, skip_repeats)
     start = 0
+    prev = -1  # index of the last coded frame
     last_i = None
     while start < F:
+        if not coded[start]:
+            start += 1
+            continue
         n = 1
         while (
             n < SEGMENT_LENGTH
             and start + n < F
+            and coded[start + n]
             and np.array_equal(seq.mask[start + n], seq.mask[start])
             and nums[start + n] == nums[start + n - 1] + 1
         ):
             n += 1
-        mask_changed = start == 0 or not np.array_equal(seq.mask[start], seq.mask[start - 1])
+        mask_changed = prev < 0 or not np.array_equal(seq.mask[start], seq.mask[prev])
         intra = mask_changed or last_i is None or start - last_i >= intra_period
         if intra:
             last_i = start
-        skipped = int(nums[0]) if start == 0 else int(nums[start] - nums[start - 1] - 1)
+        skipped = int(nums[0]) if prev < 0 else int(nums[start] - nums[prev] - 1)
         out.append((start, n, intra, skipped))
+        prev = start + n - 1
         start += n
     return out
 
 
-def plan(seq: FapSequence, quant: int, intra_period: int = 4 * SEGMENT_LENGTH, *, rdo: bool = True) -> list[Segment]:
+def plan(seq: FapSequence, quant: int, intra_period: int = 4 * SEGMENT_LENGTH, *, rdo: bool = True,
+         skip_repeats: bool = True) -> list[Segment]:
     """All segments of ``seq`` with their levels and reconstruction at ``quant`` (fap_quant 0..31).
 
     ``rdo``: drop tails (``drop_tails``; never at fap_quant 0). The table designer plans without it, so that the
-    tables do not depend on themselves."""
+    tables do not depend on themselves. ``skip_repeats``: leave runs of repeated frames out (``coded_frames``)."""
     if not 0 <= quant <= 31:
         raise ValueError(f"fap_quant {quant} outside 0..31")
     if intra_period < 1:
         raise ValueError(f"intra period {intra_period} must be at least 1 frame")
     segments: list[Segment] = []
     prev: dict[int, tuple[int, int]] = {}
-    for start, n, intra, skipped in boundaries(seq, intra_period):
+    for start, n, intra, skipped in boundaries(seq, intra_period, skip_repeats):
         faps = np.nonzero(seq.mask[start, 2:])[0] + 2
         x = seq.values[start : start + n, faps].T  # (K, n); constant mask: every value sent
         dc_step, ac_step = steps(quant, QP[faps])
@@ -145,8 +201,14 @@ def plan(seq: FapSequence, quant: int, intra_period: int = 4 * SEGMENT_LENGTH, *
 
 
 def reconstruction(seq: FapSequence, segments: list[Segment]) -> np.ndarray:
-    """(F, 68) decoded low-level values implied by ``segments`` (unmasked entries 0)."""
+    """(F, 68) decoded low-level values implied by ``segments`` (unmasked entries 0); frames left out as repeats
+    hold the frame before them, as a decoder shows them."""
     out = np.zeros((len(seq), 68), np.int64)
+    covered = np.zeros(len(seq), bool)
     for s in segments:
         out[s.start : s.start + s.n, s.faps] = s.recon.T
+        covered[s.start : s.start + s.n] = True
+    for t in np.nonzero(~covered)[0]:
+        if t:
+            out[t] = out[t - 1]
     return out

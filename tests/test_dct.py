@@ -17,7 +17,7 @@ from codec.bitio import (
     BitWriter,
 )
 from codec.bitstream_syntax import CoderState, read_mask_section, read_plane_header
-from codec.dct_segments import boundaries, plan
+from codec.dct_segments import boundaries, coded_frames, plan
 from codec.dct_synthetic import synthetic
 from codec.dct_transform import error_bounds, steps
 from codec.errors import BitstreamError, EncodeError
@@ -35,18 +35,27 @@ def decode_dct(data: bytes) -> FapSequence:
 
 
 def assert_within_bounds(seq: FapSequence, out: FapSequence, index: int) -> None:
-    """Every FAP of every segment within the documented max and RMS bounds of its segment length."""
-    assert np.array_equal(out.mask, seq.mask) and np.array_equal(out.frame_numbers, seq.frame_numbers)
+    """Every FAP of every segment within the documented max and RMS bounds of its segment length; frames left
+    out as repeats show the frame before them (so their error is that frame's)."""
+    held = np.searchsorted(out.frame_numbers, seq.frame_numbers, side="right") - 1
+    assert (held >= 0).all() and np.array_equal(out.mask[held], seq.mask)
+    assert set(out.frame_numbers.tolist()) <= set(seq.frame_numbers.tolist())
+    vals = out.values[held]
+    covered = np.zeros(len(seq), bool)
     for s in plan(seq, index):
+        covered[s.start : s.start + s.n] = True
         if not len(s.faps):
             continue
         dc_step, ac_step = steps(index, QP[s.faps])
-        err = (out.values[s.start : s.start + s.n, s.faps] - seq.values[s.start : s.start + s.n, s.faps]).T
+        err = (vals[s.start : s.start + s.n, s.faps] - seq.values[s.start : s.start + s.n, s.faps]).T
         for j in range(len(s.faps)):
             max_b, rms_b = error_bounds(s.n, float(dc_step[j]), float(ac_step[j]), tails_dropped=index > 0)
             e = err[j].astype(float)
             assert np.abs(e).max() <= max_b + 1e-9, (s.start, s.faps[j], index)
             assert np.sqrt((e**2).mean()) <= rms_b + 1e-9
+    for t in np.nonzero(~covered)[0]:  # left out: a repeat of the frame before, shown as that frame
+        assert t > 0 and np.array_equal(vals[t], vals[t - 1])
+        assert np.array_equal(seq.values[t][seq.mask[t]], seq.values[t - 1][seq.mask[t]])
 
 
 @pytest.mark.parametrize("quant", range(len(FAP_SCALE)))
@@ -85,7 +94,7 @@ def test_mask_changes_start_i_segments():
 
 
 def test_frame_gap_is_skipped_and_kept():
-    seq = synthetic("blinks", 40, seed=1)
+    seq = synthetic("smooth", 40, seed=1)  # no repeated frames: every frame is coded
     seq.frame_numbers = np.concatenate([np.arange(20), np.arange(27, 47)])
     out = decode_dct(dct.encode(seq, quant=1))
     assert np.array_equal(out.frame_numbers, seq.frame_numbers)
@@ -94,10 +103,10 @@ def test_frame_gap_is_skipped_and_kept():
 
 def test_dc_prediction_makes_p_segments_cheaper_than_i_segments():
     seq = synthetic("smooth", 8 * SEGMENT_LENGTH, seed=4)
-    seq.values[:, seq.mask[0]] = 700 + np.arange(len(seq))[:, None] // 40  # held poses: large DC, tiny changes
+    seq.values[:, seq.mask[0]] = 700 + np.arange(len(seq))[:, None] // 2  # large DC, small changes between segments
     all_intra = dct.encode(seq, quant=2, intra_period=1)
     mostly_p = dct.encode(seq, quant=2, intra_period=10_000)
-    assert len(mostly_p) < 0.5 * len(all_intra)
+    assert len(mostly_p) < 0.7 * len(all_intra)
     assert_within_bounds(seq, decode_dct(all_intra), dct.scale_index_for(2))
     assert_within_bounds(seq, decode_dct(mostly_p), dct.scale_index_for(2))
 
@@ -246,7 +255,7 @@ def test_resync_after_damage_recovers_at_the_next_i_segment():
     seq = synthetic("smooth", 128, seed=3)
     data = bytearray(dct.encode(seq, quant=2, intra_period=32, start_codes=True))
     codes = [i for i in range(len(data) - 3) if data[i : i + 4] == FBA_OBJECT_PLANE_START_CODE.to_bytes(4, "big")]
-    data[codes[1] + 12] ^= 0xFF  # inside the second I-segment
+    data[codes[1] + 4] = 0x80  # the second I-segment's header: is_intra 1, fba_paramset_mask 0 (corrupt)
     res = bitstream.decode_full(bytes(data), resync=True)
     out = res.sequence
     assert len(res.events) == 1 and res.events[0].resumed_at == codes[2] * 8
@@ -347,18 +356,20 @@ def test_a_sequence_may_start_after_frame_zero():
         dct.encode(seq)
 
 
-def _smooth_then_blinks(gap: int = 0) -> FapSequence:
-    a, b = synthetic("smooth", 192, 5), synthetic("blinks", 192, 5)
+def _smooth_then_noise(gap: int = 0) -> FapSequence:
+    """Smooth motion, then white noise on other FAPs (no energy compaction: predictive mode's ground)."""
+    a = synthetic("smooth", 192, 5)
     seq = FapSequence.empty(384)
     seq.mask[:192], seq.values[:192] = a.mask, a.values
-    seq.mask[192:], seq.values[192:] = b.mask, b.values
+    seq.mask[192:, 2:18] = True
+    seq.values[192:, 2:18] = np.random.default_rng(0).integers(-300, 300, (192, 16))
     seq.frame_numbers = np.r_[np.arange(192), np.arange(192, 384) + gap]
     return seq
 
 
 @pytest.mark.parametrize("quant", [1, 4])
 def test_auto_per_chunk_mixes_modes_and_beats_both(quant):
-    seq = _smooth_then_blinks(gap=7)
+    seq = _smooth_then_noise(gap=7)
     c = dct_auto.choose(seq, quant=quant)
     assert c.mode == "chunks" and "dct" in c.chunk_modes and "predictive" in c.chunk_modes
     assert len(c.data) * 8 < min(c.predictive_bits, c.dct_bits)
@@ -371,7 +382,7 @@ def test_auto_per_chunk_mixes_modes_and_beats_both(quant):
 
 
 def test_auto_with_start_codes_decides_per_sequence():
-    c = dct_auto.choose(_smooth_then_blinks(), quant=2, start_codes=True)
+    c = dct_auto.choose(_smooth_then_noise(), quant=2, start_codes=True)
     assert c.mode in ("dct", "predictive") and c.chunk_modes is None
     assert bitstream.decode_full(c.data, resync=True).events == []
 
@@ -394,3 +405,27 @@ def test_interpolate_flags_of_mask_type_2_survive():
     out = decode_dct(dct.encode(seq, quant=2))
     assert np.array_equal(out.interpolate[:, 30:38], seq.interpolate[:, 30:38])
     assert not out.interpolate[:, :30].any()
+
+
+def test_runs_of_repeated_frames_are_skipped_and_held():
+    seq = synthetic("smooth", 60, seed=4)
+    seq.values[20:45] = seq.values[19]  # a held pose: frames 20..44 repeat frame 19
+    seq.values[50:53] = seq.values[49]  # a short hold stays coded
+    coded = coded_frames(seq)
+    assert not coded[20:45].any() and coded[45] and coded[50:53].all() and coded[-1]
+    starts = [b[0] for b in boundaries(seq, 10**6)]
+    assert 45 in starts and boundaries(seq, 10**6)[starts.index(45)][3] == 25
+    data = dct.encode(seq, quant=1)
+    out = decode_dct(data)
+    assert len(out) == 60 - 25 and 20 not in out.frame_numbers
+    assert_within_bounds(seq, out, dct.scale_index_for(1))
+    filled = bitstream.decode(data)  # the default: skipped frames held
+    assert len(filled) == 60 and np.array_equal(filled.values[20:45], np.repeat(filled.values[19:20], 25, 0))
+    assert len(data) < len(dct.encode(seq.slice(0, 20), quant=1)) + len(dct.encode(seq.slice(45, 60), quant=1))
+
+
+def test_a_held_last_frame_is_still_coded():
+    seq = synthetic("smooth", 40, seed=4)
+    seq.values[20:] = seq.values[19]
+    out = decode_dct(dct.encode(seq, quant=2))
+    assert out.frame_numbers[-1] == 39 and 38 not in out.frame_numbers
