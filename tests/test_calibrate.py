@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -12,6 +14,8 @@ from muscles.deform import Deformer
 from muscles.face import load_face
 from muscles.featurefile import FeaturePoints, read_feature_points, write_feature_points
 from muscles.rig import build_rig
+
+SAMPLES = Path(__file__).resolve().parents[1] / "assets" / "samples"
 
 
 @pytest.fixture(scope="module")
@@ -75,6 +79,28 @@ def test_scaling_the_feature_points_by_1_2_scales_fapu_and_displacements_by_1_2(
     moved = np.linalg.norm(d0, axis=1) > 1e-6
     np.testing.assert_allclose(d1[moved], 1.2 * d0[moved], rtol=1e-6, atol=1e-9)
     assert np.abs(d1[~moved]).max() <= 1e-6
+
+
+def test_the_same_fap_stream_moves_a_face_scaled_by_1_2_1_2_times_as_far(face, rig):
+    """A whole stream (the committed sample of all six expressions), frame by frame, high-level FAPs resolved."""
+    from codec.fapfile import read_fap
+    from muscles.resolve import FrameResolver
+
+    seq = read_fap(SAMPLES / "expressions.fap")
+    big, _ = calibrate_face(face, {k: 1.2 * p for k, p in face.fp_positions().items()})
+    d0, d1 = Deformer(face, rig), Deformer(big, build_rig(big, template=rig))
+    resolver = FrameResolver()
+    frames = resolver.resolve_all(seq)
+    assert len(frames) > 10
+    worst, moving = 0.0, 0
+    sampled = frames[:: max(1, len(frames) // 12)]
+    for frame in sampled:
+        a = d0.deform(frame) - face.points
+        b = d1.deform(frame) - big.points
+        worst = max(worst, float(np.abs(b - 1.2 * a).max()))
+        moving += np.abs(a).max() > 0.5
+    assert moving >= len(sampled) // 2  # the stream does animate the face
+    assert worst <= 1e-6
 
 
 def test_targets_from_a_text_file_give_the_same_face(face, tmp_path):
