@@ -150,3 +150,18 @@ def test_render_stream_to_mp4_with_progress(tmp_path, synth_rig, capsys):
 
     with iio2.get_reader(out) as rd:
         assert sum(1 for _ in rd) == 4
+
+
+def test_render_an_fba_bitstream(tmp_path, synth_rig, capsys):
+    pytest.importorskip("codec.bitstream")
+    seq = FapSequence.empty(3, fps=10)
+    k = fap("open_jaw").index
+    seq.mask[:, k] = True
+    seq.values[:, k] = [0, 400, 800]
+    src = tmp_path / "s.fap"
+    write_fap(seq, src)
+    fba = tmp_path / "s.fba"
+    assert main(["encode", str(src), str(fba)]) == 0
+    out = tmp_path / "frames"
+    assert main(["render", str(fba), str(out), "--size", "64x80", "--face", str(synth_rig)]) == 0
+    assert len(list(out.glob("frame_*.png"))) == 3
