@@ -1,47 +1,20 @@
 """The issue's "must show" list, on the default face: real widgets driven with pytest-qt under Xvfb,
 each behaviour asserted on the mesh's points in the plotter (`window.viewport.mesh.points`)."""
 
-import copy
 
 import numpy as np
 import pytest
 
 pytest.importorskip("pyvistaqt")
 
-from PySide6.QtCore import QPoint, QSettings, Qt  # noqa: E402
+from PySide6.QtCore import QPoint, Qt  # noqa: E402
 
 from codec.faps import fap  # noqa: E402
+from tests import test_editor_support as support  # noqa: E402
 
-
-@pytest.fixture(scope="module")
-def default_scene():
-    from editor.scene import load_scene
-
-    return load_scene()
-
-
-@pytest.fixture
-def window(qtbot, tmp_path, default_scene):
-    from editor.scene import Scene
-    from editor.window import MainWindow
-
-    scene = Scene(default_scene.face, copy.deepcopy(default_scene.rig), library=default_scene.library)
-    scene.rebuild_deformer()
-    w = MainWindow(scene, settings=QSettings(str(tmp_path / "s.ini"), QSettings.Format.IniFormat))
-    w.prompt_unsaved = False
-    qtbot.addWidget(w)
-    w.resize(1280, 800)
-    w.show()
-    qtbot.waitExposed(w)
-    return w
-
-
-def mesh_points(w) -> np.ndarray:
-    return np.array(w.viewport.mesh.points)
-
-
-def fp_vertex(w, fp_id: str) -> int:
-    return w.face.feature_points[fp_id]
+# the shared fixtures, by assignment (an import would be shadowed by the test parameters)
+default_scene, window = support.default_scene, support.window
+mesh_points, fp_vertex, _display = support.mesh_points, support.fp_vertex, support._display
 
 
 def test_open_jaw_slider_moves_the_chin_down_by_value_times_mns(window):
@@ -182,16 +155,6 @@ def test_clicking_a_feature_point_in_the_view_selects_it(window, qtbot):
     assert window.fap_panel.visible_faps() == [18]
 
 
-def test_status_bar_shows_fapu(window):
-    assert f"MNS {window.rig.fapu.MNS:.4f}" in window.fapu_label.text()
-
-
-def test_window_closes_cleanly(window):
-    plotter = window.viewport.plotter
-    window.close()
-    assert getattr(plotter, "_closed", True)
-
-
 def test_expression_joy_at_63_gives_the_librarys_joy_pose(window):
     if window.scene.library is None:
         pytest.skip("no viseme/expression library yet: " + "; ".join(window.scene.missing))
@@ -207,66 +170,6 @@ def test_expression_joy_at_63_gives_the_librarys_joy_pose(window):
     n = int(np.flatnonzero(np.abs(joy[2:]) > 0)[0]) + 3
     assert window.fap_panel.rows[n].contribution.text() == f"{int(round(joy[n - 1])):+d}"
     assert fap(n).name in hl.summary.text()
-
-
-def test_hovering_shows_the_vertex_and_feature_point(window, qtbot):
-    vid = fp_vertex(window, "2.1")
-    window._on_vertex_hovered(vid)
-    assert f"vertex {vid}" in window.hover_label.text() and "feature point 2.1" in window.hover_label.text()
-
-
-def test_pose_library_save_and_load_back(window, tmp_path):
-    window.fap_panel.rows[3].slider.setValue(600)
-    window.fap_panel.rows[31].spin.setValue(120)
-    pose = window.pose.state()
-    points = mesh_points(window)
-    assert window.save_pose("half open", tmp_path / "poses.json")
-    window.reset_pose()
-    assert np.allclose(mesh_points(window), window.face.points)
-    from editor.user_library import load_pose_library
-
-    assert load_pose_library(tmp_path / "poses.json").get("half open") == pose
-    window.pose_menu.actions()[0].trigger()
-    assert np.array_equal(mesh_points(window), points)
-
-
-def test_project_roundtrip_with_tuned_rig(window, tmp_path, qtbot, default_scene):
-    from editor.scene import Scene
-    from editor.window import MainWindow
-
-    window.select_muscle("brow_l_inner")
-    window.muscle_panel.spins["radius"].setValue(window.rig.muscle("brow_l_inner").radius + 5)
-    window.fap_panel.rows[31].slider.setValue(300)
-    assert window.save_rig(tmp_path / "rig.json")
-    assert window.save_project_to(tmp_path / "p.fbaproj")
-    points = mesh_points(window)
-    w2 = MainWindow(Scene(default_scene.face, copy.deepcopy(default_scene.rig), library=default_scene.library),
-                    settings=QSettings(str(tmp_path / "s2.ini"), QSettings.Format.IniFormat))
-    w2.prompt_unsaved = False
-    qtbot.addWidget(w2)
-    assert w2.open_project(tmp_path / "p.fbaproj")
-    assert np.allclose(mesh_points(w2), points)
-    assert w2.rig.muscle("brow_l_inner").radius == pytest.approx(window.rig.muscle("brow_l_inner").radius)
-
-
-def test_unsaved_changes_prompt_on_close(window, monkeypatch):
-    from PySide6.QtWidgets import QMessageBox
-
-    window.prompt_unsaved = True
-    window.fap_panel.rows[3].slider.setValue(300)
-    asked = []
-
-    def answer(button):
-        def ask(*args, **kwargs):
-            asked.append(args[2])
-            return button
-        return ask
-
-    monkeypatch.setattr(QMessageBox, "question", answer(QMessageBox.StandardButton.Cancel))
-    assert not window.close() and window.isVisible()
-    assert "unsaved changes" in asked[0]
-    monkeypatch.setattr(QMessageBox, "question", answer(QMessageBox.StandardButton.Discard))
-    assert window.close()
 
 
 def test_muscle_slider_drag_is_one_undo_step_and_rules_edit_undoes(window):
@@ -287,92 +190,6 @@ def test_muscle_slider_drag_is_one_undo_step_and_rules_edit_undoes(window):
     assert "tongue" in m.rules.exclude
     window.undo_stack.undo()
     assert m.radius == pytest.approx(r0)
-
-
-def test_bad_rules_are_reported_in_a_dialog_not_raised(window, monkeypatch):
-    seen = []
-    monkeypatch.setattr(window, "error", seen.append)
-    window.select_muscle("brow_r_inner")
-    window.muscle_panel.rules_edit.setText('{"exclude": ["elbow"]}')
-    window.muscle_panel.rules_apply.click()
-    assert "elbow" in seen[0] and window.undo_stack.count() == 0
-
-
-def test_set_face_swaps_the_mesh_source(window, default_scene):
-    """The seam a photo face uses: another mesh comes in, the viewport rebuilds its actor once."""
-    from muscles.rig import build_rig
-
-    face = copy.deepcopy(default_scene.face)
-    face.points = face.points * 1.1
-    window.fap_panel.rows[3].slider.setValue(500)
-    window.set_face(face, build_rig(face))
-    assert np.allclose(mesh_points(window)[fp_vertex(window, "4.1")], face.points[fp_vertex(window, "4.1")])
-    assert mesh_points(window)[fp_vertex(window, "2.1"), 1] < face.points[fp_vertex(window, "2.1"), 1] - 10
-    assert window.pose.values[2] == 500
-
-
-def test_fba_studio_main_opens_the_default_face(qtbot, monkeypatch, tmp_path, default_scene):
-    from PySide6.QtWidgets import QApplication
-
-    import editor.app
-    from editor import window as window_mod
-
-    ini = str(tmp_path / "m.ini")
-    monkeypatch.setattr(window_mod, "QSettings", lambda *a: QSettings(ini, QSettings.Format.IniFormat))
-    seen = {}
-
-    def fake_exec(*_args):
-        shown = [x for x in QApplication.topLevelWidgets() if isinstance(x, window_mod.MainWindow) and x.isVisible()]
-        assert len(shown) == 1
-        w = shown[0]
-        seen["vertices"] = w.viewport.mesh.n_points
-        w.prompt_unsaved = False
-        w.close()
-        return 0
-
-    monkeypatch.setattr(QApplication, "exec", fake_exec)
-    assert editor.app.main([]) == 0
-    assert seen["vertices"] == len(default_scene.face.points)
-
-
-def test_closing_releases_the_window(qtbot, tmp_path, default_scene, monkeypatch):
-    """The window's own parts leave nothing behind (extensions are another part's business: left out)."""
-    import gc
-    import weakref
-
-    from PySide6.QtCore import QEvent
-    from PySide6.QtWidgets import QApplication
-
-    from editor.scene import Scene
-    from editor.window import MainWindow
-
-    monkeypatch.setattr(MainWindow, "_install_extensions", lambda self: None)
-    w = MainWindow(Scene(default_scene.face, copy.deepcopy(default_scene.rig)),
-                   settings=QSettings(str(tmp_path / "c.ini"), QSettings.Format.IniFormat))
-    w.show()
-    qtbot.waitExposed(w)
-    w.fap_panel.rows[3].slider.setValue(100)
-    w.prompt_unsaved = False
-    plotter = w.viewport.plotter
-    ref = weakref.ref(w)
-    assert w.close()
-    assert plotter._closed
-    w.deleteLater()
-    del w
-    QApplication.sendPostedEvents(None, QEvent.Type.DeferredDelete.value)
-    QApplication.processEvents()
-    gc.collect()
-    assert ref() is None
-
-
-
-def _display(window, p):
-    ren = window.viewport.plotter.renderer
-    ren.SetWorldPoint(*p, 1.0)
-    ren.WorldToDisplay()
-    x, y, _ = ren.GetDisplayPoint()
-    h = window.viewport.plotter.height()
-    return QPoint(int(round(x)), int(round(h - y)))
 
 
 def test_shift_drag_in_the_view_sets_r_and_plain_drag_turns_the_camera(window, qtbot):
