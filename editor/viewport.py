@@ -48,6 +48,7 @@ class Viewport:
         self._normals: vtkPolyDataNormals | None = None
         self._mapper: vtkPolyDataMapper | None = None
         self.heat_map = False
+        self.textured = False
         self._focus: np.ndarray | None = None
         self.render_count = 0
         # a cell picker finds the front-most surface under the pointer (a point picker takes the point
@@ -87,9 +88,11 @@ class Viewport:
 
     # -- the mesh ------------------------------------------------------------------------------
     def set_face(self, points: np.ndarray, triangles: np.ndarray, colors: np.ndarray,
-                 focus: np.ndarray | None = None) -> None:
+                 focus: np.ndarray | None = None, texture: np.ndarray | None = None,
+                 texture_coords: np.ndarray | None = None) -> None:
         """Replace the shown mesh (once per face, not per frame) and frame the camera on `focus` (points
-        to keep in view, such as the feature points) or on the whole mesh."""
+        to keep in view, such as the feature points) or on the whole mesh. With `texture` ((H, W, 3) uint8)
+        and `texture_coords` ((N, 2) in 0..1) the mesh is drawn textured (a photo face) instead of coloured."""
         self._focus = None if focus is None or not len(focus) else np.asarray(focus, dtype=float)
         if self.actor is not None:
             self.plotter.remove_actor(self.actor, render=False)
@@ -120,6 +123,13 @@ class Viewport:
         prop.SetSpecular(0.12)
         prop.SetSpecularPower(20)
         self.mesh, self.actor, self._normals, self._mapper = mesh, actor, normals, mapper
+        self.textured = texture is not None and texture_coords is not None
+        if self.textured:
+            mesh.active_texture_coordinates = np.asarray(texture_coords, dtype=np.float64).reshape(-1, 2)
+            actor.SetTexture(pv.numpy_to_texture(np.ascontiguousarray(np.asarray(texture, dtype=np.uint8))))
+            prop.SetAmbient(0.6)
+            prop.SetDiffuse(0.4)
+            prop.SetSpecular(0.0)
         self._apply_colouring()
         self.plotter.add_actor(actor, reset_camera=False, render=False)
         self._picker.InitializePickList()
@@ -169,7 +179,9 @@ class Viewport:
         m = self._mapper
         m.SetScalarModeToUsePointFieldData()
         m.ScalarVisibilityOn()
-        if self.heat_map:
+        if self.textured and not self.heat_map:
+            m.ScalarVisibilityOff()
+        elif self.heat_map:
             m.SelectColorArray("weights")
             m.SetColorModeToMapScalars()
         else:

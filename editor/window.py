@@ -185,7 +185,10 @@ class MainWindow(QMainWindow):
         self.scene = scene
         fps = scene.face.fp_positions()
         focus = np.array(list(fps.values())) if fps else None
-        self.viewport.set_face(scene.face.points, scene.face.triangles, scene.face.colors, focus)
+        # a photo face brings a texture and per-vertex texture coordinates (optional attributes)
+        self.viewport.set_face(scene.face.points, scene.face.triangles, scene.face.colors, focus,
+                               texture=getattr(scene.face, "texture", None),
+                               texture_coords=getattr(scene.face, "texture_coords", None))
         fapu = scene.fapu
         if fapu is not None:
             units = "  ".join(f"{k} {getattr(fapu, k):.4f}" for k in ("ES", "ENS", "MNS", "MW", "IRISD"))

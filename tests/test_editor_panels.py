@@ -182,3 +182,23 @@ def test_no_two_actions_share_a_shortcut(window):
             assert key not in seen, f"{key} is both {seen[key]!r} and {act.text()!r}"
             seen[key] = act.text()
     assert "F5" in seen and "Ctrl+Z" in seen
+
+
+def test_set_face_with_a_texture_draws_it(window):
+    """The photo seam: a face with `texture` and `texture_coords` is drawn textured, and still deforms in place."""
+    from editor.scene import Scene
+
+    face = _sphere_face()
+    u = (np.arctan2(face.points[:, 0], face.points[:, 2]) / (2 * np.pi)) + 0.5
+    v = face.points[:, 1] / 160 + 0.5
+    face.texture_coords = np.column_stack([u, v])
+    face.texture = np.zeros((8, 8, 3), np.uint8)
+    face.texture[..., 1] = 255  # pure green
+    window.set_scene(Scene(face))
+    assert window.viewport.textured and window.viewport.actor.GetTexture() is not None
+    img = window.viewport.plotter.screenshot(return_img=True)
+    h, w = img.shape[:2]
+    centre = img[h // 2, w // 2].astype(int)
+    assert centre[1] > 100 and centre[0] < 40 and centre[2] < 40, centre
+    window.viewport.set_points(face.points * 1.01)
+    assert np.allclose(window.viewport.mesh.points, face.points * 1.01)
