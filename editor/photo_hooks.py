@@ -111,8 +111,8 @@ def texture_viewport(viewport, face_mesh) -> None:
     tex = face_mesh.texture
     mesh = viewport.mesh
     mesh.active_texture_coordinates = tex.tcoords
-    mesh.point_data["rgb"][:] = tex.colors
-    mesh.GetPointData().GetArray("rgb").Modified()
+    # a new array: the viewport's one may share memory with face.colors, which other renderers still use
+    mesh.point_data["rgb"] = tex.colors.copy()
     import pyvista as pv  # noqa: PLC0415
 
     texture = pv.Texture(tex.image)

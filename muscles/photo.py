@@ -181,6 +181,7 @@ def photo_rig(fm: FaceMesh) -> Rig:
     for m in rig.muscles:
         if m.kind == "orbicular" and m.name.startswith("mouth_"):
             m.half = "all"  # the side comes from the wireframe's lowerness (SIDES), not the fitted ellipse
+            _enclose_controls(m, fm)
             m.controls = [Control(c.point, [f for f in c.faps if f not in CORNER_FAPS]) for c in m.controls]
             m.inner = [Control(c.point, [f for f in c.faps if f not in CORNER_FAPS]) for c in m.inner]
     mw0 = rig.fapu.MW * 1024.0
@@ -196,6 +197,24 @@ def photo_rig(fm: FaceMesh) -> Rig:
             if number in m.all_faps() and "R" in t and isinstance(m, ParallelMuscle):
                 m.radius = float(t["R"])
     return rig
+
+
+def _enclose_controls(m, fm: FaceMesh) -> None:
+    """Grow a fitted lip ellipse until every control point lies on or inside it.
+
+    A smiling or asymmetric mouth is no ellipse: the least-squares fit leaves some lip points just outside,
+    where the orbicular falloff has already begun, and those points would move less than their FAP asks.
+    """
+    from muscles.model import ellipse_distance, rotation_2d, to_frame  # noqa: PLC0415
+
+    ids = [fm.feature_points[c.point] for c in m.controls if c.point in fm.feature_points]
+    if not ids:
+        return
+    xy = to_frame(fm.points[ids], m.centre, m.frame)[:, :2] @ rotation_2d(m.angle)
+    worst = float(ellipse_distance(xy[:, 0], xy[:, 1], m.a, m.b).max())
+    if worst > 1.0:
+        grow = np.sqrt(worst) * 1.001
+        m.a, m.b = m.a * grow, m.b * grow
 
 
 @dataclass

@@ -55,6 +55,8 @@ def test_open_photo_face_shows_the_textured_photo(photo_window):
     # skin tones of the portrait, not the flat vertex-colour shading of a mesh: red above blue, varied
     assert centre[:, 0].mean() > centre[:, 2].mean() + 20 and centre.std(axis=0).mean() > 10
     assert "pixels per unit" in w.fapu_label.text()
+    # the face's own colours (used by export and other renderers) are the photo's, not the texture's white
+    assert w.face.colors[: w.face.photo_mesh.n_points].mean() < 200
 
 
 def test_sliders_move_the_photo_and_undo_restores(photo_window):
@@ -95,10 +97,13 @@ def test_timeline_plays_a_sequence_on_the_photo_and_export_renders_it(photo_wind
     doc.set_playhead(0)
     np.testing.assert_allclose(w.viewport.points[chin, 1] - w.face.points[chin, 1],
                                -w.resolved[2] * w.scene.rig.fapu.MNS, atol=1e-3)  # fmt: skip
-    from editor.export import render_frames
+    from editor.export import export_sequence
 
-    frames = render_frames(w, seq, (160, 120), multi_samples=0)
-    first = [next(frames) for _ in range(k + 1)]
-    frames.close()
-    assert first[0].shape == (120, 160, 3)
-    assert np.any(first[0] != first[k]), "the exported frames do not follow the sequence"
+    out = export_sequence(w, seq, tmp_path / "frames", "png", (160, 120))
+    files = sorted(out.glob("*.png"))
+    assert len(files) == len(seq)
+    import imageio.v3 as iio
+
+    first, widest = iio.imread(files[0]), iio.imread(files[k])
+    assert first.shape[:2] == (120, 160)
+    assert np.any(first != widest), "the exported frames do not follow the sequence"
