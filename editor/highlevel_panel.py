@@ -17,6 +17,7 @@ from PySide6.QtWidgets import (
     QGroupBox,
     QHBoxLayout,
     QLabel,
+    QPushButton,
     QSlider,
     QSpinBox,
     QVBoxLayout,
@@ -50,6 +51,7 @@ def _slider_with_spin(key: str, panel: "HighLevelPanel") -> tuple[QWidget, QSlid
 class HighLevelPanel(QWidget):
     edited = Signal(str, object)
     drag = Signal(str, bool)
+    reset = Signal(list)
 
     def __init__(self, parent=None) -> None:
         super().__init__(parent)
@@ -93,6 +95,9 @@ class HighLevelPanel(QWidget):
         self.checks["expression:init_face"] = init
         form.addRow(init)
         outer.addWidget(expr)
+        self.reset_button = QPushButton("reset viseme and expression")
+        self.reset_button.clicked.connect(lambda: self.reset.emit([1, 2]))
+        outer.addWidget(self.reset_button)
 
         self.summary = QLabel("")
         self.summary.setWordWrap(True)

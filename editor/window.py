@@ -140,6 +140,7 @@ class MainWindow(QMainWindow):
             panel.edited.connect(self.edit)
             panel.drag.connect(self._on_drag)
         self.fap_panel.reset.connect(self.reset_faps)
+        self.highlevel_panel.reset.connect(self.reset_faps)
         self.muscle_panel.selected.connect(self.select_muscle)
         self.muscle_panel.edited.connect(self.edit_muscle)
         self.muscle_panel.drag.connect(self._on_drag)
@@ -342,7 +343,10 @@ class MainWindow(QMainWindow):
         after = self.pose.with_reset(nums)
         if any(n <= 2 for n in numbers):
             after = PoseState(after.values, (0, 0, 0, 0), (0, 0, 0, 0, 0, 0))
-        label = FAPS[nums[0] - 1].name if len(nums) == 1 else f"{len(nums)} FAPs"
+        if not nums:
+            label = "viseme and expression"
+        else:
+            label = FAPS[nums[0] - 1].name if len(nums) == 1 else f"{len(nums)} FAPs"
         self.push_pose(after, f"reset {label}", "reset")
 
     def reset_pose(self) -> None:
