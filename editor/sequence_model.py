@@ -181,6 +181,7 @@ class RecordKey(Command):
         t = self.doc.track
         self._old = t[self.frame].copy() if self.frame in t else None
         self._old_length = t.length
+        self._active = t.active_mask()
         t.record(self.frame, *self.args)
         self.doc.touch()
 
@@ -190,6 +191,7 @@ class RecordKey(Command):
         if self._old is not None:
             t.put(self._old)
         t.length = self._old_length
+        t.deactivate(t.active_mask() & ~self._active)  # FAPs this key made the other keys transmit
         self.doc.touch()
 
 
@@ -275,14 +277,17 @@ class SetKeyValue(Command):
         self._old: tuple[int, bool] | None = None
 
     def redo(self) -> None:
+        active = self.doc.track.active_mask()
         old = self.doc.track.set_value(self.frame, self.fap, self.value)
         if self._old is None:
-            self._old = old
+            self._old, self._active = old, active
         self.doc.touch()
 
     def undo(self) -> None:
         assert self._old is not None
-        self.doc.track.restore_value(self.frame, self.fap, *self._old)
+        t = self.doc.track
+        t.restore_value(self.frame, self.fap, *self._old)
+        t.deactivate(t.active_mask() & ~self._active)
         self.doc.touch()
 
     def can_merge(self, other: Command) -> bool:

@@ -11,7 +11,9 @@ Rules (one place for each):
   ``"smooth"`` (a monotone cubic Hermite: tangents by the Fritsch-Carlson rule, zero at the ends and
   at turning points, so a smooth span never overshoots its keys; between two keys it is the smoothstep).
 * A FAP a key does not transmit keeps the value of the last earlier key that does (0 before any),
-  as a decoder keeps a value the stream does not resend (mask type 1).
+  as a decoder keeps a value the stream does not resend (mask type 1). When an edit (recording a pose,
+  setting a value) makes a FAP transmitted for the first time, every key starts transmitting it with
+  the value the animation shows there, so one key's edit never changes what the other keys show.
 * A frame between keys transmits what either neighbouring key transmits; values round to integers.
 * Viseme and expression selects hold from the earlier key; blend and intensities interpolate when
   both keys select the same visemes / expressions; the ``def`` and ``init_face`` flags are set only on
@@ -156,6 +158,7 @@ class KeyTrack:
             mask = (values != 0) | self.active_mask()
             mask[0] = mask[0] or bool(vis[0] or vis[1])
             mask[1] = mask[1] or bool(expr[0] or expr[2])
+            self._activate(mask)
         if interp is None:
             interp = self._keys[frame].interp if frame in self._keys else "linear"
         key = Key(frame, values, mask, vis, expr, interp)
@@ -201,9 +204,33 @@ class KeyTrack:
         key = self[frame]
         i = fap_number - 1
         old = (int(key.values[i]), bool(key.mask[i]))
+        one = np.zeros(N_FAPS, bool)
+        one[i] = True
+        self._activate(one)
         key.values[i] = int(round(value))
         key.mask[i] = True
         return old
+
+    def _activate(self, mask: np.ndarray) -> None:
+        """FAPs that start being transmitted become transmitted by every key, each with the value the
+        animation shows there now, so one key's edit does not change what the other keys show."""
+        new = np.asarray(mask, bool) & ~self.active_mask()
+        if not new.any() or not self._keys:
+            return
+        _, vals, _, vis, expr = self._held()
+        for j, k in enumerate(self.keys()):
+            k.values[new] = np.rint(vals[j][new]).astype(np.int64)
+            k.mask[new] = True
+            if new[0]:
+                k.viseme[:] = vis[j]
+            if new[1]:
+                k.expression[:] = expr[j]
+
+    def deactivate(self, mask: np.ndarray) -> None:
+        """Undo of an activation: no key transmits the FAPs in ``mask`` any more."""
+        m = np.asarray(mask, bool)
+        for k in self._keys.values():
+            k.mask[m] = False
 
     def restore_value(self, frame: int, fap_number: int, value: int, masked: bool) -> None:
         key = self[frame]

@@ -150,3 +150,46 @@ def test_dict_round_trip_and_validation_messages():
         KeyTrack.from_dict(d)
     with pytest.raises(KeyframeError, match="unsupported version 9"):
         KeyTrack.from_dict({**t.to_dict(), "version": 9})
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+keys_strategy = st.dictionaries(
+    st.integers(0, 60), st.tuples(st.integers(-1000, 1000), st.sampled_from(["linear", "smooth"])),
+    min_size=1, max_size=8,
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(keys_strategy)
+def test_any_keys_are_hit_exactly_and_spans_stay_between_their_keys(keys):
+    t = KeyTrack(61)
+    for f, (v, interp) in keys.items():
+        t.record(f, pose(open_jaw=v), interp=interp)
+    jaw = t.to_sequence().values[:, JAW]
+    frames = sorted(keys)
+    for f in frames:
+        assert jaw[f] == keys[f][0]
+    for a, b in zip(frames, frames[1:]):
+        lo, hi = sorted((keys[a][0], keys[b][0]))
+        span = jaw[a : b + 1]
+        assert span.min() >= lo and span.max() <= hi  # linear and monotone-cubic spans never overshoot
+        if keys[a][0] <= keys[b][0]:
+            assert np.all(np.diff(span) >= 0)
+        else:
+            assert np.all(np.diff(span) <= 0)
+    assert np.all(jaw[: frames[0]] == keys[frames[0]][0]) and np.all(jaw[frames[-1] :] == keys[frames[-1]][0])
+
+
+@settings(max_examples=40, deadline=None)
+@given(keys_strategy, st.integers(-5, 5))
+def test_moving_all_keys_shifts_the_animation(keys, delta):
+    t = KeyTrack(80)
+    for f, (v, interp) in keys.items():
+        t.record(f + 10, pose(open_jaw=v), interp=interp)
+    before = t.to_sequence(80).values[:, JAW]
+    t.move(t.frames, delta)
+    after = t.to_sequence(80).values[:, JAW]
+    lo, hi = min(keys) + 10, max(keys) + 10
+    assert np.array_equal(after[lo + delta : hi + delta + 1], before[lo : hi + 1])

@@ -170,3 +170,23 @@ def test_opening_picks_the_most_moving_faps_for_the_curves():
     doc.select_faps([5])
     doc.replace(t.copy())
     assert doc.selected_faps == [5]  # a choice the user made is kept
+
+
+def test_a_new_fap_on_one_key_leaves_the_others_and_undo_restores_the_masks():
+    doc = SequenceDocument(KeyTrack(20))
+    RecordKey(doc, 0, pose(100)).redo()
+    RecordKey(doc, 10, pose(100)).redo()
+    before = doc.sequence().copy()
+    v = SetKeyValue(doc, 10, 31, 90)  # FAP 31 was sent by no key
+    v.redo()
+    seq = doc.sequence()
+    assert seq.values[0, 30] == 0 and seq.values[10, 30] == 90 and seq.values[5, 30] == 45
+    v.undo()
+    assert doc.sequence().equals(before)  # masks too, not only the values shown
+    vals = pose(0)  # a recorded pose at 15: jaw back to 0, and the brow, sent by no key so far
+    vals[30] = 50
+    r = RecordKey(doc, 15, vals)
+    r.redo()
+    assert doc.frame(10)[0][30] == 0 and doc.frame(15)[0][30] == 50
+    r.undo()
+    assert doc.sequence().equals(before)
