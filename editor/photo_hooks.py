@@ -14,7 +14,7 @@ import os
 from pathlib import Path
 
 from PySide6.QtGui import QAction
-from PySide6.QtWidgets import QDialog, QFileDialog
+from PySide6.QtWidgets import QFileDialog
 
 from codec.errors import FbaError
 from muscles.photo import photo_scene
@@ -80,15 +80,22 @@ def open_photo_face_dialog(window) -> None:
         open_photo_face(window, path)
 
 
-def place_points_dialog(window) -> None:
+def place_points_dialog(window):
+    """Open the placement dialog (window-modal, not blocking); *Use in editor* shows the result. Returns it."""
     from editor.photo_placement import PhotoPlacementDialog  # noqa: PLC0415
 
     dlg = PhotoPlacementDialog(window)
-    if dlg.exec() == QDialog.DialogCode.Accepted:
+
+    def use() -> None:
         try:
             show_photo_face(window, dlg.photo_face())
         except FbaError as e:
             window.error(str(e))
+
+    dlg.accepted.connect(use)
+    dlg.open()
+    window.photo_placement = dlg
+    return dlg
 
 
 def show_photo_face(window, face: "PhotoFace | str | os.PathLike[str]"):

@@ -107,3 +107,26 @@ def test_timeline_plays_a_sequence_on_the_photo_and_export_renders_it(photo_wind
     first, widest = iio.imread(files[0]), iio.imread(files[k])
     assert first.shape[:2] == (120, 160)
     assert np.any(first != widest), "the exported frames do not follow the sequence"
+
+
+def test_place_points_then_use_in_editor(window, qtbot, tmp_path):
+    import json
+
+    import imageio.v3 as iio
+
+    from muscles.photo_face import ANCHOR_IDS
+    from tests.test_photo import noise_image
+
+    iio.imwrite(tmp_path / "p.png", noise_image())
+    points = json.loads(DEMO.read_text())["points"]
+    window.photo_actions[1].trigger()  # File > Place points on a photo...
+    dlg = window.photo_placement
+    qtbot.waitExposed(dlg)
+    assert not dlg.buttons["use"].isEnabled()
+    assert dlg.open_image(tmp_path / "p.png")
+    for k in ANCHOR_IDS:
+        dlg.model.click(*points[k])
+    assert dlg.buttons["use"].isEnabled()
+    dlg.buttons["use"].click()
+    assert window.face.name == "photo" and isinstance(window.scene.deformer, PhotoDeformer)
+    assert window.face.feature_points.keys() >= set(ANCHOR_IDS)
