@@ -36,7 +36,7 @@ from codec.dct_vlc import N_AC_SYMBOLS, N_DC_SYMBOLS, block_symbols  # noqa: E40
 from codec.huffman import code_lengths  # noqa: E402
 from codec.tables_dct import MAX_CODE_LENGTH  # noqa: E402
 
-SEEDS = (1, 2, 3, 4)
+SEEDS = tuple(range(1, 9))
 FRAMES = 400
 QUANTS = (3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23)  # FAP_SCALE indices: scales 0.5 .. 16
 INTRA_PERIOD = 64
