@@ -117,3 +117,23 @@ def test_export_error_is_shown_in_the_dialog(window, tmp_path, qtbot):
     dlg.path_edit.setText(str(tmp_path / "a.mp4"))
     dlg.export_button.click()
     assert dlg.result_path is None and "even frame size" in dlg.note.text()
+
+
+def test_export_from_the_file_menu(window, tmp_path, qtbot, monkeypatch):
+    from editor.export import ExportDialog
+
+    _keys(window, 5)
+    out = tmp_path / "menu_frames"
+
+    def run(dlg):
+        dlg.kind.setCurrentIndex(dlg.kind.findData("png"))
+        dlg.width_box.setValue(64)
+        dlg.height_box.setValue(48)
+        dlg.path_edit.setText(str(out))
+        dlg.export_button.click()
+        return dlg.result()
+
+    monkeypatch.setattr(ExportDialog, "exec", run)
+    window.sequence.actions["export"].trigger()
+    assert window.sequence.last_export == out
+    assert len(list(out.glob("frame_*.png"))) == 5
