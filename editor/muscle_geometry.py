@@ -44,8 +44,8 @@ def muscle_shapes(face, rig, names=None) -> dict[str, MuscleShape]:
         else:
             centre = np.asarray(m.centre, dtype=np.float64)
             s = float(np.sqrt(m.outer_ratio))
-            control = ellipse_curve(centre, m.a, m.b, m.angle, m.frame)
-            outer = ellipse_curve(centre, m.a * s, m.b * s, m.angle, m.frame)
+            control = ellipse_curve(centre, m.a, m.b, m.angle, m.frame, n=128)
+            outer = ellipse_curve(centre, m.a * s, m.b * s, m.angle, m.frame, n=128)
             out[m.name] = MuscleShape(
                 m.name, "orbicular", centre,
                 control_curve=lay_on_surface(control, points, centre, m.frame, m.depth),
@@ -69,10 +69,16 @@ def lay_on_surface(curve: np.ndarray, points: np.ndarray, centre: np.ndarray, fr
     tree = cKDTree(cand[:, :2])
     c_local = to_frame(curve, centre, frame)
     radius = max(1.5, 0.04 * float(np.ptp(c_local[:, :2], axis=0).max()))
-    out = curve.copy()
     normal = np.asarray(frame, dtype=np.float64)[2]
+    lift = c_local[:, 2].copy()
     for i, nb in enumerate(tree.query_ball_point(c_local[:, :2], r=radius)):
         if nb:
-            lift = float(cand[nb, 2].max()) + SKIN_OFFSET
-            out[i] = curve[i] + normal * (lift - c_local[i, 2])
-    return out
+            lift[i] = float(cand[nb, 2].max()) + SKIN_OFFSET
+    # the front-most skin jumps where the curve crosses a fold: a short circular running mean keeps the
+    # curve a curve (the last sample repeats the first, so it is left out of the ring and copied back)
+    ring = lift[:-1]
+    k = 5
+    padded = np.concatenate([ring[-k:], ring, ring[:k]])
+    smooth = np.convolve(padded, np.ones(2 * k + 1) / (2 * k + 1), mode="same")[k:-k]
+    lift = np.append(smooth, smooth[0])
+    return curve + normal * (lift - c_local[:, 2])[:, None]
