@@ -52,6 +52,44 @@ def install(window) -> None:
 
     window.file_openers[PHOTO_SUFFIX] = open_json
     window.photo_actions = acts
+    _remember_in_projects(window)
+
+
+EXTRAS_KEY = "photo_face"
+
+
+def _remember_in_projects(window) -> None:
+    """A project saved while a photo face is shown names it (``extras.photo_face``); opening it shows it again.
+
+    The project's own ``face`` field names a 3-D face file (.npz) and stays as it is; opening another face
+    forgets the photo.
+    """
+    original_open = window.open_project
+
+    def open_project(path) -> bool:
+        ok = original_open(path)
+        ref = window.project.extras.get(EXTRAS_KEY) if ok else None
+        if ref:
+            p = Path(ref)
+            if not p.is_absolute() and window.project.path is not None:
+                p = Path(window.project.path).parent / p
+            return open_photo_face(window, p)
+        return ok
+
+    window.open_project = open_project  # the dialog and the recent menu look it up on the instance
+    from editor.project import SUFFIX  # noqa: PLC0415
+
+    if SUFFIX in window.file_openers:
+        window.file_openers[SUFFIX] = open_project
+    original_face = window.open_face
+
+    def open_face(path) -> bool:
+        ok = original_face(path)
+        if ok:
+            window.project.extras.pop(EXTRAS_KEY, None)
+        return ok
+
+    window.open_face = open_face
 
 
 def _is_photo_face(path: "str | os.PathLike[str]") -> bool:
@@ -105,6 +143,11 @@ def show_photo_face(window, face: "PhotoFace | str | os.PathLike[str]"):
     window.scene.deformer = ps.deformer  # the photo's rules on top of the project's deformer
     texture_viewport(window.viewport, ps.face)
     window.photo_scene = ps
+    if hasattr(window, "project"):
+        if ps.photo.source is not None:
+            window.project.extras[EXTRAS_KEY] = str(Path(ps.photo.source).resolve())
+        else:  # placed but not saved: a project cannot name it
+            window.project.extras.pop(EXTRAS_KEY, None)
     window.refresh()
     if hasattr(window, "fapu_label"):
         fapu = ps.rig.fapu

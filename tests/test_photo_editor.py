@@ -130,3 +130,19 @@ def test_place_points_then_use_in_editor(window, qtbot, tmp_path):
     dlg.buttons["use"].click()
     assert window.face.name == "photo" and isinstance(window.scene.deformer, PhotoDeformer)
     assert window.face.feature_points.keys() >= set(ANCHOR_IDS)
+
+
+def test_a_saved_project_reopens_on_the_photo(photo_window, qtbot, tmp_path):
+    from editor.window import MainWindow
+
+    w = photo_window
+    w.edit("fap:31", 120)
+    proj = tmp_path / "p.fbaproj"
+    assert w.save_project_to(proj)
+    other = MainWindow()
+    qtbot.addWidget(other)
+    photo_hooks.install(other)
+    assert other.open_file(proj)
+    assert other.face.name == "photo:astronaut" and isinstance(other.scene.deformer, PhotoDeformer)
+    assert other.pose.state().values[30] == 120
+    other.undo_stack.setClean()
