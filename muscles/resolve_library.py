@@ -94,7 +94,7 @@ EXPRESSIONS: dict[int, dict[str, float]] = {
         **_both("close_t_l_eyelid", -220),
         **_both("close_b_l_eyelid", 60),
         **_mouth(upper=80, lower=110, wide=-40, corners_up=-50),
-        **_both("stretch_l_nose", 80),
+        **_both("stretch_l_nose", 40),
     },
     # fear: brows raised and pulled together, inner brows bent upward, eyes tense and alert
     4: {
@@ -110,8 +110,8 @@ EXPRESSIONS: dict[int, dict[str, float]] = {
     5: {
         "lower_t_midlip": -180,
         "lower_t_midlip_o": -220,
-        "lower_t_lip_lm": -260,
-        "lower_t_lip_lm_o": -300,
+        "lower_t_lip_lm": -210,
+        "lower_t_lip_lm_o": -240,
         "lower_t_lip_rm": -120,
         "lower_t_lip_rm_o": -150,
         "push_t_lip": 120,
