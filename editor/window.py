@@ -108,6 +108,8 @@ class MainWindow(QMainWindow):
         self.contributions = np.zeros(len(FAPS))
         self.selected_fp: str | None = None
         self.poses = PoseLibrary()
+        #: the rig has been tuned since it was loaded or saved: saving the project saves it too
+        self.rig_modified = False
         #: file suffix -> opener; the sequence part registers ".fap" and ".fba" here
         self.file_openers: dict[str, object] = {SUFFIX: self.open_project}
 
@@ -184,6 +186,7 @@ class MainWindow(QMainWindow):
 
     def set_scene(self, scene: Scene) -> None:
         self.scene = scene
+        self.rig_modified = False
         fps = scene.face.fp_positions()
         focus = np.array(list(fps.values())) if fps else None
         # a photo face brings a texture and per-vertex texture coordinates (optional attributes)
@@ -275,6 +278,7 @@ class MainWindow(QMainWindow):
                                               f"set {name} rules", f"rules:{name}", None))
 
     def _on_muscle_changed(self, name: str) -> None:
+        self.rig_modified = True
         self.overlays.update_muscle(name)
         if self.heat_source == ("muscle", name) or (self.heat_source and self.heat_source[0] == "fap"):
             self._update_heat_map()
@@ -536,7 +540,12 @@ class MainWindow(QMainWindow):
         return self.save_project_to(path)
 
     def save_project_to(self, path: "str | os.PathLike[str]") -> bool:
+        """Write the project; a rig tuned since it was last saved goes beside it as `<project>.rig.json`."""
         self.project.pose = self.pose.state()
+        if self.rig_modified:
+            rig_path = Path(path).with_suffix(".rig.json")
+            if not self.save_rig(rig_path):
+                return False
         try:
             self.project.save(path)
         except OSError as e:
@@ -638,6 +647,7 @@ class MainWindow(QMainWindow):
             self.error(f"cannot save rig {path}: {e}")
             return False
         self.project.rig = str(path)
+        self.rig_modified = False
         self.statusBar().showMessage(f"saved rig {path}", 5000)
         return True
 

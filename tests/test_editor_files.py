@@ -66,6 +66,19 @@ def test_project_roundtrip_with_tuned_rig(window, tmp_path, qtbot, default_scene
     assert w2.rig.muscle("brow_l_inner").radius == pytest.approx(window.rig.muscle("brow_l_inner").radius)
 
 
+def test_saving_the_project_saves_a_tuned_rig_beside_it(window, tmp_path):
+    window.select_muscle("brow_l_inner")
+    r = window.rig.muscle("brow_l_inner").radius + 3
+    window.muscle_panel.spins["radius"].setValue(r)
+    assert window.save_project_to(tmp_path / "q.fbaproj")
+    from editor.project import load_project
+    from muscles.rig import load_rig
+
+    p = load_project(tmp_path / "q.fbaproj")
+    assert p.rig == str(tmp_path / "q.rig.json")
+    assert load_rig(p.rig).muscle("brow_l_inner").radius == pytest.approx(r)
+
+
 def test_unsaved_changes_prompt_on_close(window, monkeypatch):
     from PySide6.QtWidgets import QMessageBox
 
