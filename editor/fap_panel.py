@@ -46,6 +46,7 @@ def fap_tooltip(f: Fap) -> str:
         lines.append(f"left/right twin: FAP {twin(f.number)}")
     if f.notes:
         lines.append(f"<i>{f.notes}</i>")
+    lines.append("click the name to show the FAP's weights in the heat map (View menu)")
     return "<br>".join(lines)
 
 
@@ -91,6 +92,7 @@ class FapRow(QWidget):
         self.slider.sliderReleased.connect(lambda: panel.drag.emit(self.key, False))
         self.spin.valueChanged.connect(lambda v: panel.edited.emit(self.key, int(v)))
         self.reset_button.clicked.connect(lambda: panel.reset.emit([f.number]))
+        self.label.mousePressEvent = lambda _e: panel.selected.emit(f.number)  # the heat map shows this FAP
 
     def show_value(self, value: int, contribution: int = 0) -> None:
         for w in (self.slider, self.spin):
@@ -110,6 +112,7 @@ class FapPanel(QWidget):
     edited = Signal(str, object)
     drag = Signal(str, bool)
     reset = Signal(list)
+    selected = Signal(int)
     mirror_toggled = Signal(bool)
 
     def __init__(self, parent=None) -> None:

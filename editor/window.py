@@ -143,6 +143,7 @@ class MainWindow(QMainWindow):
             panel.drag.connect(self._on_drag)
         self.fap_panel.reset.connect(self.reset_faps)
         self.highlevel_panel.reset.connect(self.reset_faps)
+        self.fap_panel.selected.connect(lambda n: self.set_heat_source("fap", n))
         self.muscle_panel.selected.connect(self.select_muscle)
         self.muscle_panel.edited.connect(self.edit_muscle)
         self.muscle_panel.drag.connect(self._on_drag)

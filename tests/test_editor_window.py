@@ -135,7 +135,7 @@ def test_feature_point_overlay_follows_the_face(window):
     assert not window.overlays.actors_visible("feature_points")
 
 
-def test_heat_map_shows_the_selected_muscles_weights(window):
+def test_heat_map_shows_the_selected_muscles_weights(window, qtbot):
     window.set_overlay("heat_map", True)
     window.select_muscle("brow_r_inner")
     w = window.deformer.weights("brow_r_inner")
@@ -144,6 +144,10 @@ def test_heat_map_shows_the_selected_muscles_weights(window):
     window.fap_panel.rows[3].slider.setValue(100)  # editing a FAP shows that FAP's weights
     w3 = window.deformer.weights(3)
     assert np.allclose(np.asarray(window.viewport.mesh.point_data["weights"]), w3 / w3.max())
+    qtbot.mouseClick(window.fap_panel.rows[12].label, Qt.MouseButton.LeftButton)  # clicking a FAP's name
+    w12 = window.deformer.weights(12)
+    assert window.heat_source == ("fap", 12)
+    assert np.allclose(np.asarray(window.viewport.mesh.point_data["weights"]), w12 / w12.max())
 
 
 def test_clicking_a_feature_point_in_the_view_selects_it(window, qtbot):
