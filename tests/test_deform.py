@@ -320,3 +320,26 @@ def test_deformer_rejects_a_rig_of_another_face():
 
     with pytest.raises(RigError, match="vertices"):
         Deformer(face, rig)
+
+
+def test_fap_directions_are_the_papers_quadrant_signs(setup):
+    """Positive corner stretches expand the mouth ellipse and positive lid closings contract the eye's:
+    the FAP table's +dir equals quadrant_signs of the control point times the sign of the expansion."""
+    from muscles.model import quadrant_signs
+
+    face, rig, d = setup
+    cases = [
+        ("mouth_upper", "stretch_l_cornerlip_o", "8.3", 0, +1),
+        ("mouth_upper", "stretch_r_cornerlip_o", "8.4", 0, +1),
+        ("mouth_upper", "lower_t_midlip_o", "8.1", 1, -1),
+        ("mouth_lower", "raise_b_midlip_o", "8.2", 1, -1),
+        ("eyelid_upper_l", "close_t_l_eyelid", "3.1", 1, -1),
+        ("eyelid_lower_r", "close_b_r_eyelid", "3.4", 1, -1),
+    ]
+    for muscle, name, fp, axis, expansion in cases:
+        m = rig.muscle(muscle)
+        x, y, _ = d.orbicular_coordinates(m)
+        vid = rig.feature_points[fp]
+        signs = quadrant_signs(x[vid], y[vid])
+        local_dir = m.frame[axis] @ fap(name).direction  # the FAP's direction along the ellipse's axis
+        assert np.sign(local_dir) == signs[axis] * expansion, (muscle, name)
