@@ -266,6 +266,11 @@ def _check_fapu(mesh: RawMesh, given: dict[str, int]) -> None:
         raise MeshImportError(f"{mesh.path}: {e} ({hint})") from None
 
 
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = float(np.linalg.norm(v))
+    return v / n if n > 0 else v
+
+
 def _edges(tris: np.ndarray, n: int) -> np.ndarray:
     """Unique undirected edges (E, 2) of a triangle list, smaller id first."""
     e = np.sort(np.vstack([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1).astype(np.int64)
@@ -319,20 +324,43 @@ def import_face(
     # separates them (an upper-rim vertex moves up, a lower-rim one down), on both meshes alike.
     user_nudged = _nudged(raw.points, raw.triangles)
     laid_nudged = _nudged(laid, tpl.triangles)
-    for fp in list(report.snapped):
-        if fp not in tpl.feature_points:
-            continue
+    snapped_by_coords = [fp for fp in report.snapped if fp in tpl.feature_points]
+
+    def side_choice(fp: str, slack: float) -> int:
+        """Among the vertices within ``slack`` of the nearest, the one whose neighbours lie on the side the
+        default face's vertex has its neighbours (the direction of the nudge), then the nearest."""
         v, d = report.snapped[fp]
-        cands = tree_user.query_ball_point(features.coords[fp], d + 1e-9 * max(diag, 1.0))
-        if len(cands) > 1:
-            want = laid_nudged[tpl.feature_points[fp]]
-            best = int(min(cands, key=lambda c: float(np.linalg.norm(user_nudged[c] - want))))
-            fps_changed = best != v
-            given[fp] = best
-            report.snapped[fp] = (best, float(np.linalg.norm(raw.points[best] - features.coords[fp])))
-            if fps_changed:
-                report.notes.append(f"feature point {fp}: {len(cands)} vertices at that place, "
-                                    f"took vertex {best} (on the side the default face has it)")
+        cands = tree_user.query_ball_point(features.coords[fp], d + slack)
+        if len(cands) < 2:
+            return v
+        t = tpl.feature_points[fp]
+        want = _unit(laid_nudged[t] - laid[t])
+
+        def score(c: int) -> tuple[float, float]:
+            side = float(_unit(user_nudged[c] - raw.points[c]) @ want)
+            return -round(side, 6), float(np.linalg.norm(raw.points[c] - features.coords[fp]))
+
+        return int(min(cands, key=score))
+
+    def take(fp: str, v: int, why: str) -> None:
+        if v != given[fp]:
+            given[fp] = v
+            report.snapped[fp] = (v, float(np.linalg.norm(raw.points[v] - features.coords[fp])))
+            report.notes.append(f"feature point {fp}: took vertex {v}, {why}")
+
+    for fp in snapped_by_coords:  # several vertices at exactly one place
+        take(fp, side_choice(fp, 1e-9 * max(diag, 1.0)), "of the vertices at that place, the one on the side the "
+             "default face has it")
+    # The inner lip points meet in the neutral face (2.2 on the upper rim, 2.3 on the lower one, one place).
+    # If both landed on one vertex but the mesh has a rim of each lip close by, open along the mouth line,
+    # each goes to its own rim.
+    mw0 = float(raw.points[given["8.3"], 0] - raw.points[given["8.4"], 0]) if {"8.3", "8.4"} <= set(given) else 0.0
+    for a, b in LIP_PAIRS:
+        if a in snapped_by_coords and b in snapped_by_coords and given[a] == given[b] and mw0 > 0:
+            va, vb = side_choice(a, 0.03 * es0), side_choice(b, 0.03 * es0)
+            if va != vb and _path_length(raw.points, raw.triangles, va, vb, limit=mw0) > 0.5 * mw0:
+                take(a, va, f"on its own lip's rim ({b} is on the other)")
+                take(b, vb, f"on its own lip's rim ({a} is on the other)")
 
     # feature points the user did not mark: the laid-over default ones, snapped when a vertex is near
     fps = dict(given)

@@ -194,6 +194,20 @@ def test_a_mesh_without_eyeballs_or_mouth_parts_says_so_and_still_rigs(face, tem
     assert moved[1] == pytest.approx(200 * rig.fapu.ENS, rel=0.02)
 
 
+def test_lip_points_find_their_own_rims_on_a_decimated_mesh(face, tmp_path):
+    """Regression: on a decimated head the nearest vertex to the shared spot of 2.2 and 2.3 was one rim's, so
+    both points landed on it and the open mouth was reported closed."""
+    mesh = face.to_polydata().triangulate().decimate(0.7)
+    path = tmp_path / "decimated.ply"
+    mesh.save(path)
+    fps = FeaturePoints.from_coords({k: face.fp_position(k) for k in face.feature_points})
+    user, report = import_face(path, fps, template=face)
+    assert user.feature_points["2.2"] != user.feature_points["2.3"]
+    assert user.feature_points["2.2"] in set(user.groups["upper_lip"].tolist())
+    assert user.feature_points["2.3"] in set(user.groups["lower_lip"].tolist())
+    assert report.lips.startswith("lips: split along the mouth line")
+
+
 def test_a_coarse_mesh_still_rigs(face, template_rig, tmp_path):
     """Regression: on a decimated head a lip point snapped into the jaw group, and build_rig refused the rig
     ("group 'jaw' holds the muscle's own control point 2.2")."""
