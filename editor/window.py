@@ -126,9 +126,9 @@ class MainWindow(QMainWindow):
         self.selected_muscle: str | None = None
         self._muscle_ranges: dict[str, dict[str, tuple[float, float]]] = {}
         self.docks: dict[str, QDockWidget] = {}
-        self._add_dock("FAPs", self.fap_panel, Qt.DockWidgetArea.LeftDockWidgetArea)
-        self._add_dock("High level", self.highlevel_panel, Qt.DockWidgetArea.RightDockWidgetArea, scroll=True)
-        self._add_dock("Muscles", self.muscle_panel, Qt.DockWidgetArea.RightDockWidgetArea, scroll=True)
+        self.add_dock("FAPs", self.fap_panel, Qt.DockWidgetArea.LeftDockWidgetArea)
+        self.add_dock("High level", self.highlevel_panel, Qt.DockWidgetArea.RightDockWidgetArea, scroll=True)
+        self.add_dock("Muscles", self.muscle_panel, Qt.DockWidgetArea.RightDockWidgetArea, scroll=True)
         self.tabifyDockWidget(self.docks["High level"], self.docks["Muscles"])
         self.docks["High level"].raise_()
 
@@ -422,7 +422,8 @@ class MainWindow(QMainWindow):
         self.hover_label.setText(text)
 
     # -- menus ---------------------------------------------------------------------------------
-    def _add_dock(self, title: str, widget, area, scroll: bool = False) -> QDockWidget:
+    def add_dock(self, title: str, widget, area, scroll: bool = False) -> QDockWidget:
+        """Add a dock (registered in `docks` under its title, named for saveState); `scroll` wraps the widget."""
         dock = QDockWidget(title, self)
         dock.setObjectName(f"dock-{title}")
         if scroll:
