@@ -288,6 +288,10 @@ class Deformer:
             if not controls or not any(c.faps for c in controls):
                 continue
             hats = hat_weights(s, s_of([c.point for c in controls]))
+            if m.param == "angle":
+                # an eyelid contracts like the ellipse itself: a margin point at angle θ moves by Δ·sin θ, so a
+                # lid closed by its full height meets the other all along the eye, corners included
+                hats = np.sqrt(hats)
             for c, h in zip(controls, hats):
                 w = base * share * h
                 keep = w > 1e-9
