@@ -139,29 +139,28 @@ def write_blocks(bw: BitWriter, seg: Segment, first_frame_number: int = 0) -> No
 
 def read_blocks(br: BitReader, n: int, *, intra: bool, quant: int, faps: np.ndarray, state: DctState) -> np.ndarray:
     """Decode the blocks of one n-frame segment: (n, len(faps)) int64 values of the masked FAPs 3..68."""
-    k = len(faps)
-    levels = np.zeros((k, n), np.int64)
+    if not len(faps):
+        return np.zeros((n, 0), np.int64)
+    rows = []
     prev = state.prev_dc
+    new_prev = {}
     group_bits = state.group_bits
-    for j, f in enumerate(faps):
-        f = int(f)
+    for f in faps.tolist():
         fap = FAPS[f]
-        name = fap.name
         at = br.pos
-        dc, ac = read_block(br, n, intra, name)
+        dc, ac = read_block(br, n, intra, fap.name)
         group_bits[fap.group - 1] += br.pos - at
         if not intra:
             if f not in prev:
-                raise BitstreamError(f"P-segment for {name} with no previous segment to predict its DC from",
-                                     bit=at, frame=br.frame, field=name + ".dc")
+                raise BitstreamError(f"P-segment for {fap.name} with no previous segment to predict its DC from",
+                                     bit=at, frame=br.frame, field=fap.name + ".dc")
             dc += predict_dc(*prev[f], n)
         ac[0] = dc
-        levels[j] = ac
-    state.prev_dc = {int(f): (int(levels[j, 0]), n) for j, f in enumerate(faps)}
-    if not k:
-        return np.zeros((n, 0), np.int64)
+        new_prev[f] = (dc, n)
+        rows.append(ac)
+    state.prev_dc = new_prev
     dc_step, ac_step = steps(quant, QP[faps])
-    return reconstruct(levels, dc_step, ac_step).T
+    return reconstruct(np.array(rows, dtype=np.int64), dc_step, ac_step).T
 
 
 #: Default I-segment spacing in frames with start codes (every 4th segment): a decoder can join within 64 frames.

@@ -125,9 +125,8 @@ def write_block(bw: BitWriter, levels, dc_value: int, intra: bool, where: str = 
     if cat > DC_MAX_CATEGORY:
         raise EncodeError(f"{where}: DC value {dc_value} beyond the DC table's {DC_MAX_CATEGORY} categories")
     (dc_tab if intra else dc_inter_tab).write(bw, cat)
-    if cat:
-        bw.write_bit(dc_value < 0)
-        bw.write(abs(dc_value) - (1 << (cat - 1)), cat - 1)
+    if cat:  # sign bit, then the cat - 1 bits below the leading one: one field of cat bits
+        bw.write(((dc_value < 0) << (cat - 1)) | (abs(dc_value) - (1 << (cat - 1))), cat)
     for run, v in pairs:
         mag = abs(v)
         sym = ac_symbol(run, mag)
@@ -137,9 +136,8 @@ def write_block(bw: BitWriter, levels, dc_value: int, intra: bool, where: str = 
             bw.write_bit(v < 0)
             _write_exp_golomb(bw, mag - 1)
         else:
-            bw.write_bit(v < 0)
             cat = mag.bit_length()
-            bw.write(mag - (1 << (cat - 1)), cat - 1)
+            bw.write(((v < 0) << (cat - 1)) | (mag - (1 << (cat - 1))), cat)
     ac_tab.write(bw, AC_EOB)
 
 
@@ -151,9 +149,10 @@ def read_block(br: BitReader, n: int, intra: bool, field: str) -> tuple[int, lis
         return 0, [0] * n
     dc = 0
     if cat:
-        neg = br.read_bit(field + ".dc")
-        dc = (1 << (cat - 1)) | br.read(cat - 1, field + ".dc")
-        if neg:
+        bits = br.read(cat, field + ".dc")
+        top = 1 << (cat - 1)
+        dc = top | (bits & (top - 1))
+        if bits & top:
             dc = -dc
     levels = [0] * n
     k = 1
@@ -168,8 +167,9 @@ def read_block(br: BitReader, n: int, intra: bool, field: str) -> tuple[int, lis
             mag = _read_exp_golomb(br, field + ".ac") + 1
         else:
             run, c1 = divmod(sym - 2, AC_MAX_CATEGORY)
-            neg = br.read_bit(field + ".ac")
-            mag = (1 << c1) | br.read(c1, field + ".ac")
+            bits = br.read(c1 + 1, field + ".ac")
+            neg = bits >> c1
+            mag = (1 << c1) | (bits & ((1 << c1) - 1))
         k += run
         if k >= n:
             raise BitstreamError(f"AC coefficient {k} beyond the {n}-frame segment", bit=at, frame=br.frame,

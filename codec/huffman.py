@@ -109,21 +109,29 @@ class HuffmanTable:
         bw.write(self.codes[symbol], self.lengths[symbol])
 
     def read(self, br: BitReader, field: str | None = None) -> int:
-        """Decode one symbol; near the end of the stream the missing look-ahead bits count as zeros."""
+        """Decode one symbol; near the end of the stream the missing look-ahead bits count as zeros.
+
+        The look-ahead window is cut straight from ``br.data`` (the hot path of the DCT decoder); the reader's
+        position moves by the code's length only.
+        """
         pos = br.pos
-        left = br.nbits - pos
         m = self.max_len
-        if left >= m:
-            window = br.read(m, field)
-        elif left > 0:
+        end = pos + m
+        nbits = br.nbits
+        if end <= nbits:
+            b1 = (end + 7) >> 3
+            window = (int.from_bytes(br.data[pos >> 3 : b1], "big") >> ((b1 << 3) - end)) & ((1 << m) - 1)
+        elif pos < nbits:
+            left = nbits - pos
             window = br.read(left, field) << (m - left)
+            br.pos = pos
         else:
             raise BitstreamError(f"unexpected end of stream reading a {self.name} code", bit=pos, frame=br.frame,
                                  field=field)
         entry = self._lookup[window]
         length = entry & 31
-        if length > left:
+        if pos + length > nbits:
             raise BitstreamError(f"unexpected end of stream inside a {self.name} code", bit=pos, frame=br.frame,
                                  field=field)
-        br.pos = pos + length
+        br.skip(length, field)
         return entry >> 5
