@@ -18,6 +18,7 @@ from PySide6.QtCore import QObject, QTimer, Signal
 from pyvistaqt import QtInteractor
 from vtkmodules.vtkCommonCore import vtkLookupTable
 from vtkmodules.vtkFiltersCore import vtkPolyDataNormals
+from vtkmodules.vtkRenderingAnnotation import vtkScalarBarActor
 from vtkmodules.vtkRenderingCore import vtkActor, vtkCellPicker, vtkLight, vtkPolyDataMapper
 
 SKIN_BACKGROUND = (0.16, 0.17, 0.2)
@@ -49,6 +50,7 @@ class Viewport:
         self._mapper: vtkPolyDataMapper | None = None
         self.heat_map = False
         self.textured = False
+        self.legend: vtkScalarBarActor | None = None  # the heat map's colour bar
         self._focus: np.ndarray | None = None
         self.render_count = 0
         # a cell picker finds the front-most surface under the pointer (a point picker takes the point
@@ -114,6 +116,15 @@ class Viewport:
         lut.Build()
         mapper.SetLookupTable(lut)
         mapper.SetScalarRange(0.0, 1.0)
+        if self.legend is None:
+            self.legend = vtkScalarBarActor()
+            self.legend.SetTitle("weight")
+            self.legend.SetNumberOfLabels(3)
+            self.legend.SetWidth(0.08)
+            self.legend.SetHeight(0.4)
+            self.legend.SetPosition(0.9, 0.05)
+            self.plotter.add_actor(self.legend, reset_camera=False, render=False)
+        self.legend.SetLookupTable(lut)
         actor = vtkActor()
         actor.SetMapper(mapper)
         prop = actor.GetProperty()
@@ -176,6 +187,8 @@ class Viewport:
         self._apply_colouring()
 
     def _apply_colouring(self) -> None:
+        if self.legend is not None:
+            self.legend.SetVisibility(self.heat_map)
         m = self._mapper
         m.SetScalarModeToUsePointFieldData()
         m.ScalarVisibilityOn()

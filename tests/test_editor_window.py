@@ -136,7 +136,9 @@ def test_feature_point_overlay_follows_the_face(window):
 
 
 def test_heat_map_shows_the_selected_muscles_weights(window, qtbot):
+    assert not window.viewport.legend.GetVisibility()
     window.set_overlay("heat_map", True)
+    assert window.viewport.legend.GetVisibility()
     window.select_muscle("brow_r_inner")
     w = window.deformer.weights("brow_r_inner")
     shown = np.asarray(window.viewport.mesh.point_data["weights"])
