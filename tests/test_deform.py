@@ -343,3 +343,25 @@ def test_fap_directions_are_the_papers_quadrant_signs(setup):
         signs = quadrant_signs(x[vid], y[vid])
         local_dir = m.frame[axis] @ fap(name).direction  # the FAP's direction along the ellipse's axis
         assert np.sign(local_dir) == signs[axis] * expansion, (muscle, name)
+
+
+def test_lids_closed_by_their_full_height_meet_across_the_eye(setup):
+    """Along the margin a lid moves by Δ·sin θ, like its ellipse contracting: lids that together travel the
+    iris diameter (IRISD0 = 1024 IRISD units) meet all across the eye, not only in the middle."""
+    face, rig, d = setup
+    pts = d.deform(vec(close_t_l_eyelid=700, close_b_l_eyelid=324))
+    m = rig.muscle("eyelid_upper_l")
+    x, y, _ = d.orbicular_coordinates(m)
+    dn = (x / m.a) ** 2 + (y / m.b) ** 2
+
+    def margin(group):
+        ids = face.groups[group]
+        return ids[(np.abs(dn[ids] - 1.0) < 0.2) & (np.abs(x[ids]) < 0.75 * m.a)]
+
+    up, low = margin("eyelid_upper_l"), margin("eyelid_lower_l")
+    assert len(up) >= 4 and len(low) >= 4
+    frame_y = m.frame[1]
+    for v in up:
+        nearest = low[np.argmin(np.abs(x[low] - x[v]))]
+        gap = (pts[v] - pts[nearest]) @ frame_y
+        assert abs(gap) < 0.15 * rig.fapu.IRISD * 1024, (x[v], gap)
