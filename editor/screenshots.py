@@ -3,9 +3,9 @@
     xvfb-run -a -s "-screen 0 1920x1080x24" python -m editor.screenshots docs/img
 
 Writes editor_neutral.png (the default face, nothing selected), editor_joy_overlays.png (expression
-joy at intensity 63 with feature points, R regions and ellipses) and editor_tuning.png (a brow muscle
-selected in the muscle panel, its R enlarged, its weights as a heat map). The window grab includes the
-3-D view; each still is rendered once with 8x multisampling, as stills should be.
+joy at intensity 63 with feature points and ellipses) and editor_tuning.png (a brow muscle
+selected in the muscle panel, its R enlarged, the R regions and its weights as a heat map). The
+window grab includes the 3-D view; each still is rendered once with 8x multisampling, as stills should be.
 """
 
 from __future__ import annotations
@@ -45,12 +45,13 @@ def main(argv: list[str] | None = None) -> int:
     combo = hl.combos["expression:select1"]
     combo.setCurrentIndex(combo.findData(1))
     hl.sliders["expression:intensity1"].setValue(63)
-    for kind in ("feature_points", "regions", "ellipses"):
+    for kind in ("feature_points", "ellipses"):
         w.set_overlay(kind, True)
     shot("editor_joy_overlays.png")
 
     for kind in ("feature_points", "ellipses"):
         w.set_overlay(kind, False)
+    w.set_overlay("regions", True)
     w.reset_pose()
     w.docks["Muscles"].raise_()
     name = "brow_l_inner"
