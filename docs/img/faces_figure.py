@@ -1,4 +1,6 @@
-"""Make docs/img/faces_joy.png: one FAP frame (joy) on the default face and on two calibrated faces.
+"""Make docs/img/faces_joy.png: one FAP frame (joy) on the default face and on two calibrated faces, and
+docs/img/faces_import.png: a user mesh (made here: the default head reshaped and decimated, written as OBJ
+with a feature-point file) imported and posed.
 
 Every step goes through the `fba` command line, as a user would run it:
 
@@ -23,6 +25,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 OUT = ROOT / "docs" / "img" / "faces_joy.png"
+OUT_IMPORT = ROOT / "docs" / "img" / "faces_import.png"
 
 
 def fba(*args: str) -> None:
@@ -80,9 +83,48 @@ def long_face(base: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     return p
 
 
+def make_user_mesh(work: Path) -> tuple[Path, Path]:
+    """Another head for the import figure: wider cheeks, longer nose, a bent jaw line, half the vertices."""
+    from muscles.face import load_face  # noqa: PLC0415
+
+    face = load_face()
+
+    def reshape(p: np.ndarray) -> np.ndarray:
+        p = np.atleast_2d(p)
+        x, y, z = p[:, 0], p[:, 1], p[:, 2]
+        nose = 6.0 * np.exp(-(x**2 + (y + 20) ** 2) / 400)
+        return np.c_[x * (1.08 + 0.0009 * np.clip(-y, 0, None)), y * 0.96, z + nose]
+
+    mesh = face.to_polydata().triangulate().decimate_pro(0.5, preserve_topology=True)
+    mesh.points = reshape(np.asarray(mesh.points))
+    mesh_file = work / "user_head.obj"
+    mesh.save(mesh_file)
+    write_points(work / "user_head.txt", {k: reshape(face.fp_position(k))[0] for k in face.fp_positions()})
+    return mesh_file, work / "user_head.txt"
+
+
+def label(png: Path, caption: str, out: Path) -> str:
+    subprocess.run(["convert", str(png), "-gravity", "south", "-background", "#292b30", "-fill", "#e0e0e0",
+                    "-pointsize", "22", "-splice", "0x36", "-annotate", "+0+6", caption, str(out)], check=True)
+    return str(out)
+
+
+def import_figure(work: Path) -> None:
+    mesh_file, fp_file = make_user_mesh(work)
+    rig = work / "user_head.json"
+    fba("face", "import", str(mesh_file), str(fp_file), str(rig))
+    sheet = work / "import.png"
+    fba("render", "--pose", "neutral,joy,surprise,aa", "--size", "360x450", "--face", str(rig), str(sheet))
+    tmp = OUT_IMPORT.with_suffix(".tmp.png")
+    label(sheet, "an imported mesh (half the default head's vertices, reshaped): neutral, joy, surprise, aa", tmp)
+    tmp.replace(OUT_IMPORT)
+    print(f"wrote {OUT_IMPORT}")
+
+
 def main() -> int:
     work = Path(tempfile.mkdtemp(prefix="faces_figure."))
     try:
+        import_figure(work)
         base_file = work / "base.txt"
         fba("face", "features", str(base_file))
         base = read_points(base_file)
@@ -99,13 +141,8 @@ def main() -> int:
             args = ["render", "--pose", "joy", "--size", "480x600", str(png)]
             fba(*(args + (["--face", str(rig)] if rig else [])))
             shots.append(png)
-        labels = []
-        for name, png in zip(faces, shots, strict=True):
-            lab = work / f"{name}_l.png"
-            caption = {"default": "default face", "wide": "calibrated: wide", "long": "calibrated: long"}[name]
-            subprocess.run(["convert", str(png), "-gravity", "south", "-background", "#292b30", "-fill", "#e0e0e0",
-                            "-pointsize", "22", "-splice", "0x36", "-annotate", "+0+6", caption, str(lab)], check=True)
-            labels.append(str(lab))
+        captions = {"default": "default face", "wide": "calibrated: wide", "long": "calibrated: long"}
+        labels = [label(png, captions[name], work / f"{name}_l.png") for name, png in zip(faces, shots, strict=True)]
         tmp = OUT.with_suffix(".tmp.png")
         subprocess.run(["convert", *labels, "+append", str(tmp)], check=True)
         tmp.replace(OUT)
