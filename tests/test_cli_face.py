@@ -165,3 +165,23 @@ def test_render_an_fba_bitstream(tmp_path, synth_rig, capsys):
     out = tmp_path / "frames"
     assert main(["render", str(fba), str(out), "--size", "64x80", "--face", str(synth_rig)]) == 0
     assert len(list(out.glob("frame_*.png"))) == 3
+
+
+def test_render_photo_hands_over_to_the_photo_renderer(tmp_path, capsys, monkeypatch):
+    import sys
+
+    calls = []
+    fake = type(sys)("muscles.photo")
+    fake.render_cli = lambda args: calls.append((args.photo, args.pose, args.output)) or 0
+    monkeypatch.setitem(sys.modules, "muscles.photo", fake)
+    out = tmp_path / "p.png"
+    assert main(["render", "--photo", "face.json", "--pose", "joy", str(out)]) == 0
+    assert calls == [("face.json", "joy", str(out))]
+
+
+def test_render_photo_without_the_photo_renderer_says_so(tmp_path, capsys, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "muscles.photo", None)  # makes `import muscles.photo` fail
+    assert main(["render", "--photo", "face.json", "--pose", "joy", str(tmp_path / "p.png")]) == 1
+    assert "needs the photo renderer" in capsys.readouterr().err
