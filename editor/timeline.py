@@ -30,6 +30,7 @@ from PySide6.QtWidgets import (
     QListWidget,
     QListWidgetItem,
     QPushButton,
+    QSizePolicy,
     QSpinBox,
     QSplitter,
     QVBoxLayout,
@@ -190,6 +191,9 @@ class TimelineWidget(QWidget):
         self.fps_spin.setToolTip("frame rate of the animation (playback and saved streams)")
         self.fps_spin.valueChanged.connect(self.set_fps)
         self.status_label = QLabel()
+        # long messages must not widen the window: the label takes the room that is left
+        self.status_label.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
+        self.status_label.setMinimumWidth(120)
         self.record_button = QPushButton("Record key")
         self.record_button.clicked.connect(self.record_key)
         self.delete_button = QPushButton("Delete keys")
@@ -210,8 +214,7 @@ class TimelineWidget(QWidget):
         bar.addSpacing(12)
         for w in (self.record_button, self.delete_button, self.left_button, self.right_button, self.interp_combo):
             bar.addWidget(w)
-        bar.addStretch(1)
-        bar.addWidget(self.status_label)
+        bar.addWidget(self.status_label, 1)
 
         self.fap_list = QListWidget()
         self.fap_list.setSelectionMode(QListWidget.SelectionMode.ExtendedSelection)
@@ -223,7 +226,7 @@ class TimelineWidget(QWidget):
         self.fap_list.setMaximumWidth(220)
 
         self.keys_plot = pg.PlotWidget()
-        self.keys_plot.setMaximumHeight(70)
+        self.keys_plot.setFixedHeight(64)
         self.keys_plot.setMouseEnabled(x=True, y=False)
         # both plots get a left axis of the same width, so that their frames line up (the key strip's
         # axis is blank): pyqtgraph's x-link aligns the views by screen position
@@ -244,6 +247,7 @@ class TimelineWidget(QWidget):
         self.curves_plot = pg.PlotWidget()
         self.curves_plot.setLabel("left", "FAPU")
         self.curves_plot.getAxis("left").setWidth(56)
+        self.curves_plot.setMinimumHeight(100)
         self.curves_plot.setLabel("bottom", "frame")
         self.curves_plot.addLegend(offset=(5, 5))
         self.curves_plot.setXLink(self.keys_plot)
@@ -280,7 +284,8 @@ class TimelineWidget(QWidget):
         self.fps_spin.blockSignals(True)
         self.fps_spin.setValue(doc.fps)
         self.fps_spin.blockSignals(False)
-        self.count_label.setText(f"/ {doc.length - 1}  ({doc.length} frames at {doc.fps:g} fps, {len(doc.track)} keys)")
+        self.count_label.setText(f"/ {doc.length - 1}  ({len(doc.track)} keys)")
+        self.count_label.setToolTip(f"{doc.length} frames at {doc.fps:g} fps, {len(doc.track)} keys")
         self._draw_keys()
         self._draw_curves()
         if getattr(self, "_framed", None) != (id(doc.track), doc.length):
@@ -317,7 +322,7 @@ class TimelineWidget(QWidget):
             y = seq.values[:, n - 1]
             line.setData(x, y)
             kf = frames[frames < len(seq)]
-            pts.setData(x=kf, y=y[kf])
+            pts.setData(x=kf, y=y[kf], size=9 if len(kf) <= 60 else 5)  # a stream has a key per frame
 
     def _on_playhead(self, frame: int) -> None:
         self.frame_spin.blockSignals(True)
@@ -356,7 +361,7 @@ class TimelineWidget(QWidget):
             cmd = make()
         except KeyframeError as e:
             self.message.emit(str(e))
-            self.status_label.setText(str(e))
+            self._status(str(e))
             return False
         push(self.undo_stack, cmd)
         return True
@@ -420,13 +425,17 @@ class TimelineWidget(QWidget):
             self.doc.set_playhead(self.clock._start)
             self.timer.start(max(1, int(500 / self.doc.fps)))  # two ticks per frame period
             self.play_button.setText("Pause")
-            self.status_label.setText(f"playing at {self.doc.fps:g} fps")
+            self._status(f"playing at {self.doc.fps:g} fps")
         else:
             self.timer.stop()
             self.play_button.setText("Play")
             if self.clock is not None:
                 self.clock.stop()
-                self.status_label.setText(self._play_report())
+                self._status(self._play_report())
+
+    def _status(self, text: str) -> None:
+        self.status_label.setText(text)
+        self.status_label.setToolTip(text)  # the label may be too narrow for all of it
 
     @property
     def playing(self) -> bool:
@@ -450,7 +459,7 @@ class TimelineWidget(QWidget):
         if t.changed:
             self.doc.set_playhead(t.frame)
             if c.dropped:
-                self.status_label.setText(f"playing: dropped {c.dropped} frames (rendering slower than {c.fps:g} fps)")
+                self._status(f"dropped {c.dropped} frames to keep {c.fps:g} fps (rendering is slower)")
         if t.finished:
             self.set_playing(False)
 

@@ -81,7 +81,8 @@ def test_open_fap_shows_its_frames_in_the_pose(window, fixture_fap):
     window.sequence.timeline.frame_spin.setValue(40)
     held = seq.held()
     assert np.array_equal(window.pose.values[2:], held.values[40, 2:])
-    assert "108 frames at 25 fps" in window.sequence.timeline.count_label.text()
+    tl = window.sequence.timeline
+    assert tl.length_spin.value() == 108 and tl.fps_spin.value() == 25 and "/ 107" in tl.count_label.text()
 
 
 def test_save_as_fap_round_trips(window, fixture_fap, tmp_path):
