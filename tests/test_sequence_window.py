@@ -345,3 +345,11 @@ def test_recovery_is_offered_at_start_and_recover_brings_the_work_back(qtbot, tm
     assert w.pose.values[JAW] == 444 and w.is_modified()
     assert str(w.project.path) == str(tmp_path / "lost.fbaproj")
     assert [f.name for f in (tmp_path / "recovery").iterdir()] == [f"autosave-{os.getpid()}.json"]
+
+
+def test_the_window_with_the_sequence_docks_fits_1280_by_800(window, fixture_fap):
+    """Regression: a long status message and tall minimum sizes once forced the window to 1582x838."""
+    window.open_file(str(fixture_fap))
+    window.sequence.timeline._status("dropped 1234 frames to keep 25 fps (rendering is slower) " * 3)
+    hint = window.minimumSizeHint()
+    assert hint.width() <= 1280 and hint.height() <= 800
