@@ -805,7 +805,7 @@ def build_rig(face, template: Rig | None = None, face_ref: str | None = None) ->
             eyes[f"eye_{s}"] = EyeRig(np.asarray(pivot, dtype=np.float64), gs, f"pupil_{s}", lids)
     head = None
     if "7.1" in positions:
-        falloff = 0.5 * _fapu0(fapu, "ES") if template is None or template.head is None else (
+        falloff = 0.9 * _fapu0(fapu, "ES") if template is None or template.head is None else (
             template.head.neck_falloff * _fapu0(fapu, "ES") / _fapu0(template.fapu, "ES"))
         head = HeadRig(positions["7.1"], "neck" if "neck" in groups else None, falloff)
     rig = Rig(
