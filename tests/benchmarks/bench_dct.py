@@ -10,7 +10,7 @@ For each Xface fixture (../shared/fixtures/xface-fap, skipped when absent) and t
 * decode speed of both modes (frames/s, best of --repeat runs, codec.bitstream.decode);
 and writes the curves as docs/img/rd_curves.png (needs matplotlib; without it, only the tables).
 
-    python tests/benchmarks/bench_dct.py [--repeat 3] [--png docs/img/rd_curves.png]
+    python tests/benchmarks/bench_dct.py [--repeat 7] [--png docs/img/rd_curves.png]
 """
 
 from __future__ import annotations
@@ -69,18 +69,21 @@ def bits_at(rms: float, pts) -> float | None:
     return None
 
 
-def decode_fps(data: bytes, n: int, repeat: int) -> float:
-    best = float("inf")
+def decode_fps(streams: list[bytes], n: int, repeat: int) -> list[float]:
+    """Frames/s of each stream, best of ``repeat`` rounds; the streams take turns within a round, so that a
+    change in the machine's load hits them alike."""
+    best = [float("inf")] * len(streams)
     for _ in range(repeat):
-        t = time.perf_counter()
-        bitstream.decode(data)
-        best = min(best, time.perf_counter() - t)
-    return n / best
+        for i, data in enumerate(streams):
+            t = time.perf_counter()
+            bitstream.decode(data)
+            best[i] = min(best[i], time.perf_counter() - t)
+    return [n / b for b in best]
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--png", default=str(ROOT / "docs" / "img" / "rd_curves.png"))
     args = ap.parse_args()
 
@@ -122,12 +125,8 @@ def main() -> None:
     print(f"\ndecode speed, frames/s (best of {args.repeat}), at predictive q 1 / DCT scale 1 and q 4 / scale 4")
     print(f"{'sequence':24s} {'pred q1':>9s} {'dct s1':>9s} {'pred q4':>9s} {'dct s4':>9s}")
     for name, (seq, pred, dctc) in results.items():
-        f = [
-            decode_fps(pred[PRED_QUANTS.index(1)][2], len(seq), args.repeat),
-            decode_fps(dctc[DCT_INDICES.index(7)][2], len(seq), args.repeat),
-            decode_fps(pred[PRED_QUANTS.index(4)][2], len(seq), args.repeat),
-            decode_fps(dctc[DCT_INDICES.index(15)][2], len(seq), args.repeat),
-        ]
+        f = decode_fps([pred[PRED_QUANTS.index(1)][2], dctc[DCT_INDICES.index(7)][2],
+                        pred[PRED_QUANTS.index(4)][2], dctc[DCT_INDICES.index(15)][2]], len(seq), args.repeat)
         print(f"{name:24s} " + " ".join(f"{x:9.0f}" for x in f))
 
     try:
