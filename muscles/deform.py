@@ -337,7 +337,8 @@ class Deformer:
                 neck = self.mask(h.neck_group)
                 if neck.any() and (~neck).any():
                     dist, _ = cKDTree(p[~neck]).query(p[neck])
-                    w[neck] = parallel_falloff(dist, h.neck_falloff)
+                    # the fade ends before the neck does, so the bottom of a short neck stays put too
+                    w[neck] = parallel_falloff(dist, min(h.neck_falloff, 0.9 * float(dist.max()) or h.neck_falloff))
             rest = np.nonzero(w < 1.0 - 1e-12)[0]  # the neck: turned by part of the angle, or not at all
             self._head = {"pivot": h.pivot, "w": w, "rest": rest, "w_rest": w[rest]}
 
