@@ -117,6 +117,19 @@ def test_feature_points_are_snapped_with_the_distance_reported(face, imported):
         np.testing.assert_allclose(user.points[v], reshape(face.points[face.feature_points[fp]])[0], atol=1e-4)
 
 
+def test_unmarked_feature_points_are_estimated_from_the_default_face(face, small_mesh):
+    marked = ("3.1", "3.3", "3.5", "3.6", "8.3", "8.4", "9.15", "2.2", "2.1", "11.4", "10.1", "10.2", "9.3", "11.6")
+    fps = FeaturePoints(path="few.txt", vertices={k: face.feature_points[k] for k in marked})
+    user, report = import_face(small_mesh, fps, template=face)
+    assert set(report.given_vertices) == set(marked)
+    estimated = [k for k, (v, _) in report.estimated.items() if v is not None]
+    assert len(estimated) >= 60
+    truth = {k: reshape(face.fp_position(k))[0] for k in estimated}
+    err = {k: float(np.linalg.norm(user.fp_position(k) - truth[k])) for k in estimated}
+    assert np.median(list(err.values())) < 0.1  # mm: the reshaped head is not an affine copy, yet close
+    assert max(err.values()) < 2.0, max(err.items(), key=lambda kv: kv[1])
+
+
 def test_points_with_no_geometry_stay_where_given(face, small_mesh):
     coords = {k: reshape(face.fp_position(k))[0] for k in face.feature_points}
     spine = reshape(face.fp_position("7.1"))[0] + [0.0, 1.0, 0.0]
