@@ -32,6 +32,8 @@ from muscles.rig import Rig, build_rig
 
 #: Depth of the mouth interior behind the picture (pixels): hidden while the lips touch.
 CAVITY_DEPTH = -0.5
+#: Depth of the eyes: the lids (at 0) slide over them when they close.
+EYEBALL_DEPTH = -0.25
 #: A triangle may shrink to this fraction of its neutral area before a frame is scaled back.
 MIN_AREA_FRACTION = 0.02
 
@@ -101,8 +103,11 @@ def photo_face_mesh(face: PhotoFace, mesh: PhotoMesh | None = None) -> FaceMesh:
     h, w = image.shape[:2]
     colours = _sample_colours(image, mesh.points)
     cav_col = np.vstack([np.tile(CAVITY_RIM, (s, 1)), np.tile(CAVITY_DEEP, (s, 1)), np.tile(CAVITY_RIM, (s, 1))])
+    photo_pts = to_model(mesh.points)
+    for ids in mesh.eyeballs.values():
+        photo_pts[ids, 2] = EYEBALL_DEPTH
     fm = FaceMesh(
-        points=np.vstack([to_model(mesh.points), cav_pts]),
+        points=np.vstack([photo_pts, cav_pts]),
         triangles=np.vstack([mesh.triangles, np.asarray(cav_tri, dtype=np.int64)]),
         colors=np.vstack([colours, cav_col]).astype(np.uint8),
         groups={**groups, "mouth_cavity": np.concatenate(rows).astype(np.int64)},
@@ -381,6 +386,7 @@ class PhotoDeformer(Deformer):
         pts = super().deform(couple_lips(f))
         pts[:, 2] = 0.0  # a photograph stays flat (depth FAPs have no picture to show)
         met = self._lips_meet(pts)
+        self._lids_over_eyes(pts)
         pts, scale = self._unfold(pts)
         self._place_cavity(pts)
         self.last_clamp = Clamp(scale, met, limited)
@@ -392,6 +398,22 @@ class PhotoDeformer(Deformer):
             out[...] = pts
             return out
         return pts
+
+    def _lids_over_eyes(self, pts: np.ndarray) -> None:
+        """A closing lid slides over the eye, which stays; an opening lid takes the eye's edge with it.
+
+        The eye's side of each split lid margin stays put while the lid moves towards the eye (so the lid's
+        skin covers it, drawn in front), and follows the lid when it moves away (so no gap opens).
+        """
+        pm = self.face.photo_mesh
+        for lid, ball, normal in pm.lid_lines:
+            n3 = np.column_stack([normal[:, 0], -normal[:, 1]])  # towards the eye, model axes
+            toward = np.einsum("ij,ij->i", pts[lid, :2] - self.points0[ball, :2], n3)
+            follow = toward < 0
+            pts[ball[follow], :2] = pts[lid[follow], :2]
+            pts[ball[~follow], :2] = self.points0[ball[~follow], :2]
+        for ids in pm.eyeballs.values():
+            pts[ids, 2] = EYEBALL_DEPTH
 
     def _place_cavity(self, pts: np.ndarray) -> None:
         """The mouth interior spans the gap between the two rims of the lip seam, just behind the picture."""

@@ -122,6 +122,12 @@ def build_groups(mesh: PhotoMesh, points: dict[str, tuple[float, float]], es0: f
         dn = (u / a) ** 2 + (v / b) ** 2
         upper = (dn <= 2.2) & (v < 0)
         lower = (dn <= 1.8) & (v >= 0)
+        ball = mesh.eyeballs.get(side)
+        if ball is not None and len(ball):
+            # the eye itself lies under the lids: they slide over it (the rig keeps skin muscles off eyeballs)
+            upper[ball] = False
+            lower[ball] = False
+            groups[f"eyeball_{s}"] = np.asarray(ball, dtype=np.int64)
         groups[f"eyelid_upper_{s}"] = _ids(upper)
         groups[f"eyelid_lower_{s}"] = _ids(lower)
 

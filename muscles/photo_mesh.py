@@ -16,7 +16,7 @@ centre at x = i, y = j, so the picture spans -0.5 .. w - 0.5.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -33,6 +33,10 @@ LOWER_LIP_POINTS = frozenset({"2.3", "2.8", "2.9", "8.2", "8.7", "8.8"})
 JAW_LINE = ("2.14", "2.12", "2.1", "2.11", "2.13")
 HAIRLINE = ("11.2", "11.1", "11.3")
 EYES = {"left": ("3.11", "3.1", "3.7", "3.3"), "right": ("3.12", "3.2", "3.8", "3.4")}
+#: Each eye's corners and lid centres (upper, lower): the lid margins along which the lids split off the eye.
+LIDS = {"left": ("3.11", "3.7", "3.1", "3.3"), "right": ("3.8", "3.12", "3.2", "3.4")}
+#: The part of a lid margin near the corners stays joined (the lids barely move there).
+LID_SPLIT_FROM, LID_SPLIT_TO = 0.04, 0.96
 
 
 @dataclass
@@ -49,6 +53,9 @@ class PhotoMesh:
     lowerness: np.ndarray  # (N,) 0 = upper lip side, 1 = lower lip/jaw side, smooth beside the mouth
     eye_ellipses: dict[str, tuple[np.ndarray, float, float, float]]  # side -> (centre, a, b, angle)
     size: tuple[int, int]  # image (width, height)
+    #: lid margins split like the lips: (lid vertex ids, eyeball-side copies, unit normals towards the eye)
+    lid_lines: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = field(default_factory=list)
+    eyeballs: dict[str, np.ndarray] = field(default_factory=dict)  # "left"/"right" -> vertex ids of the eye
 
     @property
     def n_points(self) -> int:
@@ -125,6 +132,32 @@ def build_mesh(face: PhotoFace, detail: float = 1.0) -> PhotoMesh:
         fixed.append(_curve(hair, fine * 1.5))
     seam_tree = cKDTree(seam)
 
+    # lid margins (upper and lower of each eye), sampled finely like the seam, without their corner ends
+    margins: list[tuple[str, str, np.ndarray]] = []  # (eye, "upper"/"lower", points)
+    outlines: dict[str, np.ndarray] = {}
+    for eye, (c1, c2, up, lo) in LIDS.items():
+        if not all(k in pts for k in (c1, c2, up, lo)):
+            continue
+        width = float(np.linalg.norm(pts[c1] - pts[c2]))
+        step = max(0.5, min(fine / 2.0, width / 16.0))
+        full = {}
+        for which, mid in (("upper", up), ("lower", lo)):
+            curve = _curve([pts[c1], pts[mid], pts[c2]], step)
+            full[which] = curve
+            t = np.linspace(0.0, 1.0, len(curve))
+            part = curve[(t >= LID_SPLIT_FROM) & (t <= LID_SPLIT_TO)]
+            if len(part) >= 3:
+                margins.append((eye, which, part))
+        outlines[eye] = np.vstack([full["upper"], full["lower"][::-1]])
+    margin_pts = np.vstack([m[2] for m in margins]) if margins else np.zeros((0, 2))
+    m_keep = 0.8 * max((float(np.max(np.linalg.norm(np.diff(m[2], axis=0), axis=1))) for m in margins), default=0.0)
+    margin_tree = cKDTree(margin_pts) if len(margin_pts) else None
+
+    def clear_of_margins(q: np.ndarray) -> np.ndarray:
+        if margin_tree is None or len(q) == 0:
+            return np.ones(len(q), dtype=bool)
+        return margin_tree.query(q)[0] >= m_keep
+
     fp_ids = []
     fp_xy = []
     for k, p in pts.items():
@@ -132,6 +165,8 @@ def build_mesh(face: PhotoFace, detail: float = 1.0) -> PhotoMesh:
             continue
         if seam_tree.query(p)[0] < keepout:
             continue  # on the seam (a closed mouth's upper inner lip): mapped to the seam below
+        if not clear_of_margins(p[None])[0]:
+            continue  # on a lid margin: mapped to it below
         fp_ids.append(k)
         fp_xy.append(p)
     fp_xy = np.asarray(fp_xy).reshape(-1, 2)
@@ -140,7 +175,9 @@ def build_mesh(face: PhotoFace, detail: float = 1.0) -> PhotoMesh:
     # of the feature points (whose exact positions matter more)
     extra = np.vstack(fixed[1:]) if len(fixed) > 1 else np.zeros((0, 2))
     if len(extra):
-        extra = extra[(seam_tree.query(extra)[0] >= keepout) & _far_from_mask(extra, fp_xy, 0.3 * fine)]
+        extra = extra[
+            (seam_tree.query(extra)[0] >= keepout) & _far_from_mask(extra, fp_xy, 0.3 * fine) & clear_of_margins(extra)
+        ]
 
     all_fp = np.array([p for p in pts.values()])
     lo, hi = all_fp.min(axis=0) - 0.7 * es0, all_fp.max(axis=0) + 0.7 * es0
@@ -167,16 +204,18 @@ def build_mesh(face: PhotoFace, detail: float = 1.0) -> PhotoMesh:
         axis=0,
     )
 
-    structure = np.vstack([seam, fp_xy, extra])
+    structure = np.vstack([seam, margin_pts, fp_xy, extra])
     grid = np.vstack([fine_grid, coarse_grid])
     grid = grid[np.all((grid > 0.5 * fine) & (grid < np.array([w - 1.0, h - 1.0]) - 0.5 * fine), axis=1)]
     grid = _far_from(grid, structure, 0.6 * fine)
     grid = grid[seam_tree.query(grid)[0] >= keepout] if len(grid) else grid
+    grid = grid[clear_of_margins(grid)] if len(grid) else grid
     grid = _far_from(grid, border_pts, 0.5 * coarse)
 
-    # order: seam, feature points, jaw and hairline, lattice, border
+    # order: seam, lid margins, feature points, jaw and hairline, lattice, border
     n_seam = len(seam)
-    verts = np.vstack([seam, fp_xy, extra, grid, border_pts])
+    n_marg = len(margin_pts)
+    verts = np.vstack([seam, margin_pts, fp_xy, extra, grid, border_pts])
     tri = Delaunay(verts).simplices.astype(np.int64)
 
     # every seam segment must be an edge of the triangulation (see the module docstring)
@@ -215,7 +254,16 @@ def build_mesh(face: PhotoFace, detail: float = 1.0) -> PhotoMesh:
     seam_upper = np.arange(n_seam)
     seam_lower = np.r_[0, [lower_of[int(i)] for i in inner], n_seam - 1]
 
-    fp_map: dict[str, int] = {k: n_seam + i for i, k in enumerate(fp_ids)}
+    lid_lines, eyeballs = _split_lids(verts, tri, margins, outlines, n_seam, edges)
+    verts = np.vstack([verts, *[verts[lid[1:-1]] for lid, _, _ in lid_lines]]) if lid_lines else verts
+    areas = signed_areas(verts, tri)
+    tri[areas < 0] = tri[areas < 0][:, [0, 2, 1]]
+
+    fp_map: dict[str, int] = {k: n_seam + n_marg + i for i, k in enumerate(fp_ids)}
+    if n_marg:
+        for k in pts:  # points on a lid margin: its lid side
+            if k not in fp_map and k not in SEAM_POINTS and not clear_of_margins(pts[k][None])[0]:
+                fp_map[k] = n_seam + int(margin_tree.query(pts[k])[1])
     for k in SEAM_POINTS:
         if k in pts:
             j = int(seam_tree.query(pts[k])[1])
@@ -234,7 +282,55 @@ def build_mesh(face: PhotoFace, detail: float = 1.0) -> PhotoMesh:
                 eyes[side] = fit_ellipse(np.array([pts[k] for k in ids]))
             except ValueError:
                 pass
-    return PhotoMesh(verts, tri, fp_map, seam_upper, seam_lower, normal, border, lowerness, eyes, (w, h))
+    lowerness = np.r_[lowerness, np.zeros(len(verts) - len(lowerness))]  # the eyes' copies: upper side
+    return PhotoMesh(verts, tri, fp_map, seam_upper, seam_lower, normal, border, lowerness, eyes, (w, h),
+                     lid_lines, eyeballs)  # fmt: skip
+
+
+def _split_lids(verts, tri, margins, outlines, n_seam, edges):
+    """Double each lid margin's inner vertices; the triangles on the eye's side take the copies (in place).
+
+    Returns the lid lines (lid ids, eye-side copy ids, unit normals towards the eye) and each eye's vertices
+    (inside its outline, plus the copies). The copies are numbered after ``verts`` in the order returned.
+    An eye whose margin did not survive the triangulation keeps its lids joined to it (nothing split).
+    """
+    from muscles.photo_groups import inside_polygon  # noqa: PLC0415
+
+    lines, eyeballs = [], {}
+    start = n_seam
+    n_next = len(verts)
+    for eye, _which, part in margins:
+        ids = np.arange(start, start + len(part))
+        start += len(part)
+        if any(tuple(sorted((int(a), int(b)))) not in edges for a, b in zip(ids[:-1], ids[1:])):
+            continue
+        centre = outlines[eye].mean(axis=0)
+        tangent = np.gradient(part, axis=0)
+        tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
+        normal = np.column_stack([-tangent[:, 1], tangent[:, 0]])
+        normal *= np.where(np.einsum("ij,ij->i", centre - part, normal) < 0, -1.0, 1.0)[:, None]
+        inner = ids[1:-1]
+        copy_of = {int(v): n_next + j for j, v in enumerate(inner)}
+        n_next += len(inner)
+        pos = {int(v): k for k, v in enumerate(ids)}
+        for t_idx, t in enumerate(tri):
+            here = [int(v) for v in t if int(v) in copy_of]
+            if not here:
+                continue
+            off = [int(v) for v in t if int(v) not in pos]
+            probe = verts[off].mean(axis=0) if off and max(off) < len(verts) else centre
+            ref = pos[here[0]]
+            if float(np.dot(probe - part[ref], normal[ref])) > 0:
+                tri[t_idx] = [copy_of.get(int(v), int(v)) for v in t]
+        copies = np.r_[ids[0], [copy_of[int(v)] for v in inner], ids[-1]]
+        lines.append((ids, copies, normal))
+        eyeballs.setdefault(eye, []).extend(copy_of.values())
+    for eye, outline in outlines.items():
+        if eye in eyeballs:
+            lid_ids = {int(v) for lid, _, _ in lines for v in lid}
+            inside = np.nonzero(inside_polygon(verts, outline))[0]
+            eyeballs[eye] = np.array(sorted(set(eyeballs[eye]) | {int(v) for v in inside} - lid_ids), dtype=np.int64)
+    return lines, eyeballs
 
 
 def _far_from_mask(candidates: np.ndarray, existing: np.ndarray, dmin: float) -> np.ndarray:

@@ -265,3 +265,27 @@ def test_a_face_fitted_from_the_anchors_alone_is_usable(scale, jitter):
             vec[n - 1] = v
             pts = to_image(d.deform(vec))[: d.n_photo]
             assert np.all(signed_areas(pts, pm.triangles) > 0), f"{f.name} = {v}"
+
+
+def test_a_closing_lid_slides_over_the_eye_and_an_opening_one_leaves_no_gap(scene):
+    d = scene.deformer
+    pm = scene.face.photo_mesh
+    assert len(pm.lid_lines) == 4 and set(pm.eyeballs) == {"left", "right"}
+    ball = scene.face.groups["eyeball_l"]
+    irisd0 = scene.rig.fapu.IRISD * 1024
+    close = min(1024, int(0.95 * d.safe_range(19)[1]))  # 1024: the upper lid down by the whole iris
+    assert close >= 700, "a photo's upper lid should close most of the way without clamping"
+    vec = np.zeros(68, dtype=np.int64)
+    vec[fap("close_t_l_eyelid").number - 1] = close
+    pts = to_image(d.deform(vec))[: d.n_photo]
+    assert not d.last_clamp.clamped
+    lid = scene.face.feature_points["3.1"]
+    assert pts[lid, 1] - pm.points[lid, 1] == pytest.approx(irisd0 * close / 1024, rel=1e-3)
+    assert np.allclose(pts[ball], pm.points[ball])  # the eye stays under the lid
+    assert np.all(d.deform(vec)[ball, 2] < 0)  # and behind it
+    vec[:] = 0
+    vec[fap("close_t_l_eyelid").number - 1] = -300  # wider open
+    pts = to_image(d.deform(vec))[: d.n_photo]
+    for lid_ids, ball_ids, _ in pm.lid_lines:
+        if lid_ids[len(lid_ids) // 2] in scene.face.groups["eyelid_upper_l"]:
+            assert np.allclose(pts[ball_ids], pts[lid_ids])  # the eye's edge went with the lid: no gap
