@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from codec.fapu import Fapu, FapuError
 from muscles.calibrate_warp import CalibrationError, RbfWarp
 from muscles.face import FaceMesh
 from muscles.featurefile import FeaturePoints
@@ -144,6 +145,12 @@ def calibrate_face(
     for vid, xyzs in on_vertex.items():
         points[vid] = xyzs[0] if len(xyzs) == 1 else np.mean(xyzs, axis=0)
     report.max_vertex_move = float(np.linalg.norm(points - face.points, axis=1).max()) if len(points) else 0.0
+    new_positions = {k: points[v] for k, v in face.feature_points.items()} | virtual
+    try:
+        Fapu.from_feature_points(new_positions)
+    except FapuError as e:
+        where = source.path if source is not None else "the targets"
+        raise CalibrationError(f"{where}: the calibrated face would have no usable FAPU: {e}") from None
     out = replace(
         face,
         points=points,

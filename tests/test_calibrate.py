@@ -159,6 +159,16 @@ def test_points_sharing_a_place_steer_by_their_mean_and_the_report_says_so(face)
     assert any("steer the warp by their mean" in line for line in report.lines())
 
 
+def test_targets_with_a_degenerate_fapu_are_refused_naming_the_file(face, tmp_path):
+    pos = face.fp_positions()
+    pos["8.3"], pos["8.4"] = pos["8.4"].copy(), pos["8.3"].copy()  # mouth corners crossed over
+    path = tmp_path / "crossed.txt"
+    write_feature_points(path, FeaturePoints.from_coords(pos))
+    with pytest.raises(CalibrationError, match=r"crossed\.txt: the calibrated face would have no usable FAPU: "
+                                               r"degenerate FAPU MW: 8\.3 - 8\.4 along x is -"):
+        calibrate_face(face, read_feature_points(path))
+
+
 def test_vertex_ids_are_refused_as_calibration_targets(face):
     pts = FeaturePoints(path="t.txt", vertices={"3.5": 10}, lines={"3.5": 4})
     with pytest.raises(CalibrationError, match=r"t\.txt:4: point 3\.5 names a vertex"):
