@@ -183,6 +183,20 @@ def test_fixtures_round_trip_within_bounds(path):
 _VALID = dct.encode(synthetic("speech", 40, seed=8), quant=2)
 
 
+def _mixed_stream() -> bytes:
+    seq = FapSequence.empty(96)
+    a = synthetic("smooth", 48, seed=8)
+    seq.mask[:48], seq.values[:48] = a.mask, a.values
+    seq.mask[48:, 2:10] = True
+    seq.values[48:, 2:10] = np.random.default_rng(1).integers(-200, 200, (48, 8))
+    c = dct_auto.choose(seq, quant=2, chunk_frames=48)
+    assert c.mode == "chunks" and c.chunk_modes == ["dct", "predictive"]
+    return c.data
+
+
+_MIXED = _mixed_stream()
+
+
 def _decode_or_bitstream_error(data: bytes) -> None:
     try:
         decode_dct(data)
@@ -199,6 +213,16 @@ def test_fuzz_flipped_and_cut_streams(data):
         buf[bit >> 3] ^= 0x80 >> (bit & 7)
     cut = data.draw(st.integers(4, len(buf)))
     _decode_or_bitstream_error(bytes(buf[:cut]))
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.data())
+def test_fuzz_streams_that_switch_modes(data):
+    buf = bytearray(_MIXED)
+    for _ in range(data.draw(st.integers(1, 3))):
+        bit = data.draw(st.integers(32, len(buf) * 8 - 1))
+        buf[bit >> 3] ^= 0x80 >> (bit & 7)
+    _decode_or_bitstream_error(bytes(buf))
 
 
 @settings(max_examples=200, deadline=None)
