@@ -31,6 +31,7 @@ def install(window) -> None:
     for key, text, slot in (
         ("open_photo_face", "Open p&hoto face…", lambda: open_photo_face_dialog(window)),
         ("place_photo", "Place points on a photo…", lambda: place_points_dialog(window)),
+        ("save_photo_face", "Save photo face as…", lambda: save_photo_face_dialog(window)),
     ):
         act = QAction(text, window)
         act.triggered.connect(slot)
@@ -134,6 +135,30 @@ def place_points_dialog(window):
     dlg.open()
     window.photo_placement = dlg
     return dlg
+
+
+def save_photo_face(window, path: "str | os.PathLike[str]") -> bool:
+    """Save the shown photo face with the muscle radii tuned in the editor as its ``rig`` tweaks."""
+    from muscles.photo import rig_tweaks  # noqa: PLC0415
+
+    ps = getattr(window, "photo_scene", None)
+    if ps is None or window.scene.face is not ps.face:
+        window.error("no photo face is shown: open or place one first")
+        return False
+    try:
+        ps.photo.rig = rig_tweaks(ps.face, window.scene.rig)
+        ps.photo.save(path)
+    except (FbaError, OSError) as e:
+        window.error(f"{path}: {e}")
+        return False
+    window.project.extras[EXTRAS_KEY] = str(Path(path).resolve())
+    return True
+
+
+def save_photo_face_dialog(window) -> None:
+    path, _ = QFileDialog.getSaveFileName(window, "Save the photo face", "", "Photo faces (*.json)")
+    if path:
+        save_photo_face(window, path if path.endswith(".json") else path + ".json")
 
 
 def show_photo_face(window, face: "PhotoFace | str | os.PathLike[str]"):

@@ -171,7 +171,21 @@ INNER_CONTOUR = ("2.5", "2.7", "2.2", "2.6", "2.4", "2.8", "2.3", "2.9", "2.5")
 OUTER_CONTOUR = ("8.4", "8.6", "8.9", "8.1", "8.10", "8.5", "8.3", "8.7", "8.2", "8.8", "8.4")
 
 
-def photo_rig(fm: FaceMesh) -> Rig:
+def rig_tweaks(fm: FaceMesh, rig: Rig) -> dict[str, dict[str, float]]:
+    """The photo file's ``rig`` entry for a tuned rig: each FAP whose parallel muscle's radius was changed."""
+    from muscles.rig import ParallelMuscle  # noqa: PLC0415
+
+    base = {m.name: m for m in photo_rig(fm, tweaks=False).muscles}
+    out: dict[str, dict[str, float]] = {}
+    for m in rig.muscles:
+        b = base.get(m.name)
+        if isinstance(m, ParallelMuscle) and isinstance(b, ParallelMuscle) and abs(m.radius - b.radius) > 1e-9:
+            for f in m.faps:
+                out[fap_name(f)] = {"R": round(float(m.radius), 3)}
+    return out
+
+
+def photo_rig(fm: FaceMesh, tweaks: bool = True) -> Rig:
     """The default rig layout fitted to the photo's feature points, adapted to a flat picture, plus tweaks.
 
     Why the corners change: the layout's mouth is two orbicular muscles around one fitted ellipse; on a
@@ -195,8 +209,7 @@ def photo_rig(fm: FaceMesh) -> Rig:
             rig.muscles.append(
                 ParallelMuscle(name, point, CORNER_SIZE * mw0, list(inner + outer), Rules(), unit="MW")
             )
-    tweaks = fm.photo.rig
-    for key, t in tweaks.items():
+    for key, t in (fm.photo.rig if tweaks else {}).items():
         number = fap(key).number
         for m in rig.muscles:
             if number in m.all_faps() and "R" in t and isinstance(m, ParallelMuscle):

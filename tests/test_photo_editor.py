@@ -38,7 +38,7 @@ def photo_window(window):
 
 def test_install_adds_file_actions_before_quit(window):
     texts = [a.text() for a in window.menus["File"].actions()]
-    assert "Open p&hoto face…" in texts and "Place points on a photo…" in texts
+    assert "Open p&hoto face…" in texts and "Place points on a photo…" in texts and "Save photo face as…" in texts
     assert texts.index("Place points on a photo…") < texts.index("&Quit")
     assert ".json" in window.file_openers
 
@@ -146,3 +146,18 @@ def test_a_saved_project_reopens_on_the_photo(photo_window, qtbot, tmp_path):
     assert other.face.name == "photo:astronaut" and isinstance(other.scene.deformer, PhotoDeformer)
     assert other.pose.state().values[30] == 120
     other.undo_stack.setClean()
+
+
+def test_tuned_radius_is_saved_as_a_rig_tweak_and_comes_back(photo_window, qtbot, tmp_path):
+    from muscles.photo_face import load_photo_face
+
+    w = photo_window
+    m = next(m for m in w.scene.rig.muscles if getattr(m, "point", None) == "4.1")
+    w.tuning.set(m.name, "radius", m.radius * 1.5)  # what the muscle panel does
+    out = tmp_path / "tuned.json"
+    assert photo_hooks.save_photo_face(w, out)
+    saved = load_photo_face(out)
+    assert saved.rig["raise_l_i_eyebrow"]["R"] == pytest.approx(m.radius, rel=1e-3)
+    assert w.open_file(out)
+    again = next(x for x in w.scene.rig.muscles if x.name == m.name)
+    assert again.radius == pytest.approx(m.radius, rel=1e-3)
