@@ -174,6 +174,9 @@ def test_render_photo_hands_over_to_the_photo_renderer(tmp_path, capsys, monkeyp
     fake = type(sys)("muscles.photo")
     fake.render_cli = lambda args: calls.append((args.photo, args.pose, args.output)) or 0
     monkeypatch.setitem(sys.modules, "muscles.photo", fake)
+    import muscles
+
+    monkeypatch.setattr(muscles, "photo", fake, raising=False)  # `import a.b as c` reads the package attribute
     out = tmp_path / "p.png"
     assert main(["render", "--photo", "face.json", "--pose", "joy", str(out)]) == 0
     assert calls == [("face.json", "joy", str(out))]
@@ -183,5 +186,8 @@ def test_render_photo_without_the_photo_renderer_says_so(tmp_path, capsys, monke
     import sys
 
     monkeypatch.setitem(sys.modules, "muscles.photo", None)  # makes `import muscles.photo` fail
+    import muscles
+
+    monkeypatch.delattr(muscles, "photo", raising=False)
     assert main(["render", "--photo", "face.json", "--pose", "joy", str(tmp_path / "p.png")]) == 1
     assert "needs the photo renderer" in capsys.readouterr().err
