@@ -7,9 +7,11 @@ a stream again with nothing lost at the keys.
 
 Rules (one place for each):
 
-* A key's ``interp`` chooses how the span *from* that key to the next one is filled: ``"linear"`` or
+* A key's ``interp`` chooses how the span *from* that key to the next one is filled: ``"linear"``,
   ``"smooth"`` (a monotone cubic Hermite: tangents by the Fritsch-Carlson rule, zero at the ends and
-  at turning points, so a smooth span never overshoots its keys; between two keys it is the smoothstep).
+  at turning points, so a smooth span never overshoots its keys; between two keys it is the smoothstep)
+  or ``"step"`` (the key's frame repeats until the next key, as a decoder repeats a frame before the
+  frames a stream skips; a stream's key before a gap in its frame numbers gets this).
 * A FAP a key does not transmit keeps the value of the last earlier key that does (0 before any),
   as a decoder keeps a value the stream does not resend (mask type 1). When an edit (recording a pose,
   setting a value) makes a FAP transmitted for the first time, every key starts transmitting it with
@@ -32,8 +34,8 @@ import numpy as np
 from codec.faps import FAPS, N_FAPS
 from codec.sequence import FapSequence, frame_rate
 
-Interp = Literal["linear", "smooth"]
-INTERPOLATIONS: tuple[str, ...] = ("linear", "smooth")
+Interp = Literal["linear", "smooth", "step"]
+INTERPOLATIONS: tuple[str, ...] = ("linear", "smooth", "step")
 TRACK_SCHEMA = "fba-studio.keytrack"
 TRACK_VERSION = 1
 
@@ -279,13 +281,15 @@ class KeyTrack:
         out = vals[jj].copy()
         out[before] = vals[0]
         inside = ~before & ~after
+        kinds = np.array(interps)[jj]
+        step = inside & (kinds == "step")
         u = np.zeros(n)
         if inside.any():
             h = (x[jn] - x[jj]).astype(np.float64)
             u[inside] = (t[inside] - x[jj[inside]]) / h[inside]
             m = _tangents(x, vals)
-            smooth = np.array([interps[k] == "smooth" for k in range(len(keys))])[jj] & inside
-            lin = inside & ~smooth
+            smooth = (kinds == "smooth") & inside
+            lin = inside & ~smooth & ~step  # step frames keep vals[jj]
             uu = u[:, None]
             v0, v1 = vals[jj], vals[jn]
             out[lin] = (v0 + uu * (v1 - v0))[lin]
@@ -300,13 +304,14 @@ class KeyTrack:
         seq.values[:] = np.rint(out).astype(np.int64)
         seq.values[:, :2] = 0
         mk = masks[jj].copy()
-        between = inside & (t != x[jj])
+        between = inside & (t != x[jj]) & ~step
         mk[between] |= masks[jn][between]
         seq.mask[:] = mk
         # high-level fields: hold, interpolate blend / intensities when the selects agree
         w = u.copy()
-        smooth_hl = np.array([interps[k] == "smooth" for k in range(len(keys))])[jj] & inside
+        smooth_hl = (kinds == "smooth") & inside
         w[smooth_hl] = 3 * u[smooth_hl] ** 2 - 2 * u[smooth_hl] ** 3
+        w[step] = 0.0
         v0, v1 = vis[jj].astype(np.float64), vis[jn].astype(np.float64)
         seq.viseme[:] = vis[jj]
         same_v = inside & (vis[jj][:, 0] == vis[jn][:, 0]) & (vis[jj][:, 1] == vis[jn][:, 1])
@@ -331,14 +336,17 @@ class KeyTrack:
     # ----------------------------------------------------------------- conversions
     @classmethod
     def from_sequence(cls, seq: FapSequence) -> "KeyTrack":
-        """A key at every stored frame (by frame number, relative to the first), linear."""
+        """A key at every stored frame (by frame number, relative to the first): linear, or step before a
+        gap in the frame numbers (the skipped frames repeat the frame before, as a decoder shows them)."""
         n = len(seq)
         numbers = seq.frame_numbers - (seq.frame_numbers[0] if n else 0)
         length = int(numbers[-1]) + 1 if n else 1
         track = cls(length, seq.fps, seq.name)
         for i in range(n):
             f = int(numbers[i])
-            track._keys[f] = Key(f, seq.values[i], seq.mask[i], seq.viseme[i], seq.expression[i])
+            gap = i + 1 < n and numbers[i + 1] - numbers[i] > 1
+            track._keys[f] = Key(f, seq.values[i], seq.mask[i], seq.viseme[i], seq.expression[i],
+                                 "step" if gap else "linear")
         return track
 
     def to_dict(self) -> dict[str, Any]:

@@ -156,7 +156,7 @@ from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 keys_strategy = st.dictionaries(
-    st.integers(0, 60), st.tuples(st.integers(-1000, 1000), st.sampled_from(["linear", "smooth"])),
+    st.integers(0, 60), st.tuples(st.integers(-1000, 1000), st.sampled_from(["linear", "smooth", "step"])),
     min_size=1, max_size=8,
 )
 
@@ -193,3 +193,29 @@ def test_moving_all_keys_shifts_the_animation(keys, delta):
     after = t.to_sequence(80).values[:, JAW]
     lo, hi = min(keys) + 10, max(keys) + 10
     assert np.array_equal(after[lo + delta : hi + delta + 1], before[lo : hi + 1])
+
+
+def test_step_key_holds_until_the_next_key():
+    t = KeyTrack(11)
+    t.record(0, pose(open_jaw=100), viseme=[2, 10, 63, 0], interp="step")
+    t.record(10, pose(open_jaw=500), viseme=[2, 10, 0, 0])
+    seq = t.to_sequence()
+    assert list(seq.values[:10, JAW]) == [100] * 10 and seq.values[10, JAW] == 500
+    assert np.all(seq.viseme[:10, 2] == 63)
+
+
+def test_a_fap_file_with_skipped_frames_holds_them_as_a_decoder_does():
+    from codec.fapfile import parse_fap
+
+    text = "2.1 gaps 25 3\n" + "".join(
+        "0 0 1" + " 0" * 65 + f"\n{n} {v}\n" for n, v in ((0, 100), (4, 500), (5, 600))
+    )
+    seq = parse_fap(text)
+    t = KeyTrack.from_sequence(seq)
+    assert t[0].interp == "step" and t[4].interp == "linear"
+    assert list(t.to_sequence().values[:, JAW]) == [100, 100, 100, 100, 500, 600]
+    try:
+        from codec.bitstream import fill_skipped
+    except ImportError:
+        return
+    assert np.array_equal(t.to_sequence().values[:, JAW], fill_skipped(seq).held().values[:, JAW])
