@@ -17,21 +17,26 @@ reader merges coincident corners), so give coordinates for STL.
 from __future__ import annotations
 
 import os
-import re
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.sparse import coo_matrix
 from scipy.spatial import cKDTree
 
-from codec.errors import FbaError
 from codec.fapu import FAPU_POINTS, Fapu, FapuError
 from codec.fdp import sort_key
 from muscles.calibrate_warp import RbfWarp
 from muscles.face import FaceMesh, load_face
 from muscles.featurefile import FeaturePoints
+from muscles.importer_mesh import (
+    MeshImportError,
+    RawMesh,
+    component_labels,
+    nudged,
+    path_length,
+    read_mesh,
+    unit_vector,
+)
 
 #: Groups that are separate pieces of the default face (own connected components): given only to whole
 #: pieces of a user mesh that lie mostly where these parts are.
@@ -41,21 +46,6 @@ PART_GROUPS: tuple[str, ...] = (
 #: Groups inside the head but joined to the skin: given only to user vertices right next to them.
 NEAR_GROUPS: tuple[str, ...] = ("mouth_interior",)
 INNER_GROUPS: tuple[str, ...] = PART_GROUPS + NEAR_GROUPS
-
-
-class MeshImportError(FbaError):
-    """A user mesh or its feature points cannot make a face; the message names the file and the point."""
-
-
-
-
-@dataclass
-class RawMesh:
-    path: str
-    points: np.ndarray  # (N,3)
-    triangles: np.ndarray  # (M,3)
-    colors: np.ndarray | None = None  # (N,3) uint8
-    feature_points: dict[str, int] = field(default_factory=dict)  # carried by the file (CANDIDE)
 
 
 @dataclass
@@ -84,138 +74,6 @@ class ImportReport:
             out.append(self.lips)
         out.extend(self.notes)
         return out
-
-
-def read_mesh(path: "str | os.PathLike[str]") -> RawMesh:
-    """Points and triangles of any mesh pyvista reads (polygons are triangulated), or of a CANDIDE-3 .wfm."""
-    p = str(path)
-    if not Path(p).is_file():
-        raise MeshImportError(f"{p}: no such mesh file")
-    if p.lower().endswith(".wfm"):
-        from muscles.candide import read_wfm  # noqa: PLC0415
-
-        m = read_wfm(p)
-        return RawMesh(p, m.shaped(), m.triangles, None, dict(m.feature_points))
-    if p.lower().endswith(".obj"):
-        return _read_obj(p)
-    import pyvista as pv  # noqa: PLC0415
-
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        try:
-            data = pv.read(p)
-        except Exception as e:  # noqa: BLE001  (VTK readers raise anything; the user needs the file named)
-            raise MeshImportError(f"{p}: pyvista cannot read this mesh ({e})") from None
-    failed = [w for w in caught if "raised an error while reading" in str(w.message)]
-    if failed:
-        reader = str(failed[0].message).split("`")[1] if "`" in str(failed[0].message) else "its reader"
-        raise MeshImportError(f"{p}: pyvista cannot read this mesh ({reader} failed)")
-    if isinstance(data, pv.MultiBlock):
-        data = data.combine()
-    surf = data.extract_surface(algorithm=None) if not isinstance(data, pv.PolyData) else data
-    surf = surf.triangulate()
-    faces = np.asarray(surf.faces)
-    if surf.n_points == 0 or len(faces) == 0:
-        raise MeshImportError(f"{p}: the mesh has no triangles")
-    tris = faces.reshape(-1, 4)[:, 1:].astype(np.int64)
-    pts = np.asarray(surf.points, dtype=np.float64)
-    if not np.isfinite(pts).all():
-        raise MeshImportError(f"{p}: the mesh has NaN or infinite coordinates")
-    colors = None
-    for key in ("RGB", "rgb", "RGBA", "Colors"):
-        if key in surf.point_data:
-            c = np.asarray(surf.point_data[key])
-            if c.ndim == 2 and c.shape[1] >= 3:
-                colors = (c[:, :3] * (255 if c.dtype.kind == "f" and c.max() <= 1 else 1)).astype(np.uint8)
-                break
-    return RawMesh(p, pts, tris, colors)
-
-
-def _read_obj(path: str) -> RawMesh:
-    """OBJ read by us: VTK's reader splits a vertex wherever its texture coordinates or normals differ from
-    face to face, which would renumber the vertices a feature-point file names. Here vertex i is the file's
-    i-th ``v`` line; polygons are fanned into triangles; ``v x y z r g b`` colours (0..1) are kept.
-
-    A vectorised pass reads well-formed files (every ``v`` line alike, positive indices); anything else goes
-    line by line, which also names the line of an error.
-    """
-    with open(path, encoding="utf-8", errors="replace") as fh:
-        text = fh.read()
-    fast = _read_obj_fast(path, text)
-    return fast if fast is not None else _read_obj_lines(path, text)
-
-
-def _read_obj_fast(path: str, text: str) -> RawMesh | None:
-    lines = text.splitlines()
-    v = [ln[2:] for ln in lines if ln.startswith("v ")]
-    f = [ln[2:] for ln in lines if ln.startswith("f ")]
-    if not v or not f:
-        return None
-    width = len(v[0].split())
-    if width not in (3, 6) or len(f[0].split()) != 3:
-        return None
-    try:
-        vals = np.array(" ".join(v).split(), dtype=np.float64)
-        with warnings.catch_warnings():  # a malformed token ends the parse early: caught by the size check
-            warnings.simplefilter("ignore", DeprecationWarning)
-            idx = np.fromstring(re.sub(r"/\S*", "", " ".join(f)), dtype=np.int64, sep=" ") - 1
-    except ValueError:
-        return None
-    if vals.size != width * len(v) or idx.size != 3 * len(f):
-        return None  # lines of different lengths (or polygons): the careful reader sorts them out
-    vals = vals.reshape(-1, width)
-    idx = idx.reshape(-1, 3)
-    if idx.min() < 0 or idx.max() >= len(vals) or not np.isfinite(vals).all():
-        return None
-    colors = None
-    if width == 6:
-        c = vals[:, 3:]
-        colors = np.clip(np.rint(c * 255 if c.max() <= 1 else c), 0, 255).astype(np.uint8)
-    return RawMesh(path, np.ascontiguousarray(vals[:, :3]), idx, colors)
-
-
-def _read_obj_lines(path: str, text: str) -> RawMesh:
-    pts: list[list[float]] = []
-    cols: list[list[float]] = []
-    tris: list[tuple[int, int, int]] = []
-    for n, line in enumerate(text.splitlines(), start=1):
-        tok = line.split()
-        if not tok:
-            continue
-        if tok[0] == "v":
-            try:
-                vals = [float(t) for t in tok[1:7]]
-            except ValueError:
-                raise MeshImportError(f"{path}:{n}: expected 'v x y z', got {line.strip()!r}") from None
-            if len(vals) < 3:
-                raise MeshImportError(f"{path}:{n}: expected 'v x y z', got {line.strip()!r}")
-            pts.append(vals[:3])
-            if len(vals) == 6:
-                cols.append(vals[3:])
-        elif tok[0] == "f":
-            idx = []
-            for t in tok[1:]:
-                try:
-                    i = int(t.split("/")[0])
-                except ValueError:
-                    raise MeshImportError(f"{path}:{n}: bad face corner {t!r}") from None
-                i = i - 1 if i > 0 else len(pts) + i  # 1-based, or relative when negative
-                if not 0 <= i < len(pts):
-                    raise MeshImportError(f"{path}:{n}: face corner {t!r} names no vertex defined so far")
-                idx.append(i)
-            if len(idx) < 3:
-                raise MeshImportError(f"{path}:{n}: a face needs 3 corners, got {len(idx)}")
-            tris.extend((idx[0], idx[k], idx[k + 1]) for k in range(1, len(idx) - 1))
-    if not pts or not tris:
-        raise MeshImportError(f"{path}: the mesh has no triangles")
-    points = np.array(pts, dtype=np.float64)
-    if not np.isfinite(points).all():
-        raise MeshImportError(f"{path}: the mesh has NaN or infinite coordinates")
-    colors = None
-    if len(cols) == len(pts):
-        c = np.array(cols)
-        colors = np.clip(np.rint(c * 255 if c.max() <= 1 else c), 0, 255).astype(np.uint8)
-    return RawMesh(path, points, np.array(tris, dtype=np.int64), colors)
 
 
 def _resolve_points(
@@ -266,28 +124,6 @@ def _check_fapu(mesh: RawMesh, given: dict[str, int]) -> None:
         raise MeshImportError(f"{mesh.path}: {e} ({hint})") from None
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    n = float(np.linalg.norm(v))
-    return v / n if n > 0 else v
-
-
-def _edges(tris: np.ndarray, n: int) -> np.ndarray:
-    """Unique undirected edges (E, 2) of a triangle list, smaller id first."""
-    e = np.sort(np.vstack([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1).astype(np.int64)
-    key = np.unique(e[:, 0] * n + e[:, 1])
-    return np.c_[key // n, key % n]
-
-
-def _nudged(points: np.ndarray, tris: np.ndarray, t: float = 0.2) -> np.ndarray:
-    """Each vertex moved a fraction ``t`` towards the mean of its edge neighbours (isolated vertices stay)."""
-    n = len(points)
-    e = _edges(tris, n)
-    a = coo_matrix((np.ones(2 * len(e)), (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n)).tocsr()
-    deg = np.asarray(a.sum(axis=1)).ravel()
-    mean = (a @ points) / np.maximum(deg, 1)[:, None]
-    return np.where(deg[:, None] > 0, points + t * (mean - points), points)
-
-
 def import_face(
     mesh: "RawMesh | str | os.PathLike[str]",
     features: FeaturePoints | None = None,
@@ -322,8 +158,8 @@ def import_face(
     # the mesh may have co-located vertices (two lip rims on one line): a coordinate can name either, and
     # nearest-point lookups cannot tell them apart. Nudging each vertex a little towards its neighbours
     # separates them (an upper-rim vertex moves up, a lower-rim one down), on both meshes alike.
-    user_nudged = _nudged(raw.points, raw.triangles)
-    laid_nudged = _nudged(laid, tpl.triangles)
+    user_nudged = nudged(raw.points, raw.triangles)
+    laid_nudged = nudged(laid, tpl.triangles)
     snapped_by_coords = [fp for fp in report.snapped if fp in tpl.feature_points]
 
     def side_choice(fp: str, slack: float) -> int:
@@ -334,10 +170,10 @@ def import_face(
         if len(cands) < 2:
             return v
         t = tpl.feature_points[fp]
-        want = _unit(laid_nudged[t] - laid[t])
+        want = unit_vector(laid_nudged[t] - laid[t])
 
         def score(c: int) -> tuple[float, float]:
-            side = float(_unit(user_nudged[c] - raw.points[c]) @ want)
+            side = float(unit_vector(user_nudged[c] - raw.points[c]) @ want)
             return -round(side, 6), float(np.linalg.norm(raw.points[c] - features.coords[fp]))
 
         return int(min(cands, key=score))
@@ -358,7 +194,7 @@ def import_face(
     for a, b in LIP_PAIRS:
         if a in snapped_by_coords and b in snapped_by_coords and given[a] == given[b] and mw0 > 0:
             va, vb = side_choice(a, 0.03 * es0), side_choice(b, 0.03 * es0)
-            if va != vb and _path_length(raw.points, raw.triangles, va, vb, limit=mw0) > 0.5 * mw0:
+            if va != vb and path_length(raw.points, raw.triangles, va, vb, limit=mw0) > 0.5 * mw0:
                 take(a, va, f"on its own lip's rim ({b} is on the other)")
                 take(b, vb, f"on its own lip's rim ({a} is on the other)")
 
@@ -428,7 +264,7 @@ def _assign_parts(raw: RawMesh, tpl: FaceMesh, laid_nudged: np.ndarray, user_nud
     if not part_cols:
         return
     is_part_tpl = member[:, part_cols].any(axis=1)
-    labels = _component_labels(len(raw.points), raw.triangles)
+    labels = component_labels(len(raw.points), raw.triangles)
     near_part = user_member[:, part_cols].any(axis=1)
     frac = np.bincount(labels, weights=near_part) / np.bincount(labels)
     part_piece = frac[labels] > 0.5
@@ -438,14 +274,6 @@ def _assign_parts(raw: RawMesh, tpl: FaceMesh, laid_nudged: np.ndarray, user_nud
         nearest = tpl_ids[cKDTree(laid_nudged[tpl_ids]).query(user_nudged[part_piece])[1]]
         user_member[part_piece] = False
         user_member[np.ix_(np.flatnonzero(part_piece), part_cols)] = member[np.ix_(nearest, part_cols)]
-
-
-def _component_labels(n: int, tris: np.ndarray) -> np.ndarray:
-    from scipy.sparse.csgraph import connected_components  # noqa: PLC0415
-
-    e = np.vstack([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
-    g = coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n))
-    return connected_components(g, directed=False)[1]
 
 
 #: Points of the upper inner lip and their partners on the lower one (they touch in the neutral face).
@@ -488,7 +316,7 @@ def _lip_report(raw: RawMesh, groups: dict[str, np.ndarray], fps: dict[str, int]
         return "lips: 2.2 or 2.3 is not on the mesh, so the mouth line is unknown; the lips cannot be split"
     a, b = fps["2.2"], fps["2.3"]
     mw0 = float(raw.points[fps["8.3"], 0] - raw.points[fps["8.4"], 0]) if "8.3" in fps and "8.4" in fps else 0.0
-    path = _path_length(raw.points, raw.triangles, a, b, limit=mw0 or np.inf) if a != b else 0.0
+    path = path_length(raw.points, raw.triangles, a, b, limit=mw0 or np.inf) if a != b else 0.0
     in_up = np.zeros(len(raw.points), bool)
     in_up[up] = True
     in_lo = np.zeros(len(raw.points), bool)
@@ -500,15 +328,3 @@ def _lip_report(raw: RawMesh, groups: dict[str, np.ndarray], fps: dict[str, int]
     return (f"lips: grouped by side of the mouth line ({counts}), but the mesh is closed there (2.2 to 2.3 is "
             f"{path:.2f} over the surface, {bridge} triangles join the lips): the lips cannot part, and an open "
             "mouth stretches the triangles between them")
-
-
-def _path_length(points: np.ndarray, tris: np.ndarray, a: int, b: int, limit: float = np.inf) -> float:
-    """Shortest distance over the mesh edges from a to b (inf beyond ``limit``)."""
-    from scipy.sparse.csgraph import dijkstra  # noqa: PLC0415
-
-    n = len(points)
-    e = _edges(tris, n)
-    w = np.linalg.norm(points[e[:, 0]] - points[e[:, 1]], axis=1)
-    g = coo_matrix((np.r_[w, w], (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n)).tocsr()
-    d = dijkstra(g, indices=a, limit=limit)
-    return float(d[b])
