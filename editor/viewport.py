@@ -99,7 +99,8 @@ class Viewport:
         if self.actor is not None:
             self.plotter.remove_actor(self.actor, render=False)
         mesh = polydata(points, triangles)
-        mesh.point_data["rgb"] = np.asarray(colors, dtype=np.uint8).reshape(-1, 3)
+        # a copy: VTK would otherwise share the face's colour array, and a texture or heat map could write to it
+        mesh.point_data["rgb"] = np.array(colors, dtype=np.uint8).reshape(-1, 3)
         mesh.point_data["weights"] = np.zeros(mesh.n_points)
         normals = vtkPolyDataNormals()
         normals.SetInputData(mesh)

@@ -206,3 +206,11 @@ def test_set_face_with_a_texture_draws_it(window):
     assert centre[1] > 100 and centre[0] < 40 and centre[2] < 40, centre
     window.viewport.set_points(face.points * 1.01)
     assert np.allclose(window.viewport.mesh.points, face.points * 1.01)
+
+
+def test_the_viewport_does_not_share_the_faces_arrays(window):
+    face = window.face
+    colours, points = face.colors.copy(), face.points.copy()
+    window.viewport.mesh.point_data["rgb"][:] = 255
+    window.viewport.set_points(points + 5.0)
+    assert np.array_equal(face.colors, colours) and np.array_equal(face.points, points)
