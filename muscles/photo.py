@@ -125,6 +125,9 @@ def photo_face_mesh(face: PhotoFace, mesh: PhotoMesh | None = None) -> FaceMesh:
     fm.photo = face  # type: ignore[attr-defined]
     fm.photo_mesh = mesh  # type: ignore[attr-defined]
     fm.cavity = tuple(rows)  # type: ignore[attr-defined]
+    from muscles.photo_render import PhotoRenderer  # noqa: PLC0415
+
+    fm.renderer_class = PhotoRenderer  # type: ignore[attr-defined]
     fm.texture = PhotoTexture(tex, np.vstack([tc, tc_cav]), np.vstack([white, cav_col]).astype(np.uint8))  # type: ignore[attr-defined]
     return fm
 

@@ -1,4 +1,4 @@
-"""`fba render --photo PHOTOFACE.json --pose NAME[,NAME...] OUT.png [--size WxH]`, headless.
+"""`fba render --photo PHOTOFACE.json --pose NAME[,NAME...] OUT.png [--size WxH]`, headless (and sequences).
 
 One pose gives one still. Several poses give a row of stills with captions, the layout of the paper's
 Figure 3 (original; mouth corners up with inner brows raised; mouth corners down with inner brows raised):
@@ -141,9 +141,12 @@ def render_cli(args) -> int:
 
     from muscles.photo_render import render_photo  # noqa: PLC0415
 
+    paths = list(getattr(args, "paths", None) or [])
+    if len(paths) == 2 and Path(paths[0]).suffix.lower() in (".fap", ".fba"):
+        return render_sequence_cli(args, paths[0], paths[1])
     out = getattr(args, "output", None) or getattr(args, "out", None)
-    if out is None and getattr(args, "paths", None):
-        out = args.paths[-1]
+    if out is None and paths:
+        out = paths[-1]
     if out is None:
         raise PhotoFaceError("fba render --photo: an output image path is needed")
     suffix = Path(out).suffix.lower()
@@ -164,6 +167,26 @@ def render_cli(args) -> int:
     atomic_write(out, iio.imwrite("<bytes>", image, extension=suffix))
     print(f"wrote {out} ({image.shape[1]}x{image.shape[0]}, pose {', '.join(names)})")
     return 0
+
+
+def render_sequence_cli(args, src: str, out: str) -> int:
+    """`fba render --photo FACE.json IN.(fap|fba) OUT.(mp4|folder)`: the sequence on the photo, frame by frame.
+
+    Through `muscles.render.render_sequence` (its atomic MP4/PNG writing); the face carries
+    ``renderer_class`` (`PhotoRenderer`) for a renderer that looks for it, else it is drawn with its vertex
+    colours.
+    """
+    from codec.cli import load_sequence  # noqa: PLC0415
+    from muscles.photo_render import still_size  # noqa: PLC0415
+    from muscles.render import render_sequence  # noqa: PLC0415
+
+    seq = load_sequence(src)
+    scene = photo_scene(args.photo)
+    w, h = still_size(scene.face, parse_size(getattr(args, "size", None)))
+    size = (w + w % 2, h + h % 2)  # video encoders want even sizes
+    ok = render_sequence(seq, scene.deformer, out, size=size)
+    print(f"wrote {out}: {len(seq)} frames at {float(seq.fps):g} fps, {size[0]}x{size[1]}" if ok else "cancelled")
+    return 0 if ok else 1
 
 
 def main(argv: Sequence[str] | None = None) -> int:

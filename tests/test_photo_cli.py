@@ -71,3 +71,33 @@ def test_parse_size():
     for bad in ("big", "0x10", "10x99999"):
         with pytest.raises(PhotoFaceError, match="--size"):
             parse_size(bad)
+
+
+def test_fba_render_photo_sequence_to_png_frames(tmp_path: Path):
+    needs_demo_image()
+    src = Path(__file__).resolve().parents[1] / "assets" / "samples" / "talking.fap"
+    out = tmp_path / "frames"
+    assert fba(["render", "--photo", str(DEMO), str(src), str(out), "--size", "96x96"]) == 0
+    frames = sorted(out.glob("*.png"))
+    from codec.fapfile import read_fap
+
+    seq = read_fap(src)
+    assert len(frames) == len(seq)
+    k = int(np.argmax(seq.values[:, 2]))
+    assert iio.imread(frames[0]).shape == (96, 96, 3)
+    assert np.any(iio.imread(frames[0]) != iio.imread(frames[k]))  # the jaw moved
+
+
+def test_photo_renderer_fits_the_view_in_any_frame_size():
+    needs_demo_image()
+    from muscles.photo import photo_scene
+    from muscles.photo_render import PhotoRenderer, render_photo
+
+    sc = photo_scene(DEMO)
+    with PhotoRenderer(sc.face, (200, 100), msaa=False) as r:
+        wide = r.render()
+    assert wide.shape == (100, 200, 3)
+    still = render_photo(sc, np.zeros(68, dtype=np.int64), size=(100, 100))
+    assert still.shape == (100, 100, 3)
+    # the square view sits in the middle of the wide frame (more of the picture shows on either side)
+    assert np.abs(wide[:, 50:150].astype(int) - still.astype(int)).mean() < 8
