@@ -90,7 +90,7 @@ def drop_tails(levels: np.ndarray, coeffs: np.ndarray, ac_step: np.ndarray) -> N
 #: next one skips them (skip_frames), and a decoder holds the last frame, as it does for any skipped frame. A
 #: held pose then costs nothing and decodes at no cost. Shorter runs stay inside segments, where they are cheap
 #: and where cutting the segment would cost more than it saves.
-SKIP_MIN_RUN = 8
+SKIP_MIN_RUN = 4
 
 
 def repeats(seq: FapSequence) -> np.ndarray:
