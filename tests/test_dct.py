@@ -453,3 +453,22 @@ def test_a_held_last_frame_is_still_coded():
     seq.values[20:] = seq.values[19]
     out = decode_dct(dct.encode(seq, quant=2))
     assert out.frame_numbers[-1] == 39 and 38 not in out.frame_numbers
+
+
+def test_command_line_encode_info_decode(tmp_path, capsys):
+    from codec.cli import run  # noqa: PLC0415
+    from codec.fapfile import write_fap  # noqa: PLC0415
+
+    seq = synthetic("smooth", 50, seed=7)
+    src, fba, back = tmp_path / "in.fap", tmp_path / "out.fba", tmp_path / "back.fap"
+    write_fap(seq, src)
+    assert run(["encode", str(src), str(fba), "--mode", "dct", "--quant", "2"]) == 0
+    assert fba.read_bytes() == dct.encode(read_fap(src), quant=2)
+    capsys.readouterr()
+    assert run(["info", str(fba)]) == 0
+    info = capsys.readouterr().out
+    assert "dct mode" in info and dct.NOT_NORMATIVE in info and "4 (1 I, 3 P, 1 shorter than 16)" in info
+    assert run(["decode", str(fba), str(back)]) == 0
+    assert_within_bounds(read_fap(src), read_fap(back), dct.scale_index_for(2))
+    assert run(["encode", str(src), str(fba), "--mode", "auto", "--quant", "2"]) == 0
+    assert fba.read_bytes() == dct_auto.choose(read_fap(src), quant=2).data
