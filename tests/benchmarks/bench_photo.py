@@ -18,7 +18,7 @@ sys.path.insert(0, str(ROOT))
 
 from muscles.photo import PhotoDeformer, PhotoScene, photo_face_mesh, photo_rig, pose_vector  # noqa: E402
 from muscles.photo_face import load_photo_face  # noqa: E402
-from muscles.photo_render import render_photo  # noqa: E402
+from muscles.photo_render import PhotoRenderer, render_photo  # noqa: E402
 from tests.test_photo import DEMO, noise_image  # noqa: E402
 
 
@@ -50,6 +50,12 @@ def main() -> None:
     render_photo(scene, joy, size=(512, 512))  # warm up VTK
     print(f"render 512x512 off screen (new plotter each still): "
           f"{1000 * timed(lambda: render_photo(scene, joy, size=(512, 512)), 5):.0f} ms per still")
+    pts = d.deform(joy)
+    for msaa in (False, True):
+        with PhotoRenderer(fm, (512, 512), msaa=msaa) as r:
+            r.render(pts)
+            ms = 1000 * timed(lambda r=r: r.render(pts), 20)
+        print(f"PhotoRenderer 512x512 frame (points in place, msaa {'on' if msaa else 'off'}): {ms:.1f} ms")
 
 
 if __name__ == "__main__":
