@@ -41,6 +41,22 @@ class Overlays:
         self._face = None
         self._rig = None
         self.built = False
+        self.marked_vertex = -1  # the selected feature point's vertex, drawn as a red marker
+        self._mark_mesh: pv.PolyData | None = None
+        self._mark_actor = None
+
+    def mark(self, vertex: int, points: np.ndarray) -> None:
+        """Show a red marker on one vertex (the selected feature point); -1 hides it."""
+        self.marked_vertex = int(vertex)
+        if self._mark_actor is None:
+            self._mark_mesh = pv.PolyData(np.zeros((1, 3)))
+            self._mark_actor = self.viewport.plotter.add_mesh(
+                self._mark_mesh, color=SELECTED_COLOR, point_size=16, render_points_as_spheres=True, lighting=False,
+                pickable=False, reset_camera=False, render=False)
+        self._mark_actor.SetVisibility(vertex >= 0)
+        if vertex >= 0:
+            self._mark_mesh.points[0] = points[vertex]
+            self._mark_mesh.GetPoints().Modified()
 
     # -- building ------------------------------------------------------------------------------
     def rebuild(self, face, rig) -> None:
@@ -54,6 +70,9 @@ class Overlays:
         self.fp_mesh = None
         self._face, self._rig = face, rig
         self.built = False
+        if self._mark_actor is not None:
+            self._mark_actor.SetVisibility(False)
+        self.marked_vertex = -1
         if any(self.visible.values()):
             self._build()
 
@@ -134,6 +153,9 @@ class Overlays:
     # -- per frame -----------------------------------------------------------------------------
     def follow(self, points: np.ndarray) -> None:
         """Move the feature-point markers to the deformed vertices (virtual points stay put)."""
+        if self.marked_vertex >= 0:
+            self._mark_mesh.points[0] = points[self.marked_vertex]
+            self._mark_mesh.GetPoints().Modified()
         if self.fp_mesh is None or not self.visible["feature_points"]:
             return
         on_mesh = self.fp_vertices >= 0

@@ -397,6 +397,9 @@ class MainWindow(QMainWindow):
         """Select a feature point: the FAP panel shows the FAPs that move it."""
         self.selected_fp = fp_id
         self.fap_panel.set_filter(fp_id or "")
+        vertex = self.face.feature_points.get(fp_id, -1) if fp_id else -1
+        self.overlays.mark(vertex, self.viewport.points)
+        self.viewport.render()
         if fp_id:
             names = ", ".join(FAPS[n - 1].name for n in faps_of_feature_point(fp_id)) or "no FAP"
             self.statusBar().showMessage(f"feature point {fp_id}: {names}", 8000)

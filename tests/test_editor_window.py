@@ -159,6 +159,12 @@ def test_clicking_a_feature_point_in_the_view_selects_it(window, qtbot):
     qtbot.mouseRelease(window.viewport.plotter, Qt.MouseButton.LeftButton, pos=pos)
     assert window.selected_fp == "2.10"
     assert window.fap_panel.visible_faps() == [18]
+    marker = np.array(window.overlays._mark_mesh.points[0])
+    assert window.overlays._mark_actor.GetVisibility()
+    assert np.allclose(marker, mesh_points(window)[fp_vertex(window, "2.10")])
+    window.fap_panel.rows[18].slider.setValue(400)  # the marker follows the deformed point
+    assert np.allclose(window.overlays._mark_mesh.points[0], mesh_points(window)[fp_vertex(window, "2.10")])
+    assert not np.allclose(window.overlays._mark_mesh.points[0], marker)
 
 
 def test_expression_joy_at_63_gives_the_librarys_joy_pose(window):
