@@ -34,6 +34,7 @@ JAW_LINE = ("2.14", "2.12", "2.1", "2.11", "2.13")
 HAIRLINE = ("11.2", "11.1", "11.3")
 EYES = {"left": ("3.11", "3.1", "3.7", "3.3"), "right": ("3.12", "3.2", "3.8", "3.4")}
 #: Each eye's corners and lid centres (upper, lower): the lid margins along which the lids split off the eye.
+#: The corner ids 3.7/3.8/3.11/3.12 follow the FDP wording recalled in the spec (UNVERIFIED, marked M there).
 LIDS = {"left": ("3.11", "3.7", "3.1", "3.3"), "right": ("3.8", "3.12", "3.2", "3.4")}
 #: The part of a lid margin near the corners stays joined (the lids barely move there).
 LID_SPLIT_FROM, LID_SPLIT_TO = 0.04, 0.96
