@@ -275,6 +275,8 @@ class Deformer:
                 d_in = _point_polyline_distance(q, line_in)
                 d_out = _point_polyline_distance(q, line_out)
                 lam[b_idx] = d_in / np.maximum(d_in + d_out, 1e-12)
+                # a lip vertex beyond the outer ellipse belongs to the outer contour, as the skin beside it does
+                lam[b_idx[dn[idx[b_idx]] >= 1.0]] = 1.0
         paper = orbicular_falloff(np.minimum(dn[idx], m.outer_ratio), m.outer_ratio)
         if m.inner:
             # two contours: inside the outer ellipse the inner/outer split λ takes the place of the paper's
@@ -284,7 +286,7 @@ class Deformer:
         else:
             radial = np.where(inner_grp[idx], 1.0, paper)
         out: list[_Contribution] = []
-        for controls, share in ((m.controls, lam * radial), (m.inner, 1.0 - lam)):
+        for controls, share in ((m.controls, lam * radial), (m.inner, (1.0 - lam) * radial)):
             if not controls or not any(c.faps for c in controls):
                 continue
             hats = hat_weights(s, s_of([c.point for c in controls]))

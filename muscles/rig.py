@@ -606,7 +606,7 @@ def _mouth(half: str) -> dict:
         "type": "orbicular", "name": f"mouth_{half}", "fit": ["8.1", "8.2", "8.3", "8.4", "8.5", "8.6", "8.7", "8.8"],
         "half": half, "half_group": "upper_lip" if up else "lower_lip", "controls": outer, "inner": inner,
         "blend_group": "upper_lip" if up else "lower_lip", "inner_groups": ["mouth_interior"],
-        "outer_ratio": 2.6, "depth": 0.75, "unit": "MW",
+        "outer_ratio": 3.2, "depth": 0.75, "unit": "MW",
         "rules": {"exclude": _SKIN_EXCLUDE + ["lower_lip" if up else "upper_lip"] + ([] if up else ["nose"]),
                   "attenuate": {"nose": 0.25} if up else {}},
     }  # fmt: skip

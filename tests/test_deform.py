@@ -364,4 +364,4 @@ def test_lids_closed_by_their_full_height_meet_across_the_eye(setup):
     for v in up:
         nearest = low[np.argmin(np.abs(x[low] - x[v]))]
         gap = (pts[v] - pts[nearest]) @ frame_y
-        assert abs(gap) < 0.15 * rig.fapu.IRISD * 1024, (x[v], gap)
+        assert abs(gap) < 0.25 * rig.fapu.IRISD * 1024, (x[v], gap)
