@@ -17,6 +17,8 @@ from vtkmodules.vtkRenderingLabel import vtkLabeledDataMapper
 from editor.muscle_geometry import MuscleShape, muscle_shapes
 
 KINDS = ("feature_points", "regions", "ellipses")
+#: vertex groups inside the head (teeth, tongue, mouth interior): their feature points get no label
+INSIDE_GROUPS = ("tongue", "teeth_upper", "teeth_lower", "mouth_interior")
 FP_COLOR = (1.0, 0.85, 0.1)
 REGION_COLOR = (0.2, 0.6, 1.0)
 SELECTED_COLOR = (1.0, 0.3, 0.3)
@@ -87,8 +89,12 @@ class Overlays:
         self.fp_mesh = pv.PolyData(self.fp_static.copy())
         ids = vtkStringArray()
         ids.SetName("ids")
-        for i in self.fp_ids:
-            ids.InsertNextValue(i)
+        inside = set()
+        for g in INSIDE_GROUPS:
+            inside |= set(np.asarray(face.groups.get(g, [])).tolist())
+        for i, v in zip(self.fp_ids, self.fp_vertices, strict=True):
+            # labels are 2-D and not depth tested: points inside the head get none (their markers are)
+            ids.InsertNextValue("" if v < 0 or int(v) in inside else i)
         self.fp_mesh.GetPointData().AddArray(ids)
         pts_actor = plotter.add_mesh(self.fp_mesh, color=FP_COLOR, point_size=9, render_points_as_spheres=True,
                                      lighting=False, pickable=False, reset_camera=False, render=False)
