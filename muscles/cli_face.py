@@ -317,6 +317,10 @@ def _cmd_render(args: argparse.Namespace) -> int:
     seq = load_sequence(src)
     face, rig = _load(args)
     d = Deformer(face, rig)
+    sent = {int(i) + 1 for i in np.nonzero(seq.mask.any(axis=0))[0]} - {1, 2}
+    for n in sorted(sent - d.supported_faps):
+        print(f"fba render: warning: {src} uses FAP {n} {fap(n).name}, which this face cannot show: "
+              f"{d.unsupported_faps[n]}", file=sys.stderr)  # fmt: skip
     ok = render_sequence(seq, d, out, size=size, progress=_Progress(f"rendering {Path(src).name}"))
     print(f"wrote {out}: {len(seq)} frames at {float(seq.fps):g} fps, {size[0]}x{size[1]}" if ok else "cancelled")
     return 0

@@ -191,3 +191,19 @@ def test_render_photo_without_the_photo_renderer_says_so(tmp_path, capsys, monke
     monkeypatch.delattr(muscles, "photo", raising=False)
     assert main(["render", "--photo", "face.json", "--pose", "joy", str(tmp_path / "p.png")]) == 1
     assert "needs the photo renderer" in capsys.readouterr().err
+
+
+def test_render_warns_about_faps_the_face_cannot_show(tmp_path, capsys):
+    face = synthetic_face()
+    del face.feature_points["9.3"]
+    face.missing["9.3"] = "no nose tip on this test face"
+    save_face(face, tmp_path / "f.npz")
+    seq = FapSequence.empty(2, fps=10)
+    k = fap("raise_nose").index
+    seq.mask[:, k] = True
+    seq.values[:, k] = [0, 300]
+    src = tmp_path / "s.fap"
+    write_fap(seq, src)
+    assert main(["render", str(src), str(tmp_path / "out"), "--size", "64x80", "--face", str(tmp_path / "f.npz")]) == 0
+    err = capsys.readouterr().err
+    assert "FAP 63 raise_nose" in err and "9.3" in err
