@@ -25,6 +25,7 @@ from PySide6.QtWidgets import (
     QComboBox,
     QDockWidget,
     QDoubleSpinBox,
+    QGraphicsItem,
     QHBoxLayout,
     QLabel,
     QListWidget,
@@ -58,6 +59,10 @@ PoseSource = Callable[[], tuple[np.ndarray, np.ndarray, np.ndarray]]
 FrameSink = Callable[[np.ndarray, np.ndarray, np.ndarray], None]
 
 _drag_ids = itertools.count(1)
+#: While playback drops frames, the timeline's playhead and counter are redrawn at most this often (s):
+#: repainting them costs as much as a good part of a frame on software rendering, the face comes first.
+SLOW_VIEW_PERIOD = 0.1
+_CACHE = QGraphicsItem.CacheMode.DeviceCoordinateCache
 
 
 class _CurvePoints(pg.ScatterPlotItem):
@@ -157,6 +162,8 @@ class TimelineWidget(QWidget):
         self.frame_sink = frame_sink
         self.now = now
         self.clock: PlaybackClock | None = None
+        self._view_time = float("-inf")  # when the playhead was last drawn
+        self._view_pending = False
         self.timer = QTimer(self)
         self.timer.setTimerType(Qt.TimerType.PreciseTimer)
         self.timer.timeout.connect(self._on_tick)
@@ -239,6 +246,7 @@ class TimelineWidget(QWidget):
         self.keys_plot.getPlotItem().setMenuEnabled(False)
         self.key_markers = _KeyMarkers(self, size=12, symbol="d", pen=pg.mkPen("k"))
         self.key_markers.setZValue(20)  # above the playhead: a key under the playhead is still draggable
+        self.key_markers.setCacheMode(_CACHE)
         self.keys_plot.addItem(self.key_markers)
         self.keys_playhead = pg.InfiniteLine(0, movable=True, pen=pg.mkPen("r", width=2))
         self.keys_playhead.sigPositionChanged.connect(lambda line: self.doc.set_playhead(int(round(line.value()))))
@@ -315,6 +323,9 @@ class TimelineWidget(QWidget):
             if n not in self.curve_items:
                 line = pg.PlotDataItem(pen=pg.mkPen(color, width=2), name=f"{n} {FAPS[n - 1].name}")
                 pts = _CurvePoints(n, self._on_point_drag, size=9, pen=pg.mkPen("k"), brush=pg.mkBrush(color))
+                # cached: while playing only the playhead moves, and the curves are blitted, not redrawn
+                line.curve.setCacheMode(_CACHE)
+                pts.setCacheMode(_CACHE)
                 self.curves_plot.addItem(line)
                 self.curves_plot.addItem(pts)
                 self.curve_items[n] = (line, pts)
@@ -325,6 +336,15 @@ class TimelineWidget(QWidget):
             pts.setData(x=kf, y=y[kf], size=9 if len(kf) <= 60 else 5)  # a stream has a key per frame
 
     def _on_playhead(self, frame: int) -> None:
+        self._show_frame(frame)
+        c = self.clock
+        if self.playing and c is not None and c.dropped and self.now() - self._view_time < SLOW_VIEW_PERIOD:
+            self._view_pending = True  # rendering cannot keep up: the face first, the timeline at 10 Hz
+            return
+        self._show_playhead(frame)
+
+    def _show_playhead(self, frame: int) -> None:
+        self._view_time, self._view_pending = self.now(), False
         self.frame_spin.blockSignals(True)
         self.frame_spin.setValue(frame)
         self.frame_spin.blockSignals(False)
@@ -332,7 +352,6 @@ class TimelineWidget(QWidget):
         self.keys_playhead.setValue(frame)
         self.keys_playhead.blockSignals(False)
         self.curves_playhead.setValue(frame)
-        self._show_frame(frame)
 
     def _show_frame(self, frame: int) -> None:
         if self.frame_sink is not None and len(self.doc.track):
@@ -429,6 +448,8 @@ class TimelineWidget(QWidget):
         else:
             self.timer.stop()
             self.play_button.setText("Play")
+            if self._view_pending:
+                self._show_playhead(self.doc.playhead)
             if self.clock is not None:
                 self.clock.stop()
                 self._status(self._play_report())

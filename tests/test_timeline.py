@@ -272,3 +272,25 @@ def test_frame_rate_is_an_undoable_edit_and_playback_follows_it(tl, qtbot):
     w.set_playing(False)
     stack.undo()
     assert abs(doc.fps - 29.97) < 1e-9 and abs(w.fps_spin.value() - 29.97) < 1e-9
+
+
+def test_when_frames_drop_the_face_comes_first_and_the_counter_catches_up(tl, qtbot):
+    w, doc, stack, rig, clock = tl
+    qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    qtbot.mouseClick(w.play_button, Qt.MouseButton.LeftButton)
+    clock.t += 0.2  # a slow frame: 4 dropped
+    w.timer.timeout.emit()
+    assert doc.playhead == 5 and w.frame_spin.value() == 5
+    shown = len(rig.shown)
+    clock.t += 0.08  # the next frames come 80 ms apart: each is shown, the counter only every 100 ms
+    w.timer.timeout.emit()
+    assert doc.playhead == 7 and len(rig.shown) == shown + 1
+    assert w.frame_spin.value() == 5  # not redrawn yet
+    clock.t += 0.08
+    w.timer.timeout.emit()
+    assert doc.playhead == 9 and w.frame_spin.value() == 9
+    clock.t += 0.04
+    w.timer.timeout.emit()
+    assert doc.playhead == 10 and w.frame_spin.value() == 9
+    qtbot.mouseClick(w.play_button, Qt.MouseButton.LeftButton)  # pause: the counter shows the frame
+    assert w.frame_spin.value() == 10 and w.keys_playhead.value() == 10
