@@ -144,6 +144,8 @@ def test_committed_default_rig_is_what_build_rig_makes_of_the_default_face():
     committed = default_rig()
     rebuilt = build_rig(load_face(), face_ref=committed.face)
     a, b = committed.to_dict(), json.loads(json.dumps(rebuilt.to_dict()))
+    stale = "assets/rigs/default.json is older than the default face: regenerate it with python -m muscles.rig"
+    assert a["n_vertices"] == b["n_vertices"] and a["feature_points"] == b["feature_points"], stale
     assert a.keys() == b.keys()
     for k in a:
         if k == "muscles":
