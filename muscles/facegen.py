@@ -44,6 +44,31 @@ def _smooth_step(s: np.ndarray) -> np.ndarray:
     return 0.5 * (1.0 + np.cos(np.pi * s))
 
 
+def _margin_height(x: np.ndarray, upper: bool) -> np.ndarray:
+    """The lid margin's height over the (left-side) x: an almond through the eye corners, tangent to the iris
+    above and below the pupil (the neutral face's lids), the outer corner a little higher."""
+    cx, ri = L.eye_c[0], L.iris_radius
+    t = np.clip(np.where(x < cx, (x - cx) / (cx - L.eye_inner_x), (x - cx) / (L.eye_outer_x - cx)), -1, 1)
+    lift = 1.2 * np.clip(t, 0, 1) ** 2
+    if upper:
+        return L.eye_c[1] + ri * (1 - t**2) ** 0.85 * (1 - 0.10 * t) + lift
+    return L.eye_c[1] - ri * (1 - t**2) ** 0.85 * (1 + 0.12 * t) + lift
+
+
+def _solve_margin(table: np.ndarray, H: np.ndarray, sign: float, upper: bool) -> np.ndarray:
+    """Per column, the row shift (from the candidates H, rim points in `table` (cols, len(H), 3)) that puts
+    the rim on the margin. x moves with the shift, so the target is re-evaluated a few times."""
+    h = np.zeros(len(table))
+    for _ in range(5):
+        x = sign * np.array([np.interp(hh, H, tb[:, 0]) for hh, tb in zip(h, table, strict=True)])
+        tg = _margin_height(x, upper)
+        if upper:
+            h = np.array([np.interp(g, tb[:, 1], H) for g, tb in zip(tg, table, strict=True)])
+        else:
+            h = np.array([np.interp(-g, -tb[:, 1], H) for g, tb in zip(tg, table, strict=True)])
+    return h
+
+
 class SkinBuilder:
     """Lays out the skin grid, its slits, the eye openings and the inner sleeves of lips and lids."""
 
@@ -88,15 +113,7 @@ class SkinBuilder:
             az = self.grid.az[cols]
             y_up = cast_angles(np.repeat(az, len(H)), np.tile(e0 + H, len(cols))).reshape(len(cols), len(H), 3)
             y_dn = cast_angles(np.repeat(az, len(H)), np.tile(e0 - H, len(cols))).reshape(len(cols), len(H), 3)
-            x0 = sign * y_up[:, 0, 0]
-            cx = L.eye_c[0]
-            t = np.where(x0 < cx, (x0 - cx) / (cx - L.eye_inner_x), (x0 - cx) / (L.eye_outer_x - cx))
-            t = np.clip(t, -1, 1)
-            ri = L.iris_radius
-            target_up = L.eye_c[1] + ri * (1 - t**2) ** 0.85 * (1 - 0.10 * t) + 1.2 * np.clip(t, 0, 1) ** 2
-            target_dn = L.eye_c[1] - ri * (1 - t**2) ** 0.85 * (1 + 0.12 * t) + 1.2 * np.clip(t, 0, 1) ** 2
-            hu = np.array([np.interp(tg, yy[:, 1], H) for tg, yy in zip(target_up, y_up, strict=True)])
-            hd = np.array([np.interp(-tg, -yy[:, 1], H) for tg, yy in zip(target_dn, y_dn, strict=True)])
+            hu, hd = _solve_margin(y_up, H, sign, True), _solve_margin(y_dn, H, sign, False)
             self.h_up[name], self.h_dn[name] = hu, hd
             w_up, w_dn = 0.30, 0.26
             for c, a, b in zip(cols, hu, hd, strict=True):
@@ -217,7 +234,7 @@ def build_face() -> FaceMesh:
     rim_xyz = skin_pts[up_rim]
     t = np.clip(rim_xyz[:, 0] / max(abs(rim_xyz[0, 0]), abs(rim_xyz[-1, 0])), -1, 1)
     taper = np.sqrt(np.clip(1 - t**2, 0, 1))
-    steps = [(0.2, -1.6), (0.6, -3.4), (1.5, -5.2), (3.0, -7.0), (5.0, -9.0), (7.0, -11.5)]
+    steps = [(0.4, -1.6), (1.4, -3.2), (2.8, -4.7), (4.8, -6.1), (7.3, -7.3), (10.0, -8.2)]
     mirror_at = (rim_xyz[:-1, 0] + rim_xyz[1:, 0]) / 2 < 0
     sleeve_ids = {}
     for upper, rim in ((True, up_rim), (False, lo_rim)):
@@ -266,9 +283,10 @@ def build_face() -> FaceMesh:
         add_part(f"eyeball_{name}", eyeball(np.array([side * L.eye_c[0], L.eye_c[1], L.eye_c[2]])))
     stom = skin_pts[up_rim[len(up_rim) // 2]]
     z_front = stom[2] - L.teeth_behind_lips
-    add_part("teeth_upper", teeth(stom[1] - 0.8, z_front, True))
-    add_part("teeth_lower", teeth(stom[1] - 0.8, z_front - 1.2, False))
-    tip = np.array([0.0, stom[1] - 1.5, z_front - L.teeth_thickness - 1.5])
+    edge = stom[1] - L.teeth_below_stomion
+    add_part("teeth_upper", teeth(edge, z_front, True))
+    add_part("teeth_lower", teeth(edge, z_front - 1.2, False))
+    tip = np.array([0.0, edge, z_front - L.teeth_thickness - 1.5])
     add_part("tongue", tongue(tip))
     add_part("mouth_interior", mouth_bag(np.array([0.0, stom[1] - 2.0, stom[2] - 22.0]), np.array([20.0, 18.0, 20.0])))
     for name, side in (("l", 1.0), ("r", -1.0)):

@@ -34,14 +34,16 @@ def directions(az: np.ndarray, el: np.ndarray) -> np.ndarray:
 
 
 def ray_origin(el: np.ndarray) -> np.ndarray:
-    """Where the ray of elevation `el` starts: behind the eyes for the upper head, lower and further forward
-    for the lower face, so that rays meet the chin, the labiomental fold and the under-chin less obliquely.
-    The origin moves down as the rays turn down, so neighbouring rays never cross."""
-    el = np.asarray(el, dtype=float)
-    s = np.clip((-0.15 - el) / 0.5, 0.0, 1.0)
-    s = s * s * (3 - 2 * s)
-    o0, o1 = np.array(L.origin), np.array(L.origin_low)
-    return o0 + s[..., None] * (o1 - o0)
+    """Where the ray of elevation `el` starts: behind the eyes for the top of the head, further forward for
+    the nose (so its sides are not hidden), lower for the lower face (so rays meet the lips, the labiomental
+    fold and the under-chin less obliquely). The origin only moves forward while the rays point upwards, and
+    only down as they turn down, so neighbouring rays never cross in front of it."""
+    el = np.asarray(el, dtype=float)[..., None]
+    o0, o1, o2 = np.array(L.origin), np.array(L.origin_mid), np.array(L.origin_low)
+    s1 = np.clip((0.5 - el) / 0.45, 0.0, 1.0)  # moving forward and down while the rays point upwards
+    s2 = np.clip((0.05 - el) / 0.65, 0.0, 1.0)  # then back and down
+    s1, s2 = s1 * s1 * (3 - 2 * s1), s2 * s2 * (3 - 2 * s2)
+    return o0 + s1 * (o1 - o0) + s2 * (o2 - o1)
 
 
 def angles_of(p) -> tuple[float, float]:

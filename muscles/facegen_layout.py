@@ -15,6 +15,7 @@ from dataclasses import dataclass
 class Layout:
     # --- ray origin for sampling the implicit surface (inside the head, behind the face)
     origin: tuple = (0.0, -10.0, 20.0)
+    origin_mid: tuple = (0.0, -22.0, 50.0)  # for rays through the eyes and the nose
     origin_low: tuple = (0.0, -84.0, 24.0)  # for rays below the nose (see facegen_grid.ray_origin)
     # --- big masses
     cranium_c: tuple = (0.0, 28.0, -6.0)
@@ -25,16 +26,16 @@ class Layout:
     jaw_r: tuple = (52.0, 44.0, 64.0)
     cheekbone_c: tuple = (46.0, -14.0, 56.0)
     cheekbone_r: tuple = (18.0, 11.0, 16.0)
-    cheek_c: tuple = (38.0, -45.0, 50.0)
-    cheek_r: tuple = (28.0, 30.0, 28.0)
+    cheek_c: tuple = (38.0, -46.0, 44.0)
+    cheek_r: tuple = (26.0, 30.0, 30.0)
     brow_c: tuple = (0.0, 15.0, 84.0)
     brow_r: tuple = (50.0, 9.0, 12.0)
     muzzle_c: tuple = (0.0, -61.0, 74.0)
     muzzle_r: tuple = (38.0, 24.0, 24.0)
     mandible_a: tuple = (7.0, -108.0, 75.0)  # along the jaw line, chin to angle (mirrored)
-    mandible_b: tuple = (47.0, -84.0, 8.0)
+    mandible_b: tuple = (44.0, -87.0, 8.0)
     chin_c: tuple = (0.0, -102.0, 78.0)
-    chin_r: tuple = (20.0, 14.0, 14.0)
+    chin_r: tuple = (19.0, 13.0, 14.0)
     neck_c: tuple = (0.0, 0.0, -10.0)
     neck_r: tuple = (48.0, 52.0)
     neck_bottom: float = -215.0
@@ -46,7 +47,7 @@ class Layout:
     pupil_radius: float = 1.95
     lid_radius: float = 13.0
     socket_c: tuple = (32.0, 4.0, 96.0)
-    socket_r: tuple = (19.0, 13.0, 17.0)
+    socket_r: tuple = (18.0, 11.5, 12.5)
     eye_inner_x: float = 15.5  # endocanthion (33 mm apart)
     eye_outer_x: float = 46.5  # exocanthion (93 mm apart; eye opening 31 mm wide)
     # --- nose
@@ -55,6 +56,8 @@ class Layout:
     nose_lobule: tuple = (0.0, -24.0, 107.0)
     nose_body_c: tuple = (0.0, -18.0, 92.0)
     nose_body_r: tuple = (9.0, 22.0, 12.0)
+    nose_base_c: tuple = (0.0, -33.0, 95.0)
+    nose_base_r: tuple = (12.5, 8.0, 10.0)
     lobule_c: tuple = (0.0, -28.0, 106.0)
     lobule_r: tuple = (9.5, 8.0, 9.0)
     ala_c: tuple = (9.5, -36.0, 96.5)
@@ -74,8 +77,9 @@ class Layout:
     vermilion_upper: float = 8.0  # height of the upper vermilion at the midline
     vermilion_lower: float = 9.5
     # --- teeth and tongue (relative to the stomion's depth, set by the generator)
-    teeth_behind_lips: float = 9.5
+    teeth_behind_lips: float = 9.0
     teeth_thickness: float = 3.0
+    teeth_below_stomion: float = 2.5  # the biting edge, so that a little of the upper teeth shows when open
     teeth_height: float = 10.0
     arch_half_width: float = 20.0
     arch_depth: float = 22.0

@@ -230,8 +230,9 @@ def assemble(sb, points, triangles, skin_total, extra_color, sleeve_ids, lid_sle
     ):
         s = sb.slit(name)
         urim, lrim = sb.rim(name, True), sb.rim(name, False)
-        k = int(np.argmin(np.abs(P[urim, 0] - side * L.eye_c[0])))
-        fp[u], fp[d] = urim[k], lrim[k]
+        ku = int(np.argmin(np.abs(P[urim, 0] - side * L.eye_c[0])))
+        kd = int(np.argmin(np.abs(P[lrim, 0] - side * L.eye_c[0])))
+        fp[u], fp[d] = urim[ku], lrim[kd]
         tag = "l" if side > 0 else "r"
         eb_part, eb_ids = parts[f"eyeball_{tag}"]
         fp[pu] = int(eb_ids[eb_part.subsets["pupil_centre"][0]])

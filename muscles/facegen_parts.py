@@ -151,14 +151,14 @@ def teeth(y_edge: float, z_front: float, upper: bool) -> Part:
 
 def tongue(tip: np.ndarray) -> Part:
     """A flattened ellipsoid lying on the floor of the mouth, its tip at `tip` (behind the teeth)."""
-    rx, ry, rz = 17.0, 5.5, 21.0
+    rx, ry, rz = 17.0, 4.5, 21.0
     thetas = np.linspace(0.12, np.pi - 0.12, 18)
     unit, tris, _ = uv_sphere(thetas, 28)
     x, y, z = unit.T
     narrow = 0.55 + 0.45 * np.clip(1 - np.maximum(z, 0) ** 2, 0, 1)
     pts = np.stack([x * rx * narrow, np.where(y < 0, 0.6, 1.0) * y * ry, z * rz], axis=1)
     pts[:, 1] -= 0.08 * pts[:, 2] ** 2 / rz  # the front dips a little to the tip
-    pts = pts + (tip - np.array([0.0, pts[0, 1], rz]))
+    pts = pts + (tip - np.array([0.0, pts[0, 1] + 0.7, rz]))  # the body lies a little below the tip
     col = np.tile(np.array(TONGUE, float), (len(pts), 1))
     col *= (0.9 + 0.1 * (unit[:, 1:2] > 0))
     return Part(pts, orient_outward(pts, tris), col.astype(np.uint8), {"tongue": np.arange(len(pts))})

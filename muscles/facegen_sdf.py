@@ -71,7 +71,8 @@ def nose(p: np.ndarray) -> np.ndarray:
     d = smin(d, capsule(p, L.nose_bump, L.nose_lobule, 5.6, 6.5), 3.0)
     d = smin(d, ellipsoid(p, L.nose_body_c, L.nose_body_r), 4.0)
     d = smin(d, ellipsoid(p, L.lobule_c, L.lobule_r), 3.0)
-    d = smin(d, ellipsoid(m, L.ala_c, L.ala_r), 8.0)
+    d = smin(d, ellipsoid(p, L.nose_base_c, L.nose_base_r), 5.0)
+    d = smin(d, ellipsoid(m, L.ala_c, L.ala_r), 5.0)
     d = smin(d, capsule(p, L.columella_a, L.columella_b, 3.5, 4.0), 5.0)
     return d
 
@@ -83,17 +84,17 @@ def head_sdf(p: np.ndarray) -> np.ndarray:
     d = smin(d, ellipsoid(p, L.midface_c, L.midface_r), 18.0)
     d = smin(d, jaw_mass(p), 16.0)
     d = smin(d, ellipsoid(m, L.cheekbone_c, L.cheekbone_r), 12.0)
-    d = smin(d, ellipsoid(m, L.cheek_c, L.cheek_r), 16.0)
+    d = smin(d, ellipsoid(m, L.cheek_c, L.cheek_r), 22.0)
     d = smin(d, ellipsoid(p, L.brow_c, L.brow_r), 8.0)
-    d = smin(d, ellipsoid(p, L.muzzle_c, L.muzzle_r), 10.0)
-    d = smin(d, capsule(m, L.mandible_a, L.mandible_b, 9.0, 12.0), 14.0)
-    d = smin(d, ellipsoid(p, L.chin_c, L.chin_r), 12.0)
+    d = smin(d, ellipsoid(p, L.muzzle_c, L.muzzle_r), 14.0)
+    d = smin(d, capsule(m, L.mandible_a, L.mandible_b, 9.0, 10.0), 18.0)
+    d = smin(d, ellipsoid(p, L.chin_c, L.chin_r), 16.0)
     d = smin(d, neck(p), 22.0)
     # eye sockets, then the lid shells over the eyeballs
     d = ssub(d, ellipsoid(m, L.socket_c, L.socket_r), 5.0)
     d = smin(d, ellipsoid(m, L.eye_c, (L.lid_radius,) * 3), 2.5)
     # nose and lips
-    d = smin(d, nose(p), 5.0)
+    d = smin(d, nose(p), 11.0)
     d = ssub(d, ellipsoid(m, L.nostril_c, L.nostril_r), 2.0)
     bent = p.copy()
     bent[..., 2] += p[..., 0] ** 2 / (2.0 * L.lip_bend)  # lips follow the dental arch

@@ -326,3 +326,23 @@ def test_generator_is_deterministic_and_matches_the_committed_face(face, generat
         assert np.array_equal(a[k], b[k]), f"{k} differs: regenerate with python -m muscles.facegen"
     save_face(generated, tmp_path / "g.npz")
     assert (tmp_path / "g.npz").read_bytes() == DEFAULT_FACE_PATH.read_bytes()
+
+
+def test_opening_the_jaw_opens_the_mouth(face):
+    """Rotating the jaw group about the hinge parts the lips: no triangle joins the jaw to the upper lip,
+    so nothing is torn or stretched across the mouth line."""
+    jaw = face.groups["jaw"]
+    t = face.triangles
+    assert not np.any(np.isin(t, jaw).any(axis=1) & np.isin(t, face.groups["upper_lip"]).any(axis=1))
+    a = np.radians(10)
+    rot = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+    pts = face.points.copy()
+    pts[jaw] = (pts[jaw] - face.pivots["jaw"]) @ rot.T + face.pivots["jaw"]
+    top, bottom = pts[face.feature_points["2.2"]], pts[face.feature_points["2.3"]]
+    assert np.array_equal(top, face.points[face.feature_points["2.2"]])
+    assert top[1] - bottom[1] > 10.0
+    # the opening shows the dark interior: it lies behind the gap, across its width
+    inner = face.points[face.groups["mouth_interior"]]
+    gap_x = abs(face.fp_position("2.4")[0])
+    assert inner[:, 0].min() < -0.6 * gap_x and inner[:, 0].max() > 0.6 * gap_x
+    assert inner[:, 1].min() < bottom[1] and inner[:, 1].max() > top[1]
