@@ -40,6 +40,23 @@ LIDS = {"left": ("3.11", "3.7", "3.1", "3.3"), "right": ("3.8", "3.12", "3.2", "
 LID_SPLIT_FROM, LID_SPLIT_TO = 0.04, 0.96
 
 
+#: Depth of the mouth interior behind the picture (pixels): hidden while the lips touch.
+CAVITY_DEPTH = -0.5
+#: Depth of the eyes: the lids (at 0) slide over them when they close.
+EYEBALL_DEPTH = -0.25
+
+
+def to_model(xy: np.ndarray) -> np.ndarray:
+    """Image pixels (x right, y down) -> the standard's axes in the plane z = 0 (x = face's left, y up)."""
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    return np.column_stack([xy[:, 0], -xy[:, 1], np.zeros(len(xy))])
+
+
+def to_image(xyz: np.ndarray) -> np.ndarray:
+    xyz = np.asarray(xyz, dtype=np.float64).reshape(-1, 3)
+    return np.column_stack([xyz[:, 0], -xyz[:, 1]])
+
+
 @dataclass
 class PhotoMesh:
     """The wireframe: neutral points (N,2) px, triangles (M,3) counter-clockwise on screen, and its parts."""
