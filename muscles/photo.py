@@ -126,7 +126,8 @@ class PhotoScene:
     deformer: PhotoDeformer
 
     def image_points(self, faps: np.ndarray) -> np.ndarray:
-        return to_image(self.deformer.deform(faps))
+        """The wireframe's vertices (not the mouth interior) in image pixels for a FAP vector."""
+        return to_image(self.deformer.deform(faps))[: self.deformer.n_photo]
 
 
 def photo_scene(face: "PhotoFace | str | Path") -> PhotoScene:

@@ -83,7 +83,6 @@ class PhotoDeformer(Deformer):
         self.triangles = np.asarray(pm.triangles)  # the picture's triangles (the cavity may be flat)
         self.n_photo = pm.n_points
         self.cavity = face.cavity
-        self.frame_listeners: list = []  # called with the new points after each frame
         self.last_clamp = Clamp(1.0, 0)
         self.warn = False  # the CLI turns this on: a clamped still says so on stderr
 
@@ -197,8 +196,6 @@ class PhotoDeformer(Deformer):
         pts, scale = self._unfold(pts)
         self._place_cavity(pts)
         self.last_clamp = Clamp(scale, met, limited)
-        for listener in self.frame_listeners:
-            listener(pts)
         if self.last_clamp.clamped and self.warn:
             warnings.warn(self.last_clamp.message(), PhotoClampWarning, stacklevel=2)
         if out is not None:

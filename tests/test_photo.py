@@ -54,6 +54,7 @@ def translation_faps(scene: PhotoScene) -> list:
 
 def test_wireframe_is_a_valid_ccw_triangulation(scene):
     pm = scene.face.photo_mesh
+    np.testing.assert_allclose(scene.image_points(np.zeros(68)), pm.points)  # neutral = where they were put
     assert np.all(signed_areas(pm.points, pm.triangles) > 0)
     # every vertex is used, and the image corners are vertices (the border is anchored)
     assert len(np.unique(pm.triangles)) == pm.n_points
