@@ -61,7 +61,6 @@ class FapRow(QWidget):
         lay.setContentsMargins(2, 0, 2, 0)
         lay.setSpacing(4)
         self.label = QLabel(f"{f.number:>2} {f.name} <span style='color:gray'>[{f.unit}]</span>")
-        self.label.setMinimumWidth(160)
         self.slider = QSlider(Qt.Orientation.Horizontal)
         self.slider.setRange(f.min_value, f.max_value)
         self.slider.setSingleStep(max(1, f.qp))
@@ -71,7 +70,7 @@ class FapRow(QWidget):
         self.spin = QSpinBox()
         self.spin.setRange(f.min_value, f.max_value)
         self.spin.setKeyboardTracking(False)
-        self.spin.setMinimumWidth(70)
+        self.spin.setMinimumWidth(64)
         self.spin.setButtonSymbols(QSpinBox.ButtonSymbols.NoButtons)
         self.spin.setAccessibleName(f"{f.name} value")
         self.reset_button = QToolButton()
@@ -143,10 +142,15 @@ class FapPanel(QWidget):
             btn.clicked.connect(lambda _=False, g=g: self.reset.emit([f.number for f in g.faps]))
             sec.addWidget(btn)
             self.group_resets[g.number] = btn
+            group_rows = []
             for f in g.faps:
                 row = FapRow(f, self)
                 self.rows[f.number] = row
+                group_rows.append(row)
                 sec.addWidget(row)
+            width = max(r.label.sizeHint().width() for r in group_rows)
+            for r in group_rows:  # the sliders of a group line up
+                r.label.setFixedWidth(width)
             if g.number == 2:
                 sec.expand(animate=False)
             self.sections[g.number] = sec

@@ -793,7 +793,7 @@ class MainWindow(QMainWindow):
                 self.tabifyDockWidget(self.docks["High level"], d)
         self.docks["High level"].raise_()
         self.resize(1280, 800)
-        self.resizeDocks([self.docks["FAPs"], self.docks["High level"]], [440, 330], Qt.Orientation.Horizontal)
+        self.resizeDocks([self.docks["FAPs"], self.docks["High level"]], [462, 310], Qt.Orientation.Horizontal)
         bottom = [d for d in self.docks.values() if self.dockWidgetArea(d) == Qt.DockWidgetArea.BottomDockWidgetArea]
         if bottom:
             self.resizeDocks(bottom, [190] * len(bottom), Qt.Orientation.Vertical)
