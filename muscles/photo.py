@@ -112,6 +112,7 @@ def photo_face_mesh(face: PhotoFace, mesh: PhotoMesh | None = None) -> FaceMesh:
     from muscles.photo_render import PhotoRenderer  # noqa: PLC0415
 
     fm.renderer_class = PhotoRenderer  # type: ignore[attr-defined]
+    fm.deformer_class = PhotoDeformer  # type: ignore[attr-defined]  (for a scene that rebuilds its deformer)
     fm.texture = PhotoTexture(tex, np.vstack([tc, tc_cav]), np.vstack([white, cav_col]).astype(np.uint8))  # type: ignore[attr-defined]
     return fm
 
