@@ -27,9 +27,10 @@ def test_window_closes_cleanly(window):
 
 
 def test_hovering_shows_the_vertex_and_feature_point(window, qtbot):
-    vid = fp_vertex(window, "2.1")
-    window._on_vertex_hovered(vid)
-    assert f"vertex {vid}" in window.hover_label.text() and "feature point 2.1" in window.hover_label.text()
+    pos = _display(window, window.face.points[fp_vertex(window, "2.10")])
+    qtbot.mouseMove(window.viewport.plotter, pos)
+    qtbot.waitUntil(lambda: "feature point 2.10" in window.hover_label.text(), timeout=3000)
+    assert "vertex " in window.hover_label.text() and " mm" in window.hover_label.text()
 
 
 def test_pose_library_save_and_load_back(window, tmp_path):
@@ -173,3 +174,27 @@ def test_closing_releases_the_window(qtbot, tmp_path, default_scene, monkeypatch
     QApplication.processEvents()
     gc.collect()
     assert ref() is None
+
+
+def test_recent_files_menu_reopens_a_project(window, tmp_path):
+    window.fap_panel.rows[3].slider.setValue(321)
+    assert window.save_project_to(tmp_path / "r.fbaproj")
+    window.reset_pose()
+    window.undo_stack.setClean()
+    acts = window.recent_menu.actions()
+    assert acts and acts[0].text() == "r.fbaproj"
+    acts[0].trigger()
+    assert window.pose.values[2] == 321
+
+
+def test_keyboard_undo_and_redo(window, qtbot):
+    from PySide6.QtCore import Qt
+
+    window.fap_panel.rows[3].spin.setValue(222)
+    window.activateWindow()
+    qtbot.waitUntil(window.isActiveWindow, timeout=3000)
+    window.docks["FAPs"].setFocus()
+    qtbot.keyClick(window, Qt.Key.Key_Z, Qt.KeyboardModifier.ControlModifier)
+    assert window.pose.values[2] == 0
+    qtbot.keyClick(window, Qt.Key.Key_Z, Qt.KeyboardModifier.ControlModifier | Qt.KeyboardModifier.ShiftModifier)
+    assert window.pose.values[2] == 222
