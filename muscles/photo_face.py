@@ -155,7 +155,11 @@ def as_rgb8(image: np.ndarray) -> np.ndarray:
         raise PhotoFaceError(f"an image must be greyscale, RGB or RGBA, got an array of shape {a.shape}")
     a = a[:, :, :3]
     if a.dtype != np.uint8:
-        a = np.clip(a.astype(np.float64) * (255.0 if a.max() <= 1.0 else 1.0), 0, 255).astype(np.uint8)
+        if np.issubdtype(a.dtype, np.integer):  # 16-bit PNGs and the like: scale the full range to 0..255
+            scale = 255.0 / float(np.iinfo(a.dtype).max)
+        else:  # floats: 0..1 (or already 0..255)
+            scale = 255.0 if float(np.nanmax(a)) <= 1.0 else 1.0
+        a = np.clip(np.rint(a.astype(np.float64) * scale), 0, 255).astype(np.uint8)
     return np.ascontiguousarray(a)
 
 
@@ -178,7 +182,11 @@ def load_image(ref: str, path: Path | None, where: str = "photo face") -> np.nda
     if path is None or not path.is_file():
         raise PhotoFaceError(f"{where}: image: {path} does not exist")
     try:
-        return as_rgb8(iio.imread(path))
+        try:
+            image = iio.imread(path, rotate=True)  # as a camera's EXIF orientation says it is shown
+        except TypeError:  # a plugin without EXIF rotation
+            image = iio.imread(path)
+        return as_rgb8(image)
     except (OSError, ValueError) as e:
         raise PhotoFaceError(f"{where}: image: cannot read {path}: {e}") from None
 

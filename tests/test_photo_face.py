@@ -109,3 +109,21 @@ def test_demo_image_needs_scikit_image_or_says_how_to_get_it(monkeypatch):
     monkeypatch.setattr(builtins, "__import__", no_skimage)
     with pytest.raises(PhotoFaceError, match=r"pip install fba-studio\[photo\]"):
         from_json(DOC).image()
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")  # imageio tries its legacy plugins on the bad file
+def test_images_of_other_depths_and_channels_become_rgb8(tmp_path):
+    from muscles.photo_face import as_rgb8, load_image
+
+    grey16 = (np.arange(64, dtype=np.uint16).reshape(8, 8) * 1000).astype(np.uint16)
+    out = as_rgb8(grey16)
+    assert out.shape == (8, 8, 3) and out.dtype == np.uint8
+    assert out[0, 0, 0] == 0 and out[-1, -1, 0] == round(63000 * 255 / 65535)
+    rgba = np.zeros((4, 4, 4), dtype=np.float32)
+    rgba[..., 0] = 1.0
+    assert np.all(as_rgb8(rgba)[..., 0] == 255) and as_rgb8(rgba).shape == (4, 4, 3)
+    iio.imwrite(tmp_path / "g.png", grey16)
+    assert load_image("g.png", tmp_path / "g.png").shape == (8, 8, 3)
+    (tmp_path / "bad.png").write_bytes(b"not a png")
+    with pytest.raises(PhotoFaceError, match="cannot read"):
+        load_image("bad.png", tmp_path / "bad.png")
