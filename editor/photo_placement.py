@@ -148,6 +148,22 @@ class PlacementView(QGraphicsView):
             return
         super().mousePressEvent(event)
 
+    def keyPressEvent(self, event) -> None:  # noqa: N802
+        """Arrow keys nudge the selected points by half a pixel (Shift: 5 pixels)."""
+        steps = {Qt.Key.Key_Left: (-1, 0), Qt.Key.Key_Right: (1, 0), Qt.Key.Key_Up: (0, -1), Qt.Key.Key_Down: (0, 1)}
+        step = steps.get(Qt.Key(event.key()))
+        chosen = [i for i in self.scene().selectedItems() if isinstance(i, PointItem)]
+        if step is None or not chosen:
+            super().keyPressEvent(event)
+            return
+        size = 5.0 if event.modifiers() & Qt.KeyboardModifier.ShiftModifier else 0.5
+        for item in chosen:
+            x, y = self.model.points[item.fp]
+            try:
+                self.model.move(item.fp, x + step[0] * size, y + step[1] * size)
+            except FbaError as e:
+                self.error.emit(str(e))
+
     def item_dropped(self, item: PointItem) -> None:
         pos = item.pos()
         try:

@@ -133,3 +133,15 @@ def test_model_refuses_mirrored_anchors_and_saving_unplaced_points(photo_png):
         for k in ANCHOR_IDS:
             m.click(*mirrored[k])
     assert m.next_anchor == ANCHOR_IDS[-1] and not m.points  # the last click can be made again
+
+
+def test_arrow_keys_nudge_the_selected_point(qtbot, dialog):
+    for k in ANCHOR_IDS:
+        click_image(qtbot, dialog, DEMO_POINTS[k])
+    item = dialog.view.items_by_fp["9.15"]
+    item.setSelected(True)
+    x, y = dialog.model.points["9.15"]
+    qtbot.keyClick(dialog.view, Qt.Key.Key_Right)
+    qtbot.keyClick(dialog.view, Qt.Key.Key_Up, Qt.KeyboardModifier.ShiftModifier)
+    np.testing.assert_allclose(dialog.model.points["9.15"], (x + 0.5, y - 5.0))
+    np.testing.assert_allclose((item.pos().x(), item.pos().y()), (x + 0.5, y - 5.0))
