@@ -32,8 +32,8 @@ LIP = (184, 98, 96)
 LIP_WET = (150, 70, 74)
 BROW = (104, 74, 54)
 NOSTRIL = (120, 76, 70)
-N_HALF_COLUMNS = 76
-N_ROWS = 96
+N_HALF_COLUMNS = 72
+N_ROWS = 92
 SMOOTHING_ITERATIONS = 8
 
 _angles_of = angles_of
@@ -144,21 +144,29 @@ class SkinBuilder:
         pts = cast_angles(np.concatenate([a for a, _ in params]), np.concatenate([e for _, e in params]))
         self.top, self.bottom = next_id, next_id + 1
         self.n_grid = next_id + 2
-        tris = self._grid_triangles()
+        tris = self._grid_triangles(pts)
         pinned = [self.top, self.bottom]
         for s in g.slits:
             pinned += self.rim(s.name, True) + self.rim(s.name, False)
         pts = taubin(pts, tris, np.array(pinned), iterations=SMOOTHING_ITERATIONS)
         return {"points": pts, "triangles": tris}
 
-    def _quad(self, v00, v01, v10, v11, mirror: bool) -> list[tuple[int, int, int]]:
+    @staticmethod
+    def _quad(v00, v01, v10, v11, mirror: bool, pts: np.ndarray | None = None) -> list[tuple[int, int, int]]:
+        """Two triangles of a grid cell, split along its shorter diagonal (no long slivers, no seam down the
+        midline); on a tie, along the diagonal that mirrors the other half's."""
+        if pts is not None:
+            d1 = np.sum((pts[v00] - pts[v11]) ** 2)
+            d2 = np.sum((pts[v01] - pts[v10]) ** 2)
+            if abs(d1 - d2) > 1e-6 * (d1 + d2):
+                mirror = d2 < d1
         if mirror:
             out = [(v00, v01, v10), (v01, v11, v10)]
         else:
             out = [(v00, v01, v11), (v00, v11, v10)]
         return [t for t in out if len(set(t)) == 3]
 
-    def _grid_triangles(self) -> np.ndarray:
+    def _grid_triangles(self, pts: np.ndarray) -> np.ndarray:
         g = self.grid
         R, C = g.shape
         by_row = {}
@@ -178,7 +186,7 @@ class SkinBuilder:
                 mirror = g.az[c] < 0 and g.az[c2] <= 0
                 v00, v01 = g.vid(r, c), g.vid(r, c2)
                 v10, v11 = lower_copy(r + 1, c), lower_copy(r + 1, c2)
-                tris += self._quad(v00, v01, v10, v11, mirror)
+                tris += self._quad(v00, v01, v10, v11, mirror, pts)
         for c in range(C):
             c2 = (c + 1) % C
             tris.append((g.vid(R - 1, c), g.vid(R - 1, c2), self.top))

@@ -46,7 +46,7 @@ class Layout:
     iris_radius: float = 5.85
     pupil_radius: float = 1.95
     lid_radius: float = 13.0
-    socket_c: tuple = (32.0, 4.0, 96.0)
+    socket_c: tuple = (32.0, 5.5, 96.0)
     socket_r: tuple = (18.0, 11.5, 12.5)
     eye_inner_x: float = 15.5  # endocanthion (33 mm apart)
     eye_outer_x: float = 46.5  # exocanthion (93 mm apart; eye opening 31 mm wide)

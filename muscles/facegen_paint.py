@@ -58,7 +58,7 @@ def brow_weight(p: np.ndarray, side: float) -> tuple[np.ndarray, np.ndarray]:
     hw = 3.6 * (1 - s) + 1.3 * s + 0.6 * np.sin(np.pi * s)
     dist = d[np.arange(len(p)), k] - hw
     front = (p[:, 2] > 50) & (side * p[:, 0] > 0)
-    w = np.where(front, _smooth(-dist / 2.6 + 0.5), 0.0)
+    w = np.where(front, _smooth(-dist / 3.0 + 0.5), 0.0)
     return w, np.where(front, dist, np.inf)
 
 

@@ -81,7 +81,7 @@ def eyeball(center: np.ndarray) -> Part:
         np.linspace(tp / 3, tp, 3), [tp + 0.012], np.linspace(tp + 0.06, ti - 0.04, 5), [ti, ti + 0.015],
         np.linspace(ti + 0.15, np.pi - 0.15, 16),
     ])  # fmt: skip
-    unit, tris, theta = uv_sphere(thetas, 40)
+    unit, tris, theta = uv_sphere(thetas, 36)
     pts = center + R * unit
     col = np.empty((len(pts), 3))
     col[:] = SCLERA

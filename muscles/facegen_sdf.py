@@ -85,13 +85,13 @@ def head_sdf(p: np.ndarray) -> np.ndarray:
     d = smin(d, jaw_mass(p), 16.0)
     d = smin(d, ellipsoid(m, L.cheekbone_c, L.cheekbone_r), 12.0)
     d = smin(d, ellipsoid(m, L.cheek_c, L.cheek_r), 22.0)
-    d = smin(d, ellipsoid(p, L.brow_c, L.brow_r), 8.0)
+    d = smin(d, ellipsoid(p, L.brow_c, L.brow_r), 12.0)
     d = smin(d, ellipsoid(p, L.muzzle_c, L.muzzle_r), 14.0)
     d = smin(d, capsule(m, L.mandible_a, L.mandible_b, 9.0, 10.0), 18.0)
     d = smin(d, ellipsoid(p, L.chin_c, L.chin_r), 16.0)
     d = smin(d, neck(p), 22.0)
     # eye sockets, then the lid shells over the eyeballs
-    d = ssub(d, ellipsoid(m, L.socket_c, L.socket_r), 5.0)
+    d = ssub(d, ellipsoid(m, L.socket_c, L.socket_r), 7.0)
     d = smin(d, ellipsoid(m, L.eye_c, (L.lid_radius,) * 3), 2.5)
     # nose and lips
     d = smin(d, nose(p), 11.0)
