@@ -346,3 +346,32 @@ def test_opening_the_jaw_opens_the_mouth(face):
     gap_x = abs(face.fp_position("2.4")[0])
     assert inner[:, 0].min() < -0.6 * gap_x and inner[:, 0].max() > 0.6 * gap_x
     assert inner[:, 1].min() < bottom[1] and inner[:, 1].max() > top[1]
+
+
+def test_generator_command_writes_the_face(face, tmp_path, monkeypatch, capsys):
+    import muscles.facegen as fg
+
+    monkeypatch.setattr(fg, "build_face", lambda: face)  # the generation itself is checked above
+    out = tmp_path / "sub" / "face.npz"
+    assert fg.main([str(out)]) == 0
+    assert out.read_bytes() == DEFAULT_FACE_PATH.read_bytes()
+    assert f"{face.n_vertices} vertices" in capsys.readouterr().out
+
+
+@pytest.mark.gui
+def test_renders_show_a_skin_coloured_head(face, tmp_path):
+    import imageio.v3 as iio
+
+    from muscles.facegen_render import VIEWS, render_views
+
+    paths = render_views(face, tmp_path, size=(240, 260))
+    assert [p.name for p in paths] == [f"face_{v}.png" for v in VIEWS]
+    for p in paths:
+        img = iio.imread(p)[..., :3].astype(int)
+        background = img[0, 0]
+        covered = np.abs(img - background).sum(axis=2) > 30
+        assert 0.15 < covered.mean() < 0.8, p.name  # a head fills the frame, not a speck or a blob
+        h, w = covered.shape
+        assert covered[h // 3 : 2 * h // 3, w // 3 : 2 * w // 3].mean() > 0.9, p.name  # centred
+        face_px = img[covered]
+        assert np.median(face_px[:, 0]) > np.median(face_px[:, 2]) + 20, p.name  # warm skin, not grey
