@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from codec.faps import FAPS
+
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
@@ -47,6 +49,12 @@ def main() -> None:
     strong = np.zeros(68)
     strong[30] = 1800  # far beyond what a photo can show: both guards work
     print(f"deform (clamped frame): {1000 * timed(lambda: d.deform(strong), 50):.2f} ms per frame")
+    print("fold-free range of single FAPs (the guard clamps beyond; standard limit in brackets):")
+    for n in (3, 12, 59, 6, 31, 33, 35, 19, 21, 41):
+        lo, hi = d.safe_range(n)
+        f = FAPS[n - 1]
+        print(f"  {n:2d} {f.name:22s} {max(lo, f.min_value):7.0f} .. {min(hi, f.max_value):6.0f}"
+              f"   [{f.min_value} .. {f.max_value}]")
     render_photo(scene, joy, size=(512, 512))  # warm up VTK
     print(f"render 512x512 off screen (new plotter each still): "
           f"{1000 * timed(lambda: render_photo(scene, joy, size=(512, 512)), 5):.0f} ms per still")
