@@ -12,7 +12,6 @@ and updates the panels and overlays.
 
 from __future__ import annotations
 
-import importlib.util
 import os
 from pathlib import Path
 
@@ -799,12 +798,12 @@ class MainWindow(QMainWindow):
             self.resizeDocks(bottom, [190] * len(bottom), Qt.Orientation.Vertical)
 
     def _install_extensions(self) -> None:
-        """Let the sequence part of the editor add its docks and menus (editor/sequence_hooks.py)."""
-        if importlib.util.find_spec("editor.sequence_hooks") is None:
-            return
-        from editor import sequence_hooks
+        """Let the sequence part (timeline, streams, export, autosave) and the photo-face part add their
+        docks and menus through the window's seams."""
+        from editor import photo_hooks, sequence_hooks
 
         sequence_hooks.install(self)
+        photo_hooks.install(self)
 
     def closeEvent(self, event) -> None:  # noqa: N802 (Qt's name)
         if not self.maybe_discard():

@@ -25,7 +25,6 @@ def window(qtbot):
     qtbot.addWidget(w)
     w.show()
     qtbot.waitExposed(w)
-    photo_hooks.install(w)
     yield w
     w.undo_stack.setClean()  # nothing to ask about when the test closes it
 
@@ -141,7 +140,6 @@ def test_a_saved_project_reopens_on_the_photo(photo_window, qtbot, tmp_path):
     assert w.save_project_to(proj)
     other = MainWindow()
     qtbot.addWidget(other)
-    photo_hooks.install(other)
     assert other.open_file(proj)
     assert other.face.name == "photo:astronaut" and isinstance(other.scene.deformer, PhotoDeformer)
     assert other.pose.state().values[30] == 120
