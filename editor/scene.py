@@ -64,7 +64,8 @@ class Scene:
             return
         from muscles.deform import Deformer
 
-        self.deformer = Deformer(self.face, self.rig)
+        # a photo face carries its own deformer class (the flat picture's extra rules)
+        self.deformer = getattr(self.face, "deformer_class", Deformer)(self.face, self.rig)
 
 
 def load_scene(face_path: "str | os.PathLike[str] | None" = None, rig_path: "str | os.PathLike[str] | None" = None,

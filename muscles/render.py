@@ -172,7 +172,8 @@ def render_sequence(
                                      ffmpeg_log_level="error", pixelformat="yuv420p")  # fmt: skip
         else:
             tmp_dir = tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=parent)
-        with FaceRenderer(deformer.face, size, msaa) as r:
+        renderer = getattr(deformer.face, "renderer_class", FaceRenderer)  # a photo face draws its texture
+        with renderer(deformer.face, size, msaa) as r:
             for i in range(total):
                 if cancel is not None and cancel():
                     return False

@@ -106,6 +106,13 @@ def test_timeline_plays_a_sequence_on_the_photo_and_export_renders_it(photo_wind
     first, widest = iio.imread(files[0]), iio.imread(files[k])
     assert first.shape[:2] == (120, 160)
     assert np.any(first != widest), "the exported frames do not follow the sequence"
+    # the export draws the photo's texture (as the stills do), not the wireframe's vertex colours
+    from muscles.photo_render import PhotoRenderer
+
+    with PhotoRenderer(w.face, (160, 120)) as r:
+        still = r.render(w.viewport.points)  # the playhead is at frame 0
+    diff = np.abs(first[..., :3].astype(float) - still[..., :3].astype(float)).mean()
+    assert diff < 12, f"the exported frame does not look like the textured photo (mean difference {diff:.1f})"
 
 
 def test_place_points_then_use_in_editor(window, qtbot, tmp_path):
