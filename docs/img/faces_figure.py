@@ -84,7 +84,7 @@ def long_face(base: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
 
 
 def make_user_mesh(work: Path) -> tuple[Path, Path]:
-    """Another head for the import figure: wider cheeks, longer nose, a bent jaw line, half the vertices."""
+    """Another head for the import figure: wider cheeks, longer nose, a bent jaw line, the skin decimated to 60%."""
     from muscles.face import load_face  # noqa: PLC0415
 
     face = load_face()
@@ -95,7 +95,15 @@ def make_user_mesh(work: Path) -> tuple[Path, Path]:
         nose = 6.0 * np.exp(-(x**2 + (y + 20) ** 2) / 400)
         return np.c_[x * (1.08 + 0.0009 * np.clip(-y, 0, None)), y * 0.96, z + nose]
 
-    mesh = face.to_polydata().triangulate().decimate_pro(0.5, preserve_topology=True)
+    import pyvista as pv  # noqa: PLC0415
+
+    # decimate the skin only: VTK's decimation turns the thin teeth slabs into spikes
+    whole = face.to_polydata().triangulate().connectivity("all")
+    labels = np.asarray(whole.point_data["RegionId"])
+    skin_id = int(np.bincount(labels).argmax())
+    pieces = [whole.extract_points(labels == r, adjacent_cells=False).extract_surface() for r in np.unique(labels)]
+    pieces = [pc.decimate(0.4) if r == skin_id else pc for r, pc in zip(np.unique(labels), pieces, strict=True)]
+    mesh = pv.merge(pieces).extract_surface().triangulate()
     mesh.points = reshape(np.asarray(mesh.points))
     mesh_file = work / "user_head.obj"
     mesh.save(mesh_file)
@@ -116,7 +124,8 @@ def import_figure(work: Path) -> None:
     sheet = work / "import.png"
     fba("render", "--pose", "neutral,joy,surprise,aa", "--size", "360x450", "--face", str(rig), str(sheet))
     tmp = OUT_IMPORT.with_suffix(".tmp.png")
-    label(sheet, "an imported mesh (half the default head's vertices, reshaped): neutral, joy, surprise, aa", tmp)
+    caption = "an imported mesh (the default head reshaped, its skin decimated to 60%): neutral, joy, surprise, aa"
+    label(sheet, caption, tmp)
     tmp.replace(OUT_IMPORT)
     print(f"wrote {OUT_IMPORT}")
 
