@@ -499,11 +499,11 @@ class Deformer:
                 c = h["pivot"]
                 rest = h["rest"]
                 before = pts[rest] - c
-                # turn everything, then redo the few neck vertices with their own angle; einsum, not BLAS
-                # matmul, whose thread start-up costs more than this small product on a busy machine
-                rel = pts - c
-                np.einsum("nj,ij->ni", rel, R, out=pts)
-                pts += c
+                # turn everything about c (one (N,3)@(3,3) product plus a translation), then redo the few
+                # neck vertices with their own angle
+                turned = pts @ R.T
+                turned += c - R @ c
+                pts[...] = turned
                 if len(rest):
                     rv = Rotation.from_matrix(R).as_rotvec()
                     angle = float(np.linalg.norm(rv))
