@@ -9,7 +9,7 @@ Every step goes through the `fba` command line, as a user would run it:
     fba face calibrate wide.txt wide.json         # FDP calibration -> rig + face
     fba render --pose joy --face wide.json OUT    # the same joy frame on each face
 
-Run from the project root under a display (xvfb-run -a python docs/img/faces_figure.py). Needs ImageMagick
+Run from the project root under a display (xvfb-run -a python tools/make_faces_figures.py). Needs ImageMagick
 for the side-by-side montage.
 """
 
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "img" / "faces_joy.png"
 OUT_IMPORT = ROOT / "docs" / "img" / "faces_import.png"
 
