@@ -26,6 +26,7 @@ MAX_FREQUENCY = 16383
 #: Decision 2: after this many '0' bits from the coder a stuffing '1' is inserted (start-code emulation).
 MAX_ZERO_RUN = 22
 #: Decision 1: the decoder reads 16 bits at reset, the encoder's flush writes 2: the decoder is 14 ahead.
+#: UNVERIFIED (spec 5.7, gap 5): derived by counting bits; the reference `adjust_bits()` was not visible.
 LOOKAHEAD_EXCESS = 14
 
 Model = list  # [total: int, freq: list[int], tree: list[int], top: int]

@@ -23,7 +23,9 @@ RANGE_DELTA = 60  # spec 5.4: ranges are sent in multiples of 60 quantised level
 MAX_RANGE_CODE = 31  # 5 bits
 LOW_LEVEL = tuple(range(2, N_FAPS))  # 0-based indices of FAPs 3..68
 GROUP_SIZES = tuple(g.size for g in GROUPS)
-MASK_NONE, MASK_KEEP, MASK_INTERPOLATE, MASK_ALL = 0, 1, 2, 3  # fap_mask_type
+#: fap_mask_type. That 1 = unsent FAPs keep their value and 2 = the decoder interpolates them is
+#: UNVERIFIED (spec 5.4, gap 2): recalled, not read in a source; visage treats 1 and 2 alike.
+MASK_NONE, MASK_KEEP, MASK_INTERPOLATE, MASK_ALL = 0, 1, 2, 3
 
 QP_LIST = [int(q) for q in QP]
 #: Spec 5.4: default ranges (codes) when an I-plane sends none: table values rounded up to multiples of 60.
