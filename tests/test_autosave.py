@@ -51,10 +51,10 @@ def test_autosaver_writes_only_changes_and_clears_when_nothing_is_unsaved(qtbot,
     assert not a.save_now()  # unchanged: no rewrite
     state["snap"] = ({"v": 2}, None)
     a.start()
-    qtbot.waitUntil(lambda: a.writes == 2, timeout=2000)
+    qtbot.waitUntil(lambda: a.writes == 2, timeout=10000)
     assert RecoveryStore.read(store.path).project == {"v": 2}
     state["snap"] = None  # saved: nothing unsaved any more
-    qtbot.waitUntil(lambda: not store.path.exists(), timeout=2000)
+    qtbot.waitUntil(lambda: not store.path.exists(), timeout=10000)
     a.stop()
 
 

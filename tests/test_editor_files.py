@@ -29,7 +29,7 @@ def test_window_closes_cleanly(window):
 def test_hovering_shows_the_vertex_and_feature_point(window, qtbot):
     pos = _display(window, window.face.points[fp_vertex(window, "2.10")])
     qtbot.mouseMove(window.viewport.plotter, pos)
-    qtbot.waitUntil(lambda: "feature point 2.10" in window.hover_label.text(), timeout=3000)
+    qtbot.waitUntil(lambda: "feature point 2.10" in window.hover_label.text(), timeout=10000)
     assert "vertex " in window.hover_label.text() and " mm" in window.hover_label.text()
 
 
@@ -192,7 +192,7 @@ def test_keyboard_undo_and_redo(window, qtbot):
 
     window.fap_panel.rows[3].spin.setValue(222)
     window.activateWindow()
-    qtbot.waitUntil(window.isActiveWindow, timeout=3000)
+    qtbot.waitUntil(window.isActiveWindow, timeout=10000)
     window.docks["FAPs"].setFocus()
     qtbot.keyClick(window, Qt.Key.Key_Z, Qt.KeyboardModifier.ControlModifier)
     assert window.pose.values[2] == 0

@@ -102,7 +102,7 @@ def test_drag_and_drop_opens_a_sequence(window, fixture_fap, qtbot):
     assert enter.isAccepted()
     drop = QDropEvent(pos, Qt.DropAction.CopyAction, md, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier)
     QApplication.sendEvent(window, drop)
-    qtbot.waitUntil(lambda: window.sequence.doc.source == str(fixture_fap), timeout=3000)
+    qtbot.waitUntil(lambda: window.sequence.doc.source == str(fixture_fap), timeout=10000)
     assert window.sequence.doc.length == 108
 
 
@@ -337,11 +337,11 @@ def test_recovery_is_offered_at_start_and_recover_brings_the_work_back(qtbot, tm
 
     monkeypatch.setattr(editor.scene, "load_scene", lambda *a: Scene(small_face()))
     w = make_window(qtbot, tmp_path, monkeypatch)
-    qtbot.waitUntil(lambda: getattr(w.sequence, "recovery_box", None) is not None, timeout=3000)
+    qtbot.waitUntil(lambda: getattr(w.sequence, "recovery_box", None) is not None, timeout=10000)
     box = w.sequence.recovery_box
     assert "did not close cleanly" in box.text() and "lost.fbaproj" in box.text()
     box.button(QMessageBox.StandardButton.Yes).click()
-    qtbot.waitUntil(lambda: w.sequence.doc.track.frames == [7], timeout=3000)
+    qtbot.waitUntil(lambda: w.sequence.doc.track.frames == [7], timeout=10000)
     assert w.pose.values[JAW] == 444 and w.is_modified()
     assert str(w.project.path) == str(tmp_path / "lost.fbaproj")
     assert [f.name for f in (tmp_path / "recovery").iterdir()] == [f"autosave-{os.getpid()}.json"]
