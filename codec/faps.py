@@ -263,3 +263,25 @@ def twin(number: int) -> int | None:
                 if other in _BY_NAME and other != name:
                     return _BY_NAME[other].number
     return None
+
+
+def low_level_values(mapping: object, where: str) -> dict[int, int]:
+    """A pose as files store it, {FAP name or number: integer value} for FAPs 3..68, as {FAP number: value}.
+
+    The one check of that form for every file that holds poses (editor projects, photo faces); the
+    ValueError names the place as `where.key`.
+    """
+    if not isinstance(mapping, dict):
+        raise ValueError(f"{where}: expected an object of FAP name -> value")
+    out: dict[int, int] = {}
+    for key, v in mapping.items():
+        try:
+            f = fap(key)
+        except KeyError as e:
+            raise ValueError(f"{where}.{key}: {e.args[0]}") from None
+        if f.is_high_level:
+            raise ValueError(f"{where}.{key}: a pose holds low-level FAPs 3..68; FAPs 1 and 2 have fields of their own")
+        if not isinstance(v, int) or isinstance(v, bool):
+            raise ValueError(f"{where}.{key}: expected an integer FAP value, got {v!r}")
+        out[f.number] = v
+    return out

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from psygnal import Signal
 
-from codec.faps import FAPS, GROUPS, N_FAPS, fap, twin
+from codec.faps import FAPS, GROUPS, N_FAPS, fap, low_level_values, twin
 from codec.highlevel import MAX_BLEND, N_EXPRESSIONS, N_VISEMES
 from codec.sequence import EXPRESSION_FIELDS, VISEME_FIELDS
 
@@ -47,19 +47,8 @@ class PoseState:
         if not isinstance(data, dict):
             raise ValueError(f"{where}: expected an object, got {type(data).__name__}")
         values = [0] * N_FAPS
-        faps = data.get("faps", {})
-        if not isinstance(faps, dict):
-            raise ValueError(f"{where}.faps: expected an object of FAP name -> value")
-        for key, v in faps.items():
-            try:
-                f = fap(key)
-            except KeyError as e:
-                raise ValueError(f"{where}.faps.{key}: {e.args[0]}") from None
-            if f.is_high_level:
-                raise ValueError(f"{where}.faps.{key}: FAPs 1 and 2 live in 'viseme' and 'expression'")
-            if not isinstance(v, int) or isinstance(v, bool):
-                raise ValueError(f"{where}.faps.{key}: expected an integer, got {v!r}")
-            values[f.index] = v
+        for number, v in low_level_values(data.get("faps", {}), f"{where}.faps").items():
+            values[number - 1] = v
         vis = _fields(data.get("viseme", {}), VISEME_FIELDS, f"{where}.viseme")
         expr = _fields(data.get("expression", {}), EXPRESSION_FIELDS, f"{where}.expression")
         return cls(tuple(values), vis, expr)

@@ -23,7 +23,7 @@ import numpy as np
 
 from codec.atomic import atomic_write
 from codec.errors import FbaError
-from codec.faps import FAPS, fap
+from codec.faps import FAPS, fap, low_level_values
 from codec.fapu import Fapu, FapuError
 from codec.fdp import FEATURE_POINT_IDS, sort_key
 
@@ -259,17 +259,10 @@ def from_json(data: object, where: str = "photo face", source: Path | None = Non
     if not isinstance(poses, dict):
         raise PhotoFaceError(f"{where}: poses: expected an object of pose name -> {{FAP name: value}}")
     for name, pose in poses.items():
-        if not isinstance(pose, dict):
-            raise PhotoFaceError(f"{where}: poses.{name}: expected an object of FAP name -> value")
-        for k, v in pose.items():
-            try:
-                f = fap(k)
-            except KeyError as e:
-                raise PhotoFaceError(f"{where}: poses.{name}.{k}: {e.args[0]}") from None
-            if f.is_high_level:
-                raise PhotoFaceError(f"{where}: poses.{name}.{k}: a pose holds low-level FAPs 3..68 only")
-            if not isinstance(v, int) or isinstance(v, bool):
-                raise PhotoFaceError(f"{where}: poses.{name}.{k}: expected an integer FAP value, got {v!r}")
+        try:
+            low_level_values(pose, f"poses.{name}")
+        except ValueError as e:
+            raise PhotoFaceError(f"{where}: {e}") from None
     face = PhotoFace(image, points, size, view, rig, poses, source)
     face.fapu()  # degenerate layouts fail here, naming the FAPU
     return face

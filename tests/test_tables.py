@@ -129,3 +129,17 @@ def test_visemes_and_expressions():
     assert "inner eyebrows are bent upward" in expression("sadness").definition
     with pytest.raises(KeyError):
         expression("boredom")
+
+
+def test_low_level_values_checks_a_stored_pose():
+    from codec.faps import low_level_values
+
+    assert low_level_values({"open_jaw": 300, "31": -5}, "pose") == {3: 300, 31: -5}
+    for bad, match in (
+        ({"nope": 1}, r"pose\.nope: no FAP named"),
+        ({"expression": 1}, r"pose\.expression: a pose holds low-level FAPs"),
+        ({"open_jaw": True}, r"pose\.open_jaw: expected an integer"),
+        ([1, 2], r"pose: expected an object"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            low_level_values(bad, "pose")
