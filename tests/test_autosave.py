@@ -79,11 +79,11 @@ DRIVER = textwrap.dedent(
     import editor.scene
     import editor.window
 
-    from tests.test_sequence_window import small_face
+    from tests.test_editor_support import sphere_face
 
     def small_scene(face_path=None, rig_path=None, library_path=None):
         # the test's small face stands in for the default head (faster, and independent of it)
-        return editor.scene.Scene(small_face())
+        return editor.scene.Scene(sphere_face(20))
 
     editor.window.load_scene = editor.scene.load_scene = small_scene
     phase = sys.argv[1]

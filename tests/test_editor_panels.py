@@ -12,22 +12,7 @@ pytest.importorskip("pyvistaqt")
 from PySide6.QtCore import QSettings  # noqa: E402
 
 from codec.faps import fap  # noqa: E402
-
-
-def _sphere_face():
-    import pyvista as pv
-
-    from muscles.face import FaceMesh
-
-    s = pv.Sphere(radius=80, theta_resolution=24, phi_resolution=24)
-    pts = np.asarray(s.points, float)
-    tri = s.faces.reshape(-1, 4)[:, 1:].astype(np.int64)
-    col = np.tile(np.array([230, 190, 160], np.uint8), (len(pts), 1))
-    targets = {"3.5": (31, 30, 70), "3.6": (-31, 30, 70), "9.15": (0, -10, 78), "2.2": (0, -40, 70),
-               "8.3": (27, -42, 65), "8.4": (-27, -42, 65), "3.1": (31, 36, 70), "3.3": (31, 24, 70),
-               "2.1": (0, -75, 40)}
-    fps = {k: int(np.argmin(np.linalg.norm(pts - np.array(v), axis=1))) for k, v in targets.items()}
-    return FaceMesh(pts, tri, col, {}, fps, {}, {})
+from tests.test_editor_support import sphere_face  # noqa: E402
 
 
 @pytest.fixture
@@ -35,7 +20,7 @@ def window(qtbot, tmp_path):
     from editor.scene import Scene
     from editor.window import MainWindow
 
-    w = MainWindow(Scene(_sphere_face()), settings=QSettings(str(tmp_path / "s.ini"), QSettings.Format.IniFormat))
+    w = MainWindow(Scene(sphere_face()), settings=QSettings(str(tmp_path / "s.ini"), QSettings.Format.IniFormat))
     w.prompt_unsaved = False
     qtbot.addWidget(w)
     w.show()
@@ -165,7 +150,7 @@ def test_settings_keep_geometry(window, qtbot, tmp_path):
     size = (window.width(), window.height())
     assert size == target
     window.close()
-    w2 = MainWindow(Scene(_sphere_face()), settings=QSettings(str(tmp_path / "s.ini"), QSettings.Format.IniFormat))
+    w2 = MainWindow(Scene(sphere_face()), settings=QSettings(str(tmp_path / "s.ini"), QSettings.Format.IniFormat))
     qtbot.addWidget(w2)
     assert (w2.width(), w2.height()) == size
 
@@ -192,7 +177,7 @@ def test_set_face_with_a_texture_draws_it(window):
     """The photo seam: a face with `texture` and `texture_coords` is drawn textured, and still deforms in place."""
     from editor.scene import Scene
 
-    face = _sphere_face()
+    face = sphere_face()
     u = (np.arctan2(face.points[:, 0], face.points[:, 2]) / (2 * np.pi)) + 0.5
     v = face.points[:, 1] / 160 + 0.5
     face.texture_coords = np.column_stack([u, v])

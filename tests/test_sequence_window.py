@@ -15,27 +15,11 @@ from PySide6.QtWidgets import QApplication  # noqa: E402
 from codec.fapfile import read_fap  # noqa: E402
 from codec.faps import QP, fap  # noqa: E402
 from editor.stream_model import have_bitstream  # noqa: E402
+from tests.test_editor_support import sphere_face  # noqa: E402
 
 pytestmark = pytest.mark.gui
 JAW = fap("open_jaw").index
 needs_bitstream = pytest.mark.skipif(not have_bitstream(), reason="codec.bitstream (CODEC engineer) not available yet")
-
-
-def small_face():
-    """A sphere with a few feature points: the window's behaviour without the default head's cost."""
-    import pyvista as pv
-
-    from muscles.face import FaceMesh
-
-    s = pv.Sphere(radius=80, theta_resolution=20, phi_resolution=20)
-    pts = np.asarray(s.points, float)
-    tri = s.faces.reshape(-1, 4)[:, 1:].astype(np.int64)
-    col = np.tile(np.array([230, 190, 160], np.uint8), (len(pts), 1))
-    targets = {"3.5": (31, 30, 70), "3.6": (-31, 30, 70), "9.15": (0, -10, 78), "2.2": (0, -40, 70),
-               "8.3": (27, -42, 65), "8.4": (-27, -42, 65), "3.1": (31, 36, 70), "3.3": (31, 24, 70),
-               "2.1": (0, -75, 40)}
-    fps = {k: int(np.argmin(np.linalg.norm(pts - np.array(v), axis=1))) for k, v in targets.items()}
-    return FaceMesh(pts, tri, col, {}, fps, {}, {})
 
 
 def make_window(qtbot, tmp_path, monkeypatch):
@@ -44,7 +28,7 @@ def make_window(qtbot, tmp_path, monkeypatch):
     from editor.scene import Scene
     from editor.window import MainWindow
 
-    w = MainWindow(Scene(small_face()), settings=QSettings(str(tmp_path / "s.ini"), QSettings.Format.IniFormat))
+    w = MainWindow(Scene(sphere_face(20)), settings=QSettings(str(tmp_path / "s.ini"), QSettings.Format.IniFormat))
     w.prompt_unsaved = False
     qtbot.addWidget(w)
     w.show()
@@ -131,7 +115,7 @@ def test_timeline_edits_are_undoable_and_saved_in_the_project(window, tmp_path, 
     import editor.window
     from editor.scene import Scene
 
-    monkeypatch.setattr(editor.window, "load_scene", lambda *a: Scene(small_face()))
+    monkeypatch.setattr(editor.window, "load_scene", lambda *a: Scene(sphere_face(20)))
     tl = window.sequence.timeline
     window.edit("fap:3", 300)
     tl.record_key()
@@ -190,9 +174,9 @@ from PySide6.QtCore import QTimer
 from PySide6.QtWidgets import QApplication
 import editor.app, editor.scene, editor.window
 from editor.window import application
-from tests.test_sequence_window import small_face
+from tests.test_editor_support import sphere_face
 
-editor.window.load_scene = lambda *a: editor.scene.Scene(small_face())  # the small face, for speed
+editor.window.load_scene = lambda *a: editor.scene.Scene(sphere_face(20))  # the small face, for speed
 
 def look():
     from editor.window import MainWindow
@@ -335,7 +319,7 @@ def test_recovery_is_offered_at_start_and_recover_brings_the_work_back(qtbot, tm
     import editor.scene
     from editor.scene import Scene
 
-    monkeypatch.setattr(editor.scene, "load_scene", lambda *a: Scene(small_face()))
+    monkeypatch.setattr(editor.scene, "load_scene", lambda *a: Scene(sphere_face(20)))
     w = make_window(qtbot, tmp_path, monkeypatch)
     qtbot.waitUntil(lambda: getattr(w.sequence, "recovery_box", None) is not None, timeout=10000)
     box = w.sequence.recovery_box
