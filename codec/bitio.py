@@ -1,7 +1,7 @@
 """MSB-first bit writer and reader for FBA bitstreams (spec 5.1, bit accounting decision 6).
 
 Why a module of its own: the predictive coder (codec.bitstream), the arithmetic coder (codec.arith) and the
-DCT coder (codec.dct) all share one notion of bit position, of start-code stuffing and of "ran off the end".
+DCT coder (codec.dct.stream) all share one notion of bit position, of start-code stuffing and of "ran off the end".
 The reader never raises IndexError: every read past the end raises ``BitstreamError`` naming the bit offset
 and the field being read, so hostile input always yields a precise, catchable error.
 

@@ -5,13 +5,13 @@ I-planes, by ``next_start_code()`` + ``0x000001BB``), then ``next_start_code()``
 is in codec.bitstream_syntax, the arithmetic coder in codec.arith, the encoder's policies in codec.encoder.
 
 Seam for the DCT coder (issue 7), agreed by name only:
-* ``encode(..., mode="dct" | "auto")`` calls ``codec.dct.encode(seq, quant=, intra_period=, start_codes=,
+* ``encode(..., mode="dct" | "auto")`` calls ``codec.dct.stream.encode(seq, quant=, intra_period=, start_codes=,
   policy=, mode=)`` (imported lazily; EncodeError "DCT mode not available" while it does not exist). ``auto``
   is decided there (fewer bits at the same error bound).
 * ``decode`` meets an I-plane whose ``fba_object_coding_type`` is 1 after reading its plane header and mask
-  section; it then calls ``codec.dct.decode_segment_planes(reader, header, params, state, frame_number)``
+  section; it then calls ``codec.dct.stream.decode_segment_planes(reader, header, params, state, frame_number)``
   (``params`` None for the P-planes that follow), which returns ``DecodedFrame`` objects and leaves the reader
-  after the segment. Without codec.dct: BitstreamError "coding_type 1 (DCT) not supported".
+  after the segment. Without codec.dct.stream: BitstreamError "coding_type 1 (DCT) not supported".
 * Both reuse codec.bitstream_syntax (plane header, mask section, viseme/expression coding, CoderState).
 """
 
@@ -61,11 +61,11 @@ def encode(seq: FapSequence, *, quant: int = 1, intra_period: int | None = None,
         return encode_predictive(seq, quant=quant, intra_period=intra_period, start_codes=start_codes, policy=policy)
     if mode in ("dct", "auto"):
         try:
-            from codec import dct  # noqa: PLC0415
+            from codec.dct import stream as dct  # noqa: PLC0415
         except ImportError:
-            raise EncodeError("DCT mode not available (codec.dct is not installed)") from None
+            raise EncodeError("DCT mode not available (codec.dct.stream is not installed)") from None
         if not hasattr(dct, "encode"):
-            raise EncodeError("DCT mode not available (codec.dct has no encode())")
+            raise EncodeError("DCT mode not available (codec.dct.stream has no encode())")
         return dct.encode(seq, quant=quant, intra_period=intra_period, start_codes=start_codes, policy=policy,
                           mode=mode)
     raise EncodeError(f"unknown mode {mode!r} (choose from {', '.join(MODES)})")
@@ -128,7 +128,7 @@ class DecodeResult:
     quants: list[int] = field(default_factory=list)  # fap_quant of each I-plane
     mask_types: list[list[int]] = field(default_factory=list)  # per I-plane
     coding_types: list[int] = field(default_factory=list)
-    dct_lines: list[str] = field(default_factory=list)  # codec.dct's own `fba info` lines, for DCT streams
+    dct_lines: list[str] = field(default_factory=list)  # codec.dct.stream's own `fba info` lines, for DCT streams
 
 
 class _Decoder:
@@ -227,9 +227,9 @@ class _Decoder:
                 self.planes.append(PlaneInfo(bit, 0, False, 0, [0.0] * 10, 0.0, True))
 
     def _dct(self, h: PlaneHeader, p: IntraParams | None, start: int) -> None:
-        """The seam to codec.dct (see the module docstring): a whole segment of planes."""
+        """The seam to codec.dct.stream (see the module docstring): a whole segment of planes."""
         try:
-            from codec.dct import decode_segment_planes  # noqa: PLC0415
+            from codec.dct.stream import decode_segment_planes  # noqa: PLC0415
         except ImportError:
             raise self.r.error("coding_type 1 (DCT) not supported", "fba_object_coding_type") from None
         frames = decode_segment_planes(self.r, h, p, self.st, self.frame_number)
@@ -354,7 +354,7 @@ def decode_full(data: bytes, *, resync: bool = False, collect: bool = False,
     seq.comments.extend(d.result_notes)
     dct_lines: list[str] = []
     if collect and DCT in d.coding_types:
-        from codec.dct import dct_state_of, describe  # noqa: PLC0415
+        from codec.dct.stream import dct_state_of, describe  # noqa: PLC0415
 
         dct_lines = describe(dct_state_of(d.st), len(data) * 8)
     return DecodeResult(seq, events, d.result_notes, d.planes, d.quants, d.mask_types, d.coding_types, dct_lines)
@@ -411,7 +411,7 @@ class StreamStats:
     group_bits: np.ndarray  # 10 groups, float (arithmetic segments shared out by symbol information)
     other_bits: float  # start/end codes, headers, masks, ranges
     mask_types: list[list[int]]
-    notes: list[str] = field(default_factory=list)  # decoder notes and, for DCT streams, codec.dct's lines
+    notes: list[str] = field(default_factory=list)  # decoder notes and, for DCT streams, codec.dct.stream's lines
 
     @property
     def seconds(self) -> float:

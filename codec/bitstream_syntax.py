@@ -1,6 +1,6 @@
 """The fields of FBA predictive-mode planes (spec 5.3-5.6) and the state encoder and decoder share.
 
-Public so that the DCT coder (codec.dct*) can reuse the plane header, the mask/quant section and the
+Public so that the DCT coder (codec.dct.stream*) can reuse the plane header, the mask/quant section and the
 viseme/expression coding: ``write_plane_header``/``read_plane_header``, ``write_mask_section``/
 ``read_mask_section``, ``write_new_minmax``/``read_new_minmax``, ``viseme_expression_models`` and
 ``write_high_level``/``read_high_level``. Every project decision of the spec's "Bit accounting decisions"

@@ -20,7 +20,7 @@ from editor.pose import PoseState
 
 @dataclass
 class Scene:
-    face: object  # muscles.face.FaceMesh
+    face: object  # muscles.faces.mesh.FaceMesh
     rig: object | None = None  # muscles.rig.Rig
     deformer: object | None = None  # muscles.deform.Deformer
     library: object | None = None  # muscles.resolve.Library
@@ -72,8 +72,9 @@ def load_scene(face_path: "str | os.PathLike[str] | None" = None, rig_path: "str
                library_path: "str | os.PathLike[str] | None" = None) -> Scene:
     """A face (default: the default head), its rig (default: the committed rig for the default face, or
     one built for another face from the default rig as template), its deformer and the library."""
-    from muscles.face import load_face
-    from muscles.rig import build_rig, load_rig
+    from muscles.faces.mesh import load_face
+    from muscles.rig_build import build_rig
+    from muscles.rig_file import load_rig
 
     face = load_face(face_path)
     if rig_path is not None:
@@ -118,7 +119,9 @@ def _load_library(path, missing: list[str]):
 def _default_rig(face):
     """The committed default rig, or, where none is committed, the one `build_rig` derives for the face
     from the default layout (what the committed rig is made from)."""
-    from muscles.rig import DEFAULT_RIG_PATH, build_rig, default_rig
+    from muscles.rig import DEFAULT_RIG_PATH
+    from muscles.rig_build import build_rig
+    from muscles.rig_file import default_rig
 
     if DEFAULT_RIG_PATH.is_file():
         return default_rig()

@@ -83,7 +83,8 @@ class MuscleTuning:
 
     def set_rules_text(self, name: str, text: str) -> None:
         """Replace a muscle's rules from JSON ({"exclude": [...], "attenuate": {...}, ...}), validated by the rig."""
-        from muscles.rig import RigError, check_rig, rig_from_dict
+        from muscles.rig import RigError
+        from muscles.rig_file import check_rig, rig_from_dict
 
         try:
             rules = json.loads(text)

@@ -3,7 +3,7 @@
 Seams for the other parts of the editor (documented in docs/editor.md):
 `menus` (QMenu by name: File, Edit, View, Help), `undo_stack` (one QUndoStack), `pose` (the
 evented PoseModel), `viewport` (`set_points`), `face`, `rig`, `deformer`, `project` (with its
-`extras` dict), `set_face(face, rig)`, and `editor.sequence_hooks.install(window)` called last.
+`extras` dict), `set_face(face, rig)`, and `editor.sequence.hooks.install(window)` called last.
 
 Data flow: a widget requests an edit -> `edit(key, value)` pushes an undo command -> the command
 sets the pose -> `pose.changed` -> `refresh()` resolves, deforms, writes the points, renders once
@@ -33,17 +33,17 @@ from codec.errors import FbaError
 from codec.faps import FAPS
 from codec.fdp import feature_point
 from editor.commands import DragTracker, PoseCommand, ValueCommand
-from editor.fap_filter import faps_of_feature_point
-from editor.fap_panel import FapPanel
-from editor.highlevel_panel import HighLevelPanel
-from editor.muscle_panel import MusclePanel
-from editor.overlays import KINDS, Overlays
+from editor.panels.fap import FapPanel
+from editor.panels.fap_filter import faps_of_feature_point
+from editor.panels.highlevel import HighLevelPanel
+from editor.panels.muscle import MusclePanel
 from editor.pose import PoseModel, PoseState
 from editor.project import SUFFIX, Project, ProjectError, load_project
 from editor.scene import Scene, check_rig_fits, load_scene
 from editor.tuning import MuscleTuning, TuningError
 from editor.user_library import PoseLibrary, PoseLibraryError, load_pose_library
-from editor.viewport import Viewport
+from editor.view.overlays import KINDS, Overlays
+from editor.view.viewport import Viewport
 
 APP_NAME = "FBA Studio"
 ORG_NAME = "fba-studio"
@@ -175,7 +175,8 @@ class MainWindow(QMainWindow):
     def set_face(self, face, rig=None) -> None:
         """Swap in another face (another head, a photo face) with its rig; the pose is kept."""
         if rig is None:
-            from muscles.rig import build_rig, default_rig
+            from muscles.rig_build import build_rig
+            from muscles.rig_file import default_rig
 
             rig = build_rig(face, template=default_rig())
         scene = Scene(face, rig)
@@ -621,7 +622,7 @@ class MainWindow(QMainWindow):
 
     def load_rig(self, path: "str | os.PathLike[str]") -> bool:
         """Use a rig file for the current face (it must have been made for a mesh of the same size)."""
-        from muscles.rig import load_rig
+        from muscles.rig_file import load_rig
 
         try:
             rig = load_rig(path)
@@ -643,7 +644,7 @@ class MainWindow(QMainWindow):
 
     def save_rig(self, path: "str | os.PathLike[str]") -> bool:
         """Write the (tuned) rig; the project then refers to it."""
-        from muscles.rig import save_rig
+        from muscles.rig_file import save_rig
 
         try:
             save_rig(self.rig, path)
@@ -716,11 +717,11 @@ class MainWindow(QMainWindow):
             self.import_face(mesh, fps)
 
     def import_face(self, mesh: "str | os.PathLike[str]", feature_points: "str | os.PathLike[str]") -> bool:
-        """Import a user's head (muscles.importer), rig it from the default rig, and show it. The face is
+        """Import a user's head (muscles.faces.importer), rig it from the default rig, and show it. The face is
         written beside the mesh as `<mesh>.face.npz`, so the project can refer to it."""
-        from muscles.face import save_face
-        from muscles.featurefile import read_feature_points
-        from muscles.importer import import_face
+        from muscles.faces.featurefile import read_feature_points
+        from muscles.faces.importer import import_face
+        from muscles.faces.mesh import save_face
 
         try:
             face, report = import_face(mesh, read_feature_points(feature_points))
@@ -800,7 +801,8 @@ class MainWindow(QMainWindow):
     def _install_extensions(self) -> None:
         """Let the sequence part (timeline, streams, export, autosave) and the photo-face part add their
         docks and menus through the window's seams."""
-        from editor import photo_hooks, sequence_hooks
+        from editor.photo import hooks as photo_hooks
+        from editor.sequence import hooks as sequence_hooks
 
         sequence_hooks.install(self)
         photo_hooks.install(self)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from editor.autosave import Autosaver, RecoveryError, RecoveryStore
+from editor.sequence.autosave import Autosaver, RecoveryError, RecoveryStore
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -59,7 +59,7 @@ def test_autosaver_writes_only_changes_and_clears_when_nothing_is_unsaved(qtbot,
 
 
 def test_autosave_env_interval_is_validated(monkeypatch):
-    from editor.autosave import autosave_interval
+    from editor.sequence.autosave import autosave_interval
 
     monkeypatch.setenv("FBA_STUDIO_AUTOSAVE_SECONDS", "0.5")
     assert autosave_interval() == 0.5

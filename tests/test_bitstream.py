@@ -83,8 +83,8 @@ def test_resync_skips_to_the_next_i_plane_and_reports_the_loss():
 
 
 def test_cli_encode_info_decode(tmp_path, capsys):
-    from codec.cli import run
     from codec.fapfile import write_fap
+    from muscles.cli.main import run
 
     seq = _fixture_like(30)
     src = tmp_path / "in.fap"
@@ -136,11 +136,11 @@ def test_skipped_frames_line_up_in_decode_and_stats():
 def test_dct_mode_dispatch_is_explicit():
     seq = _fixture_like(40)
     try:
-        import codec.dct  # noqa: F401
+        import codec.dct.stream  # noqa: F401
     except ImportError:
         with pytest.raises(EncodeError, match="DCT mode not available"):
             encode(seq, mode="dct")
-    else:  # the seam: encode dispatches to codec.dct, decode hands coding_type 1 planes to it
+    else:  # the seam: encode dispatches to codec.dct.stream, decode hands coding_type 1 planes to it
         from codec.bitstream import stream_stats
 
         data = encode(seq, quant=1, mode="dct")

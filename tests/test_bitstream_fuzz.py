@@ -29,8 +29,8 @@ def _sample(seed: int, n: int = 14) -> FapSequence:
 STREAMS = [encode(_sample(s), quant=q, start_codes=sc, policy=p)
            for s, q, sc, p in [(1, 1, False, "default"), (2, 4, True, "plain"), (3, 0, True, "default"),
                                (4, 31, False, "plain")]]
-try:  # the decoder hands coding_type 1 planes to codec.dct: its streams must fail just as cleanly
-    import codec.dct  # noqa: F401
+try:  # the decoder hands coding_type 1 planes to codec.dct.stream: its streams must fail just as cleanly
+    import codec.dct.stream  # noqa: F401
 
     DCT_STREAMS = [encode(_sample(5), quant=2, mode="dct", start_codes=True)]
 except ImportError:

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from codec.faps import fap
-from muscles.calibrate import calibrate_face
-from muscles.calibrate_warp import CalibrationError
 from muscles.deform import Deformer
-from muscles.face import load_face
-from muscles.featurefile import FeaturePoints, read_feature_points, write_feature_points
-from muscles.rig import build_rig
+from muscles.faces.calibrate import calibrate_face
+from muscles.faces.featurefile import FeaturePoints, read_feature_points, write_feature_points
+from muscles.faces.mesh import load_face
+from muscles.faces.warp import CalibrationError
+from muscles.rig_build import build_rig
 
 SAMPLES = Path(__file__).resolve().parents[1] / "assets" / "samples"
 

@@ -5,29 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from codec import cli as codec_cli
-from muscles import cli_calibrate
-from muscles.cli_calibrate import face_path_for, load_face_and_rig
-from muscles.face import load_face
-from muscles.featurefile import read_feature_points
-
-
-def _face_registrar(sub) -> None:
-    """Stands in for muscles.cli_face: an `fba face` command whose subcommands cli_calibrate adds."""
-    face = sub.add_parser("face")
-    face_sub = face.add_subparsers(dest="face_command", metavar="FACE_COMMAND")
-    face_sub.required = True
-    cli_calibrate.register(face_sub)
+from muscles.cli.calibrate import face_path_for, load_face_and_rig
+from muscles.cli.main import main
+from muscles.faces.featurefile import read_feature_points
+from muscles.faces.mesh import load_face
 
 
 def fba(*argv: str) -> int:
-    """The real `fba` once muscles.cli_face exists (it registers these commands); a stand-in until then."""
-    try:
-        import muscles.cli_face  # noqa: F401, PLC0415
-    except ImportError:
-        return codec_cli.run(list(argv), [_face_registrar])
-    from muscles.cli import main  # noqa: PLC0415
-
+    """The real `fba` command line."""
     return main(list(argv))
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from muscles.calibrate_warp import CalibrationError, RbfWarp, similarity_fit
+from muscles.faces.warp import CalibrationError, RbfWarp, similarity_fit
 
 RNG = np.random.default_rng(5)
 SRC = RNG.normal(size=(30, 3)) * 50

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from muscles.candide import CandideError, parse_wfm, read_wfm
+from muscles.faces.candide import CandideError, parse_wfm, read_wfm
 
 
 def grid(n: int = 4) -> tuple[np.ndarray, np.ndarray]:

@@ -10,10 +10,11 @@ import pytest
 from codec.fapfile import write_fap
 from codec.faps import fap
 from codec.sequence import FapSequence
-from muscles.cli import main
-from muscles.face import save_face
-from muscles.rig import build_rig, save_rig
-from muscles.rig_synthetic import synthetic_face
+from muscles.cli.main import main
+from muscles.faces.mesh import save_face
+from muscles.faces.synthetic import synthetic_face
+from muscles.rig_build import build_rig
+from muscles.rig_file import save_rig
 
 
 @pytest.fixture(scope="module")
@@ -171,12 +172,12 @@ def test_render_photo_hands_over_to_the_photo_renderer(tmp_path, capsys, monkeyp
     import sys
 
     calls = []
-    fake = type(sys)("muscles.photo")
+    fake = type(sys)("muscles.photo.scene")
     fake.render_cli = lambda args: calls.append((args.photo, args.pose, args.output)) or 0
-    monkeypatch.setitem(sys.modules, "muscles.photo", fake)
-    import muscles
+    monkeypatch.setitem(sys.modules, "muscles.photo.scene", fake)
+    import muscles.photo
 
-    monkeypatch.setattr(muscles, "photo", fake, raising=False)  # `import a.b as c` reads the package attribute
+    monkeypatch.setattr(muscles.photo, "scene", fake, raising=False)  # `from a.b import c` reads the package attribute
     out = tmp_path / "p.png"
     assert main(["render", "--photo", "face.json", "--pose", "joy", str(out)]) == 0
     assert calls == [("face.json", "joy", str(out))]
@@ -185,10 +186,10 @@ def test_render_photo_hands_over_to_the_photo_renderer(tmp_path, capsys, monkeyp
 def test_render_photo_without_the_photo_renderer_says_so(tmp_path, capsys, monkeypatch):
     import sys
 
-    monkeypatch.setitem(sys.modules, "muscles.photo", None)  # makes `import muscles.photo` fail
-    import muscles
+    monkeypatch.setitem(sys.modules, "muscles.photo.scene", None)  # makes `import muscles.photo.scene` fail
+    import muscles.photo
 
-    monkeypatch.delattr(muscles, "photo", raising=False)
+    monkeypatch.delattr(muscles.photo, "scene", raising=False)
     assert main(["render", "--photo", "face.json", "--pose", "joy", str(tmp_path / "p.png")]) == 1
     assert "needs the photo renderer" in capsys.readouterr().err
 

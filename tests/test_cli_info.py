@@ -3,7 +3,7 @@
 import subprocess
 import sys
 
-from muscles.cli import main
+from muscles.cli.main import main
 
 
 def test_info_on_joy_fixture(xface_dir, capsys):

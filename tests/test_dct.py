@@ -8,7 +8,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from codec import bitstream, dct, dct_auto
+from codec import bitstream
 from codec.bitio import (
     FBA_OBJECT_PLANE_START_CODE,
     FBA_OBJECT_START_CODE,
@@ -17,19 +17,21 @@ from codec.bitio import (
     BitWriter,
 )
 from codec.bitstream_syntax import CoderState, read_mask_section, read_plane_header
-from codec.dct_segments import boundaries, coded_frames, plan
-from codec.dct_synthetic import synthetic
-from codec.dct_transform import error_bounds, steps
+from codec.dct import auto as dct_auto
+from codec.dct import stream as dct
+from codec.dct.segments import boundaries, coded_frames, plan
+from codec.dct.synthetic import synthetic
+from codec.dct.tables import FAP_SCALE, SEGMENT_LENGTH, TABLES_STREAM_ID
+from codec.dct.transform import error_bounds, steps
 from codec.errors import BitstreamError, EncodeError
 from codec.fapfile import read_fap
 from codec.faps import FAPS, QP
 from codec.sequence import FapSequence
-from codec.tables_dct import FAP_SCALE, SEGMENT_LENGTH, TABLES_STREAM_ID
 from tests.conftest import xface_params
 
 
 def decode_dct(data: bytes) -> FapSequence:
-    """The product path: codec.bitstream's decoder, which hands coding_type-1 planes to codec.dct (one frame per
+    """The product path: codec.bitstream's decoder, which hands coding_type-1 planes to codec.dct.stream (one frame per
     plane, so that frame-number gaps stay visible)."""
     return bitstream.decode(data, fill_skipped=False)
 
@@ -456,8 +458,8 @@ def test_a_held_last_frame_is_still_coded():
 
 
 def test_command_line_encode_info_decode(tmp_path, capsys):
-    from codec.cli import run  # noqa: PLC0415
     from codec.fapfile import write_fap  # noqa: PLC0415
+    from muscles.cli.main import run  # noqa: PLC0415
 
     seq = synthetic("smooth", 50, seed=7)
     src, fba, back = tmp_path / "in.fap", tmp_path / "out.fba", tmp_path / "back.fap"

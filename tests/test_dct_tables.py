@@ -1,4 +1,4 @@
-"""codec.tables_dct: the committed tables are exactly what tools/design_dct_tables.py designs, and say what they are."""
+"""codec.dct.tables: the committed tables are exactly what tools/design_dct_tables.py designs, and say what they are."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from codec import tables_dct
-from codec.dct import NOT_NORMATIVE
-from codec.huffman import canonical_codes
+from codec.dct import tables as tables_dct
+from codec.dct.huffman import canonical_codes
+from codec.dct.stream import NOT_NORMATIVE
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -1,4 +1,4 @@
-"""codec.dct_transform: the orthonormal DCT, the steps, and that the documented error bounds hold."""
+"""codec.dct.transform: the orthonormal DCT, the steps, and that the documented error bounds hold."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from codec.dct_transform import basis, error_bounds, forward, quantise, reconstruct, steps
-from codec.tables_dct import DC_AC_RATIO, FAP_SCALE, SEGMENT_LENGTH
+from codec.dct.tables import DC_AC_RATIO, FAP_SCALE, SEGMENT_LENGTH
+from codec.dct.transform import basis, error_bounds, forward, quantise, reconstruct, steps
 
 
 @pytest.mark.parametrize("n", range(1, SEGMENT_LENGTH + 1))

@@ -1,4 +1,4 @@
-"""codec.dct_vlc: one FAP's block to bits and back, escapes, and corrupt blocks."""
+"""codec.dct.vlc: one FAP's block to bits and back, escapes, and corrupt blocks."""
 
 from __future__ import annotations
 
@@ -6,18 +6,9 @@ import numpy as np
 import pytest
 
 from codec.bitio import BitReader, BitWriter
-from codec.dct_vlc import (
-    N_AC_SYMBOLS,
-    ac_pairs,
-    ac_symbol,
-    block_symbols,
-    pair_bits,
-    read_block,
-    tables,
-    write_block,
-)
+from codec.dct.tables import AC_EOB, AC_ESC, AC_MAX_CATEGORY, DC_EMPTY, DC_MAX_CATEGORY, SEGMENT_LENGTH
+from codec.dct.vlc import N_AC_SYMBOLS, ac_pairs, ac_symbol, block_symbols, pair_bits, read_block, tables, write_block
 from codec.errors import BitstreamError, EncodeError
-from codec.tables_dct import AC_EOB, AC_ESC, AC_MAX_CATEGORY, DC_EMPTY, DC_MAX_CATEGORY, SEGMENT_LENGTH
 
 
 def roundtrip(levels, dc, intra=True):

@@ -7,9 +7,9 @@ import pytest
 
 from codec.faps import FAPS, fap
 from muscles.deform import Deformer
-from muscles.face import DEFAULT_FACE_PATH
-from muscles.rig import build_rig
-from muscles.rig_synthetic import synthetic_face
+from muscles.faces.mesh import DEFAULT_FACE_PATH
+from muscles.faces.synthetic import synthetic_face
+from muscles.rig_build import build_rig
 
 
 def _faces():
@@ -27,7 +27,7 @@ def _setup(kind: str):
         if kind == "synthetic":
             face = synthetic_face()
         else:
-            from muscles.face import load_face
+            from muscles.faces.mesh import load_face
 
             face = load_face()
         rig = build_rig(face)

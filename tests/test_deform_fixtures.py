@@ -7,9 +7,9 @@ import pytest
 
 from codec.fapfile import read_fap
 from muscles.deform import Deformer
+from muscles.faces.synthetic import synthetic_face
 from muscles.resolve import FrameResolver
-from muscles.rig import build_rig
-from muscles.rig_synthetic import synthetic_face
+from muscles.rig_build import build_rig
 from tests.conftest import xface_params
 
 _D: list[Deformer] = []

@@ -73,7 +73,7 @@ def test_saving_the_project_saves_a_tuned_rig_beside_it(window, tmp_path):
     window.muscle_panel.spins["radius"].setValue(r)
     assert window.save_project_to(tmp_path / "q.fbaproj")
     from editor.project import load_project
-    from muscles.rig import load_rig
+    from muscles.rig_file import load_rig
 
     p = load_project(tmp_path / "q.fbaproj")
     assert p.rig == str(tmp_path / "q.rig.json")
@@ -111,7 +111,7 @@ def test_bad_rules_are_reported_in_a_dialog_not_raised(window, monkeypatch):
 
 def test_set_face_swaps_the_mesh_source(window, default_scene):
     """The seam a photo face uses: another mesh comes in, the viewport rebuilds its actor once."""
-    from muscles.rig import build_rig
+    from muscles.rig_build import build_rig
 
     face = copy.deepcopy(default_scene.face)
     face.points = face.points * 1.1

@@ -1,4 +1,4 @@
-"""File > Import a head mesh: a user's mesh and feature points through muscles.importer, shown and rigged."""
+"""File > Import a head mesh: a user's mesh and feature points through muscles.faces.importer, shown and rigged."""
 
 import numpy as np
 import pytest
@@ -33,10 +33,10 @@ def mesh_points(w) -> np.ndarray:
 
 
 def test_import_a_head_mesh(window, tmp_path, default_scene):
-    """Open a different face: a user's mesh and its feature points go through muscles.importer."""
+    """Open a different face: a user's mesh and its feature points go through muscles.faces.importer."""
     import pyvista as pv
 
-    from muscles.featurefile import FeaturePoints, write_feature_points
+    from muscles.faces.featurefile import FeaturePoints, write_feature_points
 
     face = default_scene.face
     pts = face.points * 0.9

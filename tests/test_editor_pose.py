@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from codec.faps import fap
-from editor.fap_filter import faps_of_feature_point, filter_faps
+from editor.panels.fap_filter import faps_of_feature_point, filter_faps
 from editor.pose import PoseModel, PoseState, mirror_sign
 from editor.project import Project, ProjectError, load_project
 

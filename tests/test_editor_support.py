@@ -37,7 +37,7 @@ def sphere_face(resolution: int = 24):
     """A sphere with the few feature points FAPU needs: the window's behaviour without the default head's cost."""
     import pyvista as pv
 
-    from muscles.face import FaceMesh
+    from muscles.faces.mesh import FaceMesh
 
     s = pv.Sphere(radius=80, theta_resolution=resolution, phi_resolution=resolution)
     pts = np.asarray(s.points, float)

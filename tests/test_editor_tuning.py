@@ -6,8 +6,8 @@ import json
 import numpy as np
 import pytest
 
-from editor.muscle_geometry import muscle_shapes
 from editor.tuning import MuscleTuning, TuningError
+from editor.view.muscle_geometry import muscle_shapes
 
 
 @pytest.fixture(scope="module")

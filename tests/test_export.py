@@ -8,7 +8,7 @@ import pytest
 
 pytest.importorskip("pyvistaqt")
 
-from editor.export import ExportError, check_target  # noqa: E402
+from editor.sequence.export import ExportError, check_target  # noqa: E402
 from tests.test_sequence_window import make_window  # noqa: E402
 
 pytestmark = pytest.mark.gui
@@ -43,7 +43,7 @@ def _keys(window, n=12):
 
 
 def test_export_video_has_the_right_number_of_frames(window, tmp_path, qtbot):
-    from editor.export import ExportDialog
+    from editor.sequence.export import ExportDialog
 
     _keys(window, 12)
     dlg = ExportDialog(window, window.sequence.doc)
@@ -62,7 +62,7 @@ def test_export_video_has_the_right_number_of_frames(window, tmp_path, qtbot):
 def test_export_png_frames_move_the_face(window, tmp_path, qtbot):
     import imageio.v2 as imageio
 
-    from editor.export import export_sequence
+    from editor.sequence.export import export_sequence
 
     _keys(window, 6)
     out = tmp_path / "frames"
@@ -77,7 +77,7 @@ def test_export_png_frames_move_the_face(window, tmp_path, qtbot):
 
 
 def test_cancelled_export_leaves_nothing_behind(window, tmp_path, qtbot):
-    from editor.export import ExportDialog
+    from editor.sequence.export import ExportDialog
 
     _keys(window, 20)
     dlg = ExportDialog(window, window.sequence.doc)
@@ -108,7 +108,7 @@ def test_unusable_targets_are_refused_before_rendering(tmp_path):
 
 
 def test_export_error_is_shown_in_the_dialog(window, tmp_path, qtbot):
-    from editor.export import ExportDialog
+    from editor.sequence.export import ExportDialog
 
     _keys(window, 4)
     dlg = ExportDialog(window, window.sequence.doc)
@@ -120,7 +120,7 @@ def test_export_error_is_shown_in_the_dialog(window, tmp_path, qtbot):
 
 
 def test_export_from_the_file_menu(window, tmp_path, qtbot, monkeypatch):
-    from editor.export import ExportDialog
+    from editor.sequence.export import ExportDialog
 
     _keys(window, 5)
     out = tmp_path / "menu_frames"

@@ -16,7 +16,9 @@ from scipy.sparse.csgraph import connected_components
 
 from codec.fapu import Fapu
 from codec.fdp import FEATURE_POINT_IDS
-from muscles.face import (
+from muscles.faces.generator.layout import L
+from muscles.faces.generator.parts import signed_volume
+from muscles.faces.mesh import (
     DEFAULT_FACE_PATH,
     REQUIRED_GROUPS,
     FaceFileError,
@@ -26,8 +28,6 @@ from muscles.face import (
     load_face,
     save_face,
 )
-from muscles.facegen_layout import L
-from muscles.facegen_parts import signed_volume
 
 #: FDP points on the face's left (+x) and their right-hand twins.
 LEFT_RIGHT = [
@@ -47,7 +47,7 @@ def face() -> FaceMesh:
 
 @pytest.fixture(scope="session")
 def generated() -> FaceMesh:
-    from muscles.facegen import build_face
+    from muscles.faces.generator.build import build_face
 
     return build_face()
 
@@ -323,7 +323,7 @@ def test_generator_is_deterministic_and_matches_the_committed_face(face, generat
     a, b = face_to_arrays(face), face_to_arrays(generated)
     assert a.keys() == b.keys()
     for k in a:
-        assert np.array_equal(a[k], b[k]), f"{k} differs: regenerate with python -m muscles.facegen"
+        assert np.array_equal(a[k], b[k]), f"{k} differs: regenerate with python -m muscles.faces.generator"
     save_face(generated, tmp_path / "g.npz")
     assert (tmp_path / "g.npz").read_bytes() == DEFAULT_FACE_PATH.read_bytes()
 
@@ -349,7 +349,7 @@ def test_opening_the_jaw_opens_the_mouth(face):
 
 
 def test_generator_command_writes_the_face(face, tmp_path, monkeypatch, capsys):
-    import muscles.facegen as fg
+    import muscles.faces.generator.build as fg
 
     monkeypatch.setattr(fg, "build_face", lambda: face)  # the generation itself is checked above
     out = tmp_path / "sub" / "face.npz"
@@ -362,7 +362,7 @@ def test_generator_command_writes_the_face(face, tmp_path, monkeypatch, capsys):
 def test_renders_show_a_skin_coloured_head(face, tmp_path):
     import imageio.v3 as iio
 
-    from muscles.facegen_render import VIEWS, render_views
+    from muscles.faces.generator.render import VIEWS, render_views
 
     paths = render_views(face, tmp_path, size=(240, 260))
     assert [p.name for p in paths] == [f"face_{v}.png" for v in VIEWS]

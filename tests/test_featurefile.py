@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from codec.fdp import FEATURE_POINT_IDS
-from muscles.featurefile import (
+from muscles.faces.featurefile import (
     FeatureFileError,
     FeaturePoints,
     format_json,

@@ -1,4 +1,4 @@
-"""codec.huffman: length-limited canonical codes, round trips, and errors at the end of the stream."""
+"""codec.dct.huffman: length-limited canonical codes, round trips, and errors at the end of the stream."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import random
 import pytest
 
 from codec.bitio import BitReader, BitWriter
+from codec.dct.huffman import HuffmanTable, canonical_codes, code_lengths
 from codec.errors import BitstreamError
-from codec.huffman import HuffmanTable, canonical_codes, code_lengths
 
 
 def kraft(lengths):

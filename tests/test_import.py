@@ -9,10 +9,10 @@ import pytest
 from codec.faps import fap
 from codec.fapu import Fapu
 from muscles.deform import Deformer
-from muscles.face import load_face
-from muscles.featurefile import FeaturePoints, parse_text
-from muscles.importer import MeshImportError, import_face, read_mesh
-from muscles.rig import build_rig
+from muscles.faces.featurefile import FeaturePoints, parse_text
+from muscles.faces.importer import MeshImportError, import_face, read_mesh
+from muscles.faces.mesh import load_face
+from muscles.rig_build import build_rig
 
 #: FAPs whose feature point the rig moves by exactly value x FAPU x direction on the default face.
 TRANSLATION_FAPS = (

@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 
 from codec.faps import FAPS, fap
-from muscles.photo import (
+from muscles.photo.face import PhotoFaceError, load_photo_face
+from muscles.photo.mesh import signed_areas
+from muscles.photo.scene import (
     LIP_TWINS,
     PhotoClampWarning,
     PhotoDeformer,
@@ -20,8 +22,6 @@ from muscles.photo import (
     pose_vector,
     to_image,
 )
-from muscles.photo_face import PhotoFaceError, load_photo_face
-from muscles.photo_mesh import signed_areas
 
 DEMO = Path(__file__).resolve().parents[1] / "assets" / "photo" / "astronaut.json"
 
@@ -245,8 +245,8 @@ def test_demo_file_is_valid_json_with_the_anchor_points():
 @pytest.mark.parametrize("scale, jitter", [(1.0, 0.0), (0.6, 2.0), (1.4, 3.0)])
 def test_a_face_fitted_from_the_anchors_alone_is_usable(scale, jitter):
     """The placement path without corrections (it once failed: an outer mouth corner on the lip seam)."""
-    from muscles.photo_face import ANCHOR_IDS, from_json
-    from muscles.photo_fit import fit_points
+    from muscles.photo.face import ANCHOR_IDS, from_json
+    from muscles.photo.fit import fit_points
 
     doc = json.loads(DEMO.read_text())
     rng = np.random.default_rng(7)

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from codec.faps import fap
-from muscles.cli import main as fba
-from muscles.photo_cli import describe_pose, parse_size
-from muscles.photo_face import PhotoFaceError
+from muscles.cli.main import main as fba
+from muscles.cli.photo import describe_pose, parse_size
+from muscles.photo.face import PhotoFaceError
 from tests.test_photo import DEMO
 
 pytestmark = pytest.mark.gui
@@ -90,8 +90,8 @@ def test_fba_render_photo_sequence_to_png_frames(tmp_path: Path):
 
 def test_photo_renderer_fits_the_view_in_any_frame_size():
     needs_demo_image()
-    from muscles.photo import photo_scene
-    from muscles.photo_render import PhotoRenderer, render_photo
+    from muscles.photo.render import PhotoRenderer, render_photo
+    from muscles.photo.scene import photo_scene
 
     sc = photo_scene(DEMO)
     with PhotoRenderer(sc.face, (200, 100), msaa=False) as r:

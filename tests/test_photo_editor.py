@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from codec.faps import fap
-from editor import photo_hooks
-from muscles.photo import PhotoDeformer
+from editor.photo import hooks as photo_hooks
+from muscles.photo.scene import PhotoDeformer
 from tests.test_photo import DEMO
 
 pytestmark = pytest.mark.gui
@@ -96,7 +96,7 @@ def test_timeline_plays_a_sequence_on_the_photo_and_export_renders_it(photo_wind
     doc.set_playhead(0)
     np.testing.assert_allclose(w.viewport.points[chin, 1] - w.face.points[chin, 1],
                                -w.resolved[2] * w.scene.rig.fapu.MNS, atol=1e-3)  # fmt: skip
-    from editor.export import export_sequence
+    from editor.sequence.export import export_sequence
 
     out = export_sequence(w, seq, tmp_path / "frames", "png", (160, 120))
     files = sorted(out.glob("*.png"))
@@ -107,7 +107,7 @@ def test_timeline_plays_a_sequence_on_the_photo_and_export_renders_it(photo_wind
     assert first.shape[:2] == (120, 160)
     assert np.any(first != widest), "the exported frames do not follow the sequence"
     # the export draws the photo's texture (as the stills do), not the wireframe's vertex colours
-    from muscles.photo_render import PhotoRenderer
+    from muscles.photo.render import PhotoRenderer
 
     with PhotoRenderer(w.face, (160, 120)) as r:
         still = r.render(w.viewport.points)  # the playhead is at frame 0
@@ -120,7 +120,7 @@ def test_place_points_then_use_in_editor(window, qtbot, tmp_path):
 
     import imageio.v3 as iio
 
-    from muscles.photo_face import ANCHOR_IDS
+    from muscles.photo.face import ANCHOR_IDS
     from tests.test_photo import noise_image
 
     iio.imwrite(tmp_path / "p.png", noise_image())
@@ -154,7 +154,7 @@ def test_a_saved_project_reopens_on_the_photo(photo_window, qtbot, tmp_path):
 
 
 def test_tuned_radius_is_saved_as_a_rig_tweak_and_comes_back(photo_window, qtbot, tmp_path):
-    from muscles.photo_face import load_photo_face
+    from muscles.photo.face import load_photo_face
 
     w = photo_window
     m = next(m for m in w.scene.rig.muscles if getattr(m, "point", None) == "4.1")

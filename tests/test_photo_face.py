@@ -9,7 +9,7 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
-from muscles.photo_face import PhotoFaceError, from_json, load_photo_face
+from muscles.photo.face import PhotoFaceError, from_json, load_photo_face
 from tests.test_photo import DEMO, noise_image
 
 DOC = json.loads(DEMO.read_text())
@@ -113,7 +113,7 @@ def test_demo_image_needs_scikit_image_or_says_how_to_get_it(monkeypatch):
 
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")  # imageio tries its legacy plugins on the bad file
 def test_images_of_other_depths_and_channels_become_rgb8(tmp_path):
-    from muscles.photo_face import as_rgb8, load_image
+    from muscles.photo.face import as_rgb8, load_image
 
     grey16 = (np.arange(64, dtype=np.uint16).reshape(8, 8) * 1000).astype(np.uint16)
     out = as_rgb8(grey16)

@@ -12,9 +12,9 @@ from PySide6.QtCore import QEvent, QPointF, Qt
 from PySide6.QtGui import QMouseEvent
 from PySide6.QtWidgets import QApplication
 
-from editor.photo_placement import PhotoPlacementDialog
-from editor.photo_placement_model import PlacementModel
-from muscles.photo_face import ANCHOR_IDS, PhotoFaceError, load_photo_face
+from editor.photo.placement import PhotoPlacementDialog
+from editor.photo.placement_model import PlacementModel
+from muscles.photo.face import ANCHOR_IDS, PhotoFaceError, load_photo_face
 from tests.test_photo import DEMO, noise_image
 
 pytestmark = pytest.mark.gui

@@ -8,9 +8,9 @@ import pytest
 from codec.faps import fap
 from codec.sequence import FapSequence
 from muscles.deform import Deformer
+from muscles.faces.synthetic import synthetic_face
 from muscles.render import FaceRenderer, RenderError, parse_size, render_pose, render_sequence
-from muscles.rig import build_rig
-from muscles.rig_synthetic import synthetic_face
+from muscles.rig_build import build_rig
 
 SIZE = (128, 160)
 

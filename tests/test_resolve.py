@@ -197,7 +197,7 @@ def test_library_validation_names_the_field(mutate, message):
 
 
 def test_committed_libraries_are_what_the_authoring_module_makes():
-    from muscles.resolve_library import build_library
+    from muscles.library import build_library
 
     built, committed = build_library(), Library.default()
     for k in range(1, 15):

@@ -7,18 +7,10 @@ import json
 import numpy as np
 import pytest
 
-from muscles.rig import (
-    DEFAULT_RIG_PATH,
-    OrbicularMuscle,
-    ParallelMuscle,
-    RigError,
-    build_rig,
-    default_rig,
-    load_rig,
-    rig_from_dict,
-    save_rig,
-)
-from muscles.rig_synthetic import synthetic_face
+from muscles.faces.synthetic import synthetic_face
+from muscles.rig import DEFAULT_RIG_PATH, OrbicularMuscle, ParallelMuscle, RigError
+from muscles.rig_build import build_rig
+from muscles.rig_file import default_rig, load_rig, rig_from_dict, save_rig
 
 
 @pytest.fixture(scope="module")
@@ -139,12 +131,12 @@ def test_build_rig_leaves_out_muscles_whose_points_are_missing(face):
 
 @pytest.mark.skipif(not DEFAULT_RIG_PATH.exists(), reason="default rig not generated yet")
 def test_committed_default_rig_is_what_build_rig_makes_of_the_default_face():
-    from muscles.face import load_face
+    from muscles.faces.mesh import load_face
 
     committed = default_rig()
     rebuilt = build_rig(load_face(), face_ref=committed.face)
     a, b = committed.to_dict(), json.loads(json.dumps(rebuilt.to_dict()))
-    stale = "assets/rigs/default.json is older than the default face: regenerate it with python -m muscles.rig"
+    stale = "assets/rigs/default.json is older than the default face: regenerate it with python -m muscles.rig_build"
     assert a["n_vertices"] == b["n_vertices"] and a["feature_points"] == b["feature_points"], stale
     assert a.keys() == b.keys()
     for k in a:

@@ -8,15 +8,8 @@ import numpy as np
 import pytest
 
 from codec.faps import fap
-from editor.sequence_model import (
-    DeleteKeys,
-    MoveKeys,
-    RecordKey,
-    SequenceDocument,
-    SetInterp,
-    SetKeyValue,
-)
-from editor.sequence_playback import PlaybackClock
+from editor.sequence.model import DeleteKeys, MoveKeys, RecordKey, SequenceDocument, SetInterp, SetKeyValue
+from editor.sequence.playback import PlaybackClock
 from muscles.keyframes import KeyframeError, KeyTrack
 
 JAW = fap("open_jaw").index

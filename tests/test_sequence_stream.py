@@ -9,7 +9,14 @@ from PySide6.QtWidgets import QDialogButtonBox
 
 from codec.fapfile import read_fap
 from codec.faps import QP
-from editor.stream_model import EncodeOptions, compare, encode_preview, have_bitstream, quantiser_bound, summarize
+from editor.sequence.stream_model import (
+    EncodeOptions,
+    compare,
+    encode_preview,
+    have_bitstream,
+    quantiser_bound,
+    summarize,
+)
 
 pytestmark = [
     pytest.mark.gui,
@@ -47,7 +54,7 @@ def test_compare_is_zero_for_identical_sequences_and_names_the_worst_place(joy):
 
 
 def test_dialog_shows_size_rate_and_error_before_saving(qtbot, joy, tmp_path):
-    from editor.stream_save import SaveBitstreamDialog
+    from editor.sequence.stream_save import SaveBitstreamDialog
 
     dlg = SaveBitstreamDialog(joy)
     qtbot.addWidget(dlg)
@@ -67,7 +74,7 @@ def test_dialog_shows_size_rate_and_error_before_saving(qtbot, joy, tmp_path):
 
 
 def test_dialog_refuses_options_the_codec_cannot_code(qtbot, joy):
-    from editor.stream_save import SaveBitstreamDialog
+    from editor.sequence.stream_save import SaveBitstreamDialog
 
     dlg = SaveBitstreamDialog(joy)
     qtbot.addWidget(dlg)
@@ -79,7 +86,7 @@ def test_dialog_refuses_options_the_codec_cannot_code(qtbot, joy):
 
 def test_stream_info_panel_shows_the_streams_figures(qtbot, joy):
     from codec.bitstream import decode_full
-    from editor.stream_info import StreamInfoWidget
+    from editor.sequence.stream_info import StreamInfoWidget
 
     data = encode_preview(joy, EncodeOptions(quant=4, intra_period=25)).data
     s = summarize(data)
@@ -111,7 +118,7 @@ def test_quantiser_bound_is_half_the_step():
 
 
 def test_dialog_modes_preview_and_the_panel_names_the_mode(qtbot, joy):
-    from editor.stream_save import SaveBitstreamDialog
+    from editor.sequence.stream_save import SaveBitstreamDialog
 
     dlg = SaveBitstreamDialog(joy)
     qtbot.addWidget(dlg)

@@ -14,7 +14,7 @@ from PySide6.QtWidgets import QApplication  # noqa: E402
 
 from codec.fapfile import read_fap  # noqa: E402
 from codec.faps import QP, fap  # noqa: E402
-from editor.stream_model import have_bitstream  # noqa: E402
+from editor.sequence.stream_model import have_bitstream  # noqa: E402
 from tests.test_editor_support import sphere_face  # noqa: E402
 
 pytestmark = pytest.mark.gui
@@ -146,7 +146,7 @@ def test_timeline_edits_are_undoable_and_saved_in_the_project(window, tmp_path, 
 
 @needs_bitstream
 def test_fap_to_fba_and_back_within_the_quantiser_bound(window, fixture_fap, tmp_path):
-    from editor.stream_model import EncodeOptions
+    from editor.sequence.stream_model import EncodeOptions
 
     seq = read_fap(fixture_fap)
     window.open_file(str(fixture_fap))
@@ -238,7 +238,7 @@ def test_window_autosaves_unsaved_work_and_forgets_it_once_saved(window, tmp_pat
     window.edit("fap:3", 250)
     s.timeline.record_key()
     assert s.autosaver.save_now()
-    from editor.autosave import RecoveryStore
+    from editor.sequence.autosave import RecoveryStore
 
     r = RecoveryStore.read(s.store.path)
     assert r.project["extras"]["sequence"]["track"]["keys"][0]["faps"]["3"] == 250
@@ -256,7 +256,7 @@ def test_window_autosaves_unsaved_work_and_forgets_it_once_saved(window, tmp_pat
 def test_save_as_bitstream_from_the_menu(window, fixture_fap, tmp_path, monkeypatch):
     from PySide6.QtWidgets import QDialog, QFileDialog
 
-    from editor.stream_save import SaveBitstreamDialog
+    from editor.sequence.stream_save import SaveBitstreamDialog
 
     window.open_file(str(fixture_fap))
     out = tmp_path / "menu.fba"
@@ -301,8 +301,8 @@ def test_recovery_is_offered_at_start_and_recover_brings_the_work_back(qtbot, tm
 
     from PySide6.QtWidgets import QMessageBox
 
-    from editor.autosave import RecoveryStore
-    from editor.sequence_model import SequenceDocument
+    from editor.sequence.autosave import RecoveryStore
+    from editor.sequence.model import SequenceDocument
     from muscles.keyframes import KeyTrack
 
     p = subprocess.Popen([sys.executable, "-c", "pass"])

@@ -11,8 +11,8 @@ from PySide6.QtGui import QMouseEvent, QUndoStack
 from PySide6.QtWidgets import QApplication
 
 from codec.faps import fap
-from editor.sequence_model import SequenceDocument
-from editor.timeline import TimelineWidget
+from editor.sequence.model import SequenceDocument
+from editor.sequence.timeline import TimelineWidget
 from muscles.keyframes import KeyTrack
 
 pytestmark = pytest.mark.gui

@@ -36,13 +36,13 @@ def fba(*args: str) -> None:
 
 def read_points(path: Path) -> dict[str, np.ndarray]:
     sys.path.insert(0, str(ROOT))
-    from muscles.featurefile import read_feature_points  # noqa: PLC0415
+    from muscles.faces.featurefile import read_feature_points  # noqa: PLC0415
 
     return dict(read_feature_points(path).coords)
 
 
 def write_points(path: Path, pts: dict[str, np.ndarray]) -> None:
-    from muscles.featurefile import FeaturePoints, write_feature_points  # noqa: PLC0415
+    from muscles.faces.featurefile import FeaturePoints, write_feature_points  # noqa: PLC0415
 
     write_feature_points(path, FeaturePoints.from_coords(pts))
 
@@ -85,7 +85,7 @@ def long_face(base: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
 
 def make_user_mesh(work: Path) -> tuple[Path, Path]:
     """Another head for the import figure: wider cheeks, longer nose, a bent jaw line, the skin decimated to 60%."""
-    from muscles.face import load_face  # noqa: PLC0415
+    from muscles.faces.mesh import load_face  # noqa: PLC0415
 
     face = load_face()
 

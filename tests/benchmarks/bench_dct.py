@@ -1,12 +1,12 @@
 """Benchmark: rate-distortion of DCT vs predictive mode, bit savings at equal error, and decode speed.
 
 For each Xface fixture (../shared/fixtures/xface-fap, skipped when absent) and three synthetic sequences
-(codec.dct_synthetic, seed 100: not the seeds the tables were designed on), it prints
+(codec.dct.synthetic, seed 100: not the seeds the tables were designed on), it prints
 * a table of bits/frame and RMS error for predictive mode at fap_quant 1, 2, 4, 8, 16 and DCT mode at FAP_SCALE
-  indices 3..23 (scales 0.5..16); RMS error = codec.dct.normalised_rms (error / QP over sent FAPs 3..68);
+  indices 3..23 (scales 0.5..16); RMS error = codec.dct.stream.normalised_rms (error / QP over sent FAPs 3..68);
 * the DCT mode's bits at each predictive point's RMS error (log-log interpolation on the DCT curve) and the
   saving, 1 - DCT bits / predictive bits;
-* what ``--mode auto`` writes at each predictive quantiser (codec.dct_auto.choose): bits/frame and the mode;
+* what ``--mode auto`` writes at each predictive quantiser (codec.dct.auto.choose): bits/frame and the mode;
 * decode speed of both modes (frames/s, best of --repeat runs, codec.bitstream.decode);
 and writes the curves as docs/img/rd_curves.png (needs matplotlib; without it, only the tables).
 
@@ -25,11 +25,13 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from codec import bitstream, dct, dct_auto  # noqa: E402
-from codec.dct_synthetic import KINDS, synthetic  # noqa: E402
+from codec import bitstream  # noqa: E402
+from codec.dct import auto as dct_auto  # noqa: E402
+from codec.dct import stream as dct  # noqa: E402
+from codec.dct.synthetic import KINDS, synthetic  # noqa: E402
+from codec.dct.tables import FAP_SCALE  # noqa: E402
 from codec.fapfile import read_fap  # noqa: E402
 from codec.sequence import FapSequence  # noqa: E402
-from codec.tables_dct import FAP_SCALE  # noqa: E402
 
 FIXTURES = ROOT.parent / "shared" / "fixtures" / "xface-fap"
 PRED_QUANTS = (1, 2, 4, 8, 16)

@@ -17,8 +17,8 @@ import numpy as np
 
 from codec.faps import FAPS
 from muscles.deform import Deformer
-from muscles.face import FaceMesh, load_face
-from muscles.rig import build_rig
+from muscles.faces.mesh import FaceMesh, load_face
+from muscles.rig_build import build_rig
 
 
 def subdivide(face: FaceMesh) -> FaceMesh:

@@ -18,9 +18,9 @@ from codec.faps import FAPS
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from muscles.photo import PhotoDeformer, PhotoScene, photo_face_mesh, photo_rig, pose_vector  # noqa: E402
-from muscles.photo_face import load_photo_face  # noqa: E402
-from muscles.photo_render import PhotoRenderer, render_photo  # noqa: E402
+from muscles.photo.face import load_photo_face  # noqa: E402
+from muscles.photo.render import PhotoRenderer, render_photo  # noqa: E402
+from muscles.photo.scene import PhotoDeformer, PhotoScene, photo_face_mesh, photo_rig, pose_vector  # noqa: E402
 from tests.test_photo import DEMO, noise_image  # noqa: E402
 
 

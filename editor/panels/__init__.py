@@ -1,0 +1,1 @@
+"""The editor's control panels: FAP sliders, visemes and expressions, muscle tuning."""

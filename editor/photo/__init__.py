@@ -1,0 +1,1 @@
+"""Photo faces in the editor: the point-placement dialog and the window hooks."""

@@ -1,0 +1,195 @@
+"""Viewport overlays: feature points with their ids, parallel muscles' R spheres, orbicular muscles'
+control and outer-R ellipses, and (in the viewport itself) the weight heat map.
+
+Actors are built once per scene (`rebuild`) and per muscle edit (`update_muscle`); per frame only
+the feature-point positions are written in place (`follow`). The geometry of each overlay comes
+from `muscle_geometry.py` (no Qt, tested headless), so what is drawn and what is tested agree.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyvista as pv
+from vtkmodules.vtkCommonCore import vtkStringArray
+from vtkmodules.vtkRenderingCore import vtkActor2D
+from vtkmodules.vtkRenderingLabel import vtkLabeledDataMapper
+
+from editor.view.muscle_geometry import MuscleShape, muscle_shapes
+
+KINDS = ("feature_points", "regions", "ellipses")
+#: vertex groups inside the head (teeth, tongue, mouth interior): their feature points get no label
+INSIDE_GROUPS = ("tongue", "teeth_upper", "teeth_lower", "mouth_interior")
+FP_COLOR = (1.0, 0.85, 0.1)
+REGION_COLOR = (0.2, 0.6, 1.0)
+SELECTED_COLOR = (1.0, 0.3, 0.3)
+ELLIPSE_COLOR = (0.1, 1.0, 0.5)
+OUTER_COLOR = (0.9, 0.4, 1.0)
+
+
+class Overlays:
+    def __init__(self, viewport) -> None:
+        self.viewport = viewport
+        self.visible = {k: False for k in KINDS}
+        self.fp_ids: list[str] = []
+        self.fp_vertices = np.zeros(0, np.int64)
+        self.fp_static = np.zeros((0, 3))
+        self.fp_mesh: pv.PolyData | None = None
+        self._fp_actors: list = []
+        self.shapes: dict[str, MuscleShape] = {}
+        self.spheres: dict[str, pv.PolyData] = {}
+        self.curves: dict[str, dict[str, pv.PolyData]] = {}
+        self._muscle_actors: dict[str, list] = {}
+        self.selected: str | None = None
+        self._face = None
+        self._rig = None
+        self.built = False
+        self.marked_vertex = -1  # the selected feature point's vertex, drawn as a red marker
+        self._mark_mesh: pv.PolyData | None = None
+        self._mark_actor = None
+
+    def mark(self, vertex: int, points: np.ndarray) -> None:
+        """Show a red marker on one vertex (the selected feature point); -1 hides it."""
+        self.marked_vertex = int(vertex)
+        if self._mark_actor is None:
+            self._mark_mesh = pv.PolyData(np.zeros((1, 3)))
+            self._mark_actor = self.viewport.plotter.add_mesh(
+                self._mark_mesh, color=SELECTED_COLOR, point_size=16, render_points_as_spheres=True, lighting=False,
+                pickable=False, reset_camera=False, render=False)
+        self._mark_actor.SetVisibility(vertex >= 0)
+        if vertex >= 0:
+            self._mark_mesh.points[0] = points[vertex]
+            self._mark_mesh.GetPoints().Modified()
+
+    # -- building ------------------------------------------------------------------------------
+    def rebuild(self, face, rig) -> None:
+        """Forget the old face's overlays; the new ones are built when an overlay is first shown (all kinds
+        at once, so later toggling is cheap) — a window that never shows them never pays for them."""
+        plotter = self.viewport.plotter
+        for a in self._fp_actors + [x for v in self._muscle_actors.values() for x in v]:
+            plotter.remove_actor(a, render=False)
+        self._fp_actors, self._muscle_actors = [], {}
+        self.shapes, self.spheres, self.curves = {}, {}, {}
+        self.fp_mesh = None
+        self._face, self._rig = face, rig
+        self.built = False
+        if self._mark_actor is not None:
+            self._mark_actor.SetVisibility(False)
+        self.marked_vertex = -1
+        if any(self.visible.values()):
+            self._build()
+
+    def _build(self) -> None:
+        plotter = self.viewport.plotter
+        face, rig = self._face, self._rig
+        self.built = True
+        fps = face.fp_positions()
+        self.fp_ids = list(fps)
+        self.fp_vertices = np.array([face.feature_points.get(i, -1) for i in self.fp_ids], np.int64)
+        self.fp_static = np.array([fps[i] for i in self.fp_ids], float).reshape(-1, 3)
+        self.fp_mesh = pv.PolyData(self.fp_static.copy())
+        ids = vtkStringArray()
+        ids.SetName("ids")
+        inside = set()
+        for g in INSIDE_GROUPS:
+            inside |= set(np.asarray(face.groups.get(g, [])).tolist())
+        for i, v in zip(self.fp_ids, self.fp_vertices, strict=True):
+            # labels are 2-D and not depth tested: points inside the head get none (their markers are)
+            ids.InsertNextValue("" if v < 0 or int(v) in inside else i)
+        self.fp_mesh.GetPointData().AddArray(ids)
+        pts_actor = plotter.add_mesh(self.fp_mesh, color=FP_COLOR, point_size=9, render_points_as_spheres=True,
+                                     lighting=False, pickable=False, reset_camera=False, render=False)
+        labels = vtkLabeledDataMapper()
+        labels.SetInputData(self.fp_mesh)
+        labels.SetLabelModeToLabelFieldData()
+        labels.SetFieldDataName("ids")
+        tp = labels.GetLabelTextProperty()
+        tp.SetFontSize(11)
+        tp.SetColor(1.0, 1.0, 0.6)
+        tp.SetShadow(True)
+        tp.SetBold(False)
+        label_actor = vtkActor2D()
+        label_actor.SetMapper(labels)
+        plotter.add_actor(label_actor, reset_camera=False, render=False)
+        self._fp_actors = [pts_actor, label_actor]
+        self.shapes = muscle_shapes(face, rig) if rig is not None else {}
+        self.spheres, self.curves = {}, {}
+        for name in self.shapes:
+            self._build_muscle(name)
+        self._apply_visibility()
+
+    def _build_muscle(self, name: str) -> None:
+        plotter = self.viewport.plotter
+        for a in self._muscle_actors.pop(name, []):
+            plotter.remove_actor(a, render=False)
+        shape = self.shapes[name]
+        colour = SELECTED_COLOR if name == self.selected else None
+        actors = []
+        if shape.kind == "parallel":
+            sphere = pv.Sphere(radius=shape.radius, center=shape.centre, theta_resolution=24, phi_resolution=16)
+            self.spheres[name] = sphere
+            actors.append(plotter.add_mesh(sphere, color=colour or REGION_COLOR, opacity=0.13, lighting=False,
+                                           pickable=False, reset_camera=False, render=False))
+        else:
+            self.curves[name] = {}
+            for which, pts, col in (("control", shape.control_curve, ELLIPSE_COLOR),
+                                    ("outer", shape.outer_curve, OUTER_COLOR)):
+                line = pv.lines_from_points(pts)
+                self.curves[name][which] = line
+                actors.append(plotter.add_mesh(line, color=colour or col, line_width=3 if colour else 2,
+                                               lighting=False, pickable=False, reset_camera=False, render=False))
+        self._muscle_actors[name] = actors
+
+    def update_muscle(self, name: str) -> None:
+        """Redraw one muscle's overlay after its parameters changed."""
+        if not self.built:
+            return
+        self.shapes[name] = muscle_shapes(self._face, self._rig, [name])[name]
+        self._build_muscle(name)
+        self._apply_visibility()
+
+    def select(self, name: str | None) -> None:
+        old, self.selected = self.selected, name
+        if not self.built:
+            return
+        for n in {old, name} - {None}:
+            if n in self.shapes:
+                self._build_muscle(n)
+        self._apply_visibility()
+
+    # -- per frame -----------------------------------------------------------------------------
+    def follow(self, points: np.ndarray) -> None:
+        """Move the feature-point markers to the deformed vertices (virtual points stay put)."""
+        if self.marked_vertex >= 0:
+            self._mark_mesh.points[0] = points[self.marked_vertex]
+            self._mark_mesh.GetPoints().Modified()
+        if self.fp_mesh is None or not self.visible["feature_points"]:
+            return
+        on_mesh = self.fp_vertices >= 0
+        pos = self.fp_static.copy()
+        pos[on_mesh] = points[self.fp_vertices[on_mesh]]
+        self.fp_mesh.points[:] = pos
+        self.fp_mesh.GetPoints().Modified()
+
+    def set_visible(self, kind: str, on: bool) -> None:
+        if kind not in self.visible:
+            raise KeyError(f"no overlay {kind!r} (one of {', '.join(KINDS)})")
+        self.visible[kind] = bool(on)
+        if on and not self.built and self._face is not None:
+            self._build()
+        if kind == "feature_points" and on:
+            self.follow(self.viewport.points)
+        self._apply_visibility()
+
+    def _apply_visibility(self) -> None:
+        for a in self._fp_actors:
+            a.SetVisibility(self.visible["feature_points"])
+        for name, actors in self._muscle_actors.items():
+            kind = "regions" if self.shapes[name].kind == "parallel" else "ellipses"
+            for a in actors:
+                a.SetVisibility(self.visible[kind])
+
+    def actors_visible(self, kind: str) -> bool:
+        if kind == "feature_points":
+            return all(a.GetVisibility() for a in self._fp_actors)
+        names = [n for n, s in self.shapes.items() if (s.kind == "parallel") == (kind == "regions")]
+        return bool(names) and all(a.GetVisibility() for n in names for a in self._muscle_actors[n])

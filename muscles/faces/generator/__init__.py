@@ -1,0 +1,1 @@
+"""The deterministic generator of the built-in default head (`python -m muscles.faces.generator`)."""

@@ -1,0 +1,363 @@
+"""Deriving a rig from a face: the muscle layout table (`LAYOUT`, sizes in FAPU) and `build_rig`.
+
+`python -m muscles.rig_build [FACE.npz [OUT.json]]` regenerates a rig (by default the committed default rig).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from codec.faps import fap
+from codec.fapu import Fapu, FapuError
+from muscles.model import fit_ellipse, plane_frame, to_frame
+from muscles.rig import (
+    DEFAULT_RIG_PATH,
+    RIGID_GROUPS,
+    Control,
+    EyeRig,
+    HeadRig,
+    Muscle,
+    OrbicularMuscle,
+    ParallelMuscle,
+    Rig,
+    RigError,
+    Rules,
+)
+from muscles.rig_file import check_rig, default_rig, face_file_of, load_rig, save_rig
+
+EYE_GROUPS = ("eyeball_l", "eyeball_r", "iris_l", "iris_r", "pupil_l", "pupil_r")
+_SKIN_EXCLUDE = list(RIGID_GROUPS) + ["tongue"]
+
+
+def _p(name, point, size, unit, faps, family=None, hinge=None, **rules) -> dict:
+    return {"type": "parallel", "name": name, "point": point, "size": size, "unit": unit, "faps": faps,
+            "family": family, "hinge": hinge, "rules": rules}  # fmt: skip
+
+
+def _mouth(half: str) -> dict:
+    up = half == "upper"
+    outer = (["8.4", "8.6", "8.1", "8.5", "8.3"] if up else ["8.4", "8.8", "8.2", "8.7", "8.3"])
+    inner = (["2.5", "2.7", "2.2", "2.6", "2.4"] if up else ["2.5", "2.9", "2.3", "2.8", "2.4"])
+    return {
+        "type": "orbicular", "name": f"mouth_{half}", "fit": ["8.1", "8.2", "8.3", "8.4", "8.5", "8.6", "8.7", "8.8"],
+        "half": half, "half_group": "upper_lip" if up else "lower_lip", "controls": outer, "inner": inner,
+        "blend_group": "upper_lip" if up else "lower_lip", "inner_groups": ["mouth_interior"],
+        "outer_ratio": 3.2, "depth": 0.75, "unit": "MW",
+        "rules": {"exclude": _SKIN_EXCLUDE + ["lower_lip" if up else "upper_lip"] + ([] if up else ["nose"]),
+                  "attenuate": {"nose": 0.25} if up else {}},
+    }  # fmt: skip
+
+
+def _eye(side: str, half: str) -> dict:
+    s = side
+    corners = ("3.11", "3.7") if s == "l" else ("3.12", "3.8")  # (inner-or-outer, ...) order does not matter
+    lid = {"l": {"upper": "3.1", "lower": "3.3"}, "r": {"upper": "3.2", "lower": "3.4"}}[s][half]
+    other = "lower" if half == "upper" else "upper"
+    return {
+        "type": "orbicular", "name": f"eyelid_{half}_{s}",
+        "fit": list(corners) + [{"l": "3.1", "r": "3.2"}[s], {"l": "3.3", "r": "3.4"}[s]],
+        "half": half, "half_group": f"eyelid_{half}_{s}", "controls": [corners[0], lid, corners[1]],
+        "outer_ratio": 3.0 if half == "upper" else 2.5, "depth": 0.6, "unit": "ES", "param": "angle",
+        "fit_mode": "axes",
+        "rules": {"exclude": _SKIN_EXCLUDE + [f"eyelid_{other}_{s}", f"brow_{s}"]},
+    }  # fmt: skip
+
+
+#: The default muscle layout. Sizes are fractions of the FAPU distance named by ``unit`` (ES0, MW0, ...);
+#: for orbicular muscles ``depth`` is a fraction of the fitted semi-axis a. Points, FAPs and rules are the
+#: project's own choices (docs/muscles.md explains each).
+LAYOUT: tuple[dict, ...] = (
+    _p("jaw", "2.1", 0.45, "MW", [3, 14, 15], hinge="jaw", follow=["jaw", "chin", "lower_lip", "teeth_lower", "tongue"],
+       exclude=["upper_lip", "nose", "teeth_upper", *EYE_GROUPS, "brow_l", "brow_r", "forehead", "ear_l", "ear_r",
+                "eyelid_upper_l", "eyelid_upper_r", "eyelid_lower_l", "eyelid_lower_r"],
+       fade={"upper_lip": 0.12, "nose": 0.15}, hold={p: [0.5, 0.22] for p in ("8.3", "8.4", "2.4", "2.5")}),
+    _p("chin", "2.10", 0.40, "MW", [18], exclude=_SKIN_EXCLUDE + ["upper_lip", "nose"], attenuate={"lower_lip": 0.5}),
+    _mouth("upper"),
+    _mouth("lower"),
+    _p("push_upper_lip", "2.2", 0.40, "MW", [17], exclude=_SKIN_EXCLUDE + ["lower_lip", "jaw", "chin"],
+       attenuate={"nose": 0.2}),
+    _p("push_lower_lip", "2.3", 0.40, "MW", [16], exclude=_SKIN_EXCLUDE + ["upper_lip", "nose"]),
+    _eye("l", "upper"), _eye("l", "lower"), _eye("r", "upper"), _eye("r", "lower"),
+    *(
+        _p(f"brow_{s}_{part}", pt, 0.40, "ES", faps, family=f"brow_{s}",
+           exclude=_SKIN_EXCLUDE + [f"eyelid_upper_{s}", f"eyelid_lower_{s}"], fade={f"eyelid_upper_{s}": 0.18})
+        for s, pts in (("l", ("4.1", "4.3", "4.5")), ("r", ("4.2", "4.4", "4.6")))
+        for part, pt, faps in zip(("inner", "middle", "outer"), pts,
+                                  ([31, 37], [33], [35]) if s == "l" else ([32, 38], [34], [36]))
+    ),
+    *(
+        _p(f"cheek_{s}_{what}", pt, size, "ES", faps,
+           exclude=_SKIN_EXCLUDE + ["upper_lip", "lower_lip", f"eyelid_upper_{s}", f"brow_{s}"],
+           fade={f"eyelid_upper_{s}": 0.15, f"eyelid_lower_{s}": 0.12}, attenuate={"nose": 0.3})
+        for s, puff, lift in (("l", ("5.1", [39]), ("5.3", [41])), ("r", ("5.2", [40]), ("5.4", [42])))
+        for what, (pt, faps), size in (("puff", puff, 0.32), ("lift", lift, 0.28))
+    ),
+    _p("nostril_l", "9.1", 0.35, "ENS", [61], exclude=_SKIN_EXCLUDE + ["upper_lip", "lower_lip"]),
+    _p("nostril_r", "9.2", 0.35, "ENS", [62], exclude=_SKIN_EXCLUDE + ["upper_lip", "lower_lip"]),
+    _p("nose_tip", "9.3", 0.45, "ENS", [63, 64], exclude=_SKIN_EXCLUDE + ["lower_lip"],
+       attenuate={"upper_lip": 0.3}),
+    _p("ear_l", "10.1", 0.15, "ES", [65, 67], follow=["ear_l"], exclude=_SKIN_EXCLUDE),
+    _p("ear_r", "10.2", 0.15, "ES", [66, 68], follow=["ear_r"], exclude=_SKIN_EXCLUDE),
+    _p("tongue_tip", "6.1", 0.45, "MW", [43, 44, 45], only=["tongue"]),
+    _p("tongue_body", "6.2", 0.45, "MW", [46], only=["tongue"]),
+)
+
+
+def _fapu0(fapu: Fapu, unit: str) -> float:
+    return float(fapu[unit]) * 1024.0
+
+
+def _face_groups(face) -> dict[str, np.ndarray]:
+    return {k: np.asarray(v, dtype=np.int64) for k, v in face.groups.items()}
+
+
+def _filter_rules(rules: dict, groups: dict, scale: float) -> Rules:
+    """Rules restricted to the groups the face has (a face without ears simply has no ear rule);
+    fade distances are fractions of the muscle's FAPU distance and become mm with ``scale``."""
+    return Rules(
+        exclude=[g for g in rules.get("exclude", []) if g in groups],
+        attenuate={g: f for g, f in rules.get("attenuate", {}).items() if g in groups},
+        follow=[g for g in rules.get("follow", []) if g in groups],
+        only=[g for g in rules.get("only", []) if g in groups],
+        fade={g: f * scale for g, f in rules.get("fade", {}).items() if g in groups},
+        hold={k: [f, r * scale] for k, (f, r) in rules.get("hold", {}).items()},
+    )
+
+
+def fit_axes(corner_a: np.ndarray, corner_b: np.ndarray, top: np.ndarray, bottom: np.ndarray):
+    """An ellipse from its two ends and two mid points (an eye's corners and lid centres): (centre, a, b, frame).
+
+    The a-axis runs from ``corner_a`` to ``corner_b`` (towards +x), the normal is the +z direction made
+    perpendicular to it; robust where the four points do not lie in one plane, as on a curved eye.
+    """
+    u = corner_b - corner_a
+    a = float(np.linalg.norm(u)) / 2
+    u = u / (2 * a)
+    n = np.array([0.0, 0.0, 1.0]) - u[2] * u
+    n /= np.linalg.norm(n)
+    v = np.cross(n, u)
+    mid = (corner_a + corner_b) / 2
+    centre = mid + float(((top + bottom) / 2 - mid) @ v) * v
+    b = abs(float((top - bottom) @ v)) / 2
+    if not (a > 0 and b > 0):
+        raise ValueError("degenerate ellipse: the corners or the mid points coincide")
+    return centre, a, b, np.vstack([u, v, n])
+
+
+def _orbicular_from_spec(spec: dict, positions: dict[str, np.ndarray], fapu: Fapu, groups: dict) -> OrbicularMuscle:
+    pts3 = np.array([positions[i] for i in spec["fit"]])
+    if spec.get("fit_mode") == "axes":
+        centre, a, b, frame = fit_axes(*pts3[:4])
+        angle = 0.0
+    else:
+        frame = plane_frame(pts3)
+        c0 = pts3.mean(axis=0)
+        local = to_frame(pts3, c0, frame)
+        centre2, a, b, angle = fit_ellipse(local[:, :2], angle=spec.get("angle", 0.0))
+        centre = c0 + centre2[0] * frame[0] + centre2[1] * frame[1]
+
+    def ctl(points: list[str], role: str) -> list[Control]:
+        out = []
+        for fp_id in points:
+            wanted = _ORBICULAR_FAPS.get(spec["name"], {}).get(role, set())
+            faps = [f.number for f in _faps_at(fp_id) if f.number in wanted]
+            out.append(Control(fp_id, faps))
+        return out
+
+    return OrbicularMuscle(
+        name=spec["name"], centre=centre, a=a, b=b, angle=angle, frame=frame,
+        outer_ratio=spec["outer_ratio"], depth=spec["depth"] * a, controls=ctl(spec["controls"], "outer"),
+        half=spec["half"], half_group=spec.get("half_group") if spec.get("half_group") in groups else None,
+        inner=ctl(spec.get("inner", []), "inner"),
+        blend_group=spec.get("blend_group") if spec.get("blend_group") in groups else None,
+        inner_groups=[g for g in spec.get("inner_groups", []) if g in groups],
+        rules=_filter_rules(spec["rules"], groups, _fapu0(fapu, spec["unit"])), unit=spec["unit"],
+        param=spec.get("param", "x"),
+    )  # fmt: skip
+
+
+def _faps_at(fp_id: str):
+    from codec.faps import FAPS  # noqa: PLC0415
+
+    return [f for f in FAPS if f.feature_point == fp_id]
+
+
+#: Which FAPs each orbicular muscle of the layout drives, by contour.
+_ORBICULAR_FAPS: dict[str, dict[str, set[int]]] = {
+    "mouth_upper": {"outer": {51, 53, 54, 55, 56, 59, 60}, "inner": {4, 6, 7, 8, 9, 12, 13}},
+    "mouth_lower": {"outer": {52, 53, 54, 57, 58, 59, 60}, "inner": {5, 6, 7, 10, 11, 12, 13}},
+    "eyelid_upper_l": {"outer": {19}, "inner": set()},
+    "eyelid_lower_l": {"outer": {21}, "inner": set()},
+    "eyelid_upper_r": {"outer": {20}, "inner": set()},
+    "eyelid_lower_r": {"outer": {22}, "inner": set()},
+}
+
+
+def build_rig(face, template: Rig | None = None, face_ref: str | None = None) -> Rig:
+    """Derive a whole rig from a face's feature points: FAPU, muscle layout, radii and fitted ellipses.
+
+    Without a template the default `LAYOUT` is used. With a template (a tuned rig of another face), its
+    muscles, FAPs and rules are kept and their sizes carried over in proportion to the two faces' FAPU,
+    while the control ellipses are refitted to this face's feature points. Muscles whose points the face
+    lacks are left out; the deformer reports their FAPs as unsupported.
+    """
+    positions = face.fp_positions()
+    try:
+        fapu = Fapu.from_feature_points(positions)
+    except FapuError as e:
+        raise RigError(f"face {face.name!r}: {e}") from None
+    groups = _face_groups(face)
+    on_vertex = set(face.feature_points)
+    muscles: list[Muscle] = []
+    specs = _template_specs(template) if template is not None else LAYOUT
+    for spec in specs:
+        need = [spec["point"]] if spec["type"] == "parallel" else list(
+            dict.fromkeys(spec["fit"] + spec["controls"] + spec.get("inner", [])))
+        if any(p not in on_vertex for p in need):
+            continue
+        if spec["type"] == "parallel":
+            scale = _fapu0(fapu, spec["unit"])
+            muscles.append(ParallelMuscle(
+                name=spec["name"], point=spec["point"], radius=spec["size"] * scale, faps=list(spec["faps"]),
+                rules=_filter_rules(spec["rules"], groups, scale), unit=spec["unit"], family=spec.get("family"),
+                hinge=_hinge(spec, face, template),
+            ))  # fmt: skip
+        else:
+            try:
+                m = _orbicular_from_spec(spec, positions, fapu, groups)
+            except ValueError:
+                continue  # the points do not make an ellipse on this face: its FAPs become unsupported
+            if template is not None and "faps_by_point" in spec:
+                by_point = spec["faps_by_point"]
+                m.controls = [Control(c.point, by_point.get(("outer", c.point), c.faps)) for c in m.controls]
+                m.inner = [Control(c.point, by_point.get(("inner", c.point), c.faps)) for c in m.inner]
+            muscles.append(m)
+    eyes = {}
+    for s in ("l", "r"):
+        pivot = face.pivots.get(f"eye_{s}")
+        gs = [g for g in (f"eyeball_{s}", f"iris_{s}", f"pupil_{s}") if g in groups and len(groups[g])]
+        if pivot is not None and f"pupil_{s}" in gs:
+            lids = [g for g in (f"eyelid_upper_{s}", f"eyelid_lower_{s}") if g in groups]
+            eyes[f"eye_{s}"] = EyeRig(np.asarray(pivot, dtype=np.float64), gs, f"pupil_{s}", lids)
+    head = None
+    if "7.1" in positions:
+        falloff = 0.9 * _fapu0(fapu, "ES") if template is None or template.head is None else (
+            template.head.neck_falloff * _fapu0(fapu, "ES") / _fapu0(template.fapu, "ES"))
+        head = HeadRig(positions["7.1"], "neck" if "neck" in groups else None, falloff)
+    rig = Rig(
+        face=face_ref or face.name,
+        n_vertices=face.n_vertices,
+        feature_points=dict(face.feature_points),
+        virtual_points={k: np.asarray(v, dtype=np.float64) for k, v in face.virtual_points.items()},
+        fapu=fapu,
+        groups=groups,
+        muscles=muscles,
+        eyes=eyes,
+        head=head,
+        tongue_group="tongue" if "tongue" in groups and len(groups["tongue"]) else None,
+    )
+    check_rig(rig, f"rig built for face {face.name!r}")
+    return rig
+
+
+def _hinge(spec: dict, face, template: Rig | None) -> np.ndarray | None:
+    """The jaw muscle turns on the face's jaw pivot (when the face has one)."""
+    if spec.get("hinge") and spec["hinge"] in face.pivots:
+        return np.asarray(face.pivots[spec["hinge"]], dtype=np.float64)
+    return None
+
+
+def _template_specs(template: Rig) -> list[dict]:
+    """A tuned rig turned back into layout specs: sizes relative to its own FAPU, so they carry over."""
+    specs = []
+    for m in template.muscles:
+        unit0 = _fapu0(template.fapu, m.unit)
+        rules = m.rules.to_dict()
+        rules["fade"] = {g: v / unit0 for g, v in rules["fade"].items()}
+        rules["hold"] = {k: [f, v / unit0] for k, (f, v) in rules["hold"].items()}
+        if isinstance(m, ParallelMuscle):
+            specs.append({"type": "parallel", "name": m.name, "point": m.point, "size": m.radius / unit0,
+                          "unit": m.unit, "faps": list(m.faps), "family": m.family, "rules": rules,
+                          "hinge": "jaw" if m.hinge is not None else None})
+        else:
+            points = [c.point for c in m.controls]
+            inner = [c.point for c in m.inner]
+            specs.append({
+                "type": "orbicular", "name": m.name, "fit": _fit_points(m.name, points + inner),
+                "half": m.half, "half_group": m.half_group, "controls": points, "inner": inner,
+                "blend_group": m.blend_group, "inner_groups": list(m.inner_groups), "outer_ratio": m.outer_ratio,
+                "depth": m.depth / m.a, "unit": m.unit, "rules": rules, "param": m.param,
+                "fit_mode": _layout_value(m.name, "fit_mode"),
+                "faps_by_point": {**{("outer", c.point): list(c.faps) for c in m.controls},
+                                  **{("inner", c.point): list(c.faps) for c in m.inner}},
+            })  # fmt: skip
+    return specs
+
+
+def _layout_value(name: str, key: str):
+    for spec in LAYOUT:
+        if spec["name"] == name:
+            return spec.get(key)
+    return None
+
+
+def _fit_points(name: str, fallback: list[str]) -> list[str]:
+    for spec in LAYOUT:
+        if spec["name"] == name and spec["type"] == "orbicular":
+            return list(spec["fit"])
+    return fallback
+
+
+def fap_label(number: int) -> str:
+    return f"{number} {fap(number).name}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Regenerate a rig from a face file: ``python -m muscles.rig_build [FACE.npz [OUT.json]]``."""
+    import sys  # noqa: PLC0415
+
+    from muscles.faces.mesh import DEFAULT_FACE_PATH, load_face  # noqa: PLC0415
+
+    args = sys.argv[1:] if argv is None else argv
+    face_path = Path(args[0]) if args else DEFAULT_FACE_PATH
+    out = Path(args[1]) if len(args) > 1 else DEFAULT_RIG_PATH
+    out.parent.mkdir(parents=True, exist_ok=True)
+    ref = os.path.relpath(face_path.resolve(), out.parent.resolve())  # rig.face is relative to the rig's folder
+    rig = build_rig(load_face(face_path), face_ref=ref)
+    save_rig(rig, out)
+    print(f"wrote {out}: {len(rig.muscles)} muscles, {len(rig.groups)} groups, {rig.n_vertices} vertices")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
+
+
+def load_face_and_rig(path: "str | os.PathLike[str] | None" = None):
+    """(face, rig) for ``--face``: a rig file and the face it points at, a bare face file (.npz, rig built
+    from the default layout), or the default face and rig when ``path`` is None."""
+    from muscles.faces.mesh import DEFAULT_FACE_PATH, load_face  # noqa: PLC0415
+
+    if path is None:
+        face = load_face()
+        rig = default_rig() if DEFAULT_RIG_PATH.is_file() else None
+        if rig is None or rig.n_vertices != face.n_vertices:
+            import warnings  # noqa: PLC0415
+
+            if rig is not None:
+                warnings.warn(f"{DEFAULT_RIG_PATH} is older than the default face; using a rig built from the face "
+                              "(regenerate it with: python -m muscles.rig_build)", stacklevel=2)  # fmt: skip
+            rig = build_rig(face, face_ref=os.path.relpath(DEFAULT_FACE_PATH, DEFAULT_RIG_PATH.parent))
+        return face, rig
+    p = Path(path)
+    if p.suffix.lower() == ".npz":
+        face = load_face(p)
+        return face, build_rig(face, face_ref=p.name)
+    rig = load_rig(p)
+    face = load_face(face_file_of(rig, p))
+    if face.n_vertices != rig.n_vertices:
+        raise RigError(f"{p}: the rig is for {rig.n_vertices} vertices, its face {rig.face} has {face.n_vertices}")
+    return face, rig
