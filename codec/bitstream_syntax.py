@@ -439,3 +439,16 @@ def read_high_level(r: BitReader, st: CoderState, which: str, intra: bool) -> tu
     flag_names = ("viseme_def",) if which == "viseme" else ("init_face", "expression_def")
     flags = [r.read_bit(flag_names[j]) for j in range(nflags)]
     return values, flags
+
+
+@dataclass
+class DecodedFrame:
+    """One decoded frame, as both modes' decoders give it (codec.decoder, codec.dct.stream)."""
+
+    values: list[int]  # 68 entries (unsent FAPs hold the decoder's previous value)
+    mask: list[bool]
+    interpolate: list[bool]
+    viseme: list[int]  # select1, select2, blend, def
+    expression: list[int]  # select1, intensity1, select2, intensity2, init_face, def
+    frame_number: int
+

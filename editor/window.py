@@ -12,42 +12,36 @@ and updates the panels and overlays.
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
 import numpy as np
 from PySide6.QtCore import QSettings, Qt
 from PySide6.QtGui import QAction, QKeySequence, QUndoStack
 from PySide6.QtWidgets import (
     QApplication,
     QDockWidget,
-    QFileDialog,
-    QInputDialog,
     QLabel,
     QMainWindow,
     QMessageBox,
     QScrollArea,
 )
 
-from codec.errors import FbaError
 from codec.faps import FAPS
 from codec.fdp import feature_point
-from editor.commands import DragTracker, PoseCommand, ValueCommand
+from editor.commands import DragTracker, PoseCommand
 from editor.panels.fap import FapPanel
 from editor.panels.fap_filter import faps_of_feature_point
 from editor.panels.highlevel import HighLevelPanel
 from editor.panels.muscle import MusclePanel
 from editor.pose import PoseModel, PoseState
-from editor.project import SUFFIX, Project, ProjectError, load_project
-from editor.scene import Scene, check_rig_fits, load_scene
-from editor.tuning import MuscleTuning, TuningError
-from editor.user_library import PoseLibrary, PoseLibraryError, load_pose_library
+from editor.project import SUFFIX, Project
+from editor.scene import Scene, load_scene
+from editor.tuning import MuscleTuning
+from editor.user_library import PoseLibrary
 from editor.view.overlays import KINDS, Overlays
 from editor.view.viewport import Viewport
+from editor.window_files import APP_NAME, FileActions
+from editor.window_muscles import MuscleActions, RadiusDrag
 
-APP_NAME = "FBA Studio"
 ORG_NAME = "fba-studio"
-MAX_RECENT = 8
 
 
 def fap_label(key: str) -> str:
@@ -57,38 +51,7 @@ def fap_label(key: str) -> str:
     return f"{kind} {name}"
 
 
-class RadiusDrag:
-    """Shift + drag in the view sets the selected parallel muscle's R to the pointer's distance from its
-    control point (measured on the plane through the point facing the camera); one drag is one undo step."""
-
-    def __init__(self, window: "MainWindow") -> None:
-        self.window = window
-        self.key: str | None = None
-        self.centre: np.ndarray | None = None
-
-    def begin(self, x: int, y: int) -> bool:
-        w = self.window
-        name = w.selected_muscle
-        if not name or not w.overlays.visible["regions"] or w.rig.muscle(name).kind != "parallel":
-            return False
-        m = w.rig.muscle(name)
-        self.centre = w.rig.fp_position(m.point, w.face.points)
-        self.key = f"muscle:{name}:radius"
-        w.drags.start(self.key)
-        return True
-
-    def move(self, x: int, y: int) -> None:
-        p = self.window.viewport.display_to_world(x, y, self.centre)
-        r = round(float(np.linalg.norm(p - self.centre)), 3)
-        if r > 0.5:
-            self.window.edit_muscle(self.key, r)
-
-    def end(self) -> None:
-        self.window.drags.stop(self.key)
-        self.key = None
-
-
-class MainWindow(QMainWindow):
+class MainWindow(FileActions, MuscleActions, QMainWindow):
     """The editor window. `prompt_unsaved` can be turned off by scripts and tests."""
 
     prompt_unsaved = True
@@ -215,78 +178,6 @@ class MainWindow(QMainWindow):
         if self.heat_source and self.heat_source[0] == "muscle":
             self.heat_source = None
         self._update_heat_map()
-
-    # -- muscles -------------------------------------------------------------------------------
-    def _slider_ranges(self, name: str) -> dict[str, tuple[float, float]]:
-        """Slider spans around the muscle's parameters as loaded (the spin boxes go further)."""
-        t = self.tuning
-        out = {}
-        for p, (_label, low, high) in t.params(name).items():
-            v = t.get(name, p)
-            if p.startswith("centre_"):
-                out[p] = (v - 20.0, v + 20.0)
-            elif p == "angle":
-                out[p] = (-np.pi / 2, np.pi / 2)
-            elif p == "outer_ratio":
-                out[p] = (1.05, max(6.0, 2 * v))
-            else:
-                out[p] = (max(low, 0.1 * v), min(high, 3.0 * v))
-        return out
-
-    def select_muscle(self, name: str | None) -> None:
-        """Select a muscle: its parameters fill the panel, its overlay is highlighted, the heat map shows it."""
-        self.selected_muscle = name
-        self.overlays.select(name)
-        if name:
-            t = self.tuning
-            m = t.muscle(name)
-            params = t.params(name)
-            self.muscle_panel.show_muscle(name, m.kind, m.all_faps(), params, {p: t.get(name, p) for p in params},
-                                          t.rules_text(name), self._muscle_ranges.get(name, {}))
-            self.set_heat_source("muscle", name)
-        else:
-            self.viewport.render()
-
-    def edit_muscle(self, key: str, value) -> None:
-        """Apply a muscle parameter edit (`muscle:<name>:<param>`) through the undo stack."""
-        _, name, param = key.split(":", 2)
-        before = self.tuning.get(name, param)
-        if float(value) == before:
-            return
-
-        def setter(v, name=name, param=param):
-            self.tuning.set(name, param, v)
-
-        try:
-            self.tuning.set(name, param, value)
-        except TuningError as e:
-            self.error(str(e))
-            return
-        # the value is set already: the command's first redo sets the same value again (a no-op)
-        self.undo_stack.push(ValueCommand(setter, before, float(value), f"set {name} {param} = {float(value):g}",
-                                          key, self.drags.token(key)))
-
-    def edit_rules(self, name: str, text: str) -> None:
-        before = self.tuning.rules_text(name)
-        try:
-            self.tuning.set_rules_text(name, text)
-        except TuningError as e:
-            self.error(str(e))
-            return
-        after = self.tuning.rules_text(name)
-        if after != before:
-            self.undo_stack.push(ValueCommand(lambda t, n=name: self.tuning.set_rules_text(n, t), before, after,
-                                              f"set {name} rules", f"rules:{name}", None))
-
-    def _on_muscle_changed(self, name: str) -> None:
-        self.rig_modified = True
-        self.overlays.update_muscle(name)
-        if self.heat_source == ("muscle", name) or (self.heat_source and self.heat_source[0] == "fap"):
-            self._update_heat_map()
-        if name == self.selected_muscle:
-            t = self.tuning
-            self.muscle_panel.show_values({p: t.get(name, p) for p in t.params(name)}, t.rules_text(name))
-        self.refresh()
 
     # -- overlays and heat map -----------------------------------------------------------------
     def set_overlay(self, kind: str, on: bool) -> None:
@@ -517,256 +408,6 @@ class MainWindow(QMainWindow):
         box.setStandardButtons(QMessageBox.StandardButton.Ok)
         box.open()
         return box
-
-    # -- files ---------------------------------------------------------------------------------
-    def is_modified(self) -> bool:
-        return not self.undo_stack.isClean()
-
-    def _update_title(self, *_args) -> None:
-        self.setWindowTitle(f"{self.project.title}{' *' if self.is_modified() else ''} — {APP_NAME}")
-
-    def error(self, text: str) -> None:
-        """Report a user error in a dialog (and the status bar), never a traceback."""
-        self.statusBar().showMessage(text, 15000)
-        QMessageBox.warning(self, APP_NAME, text)
-
-    def save_project(self) -> bool:
-        if self.project.path is None:
-            return self.save_project_as()
-        return self.save_project_to(self.project.path)
-
-    def save_project_as(self) -> bool:
-        path, _ = QFileDialog.getSaveFileName(self, "Save project", str(self.project.path or ""),
-                                              f"FBA Studio project (*{SUFFIX})")
-        if not path:
-            return False
-        if not path.endswith(SUFFIX):
-            path += SUFFIX
-        return self.save_project_to(path)
-
-    def save_project_to(self, path: "str | os.PathLike[str]") -> bool:
-        """Write the project; a rig tuned since it was last saved goes beside it as `<project>.rig.json`."""
-        self.project.pose = self.pose.state()
-        if self.rig_modified:
-            rig_path = Path(path).with_suffix(".rig.json")
-            if not self.save_rig(rig_path):
-                return False
-        try:
-            self.project.save(path)
-        except OSError as e:
-            self.error(f"cannot save {path}: {e.strerror}")
-            return False
-        self.undo_stack.setClean()
-        self.add_recent(str(path))
-        self._update_title()
-        self.statusBar().showMessage(f"saved {path}", 5000)
-        return True
-
-    def open_file(self, path: "str | os.PathLike[str]") -> bool:
-        """Open any file the editor knows by its suffix (`file_openers`)."""
-        suffix = Path(path).suffix.lower()
-        opener = self.file_openers.get(suffix)
-        if opener is None:
-            known = ", ".join(sorted(self.file_openers))
-            self.error(f"{path}: cannot open {suffix or 'files without a suffix'} files (known: {known})")
-            return False
-        return bool(opener(path))
-
-    def open_project_dialog(self) -> None:
-        if not self.maybe_discard():
-            return
-        path, _ = QFileDialog.getOpenFileName(self, "Open project", "", f"FBA Studio project (*{SUFFIX})")
-        if path:
-            self.open_project(path)
-
-    def open_project(self, path: "str | os.PathLike[str]") -> bool:
-        """Load a project: its face, rig and library, then its pose. Errors go to a dialog."""
-        try:
-            project = load_project(path)
-            scene = load_scene(project.face, project.rig)
-            poses = load_pose_library(project.library) if project.library else PoseLibrary()
-        except (ProjectError, PoseLibraryError, FbaError, ValueError, OSError) as e:
-            self.error(str(e))
-            return False
-        self.project = project
-        self.poses = poses
-        self._fill_pose_menu()
-        self.undo_stack.clear()
-        self.set_scene(scene)
-        self.pose.restore(project.pose)
-        self.undo_stack.setClean()
-        self.add_recent(str(path))
-        self._update_title()
-        return True
-
-    def open_face_dialog(self) -> None:
-        path, _ = QFileDialog.getOpenFileName(self, "Open face", "", "Face (*.npz);;All files (*)")
-        if path:
-            self.open_face(path)
-
-    def open_face(self, path: "str | os.PathLike[str]") -> bool:
-        try:
-            scene = load_scene(path, None, None)
-        except (FbaError, ValueError, OSError) as e:
-            self.error(str(e))
-            return False
-        scene.library = self.scene.library
-        self.project.face = str(path)
-        self.set_scene(scene)
-        return True
-
-    def load_rig_dialog(self) -> None:
-        path, _ = QFileDialog.getOpenFileName(self, "Load rig", "", "Rig (*.json)")
-        if path:
-            self.load_rig(path)
-
-    def load_rig(self, path: "str | os.PathLike[str]") -> bool:
-        """Use a rig file for the current face (it must have been made for a mesh of the same size)."""
-        from muscles.rig_file import load_rig
-
-        try:
-            rig = load_rig(path)
-            check_rig_fits(self.face, rig, str(path))
-        except (FbaError, ValueError) as e:
-            self.error(str(e))
-            return False
-        scene = Scene(self.face, rig, library=self.scene.library)
-        scene.rebuild_deformer()
-        self.project.rig = str(path)
-        self.undo_stack.clear()
-        self.set_scene(scene)
-        return True
-
-    def save_rig_dialog(self) -> None:
-        path, _ = QFileDialog.getSaveFileName(self, "Save rig", self.project.rig or "", "Rig (*.json)")
-        if path:
-            self.save_rig(path)
-
-    def save_rig(self, path: "str | os.PathLike[str]") -> bool:
-        """Write the (tuned) rig; the project then refers to it."""
-        from muscles.rig_file import save_rig
-
-        try:
-            save_rig(self.rig, path)
-        except (FbaError, OSError) as e:
-            self.error(f"cannot save rig {path}: {e}")
-            return False
-        self.project.rig = str(path)
-        self.rig_modified = False
-        self.statusBar().showMessage(f"saved rig {path}", 5000)
-        return True
-
-    # -- the user's pose library ---------------------------------------------------------------
-    def save_pose_dialog(self) -> None:
-        name, ok = QInputDialog.getText(self, "Save pose", "Name of the expression:")
-        if not ok or not name.strip():
-            return
-        path = self.poses.path
-        if path is None:
-            path, _ = QFileDialog.getSaveFileName(self, "Pose library", "poses.json", "Pose library (*.json)")
-            if not path:
-                return
-        self.save_pose(name, path)
-
-    def save_pose(self, name: str, path: "str | os.PathLike[str] | None" = None) -> bool:
-        """Store the current pose under `name` in the user library and write the library file."""
-        try:
-            self.poses.add(name, self.pose.state())
-            saved = self.poses.save(path)
-        except (PoseLibraryError, OSError) as e:
-            self.error(f"cannot save pose {name!r}: {e}")
-            return False
-        self.project.library = str(saved)
-        self._fill_pose_menu()
-        self.statusBar().showMessage(f"saved pose {name!r} to {saved}", 5000)
-        return True
-
-    def load_pose(self, name: str) -> None:
-        """Apply a named pose from the user library (one undo step)."""
-        self.push_pose(self.poses.get(name), f"load pose {name}", "library")
-
-    def open_pose_library_dialog(self) -> None:
-        path, _ = QFileDialog.getOpenFileName(self, "Open pose library", "", "Pose library (*.json)")
-        if path:
-            self.open_pose_library(path)
-
-    def open_pose_library(self, path: "str | os.PathLike[str]") -> bool:
-        try:
-            self.poses = load_pose_library(path)
-        except PoseLibraryError as e:
-            self.error(str(e))
-            return False
-        self.project.library = str(path)
-        self._fill_pose_menu()
-        return True
-
-    def _fill_pose_menu(self) -> None:
-        self.pose_menu.clear()
-        for n in self.poses.names():
-            self.pose_menu.addAction(n).triggered.connect(lambda _=False, n=n: self.load_pose(n))
-        self.pose_menu.setEnabled(bool(self.poses.names()))
-
-    def import_face_dialog(self) -> None:
-        mesh, _ = QFileDialog.getOpenFileName(self, "Import a head mesh", "",
-                                              "Meshes (*.obj *.ply *.stl *.vtk *.vtp *.wfm);;All files (*)")
-        if not mesh:
-            return
-        fps, _ = QFileDialog.getOpenFileName(self, "Its feature points", str(Path(mesh).parent),
-                                             "Feature points (*.json *.txt *.fp);;All files (*)")
-        if fps:
-            self.import_face(mesh, fps)
-
-    def import_face(self, mesh: "str | os.PathLike[str]", feature_points: "str | os.PathLike[str]") -> bool:
-        """Import a user's head (muscles.faces.importer), rig it from the default rig, and show it. The face is
-        written beside the mesh as `<mesh>.face.npz`, so the project can refer to it."""
-        from muscles.faces.featurefile import read_feature_points
-        from muscles.faces.importer import import_face
-        from muscles.faces.mesh import save_face
-
-        try:
-            face, report = import_face(mesh, read_feature_points(feature_points))
-            target = Path(mesh).with_suffix(".face.npz")
-            save_face(face, target)
-            self.set_face(face)
-        except (FbaError, ValueError, OSError) as e:
-            self.error(str(e))
-            return False
-        self.project.face = str(target)
-        self.statusBar().showMessage(f"imported {mesh} ({face.n_vertices} vertices), saved as {target}", 10000)
-        return True
-
-    def maybe_discard(self) -> bool:
-        """True if there are no unsaved edits, or the user chose to save or discard them."""
-        if not self.is_modified() or not self.prompt_unsaved:
-            return True
-        answer = QMessageBox.question(
-            self, APP_NAME, f"{self.project.title} has unsaved changes. Save them?",
-            QMessageBox.StandardButton.Save | QMessageBox.StandardButton.Discard | QMessageBox.StandardButton.Cancel,
-        )
-        if answer == QMessageBox.StandardButton.Save:
-            return self.save_project()
-        return answer == QMessageBox.StandardButton.Discard
-
-    # -- settings ------------------------------------------------------------------------------
-    def recent_files(self) -> list[str]:
-        v = self.settings.value("recent_files", [])
-        if isinstance(v, str):
-            v = [v]
-        return [str(x) for x in (v or [])]
-
-    def add_recent(self, path: str) -> None:
-        path = str(Path(path).resolve())
-        files = [path] + [p for p in self.recent_files() if p != path]
-        self.settings.setValue("recent_files", files[:MAX_RECENT])
-        self._fill_recent_menu()
-
-    def _fill_recent_menu(self) -> None:
-        self.recent_menu.clear()
-        for p in self.recent_files():
-            act = self.recent_menu.addAction(os.path.basename(p))
-            act.setToolTip(p)
-            act.triggered.connect(lambda _=False, p=p: self.maybe_discard() and self.open_project(p))
-        self.recent_menu.setEnabled(bool(self.recent_files()))
 
     def _restore_settings(self) -> None:
         geom = self.settings.value("window/geometry")

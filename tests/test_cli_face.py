@@ -168,30 +168,14 @@ def test_render_an_fba_bitstream(tmp_path, synth_rig, capsys):
     assert len(list(out.glob("frame_*.png"))) == 3
 
 
-def test_render_photo_hands_over_to_the_photo_renderer(tmp_path, capsys, monkeypatch):
-    import sys
+def test_render_photo_hands_over_to_the_photo_renderer(tmp_path, monkeypatch):
+    import muscles.cli.photo
 
     calls = []
-    fake = type(sys)("muscles.photo.scene")
-    fake.render_cli = lambda args: calls.append((args.photo, args.pose, args.output)) or 0
-    monkeypatch.setitem(sys.modules, "muscles.photo.scene", fake)
-    import muscles.photo
-
-    monkeypatch.setattr(muscles.photo, "scene", fake, raising=False)  # `from a.b import c` reads the package attribute
+    monkeypatch.setattr(muscles.cli.photo, "render_cli", lambda a: calls.append((a.photo, a.pose, a.output)) or 0)
     out = tmp_path / "p.png"
     assert main(["render", "--photo", "face.json", "--pose", "joy", str(out)]) == 0
     assert calls == [("face.json", "joy", str(out))]
-
-
-def test_render_photo_without_the_photo_renderer_says_so(tmp_path, capsys, monkeypatch):
-    import sys
-
-    monkeypatch.setitem(sys.modules, "muscles.photo.scene", None)  # makes `import muscles.photo.scene` fail
-    import muscles.photo
-
-    monkeypatch.delattr(muscles.photo, "scene", raising=False)
-    assert main(["render", "--photo", "face.json", "--pose", "joy", str(tmp_path / "p.png")]) == 1
-    assert "needs the photo renderer" in capsys.readouterr().err
 
 
 def test_render_warns_about_faps_the_face_cannot_show(tmp_path, capsys):

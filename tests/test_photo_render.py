@@ -11,9 +11,10 @@ import numpy as np
 import pytest
 
 from codec.faps import fap
+from muscles.cli.photo import render_cli
 from muscles.photo.face import load_photo_face
 from muscles.photo.render import CAVITY_DEEP, render_photo
-from muscles.photo.scene import PhotoDeformer, PhotoScene, photo_face_mesh, photo_rig, render_cli
+from muscles.photo.scene import PhotoDeformer, PhotoScene, photo_face_mesh, photo_rig
 from tests.test_photo import DEMO, noise_image
 
 pytestmark = pytest.mark.gui

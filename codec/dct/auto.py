@@ -24,6 +24,8 @@ from codec.bitio import FBA_OBJECT_START_CODE, VISUAL_OBJECT_SEQUENCE_END_CODE, 
 from codec.dct import stream as dct
 from codec.dct.segments import plan, reconstruction
 from codec.dct.tables import FAP_SCALE, SEGMENT_LENGTH
+from codec.decoder import decode
+from codec.encoder import encode_predictive
 from codec.faps import QP
 from codec.sequence import FapSequence
 
@@ -125,12 +127,9 @@ def choose(seq: FapSequence, *, quant: int = 1, intra_period: int | None = None,
     """The smallest of: predictive mode at ``quant``, DCT mode at the coarsest quantiser within predictive mode's
     error, and (without start codes) a stream of chunks each coded in its better mode within its error budget.
     Ties go to predictive mode, the interoperable one."""
-    import codec.bitstream as bitstream  # noqa: PLC0415 (codec.bitstream imports codec.dct.stream lazily)
-
     def predictive(s: FapSequence) -> tuple[bytes, np.ndarray]:
-        data = bitstream.encode(s, quant=quant, intra_period=intra_period, start_codes=start_codes, policy=policy,
-                                mode="predictive")
-        return data, _sq_errors(s, _decoded_values(s, bitstream.decode(data)))
+        data = encode_predictive(s, quant=quant, intra_period=intra_period, start_codes=start_codes, policy=policy)
+        return data, _sq_errors(s, _decoded_values(s, decode(data)))
 
     period = dct.intra_period_for(intra_period, start_codes)
     pred, pred_sq = predictive(seq)

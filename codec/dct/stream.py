@@ -46,6 +46,7 @@ from codec.bitstream_syntax import (
     GROUP_BOUNDS,
     MASK_INTERPOLATE,
     CoderState,
+    DecodedFrame,
     IntraParams,
     PlaneHeader,
     expression_levels,
@@ -234,22 +235,16 @@ def scale_index_for(quant: int) -> int:
 
 
 def encode(seq: FapSequence, *, quant: int = 1, intra_period: int | None = None, start_codes: bool = False,
-           policy: str = "default", mode: str = "dct", scale_index: int | None = None) -> bytes:
-    """An FBA stream of ``seq`` in DCT mode; codec.bitstream.encode's ``mode="dct"`` and ``mode="auto"`` come here.
+           scale_index: int | None = None) -> bytes:
+    """An FBA stream of ``seq`` in DCT mode (codec.bitstream.encode's ``mode="dct"``; ``"auto"`` is codec.dct.auto).
 
     ``quant``: predictive mode's fap_quant (0 = lossless); the AC step is QP x ``quant`` as there, sent as the
     FAP_SCALE index ``scale_index_for(quant)``. ``scale_index``: the index itself (overrides ``quant``).
 
     ``intra_period``: frames between I-segments, rounded up to whole segments (a mask change also starts one);
     None: see ``intra_period_for``. ``start_codes``: a plane start code before every I-segment (resynchronisation
-    points). ``mode="auto"``: see ``choose``; ``policy`` is passed to the predictive encoder there.
+    points).
     """
-    if mode == "auto":
-        from codec.dct.auto import choose  # noqa: PLC0415 (dct_auto builds on this module)
-
-        return choose(seq, quant=quant, intra_period=intra_period, start_codes=start_codes, policy=policy).data
-    if mode != "dct":
-        raise EncodeError(f"codec.dct.stream encodes mode 'dct' or 'auto', not {mode!r}")
     index = scale_index_for(quant) if scale_index is None else scale_index
     if not isinstance(index, int) or not 0 <= index < len(FAP_SCALE):
         raise EncodeError(f"FAP_SCALE index must be an integer 0..{len(FAP_SCALE) - 1}, got {index!r}")
@@ -356,12 +351,11 @@ def decode_segment_planes(r: BitReader, header: PlaneHeader, params: IntraParams
                           frame_number: int | None = None) -> list:
     """Decode the segment that starts at ``header`` (I-segment: ``params`` is its mask section, already read).
 
-    Returns codec.bitstream.DecodedFrame objects, one per frame; unsent FAPs hold the previous value, as in
+    Returns codec.bitstream_syntax.DecodedFrame objects, one per frame; unsent FAPs hold the previous value, as in
     predictive planes, and ``st.pred`` is left at the last frame's values. ``frame_number``: the number of the
     frame before this segment, when the caller knows it; else this module's own count, which after a resync
     (a fresh CoderState) starts from the reader's frame count ``r.frame``.
     """
-    from codec.bitstream import DecodedFrame  # noqa: PLC0415 (codec.bitstream imports this module lazily)
 
     state = dct_state_of(st)
     if frame_number is not None:

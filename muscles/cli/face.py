@@ -284,12 +284,10 @@ def _cmd_render(args: argparse.Namespace) -> int:
     from muscles.render import DEFAULT_SIZE, parse_size  # noqa: PLC0415
 
     if args.photo:
-        try:
-            from muscles.photo import scene as photo  # noqa: PLC0415
-        except ImportError:
-            raise ValueError("--photo needs the photo renderer (muscles.photo), which is not installed") from None
+        from muscles.cli.photo import render_cli  # noqa: PLC0415
+
         args.output = args.paths[-1]
-        return int(photo.render_cli(args) or 0)
+        return int(render_cli(args) or 0)
     size = parse_size(args.size) if args.size else DEFAULT_SIZE
     from muscles.deform import Deformer  # noqa: PLC0415
     from muscles.render import render_sequence, write_png  # noqa: PLC0415

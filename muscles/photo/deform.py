@@ -18,6 +18,7 @@ from codec.faps import N_FAPS, fap, fap_name
 from muscles.deform import Deformer
 from muscles.faces.mesh import FaceMesh
 from muscles.photo.mesh import CAVITY_DEPTH, EYEBALL_DEPTH, PhotoMesh, to_image
+from muscles.photo.plane import polyline_distance
 from muscles.photo.rigging import CORNERS, INNER_CONTOUR, JAW_TAPER, LIP_TWINS, OUTER_CONTOUR, SIDES, couple_lips
 from muscles.rig import Rig
 
@@ -113,7 +114,6 @@ class PhotoDeformer(Deformer):
         seg = [self.rig.fp_position(m.point, p)[:2]]
         if inner_fp in self.rig.feature_points:
             seg.append(self.rig.fp_position(inner_fp, p)[:2])
-        from muscles.photo.groups import polyline_distance  # noqa: PLC0415
 
         d = polyline_distance(p[:, :2], np.array(seg))
         d[self.face.photo_mesh.n_points :] = np.inf  # not the mouth interior
@@ -166,7 +166,6 @@ class PhotoDeformer(Deformer):
 
     def _outer_share(self, idx: np.ndarray) -> np.ndarray:
         """λ per vertex: 0 on the inner lip contour, 1 on the outer one and on all skin beyond the lips."""
-        from muscles.photo.groups import polyline_distance  # noqa: PLC0415
 
         lips = np.zeros(self.n, dtype=bool)
         for g in ("upper_lip", "lower_lip"):

@@ -24,6 +24,7 @@ from scipy.spatial import Delaunay, cKDTree
 
 from muscles.model import fit_ellipse
 from muscles.photo.face import PhotoFace, PhotoFaceError
+from muscles.photo.plane import inside_polygon
 
 #: The lip-contact line, from the face's right corner (image left) to its left corner (image right),
 #: along the lower inner lip (which is where the lips meet in the neutral face).
@@ -312,7 +313,6 @@ def _split_lids(verts, tri, margins, outlines, n_seam, edges):
     (inside its outline, plus the copies). The copies are numbered after ``verts`` in the order returned.
     An eye whose margin did not survive the triangulation keeps its lids joined to it (nothing split).
     """
-    from muscles.photo.groups import inside_polygon  # noqa: PLC0415
 
     lines, eyeballs = [], {}
     start = n_seam

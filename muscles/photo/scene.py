@@ -10,7 +10,6 @@ picture's rules and guards), `photo_render` (the textured render), `photo_fit` (
   (x to the face's left = image right, y up, in pixels), so the project's own rig (`build_rig`) and
   deformer (`Deformer`) animate it exactly as they animate the 3-D head: same formulas, same rules;
 * `photo_scene(path)` gives the file, its FaceMesh, rig and `PhotoDeformer` together;
-* `render_cli(args)` is what `fba render --photo PHOTOFACE.json --pose joy OUT.png` calls.
 """
 
 from __future__ import annotations
@@ -32,7 +31,7 @@ from muscles.rig import Rig
 
 __all__ = [
     "Clamp", "LIP_TWINS", "PhotoClampWarning", "PhotoDeformer", "PhotoScene", "PhotoTexture", "couple_lips",
-    "photo_face_mesh", "photo_rig", "photo_scene", "pose_vector", "render_cli", "rig_tweaks", "to_image",
+    "photo_face_mesh", "photo_rig", "photo_scene", "pose_vector", "rig_tweaks", "to_image",
     "to_model",
 ]  # fmt: skip
 
@@ -166,10 +165,3 @@ def pose_vector(scene: PhotoScene, name: str) -> np.ndarray:
     raise PhotoFaceError(
         f"pose {name!r}: not a pose of this photo face ({known}), nor an expression or viseme of the library"
     )
-
-
-def render_cli(args) -> int:
-    """What `fba render --photo PHOTOFACE.json --pose NAME[,NAME...] OUT.png [--size WxH]` runs (muscles.cli.photo)."""
-    from muscles.cli.photo import render_cli as run  # noqa: PLC0415
-
-    return run(args)
