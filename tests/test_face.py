@@ -319,13 +319,48 @@ def test_npz_has_no_pickles_and_fixed_timestamps():
         assert all(z[k].dtype != object for k in z.files)
 
 
+#: Coordinates may differ in the last bits between CPUs (numpy takes other SIMD paths on AVX-512: 1.4e-14 mm
+#: seen); a real change of the generator moves points by far more than this (mm).
+GENERATOR_ATOL_MM = 1e-9
+
+
+def face_differences(a: dict, b: dict, atol: float = GENERATOR_ATOL_MM) -> list[str]:
+    """What differs between two faces' arrays: floats within ``atol``, 8-bit colours within one level when
+    ``atol`` > 0 (they are rounded from floats), every other array exactly."""
+    out = [f"keys differ: {sorted(set(a) ^ set(b))}"] if a.keys() != b.keys() else []
+    for k in sorted(set(a) & set(b)):
+        x, y = np.asarray(a[k]), np.asarray(b[k])
+        if x.shape != y.shape or x.dtype.kind != y.dtype.kind:
+            out.append(f"{k}: shape/kind {x.shape}/{x.dtype} vs {y.shape}/{y.dtype}")
+        elif x.dtype.kind == "f":
+            if not np.allclose(x, y, rtol=0.0, atol=atol):
+                out.append(f"{k}: up to {np.abs(x - y).max():.3g} apart")
+        elif x.dtype == np.uint8 and atol > 0:
+            if np.abs(x.astype(int) - y.astype(int)).max(initial=0) > 1:
+                out.append(f"{k}: colours differ by more than one level")
+        elif not np.array_equal(x, y):
+            out.append(f"{k}: values differ")
+    return out
+
+
 def test_generator_is_deterministic_and_matches_the_committed_face(face, generated, tmp_path):
-    a, b = face_to_arrays(face), face_to_arrays(generated)
-    assert a.keys() == b.keys()
-    for k in a:
-        assert np.array_equal(a[k], b[k]), f"{k} differs: regenerate with python -m muscles.faces.generator"
+    diffs = face_differences(face_to_arrays(face), face_to_arrays(generated))
+    assert not diffs, "regenerate with python -m muscles.faces.generator: " + "; ".join(diffs)
     save_face(generated, tmp_path / "g.npz")
-    assert (tmp_path / "g.npz").read_bytes() == DEFAULT_FACE_PATH.read_bytes()
+    again = face_to_arrays(load_face(tmp_path / "g.npz"))
+    assert not face_differences(face_to_arrays(generated), again, atol=0.0)  # the file keeps every bit
+
+
+def test_face_comparison_tolerates_float_noise_but_not_a_change(face):
+    a = face_to_arrays(face)
+    noisy = {k: (v + 1.4e-14 if np.asarray(v).dtype.kind == "f" else v) for k, v in a.items()}
+    assert face_differences(a, noisy) == []
+    moved = dict(a, points=np.asarray(a["points"]) + np.where(np.arange(len(a["points"]))[:, None] == 7, 1e-6, 0.0))
+    assert face_differences(a, moved) == ["points: up to 1e-06 apart"]
+    retopo = dict(a, triangles=np.asarray(a["triangles"])[::-1])
+    assert face_differences(a, retopo) == ["triangles: values differ"]
+    repaint = dict(a, colors=np.asarray(a["colors"]) // 2)
+    assert face_differences(a, repaint) == ["colors: colours differ by more than one level"]
 
 
 def test_opening_the_jaw_opens_the_mouth(face):
