@@ -38,7 +38,7 @@ MAX_FRAMES = 2_000_000
 
 MAX_SELECT_VISEME = 14
 MAX_SELECT_EXPRESSION = 6
-MAX_INTENSITY = 63
+MAX_INTENSITY = 63  # the field's range: what a .fap file carries and the blend formula uses
 
 
 # --- decisions ------------------------------------------------------------------------------------------------
@@ -79,8 +79,14 @@ def hl_max_level(fap_quant: int) -> int:
 
 
 def hl_value(level: int, fap_quant: int) -> int:
-    """Project decision (spec 5.6 leaves it open): a reconstructed blend/intensity is clamped to 0..63."""
-    return min(level * hl_step(fap_quant), MAX_INTENSITY)
+    """Spec 5.6: a reconstructed blend/intensity is symbol * q, unclamped: the top level of fap_quant 2, 4, 8, 16
+    gives 64 (issue 17). The renderer clamps to 0..63 where it applies the blend formula (muscles.resolve)."""
+    return level * hl_step(fap_quant)
+
+
+#: The largest blend/intensity any fap_quant reconstructs (75, at fap_quant 25): a decoded .fap may hold it, so
+#: the encoder accepts up to this value (coded at the nearest level its alphabet has).
+MAX_DECODED_INTENSITY = max(hl_max_level(q) * hl_step(q) for q in range(32))
 
 
 # --- plane header (spec 5.3) -------------------------------------------------------------------------------------
@@ -270,14 +276,16 @@ def write_new_minmax(w: BitWriter, codes: list[list[int] | None], mask: list[boo
                 w.write(c[i], 5)
 
 
-def read_new_minmax(r: BitReader, mask: list[bool]) -> list[list[int] | None]:
+def read_new_minmax(r: BitReader, mask: list[bool]) -> list[list[int | None] | None]:
+    """Per flag None (not sent) or 68 entries: the 5-bit code of each masked FAP, None for the others (spec 5.4
+    sends a value only ``if (fap_mask[i])``; the FAPs not sent keep their previous range, issue 17)."""
     flags = [r.read_bit(f"is_{name}") for name in RANGE_FIELDS]
-    out: list[list[int] | None] = []
+    out: list[list[int | None] | None] = []
     for name, flag in zip(RANGE_FIELDS, flags):
         if not flag:
             out.append(None)
             continue
-        c = [0] * N_FAPS
+        c: list[int | None] = [None] * N_FAPS
         for i, marker in RANGE_SLOTS:
             if marker and not r.read_bit(f"marker_bit ({name})"):
                 raise r.error("marker bit is 0", f"marker_bit ({name})", r.pos - 1)
@@ -315,18 +323,23 @@ class CoderState:
     vis_inter: list[list[int]] = field(default_factory=list)
     exp_inter: list[list[int]] = field(default_factory=list)
 
-    def begin_intra(self, p: IntraParams, new_codes: list[list[int] | None]) -> None:
-        """Install an I-plane's parameters; decision 5: re-initialise every model."""
+    def begin_intra(self, p: IntraParams, new_codes: list[list[int | None] | None]) -> None:
+        """Install an I-plane's parameters; decision 5: re-initialise every model.
+
+        A range field sent updates only the masked FAPs' codes (the only ones it carries); every other code keeps
+        its previous value, the spec 5.4 default until some I-plane sends one (issue 17)."""
         self.fap_quant = p.fap_quant
         self.mask = list(p.mask)
         self.mask_types = list(p.mask_types)
         self.coding_type = p.coding_type
+        self.faps = [i for i in LOW_LEVEL if p.mask[i]]
         for k, c in enumerate(new_codes):
             if c is not None:
-                self.codes[k] = list(c)
+                row = self.codes[k]
+                for i in self.faps:
+                    row[i] = c[i]
         self.have_intra = True
         q = p.fap_quant
-        self.faps = [i for i in LOW_LEVEL if p.mask[i]]
         self.steps = [qstep(i, q) for i in self.faps]
         imax, imin, pmax, pmin = self.codes
         self.i_max = [range_levels(imax[i], q) for i in self.faps]
@@ -357,7 +370,7 @@ def viseme_levels(vis: tuple[int, ...] | list[int], fap_quant: int, frame: int) 
     """(select1, select2, blend level) of a viseme field tuple; EncodeError for values outside the syntax."""
     s1, s2, blend = int(vis[0]), int(vis[1]), int(vis[2])
     for name, v, hi in (("viseme_select1", s1, MAX_SELECT_VISEME), ("viseme_select2", s2, MAX_SELECT_VISEME),
-                        ("viseme_blend", blend, MAX_INTENSITY)):
+                        ("viseme_blend", blend, MAX_DECODED_INTENSITY)):
         if not 0 <= v <= hi:
             raise EncodeError(f"frame {frame}: {name} = {v} is outside 0..{hi}")
     return [s1, s2, _hl_level(blend, fap_quant)]
@@ -366,20 +379,19 @@ def viseme_levels(vis: tuple[int, ...] | list[int], fap_quant: int, frame: int) 
 def expression_levels(exp: tuple[int, ...] | list[int], fap_quant: int, frame: int) -> list[int]:
     s1, i1, s2, i2 = (int(v) for v in exp[:4])
     for name, v, hi in (("expression_select1", s1, MAX_SELECT_EXPRESSION),
-                        ("expression_intensity1", i1, MAX_INTENSITY),
+                        ("expression_intensity1", i1, MAX_DECODED_INTENSITY),
                         ("expression_select2", s2, MAX_SELECT_EXPRESSION),
-                        ("expression_intensity2", i2, MAX_INTENSITY)):
+                        ("expression_intensity2", i2, MAX_DECODED_INTENSITY)):
         if not 0 <= v <= hi:
             raise EncodeError(f"frame {frame}: {name} = {v} is outside 0..{hi}")
     return [s1, _hl_level(i1, fap_quant), s2, _hl_level(i2, fap_quant)]
 
 
 def _hl_level(value: int, fap_quant: int) -> int:
-    """Nearest level whose clamped reconstruction is closest to ``value`` (ties to the lower level)."""
+    """The spec 5.5 reference quantiser (round half up: 63 at q 2 -> level 32 = 64), capped at the alphabet's top
+    (only values above 63, which come from decoding at another quantiser, reach the cap)."""
     q = hl_step(fap_quant)
-    lo = value // q
-    hi = min(lo + 1, hl_max_level(fap_quant))
-    return hi if abs(hl_value(hi, fap_quant) - value) < abs(hl_value(lo, fap_quant) - value) else lo
+    return min((value + q // 2) // q, hl_max_level(fap_quant))
 
 
 def _check_flag(v: int, name: str, frame: int) -> int:

@@ -241,8 +241,6 @@ class _Decoder:
                 return True
             if code != FBA_OBJECT_PLANE_START_CODE:
                 raise r.error(f"unexpected start code 0x{code:08X}", "start_code", r.pos - 32)
-            if r.peek(1) != 1:
-                raise r.error("a plane start code must be followed by an I-plane", "is_intra")
         if r.bits_left == 0:
             raise r.error("stream ends without visual_object_sequence_end_code 0x000001B1 (truncated?)",
                           "visual_object_sequence_end_code")
