@@ -23,9 +23,10 @@ from pathlib import Path
 
 from codec.atomic import atomic_write
 from editor.pose import PoseState
+from muscles.versioned import declare
 
-FORMAT = "fba-studio-project"
-VERSION = 1
+PROJECT_FILE = declare("fba-studio-project", 1, title="project")
+FORMAT, VERSION = PROJECT_FILE.name, PROJECT_FILE.version
 SUFFIX = ".fbaproj"
 
 
@@ -88,17 +89,7 @@ def load_project(path: "str | os.PathLike[str]") -> Project:
 
 
 def project_from_json(data: object, path: Path) -> Project:
-    if not isinstance(data, dict):
-        raise ProjectError(f"{path}: expected a JSON object at the top level")
-    if data.get("format") != FORMAT:
-        raise ProjectError(f"{path}: 'format' is {data.get('format')!r}, expected {FORMAT!r}")
-    version = data.get("version")
-    if not isinstance(version, int) or isinstance(version, bool):
-        raise ProjectError(f"{path}: 'version' must be an integer, got {version!r}")
-    if version > VERSION:
-        raise ProjectError(f"{path}: project version {version} is newer than this editor reads ({VERSION})")
-    if version < 1:
-        raise ProjectError(f"{path}: unknown project version {version}")
+    PROJECT_FILE.check(data, str(path), ProjectError)
     known = {"format", "version", "face", "rig", "library", "pose", "extras"}
     unknown = set(data) - known
     if unknown:

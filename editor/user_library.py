@@ -18,9 +18,10 @@ from pathlib import Path
 
 from codec.atomic import atomic_write
 from editor.pose import PoseState
+from muscles.versioned import declare
 
-FORMAT = "fba-studio-poses"
-VERSION = 1
+POSES_FILE = declare("fba-studio-poses", 1, title="pose library")
+FORMAT, VERSION = POSES_FILE.name, POSES_FILE.version
 
 
 class PoseLibraryError(ValueError):
@@ -67,11 +68,7 @@ def load_pose_library(path: "str | os.PathLike[str]") -> PoseLibrary:
         raise PoseLibraryError(f"{p}: no such pose library") from None
     except json.JSONDecodeError as e:
         raise PoseLibraryError(f"{p}:{e.lineno}:{e.colno}: not valid JSON: {e.msg}") from None
-    if not isinstance(data, dict) or data.get("format") != FORMAT:
-        raise PoseLibraryError(f"{p}: not a pose library ('format' must be {FORMAT!r})")
-    v = data.get("version")
-    if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= VERSION:
-        raise PoseLibraryError(f"{p}: unsupported pose library version {v!r} (this editor reads 1..{VERSION})")
+    POSES_FILE.check(data, str(p), PoseLibraryError)
     poses = data.get("poses", {})
     if not isinstance(poses, dict):
         raise PoseLibraryError(f"{p}: 'poses' must be an object of name -> pose")

@@ -37,7 +37,7 @@ WEIGHT_TOLERANCE = 0.02
 
 
 @dataclass
-class _Contribution:
+class Contribution:
     """One muscle's weights for one FAP: vertex ids and weights in [0, 1]."""
 
     fap: int
@@ -100,14 +100,14 @@ class Deformer:
         self.n = len(self.points0)
         self.unit = rig.fapu.per_fap()
         self._masks: dict[str, np.ndarray] = {}
-        self._contrib: dict[str, list[_Contribution]] = {}
-        self._special: list[_Contribution] = []  # linear columns that are no muscle's: thrust, pupils, tongue roll
+        self._contrib: dict[str, list[Contribution]] = {}
+        self._special: list[Contribution] = []  # linear columns that are no muscle's: thrust, pupils, tongue roll
         self._special_vec: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # fap -> (idx, (k,3) vectors per unit)
         for m in rig.muscles:
             self._contrib[m.name] = []
         self._build_families()
         for m in rig.muscles:
-            self._contrib[m.name] = self._muscle_weights(m)
+            self._contrib[m.name] = self.muscle_contributions(m)
         self._build_rigid()
         self._assemble()
         self._check_support()
@@ -122,7 +122,7 @@ class Deformer:
             self._masks[group] = m
         return self._masks[group]
 
-    def _apply_rules(self, w: np.ndarray, rules, idx: np.ndarray, keep: "np.ndarray | None" = None,
+    def apply_rules(self, w: np.ndarray, rules, idx: np.ndarray, keep: "np.ndarray | None" = None,
                      anchor: "np.ndarray | None" = None, carry: "np.ndarray | None" = None) -> np.ndarray:  # fmt: skip
         """Apply a muscle's knowledge rules to its weights ``w`` on vertices ``idx``.
 
@@ -176,12 +176,14 @@ class Deformer:
             axis = np.linalg.svd(pts - mean)[2][0]
             self._family_axis[fam] = (mean, axis, {m.name: float((p - mean) @ axis) for m, p in zip(ms, pts)})
 
-    def _muscle_weights(self, m) -> list[_Contribution]:
+    def muscle_contributions(self, m) -> list[Contribution]:
+        """One muscle's weights as (FAP, vertices, weights) columns. A hook: a subclass may override it (calling
+        this one) to adjust a muscle's weights for its kind of face, as the photo deformer does."""
         if isinstance(m, ParallelMuscle):
             return self._parallel_weights(m)
         return self._orbicular_weights(m)
 
-    def _parallel_weights(self, m: ParallelMuscle) -> list[_Contribution]:
+    def _parallel_weights(self, m: ParallelMuscle) -> list[Contribution]:
         p = self.points0
         if m.rules.follow:
             follow = np.zeros(self.n, dtype=bool)
@@ -217,7 +219,7 @@ class Deformer:
             follow_idx = follow[idx]
             carry_idx = carry[idx]
             w = w * scale[idx]
-        w = self._apply_rules(w, m.rules, idx, follow_idx, self.rig.fp_position(m.point, p), carry_idx)
+        w = self.apply_rules(w, m.rules, idx, follow_idx, self.rig.fp_position(m.point, p), carry_idx)
         if m.family in self._family_axis:
             mean, axis, knots = self._family_axis[m.family]
             names = list(knots)
@@ -225,7 +227,7 @@ class Deformer:
             w = w * h[names.index(m.name)]
         keep = w > 1e-9
         idx, w = idx[keep], w[keep]
-        return [_Contribution(f, idx, w) for f in m.faps]
+        return [Contribution(f, idx, w) for f in m.faps]
 
     def orbicular_coordinates(self, m: OrbicularMuscle) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Each vertex's (x, y) in the muscle's ellipse frame and its depth along the normal."""
@@ -233,7 +235,7 @@ class Deformer:
         xy = local[:, :2] @ rotation_2d(m.angle)
         return xy[:, 0], xy[:, 1], local[:, 2]
 
-    def _orbicular_weights(self, m: OrbicularMuscle) -> list[_Contribution]:
+    def _orbicular_weights(self, m: OrbicularMuscle) -> list[Contribution]:
         p = self.points0
         x, y, depth = self.orbicular_coordinates(m)
         dn = ellipse_distance(x, y, m.a, m.b)
@@ -253,7 +255,7 @@ class Deformer:
                 side = side | self.mask(m.half_group)
         reach = ((dn <= m.outer_ratio) | blend | inner_grp) & side & (wdepth > 0)
         idx = np.nonzero(reach)[0]
-        base = self._apply_rules(wdepth[idx], m.rules, idx)
+        base = self.apply_rules(wdepth[idx], m.rules, idx)
         if m.param == "angle":  # along the ellipse by angle (an eyelid), 0 at the +x end, π at the −x end
             par = np.arctan2(np.abs(y) / m.b, x / m.a)
         else:  # along it by x (a lip, whose inner contour has no usable angle when the mouth is closed)
@@ -285,7 +287,7 @@ class Deformer:
             radial = np.where(dn[idx] <= 1.0, 1.0, paper)
         else:
             radial = np.where(inner_grp[idx], 1.0, paper)
-        out: list[_Contribution] = []
+        out: list[Contribution] = []
         for controls, share in ((m.controls, lam * radial), (m.inner, (1.0 - lam) * radial)):
             if not controls or not any(c.faps for c in controls):
                 continue
@@ -298,7 +300,7 @@ class Deformer:
                 w = base * share * h
                 keep = w > 1e-9
                 for f in c.faps:
-                    out.append(_Contribution(f, idx[keep], w[keep]))
+                    out.append(Contribution(f, idx[keep], w[keep]))
         return out
 
     # ------------------------------------------------------------------------------------------ rigid parts
@@ -375,7 +377,7 @@ class Deformer:
             names = [x.name for x in self.rig.muscles if isinstance(x, ParallelMuscle) and x.family == m.family]
             self._build_families()
         for nm in names:
-            self._contrib[nm] = self._muscle_weights(self.rig.muscle(nm))
+            self._contrib[nm] = self.muscle_contributions(self.rig.muscle(nm))
         self._assemble()
         self._check_support()
 
@@ -406,11 +408,7 @@ class Deformer:
     def _check_support(self) -> None:
         sup: set[int] = set()
         why: dict[int, str] = {}
-        driven: dict[int, np.ndarray] = {}
-        for contribs in self._contrib.values():
-            for c in contribs:
-                acc = driven.setdefault(c.fap, np.zeros(self.n))
-                acc[c.idx] += c.w
+        driven = {c.fap for contribs in self._contrib.values() for c in contribs}
         has_vertex = self.rig.feature_points
         for f in FAPS[2:]:
             n = f.number
@@ -433,7 +431,7 @@ class Deformer:
             elif n not in driven:
                 ok, reason = False, "no muscle of the rig drives it"
             else:
-                w = driven[n][has_vertex[fp]]
+                w = self.point_share(n)
                 ok = abs(w - 1.0) <= WEIGHT_TOLERANCE
                 reason = f"its muscles move feature point {fp} by {w:.0%} of the FAP, not 100%"
             if ok:
@@ -442,6 +440,16 @@ class Deformer:
                 why[n] = reason
         self.supported_faps: frozenset[int] = frozenset(sup)
         self.unsupported_faps: dict[int, str] = why
+
+    def point_share(self, number: int) -> float:
+        """How much of FAP ``number``'s motion its feature point gets from the muscles (1.0 = all of it). A hook:
+        the photo deformer counts a lip FAP's twin too, since it moves the two together."""
+        return self.share_at_point((number,), fap(number).feature_point)
+
+    def share_at_point(self, faps: "tuple[int, ...]", fp_id: str) -> float:
+        """The summed weight of these FAPs' muscle columns at the feature point's vertex."""
+        v = self.rig.feature_points[fp_id]
+        return sum(float(c.w[c.idx == v].sum()) for cs in self._contrib.values() for c in cs if c.fap in faps)
 
     # ------------------------------------------------------------------------------------------ the frame
     def displacement(self, faps: np.ndarray) -> np.ndarray:

@@ -33,11 +33,11 @@ import numpy as np
 
 from codec.faps import FAPS, N_FAPS
 from codec.sequence import FapSequence, frame_rate
+from muscles.versioned import declare
 
 Interp = Literal["linear", "smooth", "step"]
 INTERPOLATIONS: tuple[str, ...] = ("linear", "smooth", "step")
-TRACK_SCHEMA = "fba-studio.keytrack"
-TRACK_VERSION = 1
+TRACK_FILE = declare("fba-studio.keytrack", 1)
 
 
 class KeyframeError(ValueError):
@@ -364,8 +364,7 @@ class KeyTrack:
                 d["expression"] = k.expression.tolist()
             keys.append(d)
         return {
-            "schema": TRACK_SCHEMA,
-            "version": TRACK_VERSION,
+            **TRACK_FILE.header(),
             "name": self.name,
             "fps": str(self.fps),
             "length": self.length,
@@ -379,12 +378,7 @@ class KeyTrack:
         def fail(msg: str) -> KeyframeError:
             return KeyframeError(f"{where}: {msg}")
 
-        if not isinstance(data, dict):
-            raise fail(f"expected an object, found {type(data).__name__}")
-        if data.get("schema") != TRACK_SCHEMA:
-            raise fail(f"schema must be {TRACK_SCHEMA!r}, found {data.get('schema')!r}")
-        if data.get("version") != TRACK_VERSION:
-            raise fail(f"unsupported version {data.get('version')!r} (this build reads version {TRACK_VERSION})")
+        TRACK_FILE.check(data, where, KeyframeError)
         try:
             track = cls(int(data["length"]), Fraction(str(data["fps"])), str(data.get("name", "untitled")))
         except (KeyError, ValueError, ZeroDivisionError) as e:

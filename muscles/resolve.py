@@ -31,9 +31,10 @@ from codec.errors import FbaError
 from codec.faps import FAPS, N_FAPS, fap, twin
 from codec.highlevel import EXPRESSIONS, MAX_BLEND, N_EXPRESSIONS, N_VISEMES, VISEMES
 from codec.sequence import FapSequence
+from muscles.versioned import declare
 
-FORMAT = "fba-studio-library"
-SCHEMA_VERSION = 1
+LIBRARY_FILE = declare("fba-studio-library", 1)
+FORMAT, SCHEMA_VERSION = LIBRARY_FILE.name, LIBRARY_FILE.version
 LIBRARY_DIR = Path(__file__).resolve().parents[1] / "assets" / "library"
 
 #: Inner lip FAPs (group 2) and their outer counterparts (group 8), for the mask-type-2 default rule.
@@ -119,12 +120,7 @@ def _dump(kind: str, table: dict[int, np.ndarray]) -> str:
 def parse_library_table(data: Any, kind: str, where: str) -> dict[int, np.ndarray]:
     """Validate one library file's JSON tree ("visemes" or "expressions"); LibraryError names the field."""
     top = N_VISEMES if kind == "visemes" else N_EXPRESSIONS
-    if not isinstance(data, dict):
-        raise LibraryError(f"{where}: the top level must be a JSON object")
-    if data.get("format") != FORMAT:
-        raise LibraryError(f"{where}: format: must be {FORMAT!r}, got {data.get('format')!r}")
-    if data.get("version") != SCHEMA_VERSION:
-        raise LibraryError(f"{where}: version: {data.get('version')!r} is not supported (reads {SCHEMA_VERSION})")
+    LIBRARY_FILE.check(data, where, LibraryError)
     if data.get("kind") != kind:
         raise LibraryError(f"{where}: kind: must be {kind!r}, got {data.get('kind')!r}")
     entries = data.get("entries")

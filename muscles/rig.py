@@ -20,9 +20,10 @@ import numpy as np
 
 from codec.errors import FbaError
 from codec.fapu import Fapu
+from muscles.versioned import declare
 
-FORMAT = "fba-studio-rig"
-SCHEMA_VERSION = 1
+RIG_FILE = declare("fba-studio-rig", 1)
+FORMAT, SCHEMA_VERSION = RIG_FILE.name, RIG_FILE.version
 DEFAULT_RIG_PATH = Path(__file__).resolve().parents[1] / "assets" / "rigs" / "default.json"
 FAPU_KINDS = ("ES", "ENS", "MNS", "MW", "IRISD")
 

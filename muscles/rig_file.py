@@ -16,7 +16,7 @@ from codec.fdp import FEATURE_POINT_IDS
 from muscles.rig import (
     DEFAULT_RIG_PATH,
     FAPU_KINDS,
-    FORMAT,
+    RIG_FILE,
     SCHEMA_VERSION,
     Control,
     EyeRig,
@@ -204,13 +204,7 @@ def _muscle(r: _Reader, d: Any, path: str) -> Muscle:
 def rig_from_dict(d: Any, where: str = "rig") -> Rig:
     """Build and validate a Rig from its JSON tree; RigError names the first bad field."""
     r = _Reader(where)
-    if not isinstance(d, dict):
-        raise RigError(f"{where}: the top level must be a JSON object")
-    if r.get(d, "format", "") != FORMAT:
-        raise r.fail("format", f"must be {FORMAT!r}, got {d.get('format')!r}")
-    version = r.get(d, "version", "")
-    if version != SCHEMA_VERSION:
-        raise r.fail("version", f"{version!r} is not supported (this program reads version {SCHEMA_VERSION})")
+    RIG_FILE.check(d, where, RigError)
     n = int(r.number(r.get(d, "n_vertices", ""), "n_vertices", low=1))
     fps_raw = r.get(d, "feature_points", "")
     if not isinstance(fps_raw, dict):

@@ -302,7 +302,7 @@ def test_load_errors_name_file_and_field(face, tmp_path):
             load_face(path)
     future = dict(arrays, format_version=np.array(99))
     (tmp_path / "v99.npz").write_bytes(_npz_bytes(future))
-    with pytest.raises(FaceFileError, match="format_version 99"):
+    with pytest.raises(FaceFileError, match="unsupported version 99"):
         load_face(tmp_path / "v99.npz")
     bad = dict(arrays, fp_vertices=arrays["fp_vertices"] + face.n_vertices)
     (tmp_path / "bad.npz").write_bytes(_npz_bytes(bad))

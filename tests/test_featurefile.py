@@ -86,7 +86,7 @@ def test_text_errors_name_file_and_line(text, pattern):
     ("doc", "pattern"),
     [
         ('{"format": "fba-feature-points", "version": 1,\n "points": {"2.1": [0, 0]', r"f\.json:2: not valid JSON"),
-        ('{"format": "other", "version": 1, "points": {}}', r"'format' must be 'fba-feature-points'"),
+        ('{"format": "other", "version": 1, "points": {}}', r"format: must be 'fba-feature-points'"),
         ('{"format": "fba-feature-points", "version": 1, "points": {"2.1": [0, 1]}}',
          r"f\.json, point 2\.1: expected \[x, y, z\], got 2 numbers"),
         ('{"format": "fba-feature-points", "version": 1, "points": {"2.1": {"vertex": true}}}',

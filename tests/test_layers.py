@@ -109,3 +109,15 @@ def test_folders_stay_small():
     counts = {f: len(list(f.glob("*.py"))) for f in sorted(folders)}
     crowded = [f"{f.relative_to(ROOT)}: {n} modules" for f, n in counts.items() if n > MAX_MODULES_PER_FOLDER]
     assert not crowded, f"folders with over {MAX_MODULES_PER_FOLDER} modules:\n" + "\n".join(crowded)
+
+
+def test_deformer_subclasses_use_its_public_hooks_only():
+    """A subclass of Deformer overrides public methods (`muscle_contributions`, `point_share`, `deform`), never
+    a private one: the base class may change those freely."""
+    from muscles.deform import Deformer
+    from muscles.photo.deform import PhotoDeformer
+
+    for cls in (PhotoDeformer,):
+        assert issubclass(cls, Deformer)
+        private = [n for n in vars(cls) if n.startswith("_") and not n.startswith("__") and hasattr(Deformer, n)]
+        assert not private, f"{cls.__name__} overrides private Deformer methods: {private}"

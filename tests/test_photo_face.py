@@ -31,7 +31,7 @@ def with_(**changes) -> dict:
     "doc, message",
     [
         (with_(format="something"), "format"),
-        (with_(version=2), "version: this program reads version 1"),
+        (with_(version=2), "unsupported version 2 (this program reads version 1)"),
         (with_(image=""), "image"),
         (with_(image_size=[512]), "image_size"),
         (with_(view=[10, 10, 5, 50]), "view"),

@@ -175,7 +175,7 @@ def test_library_save_load_round_trip(tmp_path):
 @pytest.mark.parametrize(
     "mutate, message",
     [
-        (lambda d: d.__setitem__("version", 7), "version: 7 is not supported"),
+        (lambda d: d.__setitem__("version", 7), "unsupported version 7"),
         (lambda d: d.__setitem__("kind", "expressions"), "kind: must be 'visemes'"),
         (lambda d: d["entries"][0].__setitem__("number", 15), r"entries\[0\]\.number: must be 1\.\.14"),
         (

@@ -65,7 +65,7 @@ def _bad(rig, mutate):
         (lambda d: d["muscles"][1].__setitem__("point", "12.1"), r"muscles\[1\]\.point: '12.1' is not a feature point"),
         (lambda d: d["muscles"][0]["rules"].__setitem__("exclude", ["no_such_group"]), r"group 'no_such_group'"),
         (lambda d: d["muscles"][0]["rules"]["attenuate"].__setitem__("nose", 2), r"attenuate\.nose: must be in 0\.\.1"),
-        (lambda d: d.__setitem__("version", 99), r"version: 99 is not supported"),
+        (lambda d: d.__setitem__("version", 99), r"unsupported version 99"),
         (lambda d: d.pop("fapu"), r"fapu: is missing"),
         (lambda d: d["feature_points"].__setitem__("2.1", 10**9), r"feature_points\.2\.1: must be a vertex id"),
         (lambda d: d["muscles"][3].__setitem__("type", "spiral"), r"muscles\[3\]\.type: must be 'parallel' or"),

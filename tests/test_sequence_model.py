@@ -102,7 +102,7 @@ def test_document_dict_round_trip():
     back = SequenceDocument.from_dict(json.loads(json.dumps(doc.to_dict())))
     assert back.sequence().equals(doc.sequence())
     assert back.selected_faps == [3, 31] and back.playhead == 7 and back.fps == 30
-    with pytest.raises(KeyframeError, match="schema must be"):
+    with pytest.raises(KeyframeError, match="format: must be 'fba-studio.sequence'"):
         SequenceDocument.from_dict({"schema": "nope"})
 
 

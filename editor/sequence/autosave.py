@@ -25,9 +25,10 @@ from typing import Any
 from PySide6.QtCore import QObject, QStandardPaths, QTimer
 
 from codec.atomic import atomic_write
+from muscles.versioned import declare
 
-FORMAT = "fba-studio-recovery"
-VERSION = 1
+RECOVERY_FILE = declare("fba-studio-recovery", 1, title="recovery")
+FORMAT, VERSION = RECOVERY_FILE.name, RECOVERY_FILE.version
 DIR_ENV = "FBA_STUDIO_RECOVERY_DIR"
 INTERVAL_ENV = "FBA_STUDIO_AUTOSAVE_SECONDS"
 ANSWER_ENV = "FBA_STUDIO_RECOVER"
@@ -119,10 +120,7 @@ class RecoveryStore:
             raise RecoveryError(f"{path}: cannot read: {e.strerror}") from None
         except json.JSONDecodeError as e:
             raise RecoveryError(f"{path}:{e.lineno}:{e.colno}: not valid JSON: {e.msg}") from None
-        if not isinstance(data, dict) or data.get("format") != FORMAT:
-            raise RecoveryError(f"{path}: 'format' must be {FORMAT!r}")
-        if data.get("version") != VERSION:
-            raise RecoveryError(f"{path}: unsupported recovery version {data.get('version')!r} (reads {VERSION})")
+        RECOVERY_FILE.check(data, str(path), RecoveryError)
         for key, kind in (("pid", int), ("saved_at", (int, float)), ("project", dict)):
             if not isinstance(data.get(key), kind):
                 raise RecoveryError(f"{path}: field {key!r} is missing or of the wrong type")

@@ -16,9 +16,9 @@ from psygnal import Signal
 
 from codec.sequence import FapSequence, frame_rate
 from muscles.keyframes import KeyframeError, KeyTrack
+from muscles.versioned import declare
 
-SCHEMA = "fba-studio.sequence"
-VERSION = 1
+SEQUENCE_FILE = declare("fba-studio.sequence", 1)
 EXTRAS_KEY = "sequence"
 
 
@@ -116,8 +116,7 @@ class SequenceDocument:
     # ---------------------------------------------------------------- persistence
     def to_dict(self) -> dict[str, Any]:
         return {
-            "schema": SCHEMA,
-            "version": VERSION,
+            **SEQUENCE_FILE.header(),
             "track": self.track.to_dict(),
             "playhead": self.playhead,
             "selected_faps": list(self.selected_faps),
@@ -126,12 +125,7 @@ class SequenceDocument:
 
     @classmethod
     def from_dict(cls, data: Any, where: str = "sequence") -> "SequenceDocument":
-        if not isinstance(data, dict):
-            raise KeyframeError(f"{where}: expected an object")
-        if data.get("schema") != SCHEMA:
-            raise KeyframeError(f"{where}: schema must be {SCHEMA!r}, found {data.get('schema')!r}")
-        if data.get("version") != VERSION:
-            raise KeyframeError(f"{where}: unsupported version {data.get('version')!r} (this build reads {VERSION})")
+        SEQUENCE_FILE.check(data, where, KeyframeError)
         doc = cls(KeyTrack.from_dict(data.get("track"), f"{where}.track"), data.get("source"))
         faps = data.get("selected_faps", [])
         if not isinstance(faps, list) or not all(isinstance(n, int) for n in faps):

@@ -31,9 +31,10 @@ import numpy as np
 from codec.atomic import atomic_write
 from codec.errors import FbaError
 from codec.fdp import FEATURE_POINT_IDS, sort_key
+from muscles.versioned import declare
 
-FORMAT = "fba-feature-points"
-VERSION = 1
+FEATURES_FILE = declare("fba-feature-points", 1)
+FORMAT, VERSION = FEATURES_FILE.name, FEATURES_FILE.version
 _KNOWN = frozenset(FEATURE_POINT_IDS)
 
 
@@ -145,13 +146,8 @@ def parse_json(text: str, path: str = "<string>") -> FeaturePoints:
         doc = json.loads(text)
     except json.JSONDecodeError as e:
         raise FeatureFileError(path, e.lineno, f"not valid JSON: {e.msg} (column {e.colno})") from None
-    if not isinstance(doc, dict):
-        raise FeatureFileError(path, None, "expected a JSON object at the top level")
-    if doc.get("format") != FORMAT:
-        raise FeatureFileError(path, None, f"'format' must be {FORMAT!r}, got {doc.get('format')!r}")
-    version = doc.get("version")
-    if version != VERSION:
-        raise FeatureFileError(path, None, f"unsupported version {version!r} (this program reads version {VERSION})")
+    if (problem := FEATURES_FILE.problem(doc)) is not None:
+        raise FeatureFileError(path, None, problem)
     points = doc.get("points")
     if not isinstance(points, dict) or not points:
         raise FeatureFileError(path, None, "'points' must be a non-empty object of id -> [x, y, z] or {'vertex': N}")

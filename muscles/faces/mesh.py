@@ -22,9 +22,10 @@ import numpy as np
 from codec.atomic import atomic_write
 from codec.errors import FbaError
 from codec.fdp import FEATURE_POINT_IDS, sort_key
+from muscles.versioned import declare
 
-FORMAT = "fba-studio-face"
-FORMAT_VERSION = 1
+FACE_FILE = declare("fba-studio-face", 1)
+FORMAT, FORMAT_VERSION = FACE_FILE.name, FACE_FILE.version
 DEFAULT_FACE_PATH = Path(__file__).resolve().parents[2] / "assets" / "faces" / "default" / "face.npz"
 
 #: Groups every face file must define (docs/face.md says what each holds).
@@ -186,11 +187,7 @@ def load_face(path: "str | os.PathLike[str] | None" = None) -> FaceMesh:
             raise FaceFileError(f"{p}: field {key!r} is missing")
         return data[key]
 
-    if str(need("format")) != FORMAT:
-        raise FaceFileError(f"{p}: field 'format' is {str(data['format'])!r}, expected {FORMAT!r}")
-    version = int(need("format_version"))
-    if version != FORMAT_VERSION:
-        raise FaceFileError(f"{p}: format_version {version} is not supported (this program reads {FORMAT_VERSION})")
+    FACE_FILE.check({"format": str(need("format")), "version": int(need("format_version"))}, str(p), FaceFileError)
     groups = {k[len("group__") :]: v.astype(np.int64) for k, v in data.items() if k.startswith("group__")}
     absent = [g for g in REQUIRED_GROUPS if g not in groups]
     if absent:

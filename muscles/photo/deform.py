@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from codec.faps import N_FAPS, fap, fap_name
-from muscles.deform import Deformer
+from muscles.deform import WEIGHT_TOLERANCE, Contribution, Deformer
 from muscles.faces.mesh import FaceMesh
 from muscles.photo.mesh import CAVITY_DEPTH, EYEBALL_DEPTH, PhotoMesh, to_image
 from muscles.photo.plane import polyline_distance
@@ -87,10 +87,10 @@ class PhotoDeformer(Deformer):
         self.last_clamp = Clamp(1.0, 0)
         self.warn = False  # the CLI turns this on: a clamped still says so on stderr
 
-    def _muscle_weights(self, m):
+    def muscle_contributions(self, m):
         if m.name not in CORNERS:
             n_photo = self.face.photo_mesh.n_points
-            contribs = super()._muscle_weights(m)
+            contribs = super().muscle_contributions(m)
             for c in contribs:  # the mouth interior is placed between the lips, not moved by muscles
                 keep = c.idx < n_photo
                 c.idx, c.w = c.idx[keep], c.w[keep]
@@ -104,7 +104,6 @@ class PhotoDeformer(Deformer):
                 for c in contribs:
                     c.w = c.w * taper[c.idx]
             return contribs
-        from muscles.deform import _Contribution  # noqa: PLC0415
         from muscles.model import parallel_falloff  # noqa: PLC0415
 
         _, inner, outer = CORNERS[m.name]
@@ -118,39 +117,23 @@ class PhotoDeformer(Deformer):
         d = polyline_distance(p[:, :2], np.array(seg))
         d[self.face.photo_mesh.n_points :] = np.inf  # not the mouth interior
         idx = np.nonzero(d < m.radius)[0]
-        w = self._rules(parallel_falloff(d[idx], m.radius), m.rules, idx)
+        w = self.apply_rules(parallel_falloff(d[idx], m.radius), m.rules, idx)
         lam = self._outer_share(idx)
         fps = self.rig.feature_points
         if inner_fp in fps and fps.get(m.point) == fps[inner_fp]:
             lam[idx == fps[inner_fp]] = 0.5  # one vertex for both corners: the two FAPs share it (see couple_lips)
-        out = [_Contribution(f, idx, w * (1.0 - lam)) for f in inner]
-        out += [_Contribution(f, idx, w * lam) for f in outer]
+        out = [Contribution(f, idx, w * (1.0 - lam)) for f in inner]
+        out += [Contribution(f, idx, w * lam) for f in outer]
         return out
 
-    def _rules(self, w: np.ndarray, rules, idx: np.ndarray) -> np.ndarray:
-        """The rig's knowledge rules on a corner muscle's weights, through the Deformer's own rule code."""
-        if hasattr(self, "_apply_rules"):
-            return self._apply_rules(w, rules, idx)
-        return w * self._rule_factor(rules, idx)  # older Deformer
-
-    def _check_support(self) -> None:
-        """As the Deformer's, but a lip FAP counts its twin's share too: `couple_lips` moves them together."""
-        super()._check_support()
-        sup = set(self.supported_faps)
+    def point_share(self, number: int) -> float:
+        """As the Deformer's, but where a lip FAP alone falls short, its twin's share counts too: `couple_lips`
+        moves the two together."""
+        own = super().point_share(number)
         twins = {**LIP_TWINS, **{b: a for a, b in LIP_TWINS.items()}}
-        for n in list(self.unsupported_faps):
-            if n not in twins:
-                continue
-            fp = fap(n).feature_point
-            if fp not in self.rig.feature_points:
-                continue
-            v = self.rig.feature_points[fp]
-            total = sum(float(c.w[c.idx == v].sum()) for cs in self._contrib.values() for c in cs
-                        if c.fap in (n, twins[n]))  # fmt: skip
-            if abs(total - 1.0) <= 0.02:
-                sup.add(n)
-                del self.unsupported_faps[n]
-        self.supported_faps = frozenset(sup)
+        if number not in twins or abs(own - 1.0) <= WEIGHT_TOLERANCE:
+            return own
+        return self.share_at_point((number, twins[number]), fap(number).feature_point)
 
     def _corner_taper(self) -> np.ndarray:
         """The jaw opens the mouth from its middle: 0 at the lip corners, 1 from JAW_TAPER × MW0 away."""

@@ -26,9 +26,10 @@ from codec.errors import FbaError
 from codec.faps import FAPS, fap, low_level_values
 from codec.fapu import Fapu, FapuError
 from codec.fdp import FEATURE_POINT_IDS, sort_key
+from muscles.versioned import declare
 
-FORMAT = "fba-photo-face"
-VERSION = 1
+PHOTO_FACE_FILE = declare("fba-photo-face", 1)
+FORMAT, VERSION = PHOTO_FACE_FILE.name, PHOTO_FACE_FILE.version
 DEMO_IMAGE = "skimage:astronaut"
 
 #: Feature points that a frontal photograph can show. Hidden ones (tongue 6.x, top of spine 7.1, teeth
@@ -203,13 +204,7 @@ def _pair(value: object, where: str) -> tuple[float, float]:
 
 def from_json(data: object, where: str = "photo face", source: Path | None = None) -> PhotoFace:
     """Validate a parsed photo-face document; every error names the file and the field."""
-    if not isinstance(data, dict):
-        raise PhotoFaceError(f"{where}: expected a JSON object, got {type(data).__name__}")
-    if data.get("format") != FORMAT:
-        raise PhotoFaceError(f"{where}: format: expected {FORMAT!r}, got {data.get('format')!r}")
-    version = data.get("version")
-    if version != VERSION:
-        raise PhotoFaceError(f"{where}: version: this program reads version {VERSION}, the file has {version!r}")
+    PHOTO_FACE_FILE.check(data, where, PhotoFaceError)
     image = data.get("image")
     if not isinstance(image, str) or not image:
         raise PhotoFaceError(f"{where}: image: expected a path or 'skimage:astronaut', got {image!r}")
