@@ -98,8 +98,8 @@ def test_project_roundtrip_relative_paths(tmp_path):
     "text,match",
     [
         ("{", r"bad.fbaproj:1:2: not valid JSON"),
-        ('{"format": "x", "version": 1}', "'format' is 'x'"),
-        ('{"format": "fba-studio-project", "version": 9}', "version 9 is newer"),
+        ('{"format": "x", "version": 1}', "format: must be 'fba-studio-project', got 'x'"),
+        ('{"format": "fba-studio-project", "version": 9}', "unsupported project version 9"),
         ('{"format": "fba-studio-project", "version": 1, "rig": 3}', "'rig' must be a path"),
         ('{"format": "fba-studio-project", "version": 1, "pose": {"faps": {"open_jaw": 1.5}}}', "pose.faps.open_jaw"),
         ('{"format": "fba-studio-project", "version": 1, "colour": 1}', "unknown field"),
