@@ -251,6 +251,9 @@ def decode_segment(r: BitReader, models: list[Model], adapt: bool, field: str = 
     append = out.append
     for model in models:
         if not low <= code <= high:
+            if pos > nbits:  # the look-ahead ran into the zero padding: the stream ends inside this segment
+                raise BitstreamError("arithmetic segment runs past the end of the stream", bit=start,
+                                     frame=r.frame, field=field)
             raise BitstreamError("arithmetic decoder left its interval (corrupt data)", bit=pos, frame=r.frame,
                                  field=field)
         tot = model[0]
@@ -332,6 +335,9 @@ def decode_segment(r: BitReader, models: list[Model], adapt: bool, field: str = 
     for idx, b, at in discards:
         if idx > keep:
             back += 1
+        elif at >= nbits:  # a stuffing position in the zero padding: the segment itself is cut off (issue 15)
+            raise BitstreamError("unexpected end of stream inside an arithmetic segment", bit=start, frame=r.frame,
+                                 field=field)
         elif b != 1:
             raise BitstreamError("stuffing bit after 22 zeros is not '1'", bit=at, frame=r.frame, field=field)
     pos -= back

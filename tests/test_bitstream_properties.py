@@ -67,7 +67,7 @@ def _check(seq: FapSequence, out: FapSequence, quant: int, plain: bool) -> None:
     assert (out.interpolate[idx] | ~flagged).all()
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, derandomize=True)
 @given(seed=st.integers(0, 2**32 - 1), n=st.integers(0, 70), quant=st.integers(0, 31),
        policy=st.sampled_from(["plain", "default"]), start_codes=st.booleans(), extreme=st.booleans(),
        repeats=st.booleans(), gaps=st.booleans(), hl=st.booleans(), period=st.sampled_from([None, 1, 7, 25]))
@@ -82,7 +82,7 @@ def test_round_trip_within_the_quantiser_bound(seed, n, quant, policy, start_cod
     _check(seq, filled, quant, False)
 
 
-@settings(max_examples=5, deadline=None)
+@settings(max_examples=5, deadline=None, derandomize=True)
 @given(seed=st.integers(0, 2**32 - 1), quant=st.sampled_from([1, 3, 8, 31]))
 def test_no_drift_over_long_sequences(seed, quant):
     seq = _sequence(seed, 1000, quant, False, False, False, False)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from codec import bitstream
@@ -200,34 +200,51 @@ _MIXED = _mixed_stream()
 
 
 def _decode_or_bitstream_error(data: bytes) -> None:
+    """Decodes, or raises BitstreamError at an offset in the stream: 0 <= bit <= its length (the length itself
+    where the stream ends too soon)."""
     try:
         decode_dct(data)
     except BitstreamError as e:
-        assert e.bit is not None and 0 <= e.bit <= len(data) * 8
+        assert e.bit is not None and 0 <= e.bit <= len(data) * 8, (e.bit, len(data) * 8, str(e))
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.data())
-def test_fuzz_flipped_and_cut_streams(data):
-    buf = bytearray(_VALID)
-    for _ in range(data.draw(st.integers(1, 4))):
-        bit = data.draw(st.integers(32, len(buf) * 8 - 1))
+def _flipped(data: bytes, bits: list[int]) -> bytes:
+    buf = bytearray(data)
+    for bit in bits:
         buf[bit >> 3] ^= 0x80 >> (bit & 7)
-    cut = data.draw(st.integers(4, len(buf)))
-    _decode_or_bitstream_error(bytes(buf[:cut]))
+    return bytes(buf)
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.data())
-def test_fuzz_streams_that_switch_modes(data):
-    buf = bytearray(_MIXED)
-    for _ in range(data.draw(st.integers(1, 3))):
-        bit = data.draw(st.integers(32, len(buf) * 8 - 1))
-        buf[bit >> 3] ^= 0x80 >> (bit & 7)
-    _decode_or_bitstream_error(bytes(buf))
+# derandomised (issue 15): the same examples on every run; every counterexample found becomes an @example
+@settings(max_examples=300, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(flips=st.lists(st.integers(32, len(_VALID) * 8 - 1), min_size=1, max_size=4), cut=st.integers(4, len(_VALID)))
+def test_fuzz_flipped_and_cut_streams(flips, cut):
+    _decode_or_bitstream_error(_flipped(_VALID, flips)[:cut])
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(flips=st.lists(st.integers(32, len(_MIXED) * 8 - 1), min_size=1, max_size=3))
+@example(flips=[5494])
+def test_fuzz_streams_that_switch_modes(flips):
+    _decode_or_bitstream_error(_flipped(_MIXED, flips))
+
+
+def test_flipping_bit_5494_of_the_mixed_stream_reports_an_offset_inside_it():
+    """Issue 15's counterexample: the flip makes the last P-FAP segment run into the end of the stream, where a
+    'stuffing bit' of the zero padding was reported at bit 5630 of a 5608-bit stream (codec.arith)."""
+    assert len(_MIXED) * 8 == 5608
+    with pytest.raises(BitstreamError) as e:
+        decode_dct(_flipped(_MIXED, [5494]))
+    assert 0 <= e.value.bit < 5608
+    assert "end of stream" in str(e.value)
+
+
+def test_no_single_bit_flip_reports_an_offset_outside_the_stream():
+    for bit in range(32, len(_MIXED) * 8, 3):
+        _decode_or_bitstream_error(_flipped(_MIXED, [bit]))
+
+
+@settings(max_examples=200, deadline=None, derandomize=True)
 @given(st.binary(min_size=0, max_size=200))
 def test_fuzz_random_bytes_after_the_start_code(tail):
     _decode_or_bitstream_error(FBA_OBJECT_START_CODE.to_bytes(4, "big") + tail)
@@ -362,7 +379,7 @@ def sequences(draw):
     return seq
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(seq=sequences(), index=st.integers(0, len(FAP_SCALE) - 1), period=st.sampled_from([None, 16, 40]))
 def test_random_sequences_with_mask_changes_and_gaps_stay_within_bounds(seq, index, period):
     data = dct.encode(seq, scale_index=index, intra_period=period)
