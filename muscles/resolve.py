@@ -168,16 +168,22 @@ def load_library(visemes_path: "str | os.PathLike[str]", expressions_path: "str 
     return Library(*tables)
 
 
+def _weight(value: float) -> float:
+    """value/63, the field clamped to 0..63 first: a decoded stream may carry 64..75 (spec 5.6's symbol·q at the
+    top level, docs/codec.md), which means "fully", not more than fully."""
+    return min(max(float(value), 0.0), MAX_BLEND) / MAX_BLEND
+
+
 def blend_viseme(library: Library, select1: int, select2: int, blend: float) -> np.ndarray:
-    """The paper's viseme blend: v1·blend/63 + v2·(1 − blend/63)."""
-    t = float(blend) / MAX_BLEND
+    """The paper's viseme blend: v1·blend/63 + v2·(1 − blend/63), blend clamped to 0..63."""
+    t = _weight(blend)
     return library.viseme(int(select1)) * t + library.viseme(int(select2)) * (1.0 - t)
 
 
 def blend_expression(library: Library, select1: int, intensity1: float, select2: int, intensity2: float) -> np.ndarray:
-    """The paper's expression blend: e1·i1/63 + e2·i2/63."""
-    return (library.expression(int(select1)) * (float(intensity1) / MAX_BLEND)
-            + library.expression(int(select2)) * (float(intensity2) / MAX_BLEND))  # fmt: skip
+    """The paper's expression blend: e1·i1/63 + e2·i2/63, intensities clamped to 0..63."""
+    return (library.expression(int(select1)) * _weight(intensity1)
+            + library.expression(int(select2)) * _weight(intensity2))  # fmt: skip
 
 
 def contributions(

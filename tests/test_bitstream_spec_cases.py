@@ -9,6 +9,7 @@ import pytest
 from codec.bitstream import decode, encode
 from codec.errors import BitstreamError
 from codec.sequence import FapSequence
+from muscles.resolve import blend_expression, blend_viseme, default_library
 from tests.fba_reference import RefError, decode_reference
 
 # what the project wrote before the fix for 4 frames of FAP 3, then FAPs 3+4 (unsent ranges stored as 0)
@@ -82,7 +83,7 @@ def test_a_plane_start_code_before_a_p_plane_is_accepted():
     assert [bool(m) for m in seq.mask[:, 2]] == [True, True]
 
 
-def test_intensity_64_is_decoded_as_the_formula_says():
+def test_intensity_64_is_decoded_as_the_formula_says_and_the_renderer_sees_63():
     seq = _agree(INTENSITY_64)
     assert seq.expression[0].tolist() == [5, 64, 0, 0, 0, 0]  # symbol 32 x fap_quant 2
     one = FapSequence.empty(1)
@@ -90,6 +91,10 @@ def test_intensity_64_is_decoded_as_the_formula_says():
     one.expression[0] = [5, 63, 0, 0, 0, 0]
     assert encode(one, quant=2) == INTENSITY_64  # the reference quantiser rounds 63/2 half up
     assert encode(decode(INTENSITY_64), quant=2) == INTENSITY_64  # a decoded 64 encodes again
+    lib = default_library()
+    assert np.array_equal(blend_expression(lib, 5, 64, 0, 0), blend_expression(lib, 5, 63, 0, 0))
+    assert np.array_equal(blend_viseme(lib, 3, 4, 64), blend_viseme(lib, 3, 4, 63))
+    assert not np.array_equal(blend_expression(lib, 5, 62, 0, 0), blend_expression(lib, 5, 63, 0, 0))
 
 
 @pytest.mark.parametrize("quant", [0, 1, 2, 3, 4, 5, 8, 16, 25, 31])
