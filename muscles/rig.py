@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from codec.errors import FbaError
+from codec.faps import fap
 from codec.fapu import Fapu
 from muscles.versioned import declare
 
@@ -201,6 +202,9 @@ class Rig:
     head: HeadRig | None = None
     tongue_group: str | None = None
     version: int = SCHEMA_VERSION
+    #: {FAP number: (lo, hi)} in FAP units: where that FAP alone neither folds the skin nor pushes a lid into
+    #: the eye (`muscles.faces.check.fold_free_ranges`); a slider's default span. Empty: not measured.
+    fold_free: dict[int, tuple[int, int]] = field(default_factory=dict)
 
     def muscle(self, name: str) -> Muscle:
         for m in self.muscles:
@@ -231,5 +235,6 @@ class Rig:
             "eyes": {k: e.to_dict() for k, e in self.eyes.items()},
             "head": self.head.to_dict() if self.head else None,
             "tongue_group": self.tongue_group,
+            "fold_free": {fap(n).name: [int(lo), int(hi)] for n, (lo, hi) in sorted(self.fold_free.items())},
             "muscles": [m.to_dict() for m in self.muscles],
         }

@@ -196,13 +196,14 @@ _ORBICULAR_FAPS: dict[str, dict[str, set[int]]] = {
 }
 
 
-def build_rig(face, template: Rig | None = None, face_ref: str | None = None) -> Rig:
+def build_rig(face, template: Rig | None = None, face_ref: str | None = None, fold_free: bool = False) -> Rig:
     """Derive a whole rig from a face's feature points: FAPU, muscle layout, radii and fitted ellipses.
 
     Without a template the default `LAYOUT` is used. With a template (a tuned rig of another face), its
     muscles, FAPs and rules are kept and their sizes carried over in proportion to the two faces' FAPU,
     while the control ellipses are refitted to this face's feature points. Muscles whose points the face
-    lacks are left out; the deformer reports their FAPs as unsupported.
+    lacks are left out; the deformer reports their FAPs as unsupported. With ``fold_free`` each FAP's
+    fold-free range is measured by sweeping it (`muscles.faces.check`, a few seconds) and kept in the rig.
     """
     positions = face.fp_positions()
     try:
@@ -259,6 +260,11 @@ def build_rig(face, template: Rig | None = None, face_ref: str | None = None) ->
         head=head,
         tongue_group="tongue" if "tongue" in groups and len(groups["tongue"]) else None,
     )
+    if fold_free:
+        from muscles.deform import Deformer  # noqa: PLC0415
+        from muscles.faces.check import fold_free_ranges  # noqa: PLC0415
+
+        rig.fold_free = fold_free_ranges(Deformer(face, rig))
     check_rig(rig, f"rig built for face {face.name!r}")
     return rig
 
@@ -326,9 +332,10 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args[1]) if len(args) > 1 else DEFAULT_RIG_PATH
     out.parent.mkdir(parents=True, exist_ok=True)
     ref = os.path.relpath(face_path.resolve(), out.parent.resolve())  # rig.face is relative to the rig's folder
-    rig = build_rig(load_face(face_path), face_ref=ref)
+    rig = build_rig(load_face(face_path), face_ref=ref, fold_free=True)
     save_rig(rig, out)
-    print(f"wrote {out}: {len(rig.muscles)} muscles, {len(rig.groups)} groups, {rig.n_vertices} vertices")
+    print(f"wrote {out}: {len(rig.muscles)} muscles, {len(rig.groups)} groups, {rig.n_vertices} vertices, "
+          f"fold-free ranges of {len(rig.fold_free)} FAPs")
     return 0
 
 

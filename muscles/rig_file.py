@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from codec.atomic import atomic_write
-from codec.faps import N_FAPS
+from codec.faps import N_FAPS, fap
 from codec.fapu import Fapu
 from codec.fdp import FEATURE_POINT_IDS
 from muscles.rig import (
@@ -265,9 +265,33 @@ def rig_from_dict(d: Any, where: str = "rig") -> Rig:
         head=head,
         tongue_group=r.string(d.get("tongue_group"), "tongue_group", allow_none=True),
         version=SCHEMA_VERSION,
+        fold_free=_fold_free(r, d.get("fold_free")),
     )
     check_rig(rig, where)
     return rig
+
+
+def _fold_free(r: _Reader, v: Any) -> dict[int, tuple[int, int]]:
+    """The optional ``fold_free`` field: {FAP name: [lo, hi]} in FAP units (range checks in `check_rig`)."""
+    if v is None:
+        return {}
+    if not isinstance(v, dict):
+        raise r.fail("fold_free", f"must be an object {{FAP name: [lo, hi]}}, got {type(v).__name__}")
+    out = {}
+    for name, span in v.items():
+        path = f"fold_free.{name}"
+        try:
+            f = fap(name)
+        except KeyError:
+            raise r.fail(path, f"{name!r} is not a FAP name") from None
+        if f.is_high_level or f.name != name:
+            raise r.fail(path, f"must be a low-level FAP's name, got {name!r}")
+        ok = isinstance(span, list) and len(span) == 2 and all(
+            isinstance(x, int) and not isinstance(x, bool) for x in span)
+        if not ok:
+            raise r.fail(path, f"must be [lo, hi], two whole numbers in FAP units, got {span!r}")
+        out[f.number] = (span[0], span[1])
+    return out
 
 
 def check_rig(rig: Rig, where: str = "rig") -> None:
@@ -304,6 +328,11 @@ def check_rig(rig: Rig, where: str = "rig") -> None:
         raise r.fail("head.neck_group", f"group {rig.head.neck_group!r} is not one of this rig's groups")
     if rig.tongue_group and rig.tongue_group not in rig.groups:
         raise r.fail("tongue_group", f"group {rig.tongue_group!r} is not one of this rig's groups")
+    for n, (lo, hi) in rig.fold_free.items():
+        f = fap(n)
+        if not f.min_value <= lo <= 0 <= hi <= f.max_value:
+            raise r.fail(f"fold_free.{f.name}", f"must satisfy {f.min_value} <= lo <= 0 <= hi <= {f.max_value} "
+                         f"(the standard's range), got [{lo}, {hi}]")  # fmt: skip
     del known_points
 
 
@@ -327,10 +356,13 @@ def save_rig(rig: Rig, path: "str | os.PathLike[str]") -> None:
     d = rig.to_dict()
     groups = d.pop("groups")
     muscles = d.pop("muscles")
+    fold_free = d.pop("fold_free")
     body = json.dumps(d, indent=1)[:-2]
     gl = ",\n".join(f'  {json.dumps(k)}: {json.dumps(v)}' for k, v in groups.items())
+    fl = ",\n".join(f'  {json.dumps(k)}: {json.dumps(v)}' for k, v in fold_free.items())
     ml = ",\n".join(f"  {json.dumps(m)}" for m in muscles)
-    atomic_write(path, f'{body},\n "groups": {{\n{gl}\n }},\n "muscles": [\n{ml}\n ]\n}}\n')
+    fold = f'\n "fold_free": {{\n{fl}\n }},' if fold_free else ' "fold_free": {},'
+    atomic_write(path, f'{body},{fold}\n "groups": {{\n{gl}\n }},\n "muscles": [\n{ml}\n ]\n}}\n')
 
 
 def face_file_of(rig: Rig, rig_path: "str | os.PathLike[str]") -> Path:

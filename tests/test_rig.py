@@ -151,5 +151,5 @@ def test_committed_default_rig_is_what_build_rig_makes_of_the_default_face():
                         assert ma[key] == mb[key], (ma["name"], key)
         elif k == "fapu":
             assert a[k] == pytest.approx(b[k])
-        elif k not in ("virtual_points", "eyes", "head"):
+        elif k not in ("virtual_points", "eyes", "head", "fold_free"):  # fold_free: tests/test_check.py
             assert a[k] == b[k], k

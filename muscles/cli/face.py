@@ -2,6 +2,9 @@
 
 * ``fba face info [--json]``: vertices, feature points (vertex and coordinates, missing ones marked), FAPU,
   muscles and the FAPs this face cannot show (with the reason);
+* ``fba face check [--json] [--no-sweep]``: flipped triangles, lids in the eyeballs and lips through each
+  other in the library's poses, and each FAP's fold-free range (muscles.faces.check); exit status 1 when a
+  defect is found;
 * ``fba pose [--fap NAME=VALUE ...] [--viseme S1,S2,BLEND] [--expression S1,I1[,S2,I2]] OUT.(ply|obj|vtp)``:
   the deformed mesh for other tools, vertex order unchanged (no FAPs: the neutral face);
 * ``fba render IN.(fap|fba) OUT.(mp4|folder) [--size WxH]``: a video or PNG frames, with a progress bar;
@@ -105,6 +108,16 @@ def _cmd_face_info(args: argparse.Namespace) -> int:
         out.append(f"  {n:>2s} {e['name']}: {e['reason']}")
     print("\n".join(out))
     return 0
+
+
+def _cmd_face_check(args: argparse.Namespace) -> int:
+    from muscles.deform import Deformer  # noqa: PLC0415
+    from muscles.faces.check import check_face, format_report  # noqa: PLC0415
+
+    face, rig = _load(args)
+    rep = check_face(Deformer(face, rig), sweep=not args.no_sweep)
+    print(json.dumps(rep, indent=1, ensure_ascii=False) if args.json else format_report(rep))
+    return 0 if rep["ok"] else 1
 
 
 # ------------------------------------------------------------------------------------------- pose
@@ -333,6 +346,11 @@ def register(sub: "argparse._SubParsersAction") -> None:
     q.add_argument("--json", action="store_true", help="print the report as JSON")
     _face_arg(q)
     q.set_defaults(func=_cmd_face_info)
+    q = face_sub.add_parser("check", help="folds, lids in the eyes, lips through each other: poses and FAP sweeps")
+    q.add_argument("--json", action="store_true", help="print the report as JSON")
+    q.add_argument("--no-sweep", action="store_true", help="only the poses, not each FAP's fold-free range")
+    _face_arg(q)
+    q.set_defaults(func=_cmd_face_check)
     try:
         from muscles.cli.calibrate import register as register_calibrate  # noqa: PLC0415
     except ImportError:

@@ -1,0 +1,362 @@
+"""`fba face check`: does a face tear, fold or show through itself in the poses people use?
+
+Three defects, each measured against the neutral face (what is already wrong at rest is the face's, not the
+rig's, and is reported apart):
+
+* **flipped triangles**: a skin or lip triangle whose normal turns more than 90° from its neutral normal
+  (the skin folded over itself); eyeballs, teeth, tongue and the mouth interior are left out;
+* **lid–eyeball penetration**: a lid vertex closer to its eyeball's centre than the eyeball's radius plus
+  `LID_MARGIN` (the centre follows the eyeball, which turns, thrusts and rides on the head);
+* **lip interpenetration**: across the mouth, in bins of x, the lower lip's highest point above the upper
+  lip's lowest one (beyond what the neutral face has), in mm.
+
+`fold_free_ranges` sweeps each FAP alone from 0 to each end of the standard's range and finds where the first
+defect appears (bisected to a few units). `python -m muscles.rig_build` stores the result with the rig
+(``Rig.fold_free``), so a slider can default to the span where the face holds together.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from codec.faps import FAPS, fap
+from codec.highlevel import EXPRESSIONS, VISEMES
+from muscles.rig import RIGID_GROUPS
+
+#: Lids keep this far (mm) outside the eyeball's sphere.
+LID_MARGIN = 0.1
+#: Lip overlap (mm) below which the lips count as touching, not passing through each other.
+LIP_TOLERANCE = 0.05
+#: Width (mm) of the x bins in which the two lips are compared.
+LIP_BIN = 1.0
+#: Groups whose triangles are not skin: rigid parts and the inside of the mouth.
+NOT_SKIN = (*RIGID_GROUPS, "tongue", "mouth_interior")
+#: Coarse steps over each half of a FAP's range, then bisection steps.
+SWEEP_STEPS = 16
+BISECT_STEPS = 7
+DEG = np.pi / 180.0
+
+
+@dataclass
+class Defects:
+    """What is wrong with one pose: counts and depths (mm)."""
+
+    flipped: int = 0
+    flipped_lips: int = 0
+    lid_vertices: int = 0
+    lid_depth: float = 0.0
+    lip_depth: float = 0.0
+
+    @property
+    def fold_free(self) -> bool:
+        """No fold and no lid in the eye: what a FAP's fold-free range asks. Lip contact is left out: at rest
+        the lips touch, so any lip FAP that closes them would end its range at 0 (contact is the lip rule's)."""
+        return self.flipped == 0 and self.lid_vertices == 0
+
+    @property
+    def ok(self) -> bool:
+        return self.flipped == 0 and self.lid_vertices == 0 and self.lip_depth <= LIP_TOLERANCE
+
+    def to_dict(self) -> dict:
+        return {"flipped_triangles": self.flipped, "flipped_lip_triangles": self.flipped_lips,
+                "lid_vertices_in_eyeball": self.lid_vertices, "lid_depth_mm": round(self.lid_depth, 3),
+                "lip_overlap_mm": round(self.lip_depth, 3), "ok": self.ok}  # fmt: skip
+
+
+@dataclass
+class _Eye:
+    eyeball: np.ndarray  # vertex ids of the rigid eyeball (used to follow its centre)
+    pivot: np.ndarray
+    radius: float
+    lids: np.ndarray  # lid vertices outside sphere + margin at rest
+    lids_inside_at_rest: int
+
+
+@dataclass
+class FaceChecker:
+    """Measures `Defects` of posed vertex arrays of one face (built once from the deformer's neutral face)."""
+
+    deformer: object
+    margin: float = LID_MARGIN
+    limits: list[str] = field(default_factory=list)  # what this face's geometry does not let us check
+
+    def __post_init__(self) -> None:
+        d = self.deformer
+        rig, face = d.rig, d.face
+        p0 = d.points0
+        tris = np.asarray(face.triangles, dtype=np.int64)
+        not_skin = np.zeros(d.n, dtype=bool)
+        for g in NOT_SKIN:
+            not_skin |= d.mask(g)
+        skin = ~not_skin[tris].any(axis=1)
+        n0 = self._normals(p0, tris)
+        area = np.linalg.norm(n0, axis=1)
+        skin &= area > 1e-9 * max(float(np.median(area)), 1e-12)  # degenerate triangles have no orientation
+        self.tris = tris[skin]
+        self.n0 = n0[skin]
+        lips = d.mask("upper_lip") | d.mask("lower_lip")
+        self.tri_is_lip = lips[self.tris].any(axis=1)
+        self._vert_tris = None
+        if not lips.any():
+            self.limits.append("no upper_lip / lower_lip groups: lip interpenetration not checked")
+        self.eyes: list[_Eye] = []
+        for key, eye in rig.eyes.items():
+            s = key[-1]
+            ball = rig.groups.get(f"eyeball_{s}")
+            if ball is None or not len(ball) or not eye.lid_groups:
+                self.limits.append(f"{key}: no eyeball or lid groups: lid penetration not checked")
+                continue
+            r = float(np.median(np.linalg.norm(p0[ball] - eye.pivot, axis=1)))
+            lids = np.unique(np.concatenate([rig.groups[g] for g in eye.lid_groups]))
+            dist = np.linalg.norm(p0[lids] - eye.pivot, axis=1)
+            out = dist >= r + self.margin
+            self.eyes.append(_Eye(np.asarray(ball), np.asarray(eye.pivot, float), r, lids[out], int((~out).sum())))
+            if (~out).any():
+                self.limits.append(f"{key}: {int((~out).sum())} lid vertices lie inside the eyeball (+{self.margin} mm)"
+                                   " at rest; they are left out")  # fmt: skip
+        if not rig.eyes:
+            self.limits.append("no rigid eyes: lid penetration not checked")
+        self._lips = None
+        up, lo = d.mask("upper_lip"), d.mask("lower_lip")
+        fps = rig.feature_points
+        if up.any() and lo.any():
+            corners = [p0[fps[k], 0] for k in ("2.4", "2.5", "8.3", "8.4") if k in fps]
+            xs = p0[up | lo, 0]
+            x_lo, x_hi = (min(corners), max(corners)) if len(corners) >= 2 else (xs.min(), xs.max())
+            # the bins stop short of the corners, where the two lips meet by construction
+            inset = 0.1 * (x_hi - x_lo)
+            edges = np.arange(x_lo + inset, x_hi - inset + LIP_BIN, LIP_BIN)
+            self._lips = (np.nonzero(up)[0], np.nonzero(lo)[0], edges)
+            self._lip0 = None
+            self._lip0 = self._lip_overlap(p0)
+
+    # ------------------------------------------------------------------------------------------ measures
+    @staticmethod
+    def _normals(p: np.ndarray, tris: np.ndarray) -> np.ndarray:
+        a = p[tris[:, 0]]
+        return np.cross(p[tris[:, 1]] - a, p[tris[:, 2]] - a)
+
+    def flipped(self, pts: np.ndarray, subset: np.ndarray | None = None) -> tuple[int, int]:
+        """(flipped skin triangles, of which on the lips); ``subset`` limits the test to some triangles."""
+        tris, n0, lip = (
+            (self.tris, self.n0, self.tri_is_lip)
+            if subset is None
+            else (self.tris[subset], self.n0[subset], self.tri_is_lip[subset])
+        )
+        bad = np.einsum("ij,ij->i", self._normals(pts, tris), n0) < 0
+        return int(bad.sum()), int((bad & lip).sum())
+
+    def lid_penetration(self, pts: np.ndarray) -> tuple[int, float]:
+        """(lid vertices inside eyeball + margin, deepest of them in mm)."""
+        count, depth = 0, 0.0
+        for e in self.eyes:
+            if not len(e.lids):
+                continue
+            centre = _follow_centre(self.deformer.points0[e.eyeball], pts[e.eyeball], e.pivot)
+            inside = e.radius + self.margin - np.linalg.norm(pts[e.lids] - centre, axis=1)
+            hit = inside > 1e-6
+            count += int(hit.sum())
+            if hit.any():
+                depth = max(depth, float(inside[hit].max()))
+        return count, depth
+
+    def _lip_overlap(self, pts: np.ndarray) -> np.ndarray:
+        up, lo, edges = self._lips
+        bu = np.digitize(pts[up, 0], edges)
+        bl = np.digitize(pts[lo, 0], edges)
+        nb = len(edges) + 1
+        low_of_upper = np.full(nb, np.inf)
+        np.minimum.at(low_of_upper, bu, pts[up, 1])
+        top_of_lower = np.full(nb, -np.inf)
+        np.maximum.at(top_of_lower, bl, pts[lo, 1])
+        over = top_of_lower - low_of_upper
+        over[[0, nb - 1]] = -np.inf  # outside the compared span
+        over[~np.isfinite(over)] = -np.inf
+        return over
+
+    def lip_overlap(self, pts: np.ndarray) -> float:
+        """How far (mm) the lower lip reaches above the upper lip at the same x, beyond the neutral face's."""
+        if self._lips is None:
+            return 0.0
+        over = self._lip_overlap(pts)
+        extra = over - np.maximum(self._lip0, 0.0)
+        extra = extra[np.isfinite(extra)]
+        return float(max(0.0, extra.max())) if len(extra) else 0.0
+
+    def defects(self, pts: np.ndarray, subset: np.ndarray | None = None,
+                unturned: np.ndarray | None = None) -> Defects:  # fmt: skip
+        """The defects of one pose; ``unturned``: the same pose without the head rotation, in which the lips
+        are compared (up and down are the face's own, not the world's)."""
+        f, fl = self.flipped(pts, subset)
+        n, depth = self.lid_penetration(pts)
+        return Defects(f, fl, n, depth, self.lip_overlap(pts if unturned is None else unturned))
+
+    def triangles_moved_by(self, pts: np.ndarray) -> np.ndarray:
+        """Indices (into the skin triangles) of triangles with a vertex that moved in ``pts``."""
+        moved = np.any(np.abs(pts - self.deformer.points0) > 1e-9, axis=1)
+        return np.nonzero(moved[self.tris].any(axis=1))[0]
+
+
+def _follow_centre(ball0: np.ndarray, ball: np.ndarray, pivot0: np.ndarray) -> np.ndarray:
+    """Where the eyeball's centre went: the rigid motion (Kabsch) of its vertices applied to the rest centre."""
+    c0, c1 = ball0.mean(axis=0), ball.mean(axis=0)
+    u, _, vt = np.linalg.svd((ball0 - c0).T @ (ball - c1))
+    r = (u @ vt).T
+    if np.linalg.det(r) < 0:
+        vt[-1] *= -1
+        r = (u @ vt).T
+    return c1 + r @ (pivot0 - c0)
+
+
+# ------------------------------------------------------------------------------------------------ poses
+def named_poses(rig, points0: np.ndarray) -> dict[str, np.ndarray]:
+    """The poses the check must pass: every library expression and viseme at full intensity, and the
+    single motions people use most (jaw open 600, lids closed, corners up 200, inner brows up 250, head
+    yaw ±30° and pitch ±20°)."""
+    from muscles.resolve import resolve_pose  # noqa: PLC0415
+
+    poses: dict[str, np.ndarray] = {}
+    for e in EXPRESSIONS[1:]:
+        poses[e.name] = resolve_pose(expression=(e.number, 63, 0, 0))
+    for v in VISEMES[1:]:
+        poses[v.name] = resolve_pose(viseme=(v.number, 0, 63))
+
+    def one(**vals: float) -> np.ndarray:
+        f = np.zeros(68)
+        for k, x in vals.items():
+            f[fap(k).number - 1] = x
+        return f
+
+    poses["open_jaw 600"] = one(open_jaw=600)
+    closed = eyes_closed_value(rig, points0)
+    poses[f"eyes closed ({closed})"] = one(close_t_l_eyelid=closed, close_t_r_eyelid=closed)
+    poses["corners up 200"] = one(raise_l_cornerlip=200, raise_r_cornerlip=200, raise_l_cornerlip_o=200,
+                                  raise_r_cornerlip_o=200)  # fmt: skip
+    poses["inner brows up 250"] = one(raise_l_i_eyebrow=250, raise_r_i_eyebrow=250)
+    au = 1e-5  # AU in radians
+    for deg in (30, -30):
+        poses[f"head yaw {deg:+d}°"] = one(head_yaw=deg * DEG / au)
+    for deg in (20, -20):
+        poses[f"head pitch {deg:+d}°"] = one(head_pitch=deg * DEG / au)
+    return poses
+
+
+def eyes_closed_value(rig, points0: np.ndarray) -> int:
+    """The close_t_*_eyelid value (IRISD units) that brings the upper lid's centre down to the lower one's."""
+    fps = rig.feature_points
+    unit = rig.fapu["IRISD"]
+    vals = []
+    for up, lo in (("3.1", "3.3"), ("3.2", "3.4")):
+        if up in fps and lo in fps:
+            vals.append((points0[fps[up], 1] - points0[fps[lo], 1]) / unit)
+    return int(round(max(vals))) if vals else 1024
+
+
+# ------------------------------------------------------------------------------------------------ sweep
+def fold_free_ranges(deformer, checker: FaceChecker | None = None,
+                     steps: int = SWEEP_STEPS) -> dict[int, tuple[int, int]]:  # fmt: skip
+    """{FAP number: (lo, hi)} in FAP units: the span around 0 where that FAP alone folds no skin triangle and
+    pushes no lid into the eye (`Defects.fold_free`).
+
+    Each supported FAP goes from 0 towards each end of the standard's range (`Fap.min_value`, `max_value`) in
+    ``steps`` steps; between the last clean and the first bad step the limit is bisected. An end that is
+    reached cleanly is the range's end.
+    """
+    ck = checker or FaceChecker(deformer)
+    out: dict[int, tuple[int, int]] = {}
+    for f in FAPS[2:]:
+        if f.number in deformer.supported_faps:
+            out[f.number] = (_clean_up_to(deformer, ck, f.number, f.min_value, steps),
+                             _clean_up_to(deformer, ck, f.number, f.max_value, steps))  # fmt: skip
+    return out
+
+
+def _clean_up_to(deformer, ck: FaceChecker, number: int, end: int, steps: int) -> int:
+    """How far from 0 towards ``end`` FAP ``number`` goes before its first defect (``end`` if it never has one)."""
+    if end == 0:
+        return 0
+    vec = np.zeros(68)
+    vec[number - 1] = end
+    subset = ck.triangles_moved_by(deformer.deform(vec))  # only triangles this FAP moves can fold
+
+    def bad(v: float) -> bool:
+        vec[number - 1] = v
+        return not ck.defects(deformer.deform(vec), subset).fold_free
+
+    good, hit = 0.0, None
+    for k in range(1, steps + 1):
+        v = end * k / steps
+        if bad(v):
+            hit = v
+            break
+        good = v
+    if hit is not None:
+        for _ in range(BISECT_STEPS):
+            mid = (good + hit) / 2
+            good, hit = (good, mid) if bad(mid) else (mid, hit)
+    return int(np.trunc(good))
+
+
+def library_use(library=None) -> dict[int, tuple[float, float]]:
+    """{FAP number: (lowest, highest)} value any library viseme or expression gives it at full intensity."""
+    from muscles.resolve import default_library  # noqa: PLC0415
+
+    lib = library or default_library()
+    rows = [lib.viseme(v.number) for v in VISEMES[1:]] + [lib.expression(e.number) for e in EXPRESSIONS[1:]]
+    arr = np.array(rows)
+    return {n + 1: (float(arr[:, n].min()), float(arr[:, n].max())) for n in range(2, 68) if arr[:, n].any()}
+
+
+def check_face(deformer, sweep: bool = True) -> dict:
+    """Everything `fba face check` reports, as plain data."""
+    ck = FaceChecker(deformer)
+    poses = {}
+    for name, vec in named_poses(deformer.rig, deformer.points0).items():
+        poses[name] = ck.defects(deformer.deform(vec), unturned=deformer.deform(vec, head=False)).to_dict()
+    rep: dict = {"face": deformer.face.name, "vertices": deformer.n, "skin_triangles": len(ck.tris),
+                 "lid_margin_mm": ck.margin, "limits": list(ck.limits), "poses": poses}  # fmt: skip
+    if sweep:
+        ranges = fold_free_ranges(deformer, ck)
+        use = library_use()
+        faps = {}
+        for n, (lo, hi) in ranges.items():
+            f = fap(n)
+            u = use.get(n)
+            entry = {"fold_free": [lo, hi], "standard": [f.min_value, f.max_value]}
+            if u is not None:
+                entry["library"] = [u[0], u[1]]
+                entry["library_inside"] = bool(lo <= u[0] and u[1] <= hi)
+            faps[f.name] = entry
+        rep["faps"] = faps
+        rep["unsupported_faps"] = {fap(n).name: why for n, why in sorted(deformer.unsupported_faps.items())}
+    rep["ok"] = all(p["ok"] for p in poses.values()) and all(
+        e.get("library_inside", True) for e in rep.get("faps", {}).values()
+    )
+    return rep
+
+
+def format_report(rep: dict) -> str:
+    """The text `fba face check` prints."""
+    out = [f"face: {rep['face']} ({rep['vertices']} vertices, {rep['skin_triangles']} skin triangles; "
+           f"lid margin {rep['lid_margin_mm']} mm)"]  # fmt: skip
+    for lim in rep["limits"]:
+        out.append(f"  not checked: {lim}")
+    out.append(f"{'pose':24s} {'flipped':>8s} {'(lips)':>7s} {'lid vtx':>8s} {'lid mm':>7s} {'lips mm':>8s}")
+    for name, p in rep["poses"].items():
+        out.append(f"{name:24s} {p['flipped_triangles']:8d} {p['flipped_lip_triangles']:7d} "
+                   f"{p['lid_vertices_in_eyeball']:8d} {p['lid_depth_mm']:7.2f} {p['lip_overlap_mm']:8.2f}"
+                   f"{'' if p['ok'] else '   FAIL'}")  # fmt: skip
+    if "faps" in rep:
+        out.append(f"{'FAP':24s} {'fold-free':>14s} {'standard':>14s} {'library':>14s}")
+        for name, e in rep["faps"].items():
+            lib = e.get("library")
+            lib_s = f"{lib[0]:g}..{lib[1]:g}" if lib else "-"
+            flag = "" if e.get("library_inside", True) else "   LIBRARY OUTSIDE"
+            out.append(f"{name:24s} {e['fold_free'][0]:>6d}..{e['fold_free'][1]:<6d} "
+                       f"{e['standard'][0]:>6d}..{e['standard'][1]:<6d} {lib_s:>14s}{flag}")  # fmt: skip
+        if rep.get("unsupported_faps"):
+            out.append("not swept (unsupported on this face): " + ", ".join(rep["unsupported_faps"]))
+    out.append("ok" if rep["ok"] else "DEFECTS FOUND")
+    return "\n".join(out)
