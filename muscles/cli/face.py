@@ -357,6 +357,9 @@ def register(sub: "argparse._SubParsersAction") -> None:
         pass
     else:
         register_calibrate(face_sub)
+    from muscles.cli.fit import register as register_fit  # noqa: PLC0415
+
+    register_fit(face_sub)
 
     p = sub.add_parser("pose", help="write the face in a pose as a mesh (.ply, .obj, .vtp) for other tools")
     p.add_argument("out", metavar="OUT", help="OUT.ply, OUT.obj or OUT.vtp (vertex order of the face kept)")

@@ -1,0 +1,241 @@
+"""Fit the low-level FAPs to a target shape: which values make the rig's deformation closest to it over the skin.
+
+The deformation is ``neutral + M @ fap`` plus a few non-linear corrections (eyelids kept on the eyeball, eye
+and head rotations). The fit solves the bounded linear least-squares problem on the skin rows of ``M`` first
+(through the normal equations: a problem with one row per FAP, so a tuner can refit in milliseconds), then,
+where the corrections touch the skin, refines the values on the full deformation (`scipy.optimize.least_squares`).
+Eye and head rotations are not fitted: they move no skin (the eyes) or no expression shape (the head).
+
+Residuals: ``rms_mm`` over the skin vertices the target moves (more than `MOVED_MM`), and ``relative`` =
+‖fit − target‖ / ‖target − neutral‖ over the whole skin (0: perfect, 1: no better than the neutral face).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.linalg import cho_factor, cho_solve, solve_triangular
+from scipy.optimize import least_squares, lsq_linear
+
+from codec.errors import FbaError
+from codec.faps import FAPS, N_FAPS
+from muscles.deform import EYE_ROTATION_FAPS, HEAD_FAPS, LID_FAPS
+from muscles.rig import RIGID_GROUPS
+
+#: A skin vertex counts as moved by the target when it is displaced by more than this (mm).
+MOVED_MM = 0.01
+#: Tikhonov weight on the column-normalised FAPs: only enough to keep near-collinear columns from trading
+#: large opposite values for a negligible gain (the fit of an exact target stays within 1e-3 relative).
+RIDGE = 1e-5
+_NON_SKIN = (*RIGID_GROUPS, "tongue", "mouth_interior")
+
+
+class FitError(FbaError):
+    """A target that cannot be fitted: the message names the file (and line) or says what is wrong."""
+
+
+def read_obj_vertices(path: "str | os.PathLike[str]") -> np.ndarray:
+    """The ``v`` lines of an OBJ file in file order, (N, 3) float64.
+
+    Never a mesh reader that builds one point per face corner (VTK's, so ``pyvista.read``): it splits the
+    vertices at UV seams and breaks the vertex correspondence with the face.
+    """
+    p = Path(path)
+    try:
+        lines = p.read_text(encoding="utf-8", errors="replace").splitlines()
+    except OSError as e:
+        raise FitError(f"{p}: cannot read ({e.strerror or e})") from None
+    out: list[tuple[float, float, float]] = []
+    for no, line in enumerate(lines, 1):
+        if not line.startswith("v ") and not line.startswith("v\t"):
+            continue
+        parts = line.split()
+        try:
+            out.append((float(parts[1]), float(parts[2]), float(parts[3])))
+        except (IndexError, ValueError):
+            raise FitError(f"{p}:{no}: a vertex line needs three numbers, got {line.strip()[:60]!r}") from None
+    if not out:
+        raise FitError(f"{p}: no vertex ('v') lines")
+    return np.array(out, dtype=np.float64)
+
+
+def align_to_face(points: np.ndarray, neutral: np.ndarray) -> tuple[np.ndarray, float]:
+    """The target in the face's units and place: (points, scale applied).
+
+    A shape exported by another tool may be in cm (the ICT kit) or offset; the scale is the power of ten that
+    brings its size nearest the face's, the offset the median per axis of the difference (most vertices of an
+    expression shape do not move, so the median is theirs). Rotation is left alone: it is the head's motion.
+    """
+    spread_t = float(np.sqrt(((points - points.mean(axis=0)) ** 2).sum(axis=1).mean()))
+    spread_f = float(np.sqrt(((neutral - neutral.mean(axis=0)) ** 2).sum(axis=1).mean()))
+    scale = 1.0
+    if spread_t > 0 and spread_f > 0:
+        scale = float(10.0 ** np.round(np.log10(spread_f / spread_t)))
+    scaled = points * scale
+    offset = np.median(neutral - scaled, axis=0)
+    return scaled + offset, scale
+
+
+def load_target(path: "str | os.PathLike[str]", face) -> np.ndarray:
+    """A target shape for ``face``: its OBJ vertices, checked for count, aligned to the face (`align_to_face`)."""
+    pts = read_obj_vertices(path)
+    if len(pts) != face.n_vertices:
+        raise FitError(f"{path}: {len(pts)} vertices, but face {face.name!r} has {face.n_vertices} "
+                       "(a target must have the face's vertices in the face's order)")  # fmt: skip
+    return align_to_face(pts, np.asarray(face.points, dtype=np.float64))[0]
+
+
+def skin_mask(rig) -> np.ndarray:
+    """(N,) bool: the vertices a fit is measured on. The rig's ``skin`` group when it has one, else every
+    vertex outside the rigid parts, tongue and mouth interior."""
+    if "skin" in rig.groups and len(rig.groups["skin"]):
+        m = np.zeros(rig.n_vertices, dtype=bool)
+        m[rig.groups["skin"]] = True
+        return m
+    m = np.ones(rig.n_vertices, dtype=bool)
+    for g in _NON_SKIN:
+        if g in rig.groups:
+            m[rig.groups[g]] = False
+    return m
+
+
+@dataclass
+class FitResult:
+    faps: np.ndarray  # (68,) FAPU
+    points: np.ndarray  # (N, 3) the fitted deformation
+    rms_mm: float
+    relative: float
+    error: np.ndarray = field(repr=False)  # (N,) mm, |fit − target| per vertex (0 off the skin)
+    moved: np.ndarray = field(repr=False)  # (N,) bool: skin vertices the target moves
+
+    def named(self, tol: float = 1e-6) -> dict[str, float]:
+        """The non-zero FAPs as {name: value}, rounded to 0.01 FAPU (what `fba pose --fap` reads)."""
+        return {FAPS[i].name: round(float(v), 2) for i, v in enumerate(self.faps) if abs(v) > tol and i >= 2}
+
+
+class Fitter:
+    """Fits one deformer's FAPs to targets. Call `refresh` after the deformer's matrix changed (tuning)."""
+
+    def __init__(self, deformer, ridge: float = RIDGE, refine: bool = True) -> None:
+        self.deformer = deformer
+        self.ridge = ridge
+        self.refine = refine
+        self.skin = skin_mask(deformer.rig)
+        self.skin_ids = np.nonzero(self.skin)[0]
+        self.rows = (3 * self.skin_ids[:, None] + np.arange(3)).ravel()
+        self.neutral = deformer.points0
+        self.refresh()
+
+    def refresh(self) -> None:
+        """Recompute the skin block of the FAP→vertex map, its normal matrix and its Cholesky factor."""
+        d = self.deformer
+        rotation = set(HEAD_FAPS) | {n for pair in EYE_ROTATION_FAPS.values() for n in pair}
+        block = d.matrix[self.rows, :].tocsc()
+        touches = np.diff(block.indptr) > 0
+        self.faps = np.array([f.number for f in FAPS[2:] if f.number in d.supported_faps
+                              and f.number not in rotation and touches[f.number - 1]], dtype=np.int64)  # fmt: skip
+        cols = self.faps - 1
+        a = block[:, cols]
+        self.a = a.tocsr()
+        norms = np.sqrt(np.asarray(a.multiply(a).sum(axis=0)).ravel())
+        self.scale = np.where(norms > 0, norms, 1.0)
+        g = (a.T @ a).toarray() / np.outer(self.scale, self.scale)
+        g[np.diag_indices_from(g)] += self.ridge
+        self.chol = cho_factor(g, lower=False)
+        self.r = np.triu(self.chol[0])
+        self.lower = np.array([FAPS[c].min_value for c in cols], dtype=np.float64) * self.scale
+        self.upper = np.array([FAPS[c].max_value for c in cols], dtype=np.float64) * self.scale
+        self.lids = {n for trio in LID_FAPS.values() for n in trio}
+
+    def solve_linear(self, b: np.ndarray) -> np.ndarray:
+        """FAP values (len(self.faps),) in FAPU for skin displacement rows ``b`` (3·n_skin,)."""
+        h = (self.a.T @ b) / self.scale
+        unbounded = cho_solve(self.chol, h)
+        if np.all(unbounded >= self.lower) and np.all(unbounded <= self.upper):
+            y = unbounded
+        else:
+            rhs = solve_triangular(self.r, h, trans="T", lower=False)
+            y = lsq_linear(self.r, rhs, bounds=(self.lower, self.upper), method="bvls").x
+        return y / self.scale
+
+    def _vector(self, values: np.ndarray) -> np.ndarray:
+        f = np.zeros(N_FAPS)
+        f[self.faps - 1] = values
+        return f
+
+    def fit(self, target: np.ndarray) -> FitResult:
+        """The best FAPs for ``target`` (N, 3), in the face's units and order."""
+        target = np.asarray(target, dtype=np.float64)
+        if target.shape != self.neutral.shape:
+            raise FitError(f"a target has the face's {len(self.neutral)} vertices, got {target.shape[0]}")
+        delta = (target - self.neutral)[self.skin_ids]
+        norm0 = float(np.linalg.norm(delta))
+        if norm0 == 0.0:
+            raise FitError("the target does not move the skin: there is nothing to fit")
+        x = self.solve_linear(delta.ravel())
+        pts = self.deformer.deform(self._vector(x))
+        linear = self.neutral + (self.deformer.matrix @ self._vector(x)).reshape(-1, 3)
+        if self.refine and np.abs(pts[self.skin_ids] - linear[self.skin_ids]).max() > 1e-6:
+            x = self._refine(x, target)
+            pts = self.deformer.deform(self._vector(x))
+        return self.result(x, pts, target)
+
+    def _refine(self, x: np.ndarray, target: np.ndarray) -> np.ndarray:
+        """Least squares on the full deformation, over the FAPs the linear fit uses and the lid FAPs."""
+        active = np.nonzero((np.abs(x) > 1e-9) | np.isin(self.faps, list(self.lids)))[0]
+        if not len(active):
+            return x
+        s = self.scale[active]
+        goal = target[self.skin_ids].ravel()
+
+        def resid(y: np.ndarray) -> np.ndarray:
+            v = x.copy()
+            v[active] = y / s
+            return self.deformer.deform(self._vector(v))[self.skin_ids].ravel() - goal
+
+        lin = (self.a[:, active] / s).toarray()  # the linear part of the Jacobian; the lids' columns by differences
+        lid_cols = [k for k, i in enumerate(active) if self.faps[i] in self.lids]
+
+        def jac(y: np.ndarray) -> np.ndarray:
+            j = lin.copy()
+            if lid_cols:
+                base = resid(y)
+                for k in lid_cols:
+                    h = 1e-3 * max(1.0, abs(y[k]))
+                    step = y.copy()
+                    step[k] += h if y[k] + h <= self.upper[active][k] else -h
+                    j[:, k] = (resid(step) - base) / (step[k] - y[k])
+            return j
+
+        y0 = np.clip(x[active] * s, self.lower[active], self.upper[active])
+        sol = least_squares(resid, y0, jac=jac, bounds=(self.lower[active], self.upper[active]),
+                            max_nfev=50)  # fmt: skip
+        out = x.copy()
+        if 0.5 * float(sol.fun @ sol.fun) <= 0.5 * float(resid(y0) @ resid(y0)):
+            out[active] = sol.x / s
+        return out
+
+    def result(self, x: np.ndarray, pts: np.ndarray, target: np.ndarray) -> FitResult:
+        err = np.zeros(len(pts))
+        ids = self.skin_ids
+        err[ids] = np.linalg.norm(pts[ids] - target[ids], axis=1)
+        moved = np.zeros(len(pts), dtype=bool)
+        moved[ids] = np.linalg.norm(target[ids] - self.neutral[ids], axis=1) > MOVED_MM
+        norm0 = float(np.linalg.norm(target[ids] - self.neutral[ids]))
+        rms = float(np.sqrt(np.mean(err[moved] ** 2))) if moved.any() else 0.0
+        return FitResult(self._vector(x), pts, rms, float(np.linalg.norm(err[ids]) / norm0), err, moved)
+
+    def relative_linear(self, target: np.ndarray) -> float:
+        """The relative residual of the linear fit only (what the tuner minimises: no deformation is built)."""
+        delta = (target - self.neutral)[self.skin_ids].ravel()
+        x = self.solve_linear(delta)
+        r = self.a @ x - delta
+        return float(np.linalg.norm(r) / np.linalg.norm(delta))
+
+
+def fit_shape(deformer, target: np.ndarray, **kw) -> FitResult:
+    """One-shot `Fitter(deformer).fit(target)`."""
+    return Fitter(deformer, **kw).fit(target)

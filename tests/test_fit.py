@@ -1,0 +1,126 @@
+"""Fitting FAPs to a target shape (muscles.fidelity.fit) and `fba face fit`, on the built-in face: targets made
+with known FAPs come back with their FAPs and a residual of ~0; noise degrades the residual gracefully."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from codec.faps import fap
+from muscles.cli.face import mesh_bytes, parse_fap_assignment
+from muscles.cli.main import main as fba
+from muscles.deform import Deformer
+from muscles.fidelity.fit import FitError, Fitter, align_to_face, load_target, read_obj_vertices, skin_mask
+from muscles.rig_build import load_face_and_rig
+
+KNOWN = {"open_jaw": 300, "raise_l_cornerlip": 200, "stretch_l_cornerlip": 100, "close_t_l_eyelid": 500,
+         "raise_l_i_eyebrow": 150}  # fmt: skip  (one-sided on purpose: left and right FAPs are independent)
+
+
+def _vector(values: dict) -> np.ndarray:
+    x = np.zeros(68)
+    for k, v in values.items():
+        x[fap(k).number - 1] = v
+    return x
+
+
+@pytest.fixture(scope="module")
+def rigged():
+    face, rig = load_face_and_rig()
+    d = Deformer(face, rig)
+    return face, rig, d, Fitter(d)
+
+
+def _write_obj(path, face, points) -> None:
+    path.write_bytes(mesh_bytes(points, face.triangles, face.colors, "obj"))
+
+
+def test_known_faps_are_recovered_with_zero_residual(rigged):
+    face, rig, d, fitter = rigged
+    target = d.deform(_vector(KNOWN))
+    res = fitter.fit(target)
+    assert res.relative < 1e-4 and res.rms_mm < 1e-3
+    for name, value in KNOWN.items():
+        assert res.faps[fap(name).number - 1] == pytest.approx(value, abs=0.5), name
+    # the right side stays still: a one-sided shape gives one-sided FAPs
+    for name in ("raise_r_cornerlip", "close_t_r_eyelid", "raise_r_i_eyebrow"):
+        assert abs(res.faps[fap(name).number - 1]) < 0.5, name
+    assert res.moved.sum() > 0 and not res.moved[~skin_mask(rig)].any()
+
+
+def test_noise_degrades_the_residual_gracefully(rigged):
+    face, rig, d, fitter = rigged
+    clean = d.deform(_vector(KNOWN))
+    rng = np.random.default_rng(1)
+    rel, err_jaw = [], []
+    for sigma in (0.0, 0.02, 0.1, 0.3):
+        res = fitter.fit(clean + rng.normal(0.0, sigma, clean.shape))
+        rel.append(res.relative)
+        err_jaw.append(abs(res.faps[fap("open_jaw").number - 1] - KNOWN["open_jaw"]))
+    assert rel == sorted(rel) and rel[-1] < 0.5
+    assert max(err_jaw) < 0.1 * KNOWN["open_jaw"]
+
+
+def test_the_fit_is_bounded_by_the_fap_ranges(rigged):
+    face, rig, d, fitter = rigged
+    # pushing the jaw up (a negative open_jaw, which the FAP is not allowed) fits as 0, not as a negative value
+    target = d.points0 + d.displacement(_vector({"open_jaw": -300}))
+    res = fitter.fit(target)
+    assert res.faps[fap("open_jaw").number - 1] >= 0.0
+    assert res.relative > 0.05
+
+
+def test_neutral_target_is_refused(rigged):
+    face, rig, d, fitter = rigged
+    with pytest.raises(FitError, match="does not move the skin"):
+        fitter.fit(d.points0.copy())
+
+
+def test_obj_vertices_in_file_order_and_bad_lines(tmp_path):
+    p = tmp_path / "t.obj"
+    p.write_text("# c\nv 1 2 3\nvt 0.5 0.5\nv 4 5 6\nf 1 2 1\nv 7 8 9\n")
+    assert read_obj_vertices(p).tolist() == [[1, 2, 3], [4, 5, 6], [7, 8, 9]]
+    p.write_text("v 1 2 3\nv 1 x 3\n")
+    with pytest.raises(FitError, match=r"t\.obj:2: "):
+        read_obj_vertices(p)
+
+
+def test_target_in_cm_and_offset_is_aligned(rigged):
+    face, rig, d, fitter = rigged
+    target = d.deform(_vector(KNOWN))
+    aligned, scale = align_to_face((target + [1.0, -2.0, 3.0]) / 10.0, d.points0)
+    assert scale == 10.0
+    assert fitter.fit(aligned).relative < 1e-3
+
+
+def test_cli_fit_prints_faps_ready_for_pose_and_json(rigged, tmp_path, capsys):
+    face, rig, d, fitter = rigged
+    obj = tmp_path / "target.obj"
+    _write_obj(obj, face, d.deform(_vector(KNOWN)))
+    assert fba(["face", "fit", str(obj)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    values = dict(parse_fap_assignment(x) for x in lines if not x.startswith("#"))
+    assert values[fap("open_jaw").number] == pytest.approx(300, abs=0.5)
+    assert "relative 0.000" in lines[-1]
+    assert fba(["face", "fit", str(obj), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data) == {"faps", "rms_mm", "relative"}
+    assert data["faps"]["close_t_l_eyelid"] == pytest.approx(500, abs=0.5) and data["relative"] < 1e-3
+
+
+def test_cli_fit_wrong_vertex_count_is_one_line(rigged, tmp_path, capsys):
+    face, rig, d, fitter = rigged
+    obj = tmp_path / "small.obj"
+    obj.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n")
+    assert fba(["face", "fit", str(obj)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "small.obj: 3 vertices" in err[0] and str(face.n_vertices) in err[0]
+
+
+def test_load_target_checks_the_count(rigged, tmp_path):
+    face, rig, d, fitter = rigged
+    obj = tmp_path / "t.obj"
+    _write_obj(obj, face, d.points0)
+    assert load_target(obj, face).shape == (face.n_vertices, 3)
