@@ -73,10 +73,15 @@ class FaceRenderer:
         if msaa:
             self.plotter.enable_anti_aliasing("msaa", multi_samples=8)
         self.mesh = face.to_polydata()
-        self.plotter.add_mesh(
+        actor = self.plotter.add_mesh(
             self.mesh, scalars="rgb", rgb=True, smooth_shading=True, specular=0.15, specular_power=12,
             diffuse=0.85, ambient=0.18, show_scalar_bar=False,
         )  # fmt: skip
+        # smooth_shading renders a copy of the mesh that carries its own normals (its points may be ours or
+        # not): each frame must refresh that copy, or every frame is shaded with the first one's normals
+        self._shown = actor.mapper.dataset
+        ids = self._shown.point_data.get("vtkOriginalPointIds")
+        self._shown_ids = None if ids is None else np.asarray(ids, dtype=np.int64)
         pos, focal, angle = camera_for(face, self.size[0] / self.size[1])
         self.plotter.camera.position = tuple(pos)
         self.plotter.camera.focal_point = tuple(focal)
@@ -99,8 +104,17 @@ class FaceRenderer:
         """One image (H, W, 3) uint8 of the face at ``points`` (the neutral face by default)."""
         pts = self.face.points if points is None else points
         self.mesh.points[:] = pts
-        self.mesh.compute_normals(inplace=True, cell_normals=False, split_vertices=False, consistent_normals=False)
+        normals = self.mesh.compute_normals(cell_normals=False, split_vertices=False,
+                                            consistent_normals=False).point_data["Normals"]  # fmt: skip
+        shown, ids = self._shown, self._shown_ids
+        if shown is not self.mesh:
+            if not np.shares_memory(shown.points, self.mesh.points):
+                shown.points[:] = pts if ids is None else pts[ids]
+            shown.point_data["Normals"][:] = normals if ids is None else normals[ids]
+        else:
+            shown.point_data["Normals"] = normals
         self.mesh.Modified()
+        shown.Modified()
         self.plotter.render()
         img = self.plotter.screenshot(return_img=True)
         return np.ascontiguousarray(img[:, :, :3])

@@ -85,3 +85,17 @@ def test_sizes_are_checked():
     for bad in ("640", "641x800", "8x8", "axb"):
         with pytest.raises(RenderError):
             parse_size(bad)
+
+
+def test_a_sheet_tile_equals_the_single_render_of_its_pose(deformer):
+    """Every frame is shaded with its own normals: a pose rendered after another (a sheet tile, a video
+    frame) looks exactly as the same pose rendered alone (pyvista's smooth-shading copy kept the first's)."""
+    v = np.zeros(68)
+    v[fap("open_jaw").index] = 1000
+    v[fap("raise_l_i_eyebrow").index] = 300
+    pts = deformer.deform(v)
+    alone = render_pose(deformer.face, pts, size=SIZE, msaa=False)
+    with FaceRenderer(deformer.face, SIZE, msaa=False) as r:
+        r.render()
+        tile = r.render(pts)
+    assert np.array_equal(tile, alone)
