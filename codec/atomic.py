@@ -1,11 +1,20 @@
 """Atomic file writes: a temporary file in the same folder, then a rename. A crash or a
-cancelled export never leaves a half-written file under the target name."""
+cancelled export never leaves a half-written file under the target name, and what is written
+gets the mode a plain open() or mkdir() would give it (not mkstemp's 0600 / mkdtemp's 0700)."""
 
 from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+
+
+def _umask() -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return umask
 
 
 def _target_mode(p: Path) -> int:
@@ -14,15 +23,22 @@ def _target_mode(p: Path) -> int:
     try:
         return p.stat().st_mode & 0o777
     except OSError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
+        return 0o666 & ~_umask()
+
+
+def folder_mode() -> int:
+    """The mode a plain mkdir() gives a new folder: 0o777 less the umask (mkdtemp gives 0o700)."""
+    return 0o777 & ~_umask()
+
+
+def _folder_of(p: Path) -> Path:
+    return p.parent if str(p.parent) else Path(".")
 
 
 def atomic_write(path: "str | os.PathLike[str]", data: "bytes | str") -> None:
     p = Path(path)
     raw = data.encode() if isinstance(data, str) else data
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent if str(p.parent) else ".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=_folder_of(p))
     try:
         os.fchmod(fd, _target_mode(p))
         with os.fdopen(fd, "wb") as fh:
@@ -36,3 +52,32 @@ def atomic_write(path: "str | os.PathLike[str]", data: "bytes | str") -> None:
         except OSError:
             pass
         raise
+
+
+@contextmanager
+def atomic_output(path: "str | os.PathLike[str]", suffix: str = ".tmp") -> Iterator[Path]:
+    """A temporary file name beside ``path`` for writers that need a name (ffmpeg, VTK), renamed onto
+    ``path`` with the user's normal mode when the block ends, removed when it raises (Ctrl-C included).
+    ``suffix`` lets a writer that picks its format by extension see the right one (".tmp.vtp")."""
+    p = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=suffix, dir=_folder_of(p))
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.chmod(tmp, _target_mode(p))
+        os.replace(tmp, p)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def temp_folder(beside: "str | os.PathLike[str]") -> Path:
+    """A new hidden folder beside ``beside`` (same file system, so its files can be renamed into place),
+    with a plain mkdir()'s mode. The caller removes it."""
+    p = Path(beside)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{p.name}.", suffix=".tmp", dir=_folder_of(p)))
+    os.chmod(tmp, folder_mode())
+    return tmp

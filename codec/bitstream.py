@@ -126,9 +126,9 @@ def stream_stats(data: bytes) -> StreamStats:
 _MASK_TYPE_NAMES = {0: "none", 1: "keep", 2: "interpolate", 3: "all"}
 
 
-def describe_stream(path: "str | os.PathLike[str]") -> list[str]:
-    """`fba info` lines for an .fba file."""
-    data = Path(path).read_bytes()
+def describe_stream(path: "str | os.PathLike[str]", data: bytes | None = None) -> list[str]:
+    """`fba info` lines for an .fba file (``data``: its bytes, already read, e.g. from stdin)."""
+    data = Path(path).read_bytes() if data is None else data
     try:
         s = stream_stats(data)
     except BitstreamError as e:

@@ -6,15 +6,18 @@ rebuilt). Multisampling is on for stills and video (on software GL it dominates 
 feature points, so every frame of a video and every pose of a contact sheet is shot the same way.
 
 Videos are written through imageio-ffmpeg (the ffmpeg binary shipped inside that package) to a temporary
-file in the target folder and renamed when complete; PNG folders are written to a temporary folder and
-renamed. A cancelled or failed render leaves no partial file under the target name.
+file in the target folder and renamed when complete; PNG frames are written to a temporary folder and
+renamed into place. A cancelled, failed or interrupted render leaves no partial file under the target name,
+and never deletes what it did not create (`check_output`). Outputs get the user's normal file mode
+(codec.atomic).
 """
 
 from __future__ import annotations
 
 import os
+import re
 import shutil
-import tempfile
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -60,12 +63,24 @@ def camera_for(face, aspect: float) -> tuple[np.ndarray, np.ndarray, float]:
     return focal + np.array([0.0, 0.0, dist]), focal, view_angle
 
 
+def offscreen_gl_without_display() -> None:
+    """With no X11/Wayland display, have VTK open its off-screen EGL window directly.
+
+    Off-screen rendering needs no display: VTK tries X first, then falls back to EGL (Mesa's software
+    rasteriser on a machine without a GPU) and writes the same pictures, but prints a coloured "bad X server
+    connection" warning. Choosing EGL up front (VTK_DEFAULT_OPENGL_WINDOW, read when a window is made) skips
+    the attempt and the warning; a value the user set is kept."""
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+
+
 class FaceRenderer:
     """Renders one face's poses off screen. Use as a context manager, or call close()."""
 
     def __init__(self, face, size: tuple[int, int] = DEFAULT_SIZE, msaa: bool = True) -> None:
         import pyvista as pv  # noqa: PLC0415  (heavy; only rendering needs it)
 
+        offscreen_gl_without_display()
         self.face = face
         self.size = (int(size[0]), int(size[1]))
         self.plotter = pv.Plotter(off_screen=True, window_size=list(self.size))
@@ -145,6 +160,49 @@ def write_png(path: "str | os.PathLike[str]", image: np.ndarray) -> None:
     atomic_write(path, iio.imwrite("<bytes>", image, extension=".png"))
 
 
+VIDEO_SUFFIXES = (".mp4",)
+FRAME_NAME = "frame_{:05d}.png"
+_FRAME_RE = re.compile(r"frame_\d{5}\.png")
+SUPPORTED_OUTPUTS = "OUT.mp4 (a video) or a folder of PNG frames (a name with no extension, or an existing folder)"
+
+
+def output_kind(out: "str | os.PathLike[str]") -> str:
+    """'video' or 'frames' for an output name; a RenderError listing the supported ones for anything else."""
+    text = os.fspath(out)
+    p = Path(text)
+    if p.suffix.lower() in VIDEO_SUFFIXES:
+        return "video"
+    if p.is_dir() or not p.suffix or text.endswith(os.sep):
+        return "frames"
+    raise RenderError(f"{text}: unknown output type {p.suffix!r}; fba render writes {SUPPORTED_OUTPUTS}")
+
+
+def check_output(out: "str | os.PathLike[str]", overwrite: bool = False) -> str:
+    """Check everything about a render's output that can be checked before rendering; returns its kind.
+
+    A render never deletes what it did not create: a folder that holds anything is refused unless
+    ``overwrite``, and then only its frame_NNNNN.png files are replaced.
+    """
+    kind = output_kind(out)
+    target = Path(out)
+    parent = target.parent if str(target.parent) else Path(".")
+    if not parent.is_dir():
+        raise RenderError(f"{target}: folder {parent} does not exist")
+    if kind == "video" and target.is_dir():
+        raise RenderError(f"{target}: is a folder, not a video file")
+    if kind == "frames" and target.exists():
+        if not target.is_dir():
+            raise RenderError(f"{target}: exists and is not a folder")
+        if not overwrite and any(target.iterdir()):
+            raise RenderError(f"{target}: the folder is not empty; choose a new or empty folder, or give --overwrite "
+                              "to replace its frame_NNNNN.png files (nothing else in it is touched)")
+    return kind
+
+
+class _Cancelled(Exception):
+    pass
+
+
 def render_sequence(
     seq: FapSequence,
     deformer,
@@ -154,78 +212,95 @@ def render_sequence(
     progress: Callable[[int, int], None] | None = None,
     cancel: Callable[[], bool] | None = None,
     msaa: bool = True,
+    overwrite: bool = False,
 ) -> bool:
-    """Render every frame of ``seq`` to an MP4 (``out`` ends in .mp4) or a folder of PNGs (any other name).
+    """Render every frame of ``seq`` to an MP4 (``out`` ends in .mp4) or a folder of PNGs (see `check_output`).
 
     progress(done, total) is called after each frame; cancel() returning True stops the render and removes
     what was written. Returns True when the output is complete, False when cancelled.
     """
     from muscles.resolve import FrameResolver  # noqa: PLC0415
 
+    kind = check_output(out, overwrite)
     resolver = resolver if resolver is not None else FrameResolver()
     target = Path(out)
-    video = target.suffix.lower() == ".mp4"
-    parent = target.parent if str(target.parent) else Path(".")
-    if not parent.is_dir():
-        raise RenderError(f"{target}: folder {parent} does not exist")
-    if not video and target.exists() and not target.is_dir():
-        raise RenderError(f"{target}: exists and is not a folder")
-    state = resolver.new_state()
-    total = len(seq)
-    tmp_dir = None
-    tmp_file = None
-    writer = None
-    done = False
-    try:
-        if video:
-            import imageio.v2 as iio2  # noqa: PLC0415
+    renderer = getattr(deformer.face, "renderer_class", FaceRenderer)  # a photo face draws its texture
 
-            fd, tmp_file = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=".tmp.mp4", dir=parent)
-            os.close(fd)
-            writer = iio2.get_writer(tmp_file, fps=float(seq.fps), codec="libx264", quality=8, macro_block_size=2,
-                                     ffmpeg_log_level="error", pixelformat="yuv420p")  # fmt: skip
-        else:
-            tmp_dir = tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=parent)
-        renderer = getattr(deformer.face, "renderer_class", FaceRenderer)  # a photo face draws its texture
+    def frames():
+        state = resolver.new_state()
         with renderer(deformer.face, size, msaa) as r:
-            for i in range(total):
+            for i in range(len(seq)):
                 if cancel is not None and cancel():
-                    return False
-                pts = deformer.deform(resolver.resolve(seq, i, state))
-                img = r.render(pts)
-                if writer is not None:
-                    writer.append_data(img)
-                else:
-                    import imageio.v3 as iio  # noqa: PLC0415
-
-                    iio.imwrite(Path(tmp_dir) / f"frame_{i:05d}.png", img)
+                    raise _Cancelled
+                yield i, r.render(deformer.deform(resolver.resolve(seq, i, state)))
                 if progress is not None:
-                    progress(i + 1, total)
-        if writer is not None:
-            writer.close()
-            writer = None
-            os.replace(tmp_file, target)
-            tmp_file = None
+                    progress(i + 1, len(seq))
+
+    gen = frames()
+    try:
+        if kind == "video":
+            _write_video(target, gen, float(seq.fps))
         else:
-            old = None
-            if target.exists():
-                old = tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old", dir=parent)
-                os.rmdir(old)
-                os.replace(target, old)
-            os.replace(tmp_dir, target)
-            tmp_dir = None
-            if old:
-                shutil.rmtree(old, ignore_errors=True)
-        done = True
-        return True
+            _write_frames(target, gen, len(seq))
+    except _Cancelled:
+        return False
     finally:
-        if writer is not None:
+        gen.close()  # closes the renderer at once, whatever stopped the loop
+    return True
+
+
+def _write_video(target: Path, frames, fps: float) -> None:
+    import imageio.v2 as iio2  # noqa: PLC0415
+
+    from codec.atomic import atomic_output  # noqa: PLC0415
+
+    with atomic_output(target, suffix=".tmp.mp4") as tmp:
+        try:
+            writer = iio2.get_writer(tmp, fps=fps, codec="libx264", quality=8, macro_block_size=2,
+                                     ffmpeg_log_level="error", pixelformat="yuv420p")  # fmt: skip
+        except (OSError, RuntimeError) as e:
+            raise RenderError(f"{target}: cannot start the video encoder: {_without(e, tmp, target)}") from None
+        try:
+            for _, img in frames:
+                writer.append_data(img)
+        except (OSError, RuntimeError) as e:
+            raise RenderError(f"{target}: the video encoder failed: {_without(e, tmp, target)}") from None
+        finally:
             try:
                 writer.close()
             except Exception:  # noqa: BLE001  (closing a half-written stream on the way out; the file is removed)
                 pass
-        if not done:
-            if tmp_file and os.path.exists(tmp_file):
-                os.unlink(tmp_file)
-            if tmp_dir and os.path.isdir(tmp_dir):
-                shutil.rmtree(tmp_dir, ignore_errors=True)
+
+
+def _write_frames(target: Path, frames, total: int) -> None:
+    """PNGs into a fresh folder beside the target, then renamed into place: the whole folder when the target
+    is new, else frame by frame (the target's other files stay; its frames beyond ``total`` are this
+    renderer's from a longer render, and go)."""
+    import imageio.v3 as iio  # noqa: PLC0415
+
+    from codec.atomic import temp_folder  # noqa: PLC0415
+
+    tmp = temp_folder(target)
+    try:
+        for i, img in frames:
+            try:
+                iio.imwrite(tmp / FRAME_NAME.format(i), img)
+            except OSError as e:
+                raise RenderError(f"{target}: cannot write frame {i}: {e.strerror or e}") from None
+        if not target.exists():
+            os.replace(tmp, target)
+            return
+        mine = {FRAME_NAME.format(i) for i in range(total)}
+        for name in sorted(mine):
+            os.replace(tmp / name, target / name)
+        for old in target.iterdir():
+            if _FRAME_RE.fullmatch(old.name) and old.name not in mine and old.is_file():
+                old.unlink()
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _without(e: BaseException, tmp: Path, target: Path) -> str:
+    """An encoder's message with the temporary file's name replaced by the target's."""
+    return str(e).replace(str(tmp), str(target)).strip().splitlines()[-1] if str(e).strip() else type(e).__name__

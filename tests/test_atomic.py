@@ -39,3 +39,39 @@ def test_failed_write_leaves_the_old_file_and_no_temporary(tmp_path, monkeypatch
         atomic_write(p, "lost")
     assert p.read_text() == "keep me"
     assert [x.name for x in tmp_path.iterdir()] == ["c.txt"]
+
+
+def test_atomic_output_gives_a_named_file_the_normal_mode(tmp_path):
+    from codec.atomic import atomic_output
+
+    old = os.umask(0o022)
+    try:
+        with atomic_output(tmp_path / "clip.mp4", suffix=".tmp.mp4") as tmp:
+            assert tmp.parent == tmp_path and tmp.name.endswith(".tmp.mp4")
+            tmp.write_bytes(b"video")  # what ffmpeg or VTK would do with the name
+    finally:
+        os.umask(old)
+    p = tmp_path / "clip.mp4"
+    assert p.read_bytes() == b"video" and stat.S_IMODE(p.stat().st_mode) == 0o644
+    assert [q.name for q in tmp_path.iterdir()] == ["clip.mp4"]
+
+
+def test_atomic_output_removes_its_temporary_on_ctrl_c(tmp_path):
+    from codec.atomic import atomic_output
+
+    with pytest.raises(KeyboardInterrupt):
+        with atomic_output(tmp_path / "mesh.vtp") as tmp:
+            tmp.write_bytes(b"half")
+            raise KeyboardInterrupt
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_temp_folder_gets_a_plain_mkdir_mode(tmp_path):
+    from codec.atomic import temp_folder
+
+    old = os.umask(0o022)
+    try:
+        d = temp_folder(tmp_path / "frames")
+    finally:
+        os.umask(old)
+    assert d.parent == tmp_path and d.name.startswith(".frames.") and stat.S_IMODE(d.stat().st_mode) == 0o755

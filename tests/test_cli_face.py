@@ -99,27 +99,33 @@ def test_pose_with_viseme_and_expression_and_vtp(tmp_path, synth_rig):
 
 
 @pytest.mark.parametrize(
-    "argv, message",
+    "argv, message, code",
     [
-        (["pose", "--fap", "open_mouth=3", "x.ply"], "no FAP named 'open_mouth'"),
-        (["pose", "--fap", "open_jaw", "x.ply"], "expected NAME=VALUE"),
-        (["pose", "--viseme", "aa,0", "x.ply"], "expected S1,S2,BLEND"),
-        (["pose", "--viseme", "zz,0,3", "x.ply"], "viseme 'zz'"),
-        (["pose", "--expression", "joy,99", "x.ply"], "intensities 0..63"),
-        (["pose", "x.stl"], "written as .ply, .obj or .vtp"),
-        (["render", "--pose", "happy", "x.png"], "not a pose name"),
-        (["render", "--pose", "joy", "x.jpg"], "written as .png"),
-        (["render", "only_one_path"], "takes IN"),
-        (["render", "--size", "641x480", "a.fap", "b.mp4"], "even number"),
-        (["face", "info", "--face", "/nonexistent/rig.json"], "no such rig file"),
+        (["pose", "--fap", "open_mouth=3", "x.ply"], "no FAP named 'open_mouth'", 2),
+        (["pose", "--fap", "open_jaw", "x.ply"], "expected NAME=VALUE", 2),
+        (["pose", "--fap", "open_jaw=nan", "x.ply"], "not a finite number", 2),
+        (["pose", "--viseme", "aa,0", "x.ply"], "expected S1,S2,BLEND", 2),
+        (["pose", "--viseme", "aa,0,x", "x.ply"], "blend 'x' is not a whole number", 2),
+        (["pose", "--viseme", "zz,0,3", "x.ply"], "viseme 'zz'", 2),
+        (["pose", "--expression", "joy,99", "x.ply"], "intensities 0..63", 2),
+        (["pose", "--expression", "joy,lots", "x.ply"], "intensity 'lots' is not a whole number", 2),
+        (["pose", "x.stl"], "written as .ply, .obj, .vtp", 2),
+        (["pose", "nowhere/x.ply"], "folder nowhere does not exist", 1),
+        (["render", "--pose", "happy", "x.png"], "not a pose name", 2),
+        (["render", "--pose", "joy", "x.jpg"], "written as .png", 2),
+        (["render", "--pose", "joy", "nowhere/x.png"], "folder nowhere does not exist", 1),
+        (["render", "only_one_path"], "takes IN", 2),
+        (["render", "--size", "641x480", "a.fap", "b.mp4"], "even number", 2),
+        (["render", "a.fap", "b.avi"], "unknown output type '.avi'; fba render writes OUT.mp4", 2),
+        (["face", "info", "--face", "/nonexistent/rig.json"], "no such rig file", 1),
     ],
 )
-def test_user_errors_are_one_line_messages(argv, message, capsys, tmp_path, monkeypatch):
+def test_user_errors_are_one_line_messages(argv, message, code, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    assert main(argv) == 1
+    assert main(argv) == code
     err = capsys.readouterr().err
-    assert message in err and "Traceback" not in err
-    assert not any(p.suffix in (".ply", ".png", ".mp4") for p in tmp_path.iterdir())
+    assert message in err and err.count("\n") == 1 and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []  # nothing written
 
 
 def test_render_pose_and_sheet(tmp_path, synth_rig, capsys):

@@ -59,13 +59,64 @@ def test_render_sequence_to_mp4(tmp_path, deformer):
     assert [p.name for p in tmp_path.iterdir()] == ["clip.mp4"]
 
 
-def test_render_sequence_to_png_folder_replaces_an_old_one(tmp_path, deformer):
+def _frames(folder):
+    return sorted(p.name for p in folder.iterdir() if p.name.startswith("frame_"))
+
+
+def test_render_sequence_to_a_new_png_folder(tmp_path, deformer):
+    out = tmp_path / "frames"
+    assert render_sequence(_seq(3), deformer, out, size=SIZE, msaa=False)
+    assert _frames(out) == ["frame_00000.png", "frame_00001.png", "frame_00002.png"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["frames"]
+
+
+def test_a_folder_with_the_users_files_is_refused_before_rendering(tmp_path, deformer):
+    out = tmp_path / "frames"
+    (out / "sub").mkdir(parents=True)
+    (out / "notes.txt").write_text("mine")
+    (out / "sub" / "keep.png").write_bytes(b"x")
+    calls = []
+    with pytest.raises(RenderError, match="not empty.*--overwrite"):
+        render_sequence(_seq(3), deformer, out, size=SIZE, msaa=False, progress=lambda i, n: calls.append(i))
+    assert calls == []  # refused before the first frame
+    assert (out / "notes.txt").read_text() == "mine" and (out / "sub" / "keep.png").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["frames"]
+
+
+def test_overwrite_replaces_only_the_renderers_own_frames(tmp_path, deformer):
     out = tmp_path / "frames"
     out.mkdir()
-    (out / "stale.png").write_bytes(b"x")
-    assert render_sequence(_seq(3), deformer, out, size=SIZE, msaa=False)
-    assert sorted(p.name for p in out.iterdir()) == ["frame_00000.png", "frame_00001.png", "frame_00002.png"]
+    (out / "notes.txt").write_text("mine")
+    (out / "sub").mkdir()
+    for i in range(5):  # an earlier, longer render
+        (out / f"frame_{i:05d}.png").write_bytes(b"old")
+    assert render_sequence(_seq(3), deformer, out, size=SIZE, msaa=False, overwrite=True)
+    assert _frames(out) == ["frame_00000.png", "frame_00001.png", "frame_00002.png"]
+    assert all((out / n).read_bytes()[:4] == b"\x89PNG" for n in _frames(out))
+    assert (out / "notes.txt").read_text() == "mine" and (out / "sub").is_dir()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["frames"]
+
+
+@pytest.mark.parametrize("name", ["clip.avi", "clip.png", "x.gif"])
+def test_an_unknown_output_type_lists_the_supported_ones(tmp_path, deformer, name):
+    with pytest.raises(RenderError, match=r"unknown output type .*\.mp4.*folder of PNG frames"):
+        render_sequence(_seq(2), deformer, tmp_path / name, size=SIZE, msaa=False)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_outputs_get_the_users_normal_modes(tmp_path, deformer):
+    import os
+    import stat
+
+    old = os.umask(0o022)
+    try:
+        assert render_sequence(_seq(2), deformer, tmp_path / "v.mp4", size=SIZE, msaa=False)
+        assert render_sequence(_seq(2), deformer, tmp_path / "f", size=SIZE, msaa=False)
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "v.mp4").stat().st_mode) == 0o644
+    assert stat.S_IMODE((tmp_path / "f").stat().st_mode) == 0o755
+    assert stat.S_IMODE((tmp_path / "f" / "frame_00000.png").stat().st_mode) == 0o644
 
 
 @pytest.mark.parametrize("name", ["cut.mp4", "cut_frames"])

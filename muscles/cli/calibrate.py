@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from muscles.cli.console import check_output, say
 from muscles.faces.featurefile import FeaturePoints, read_feature_points, write_feature_points
 
 
@@ -26,6 +27,14 @@ def load_face_and_rig(rig_path: "str | Path | None" = None):
     from muscles.rig_build import load_face_and_rig as from_rig  # noqa: PLC0415
 
     return from_rig(rig_path)
+
+
+def check_rig_output(out_rig: str, *inputs: "str | None") -> None:
+    """Before any work: OUT_RIG is a .json in an existing folder, and neither it nor its face file beside it
+    is one of the inputs (so a failure cannot leave half the output, and nothing overwrites an input)."""
+    used = [i for i in inputs if i]
+    check_output(out_rig, (".json",), "a rig", inputs=used)
+    check_output(face_path_for(out_rig), None, "the rig's face", inputs=used)
 
 
 def _load_base(args: argparse.Namespace):
@@ -59,6 +68,7 @@ def _fapu_line(rig_or_face) -> str:
 def _cmd_calibrate(args: argparse.Namespace) -> int:
     from muscles.faces.calibrate import calibrate_face  # noqa: PLC0415
 
+    check_rig_output(args.out_rig, args.features, args.face)
     targets = read_feature_points(args.features)
     base_face, base_rig = _load_base(args)
     face, report = calibrate_face(base_face, targets, name=args.name or Path(args.out_rig).stem)
@@ -66,13 +76,14 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     for line in report.lines():
         print(line)
     print(_fapu_line(face))
-    print(f"wrote {args.out_rig} and {face_file}")
+    say(f"wrote {args.out_rig} and {face_file}")
     return 0
 
 
 def _cmd_import(args: argparse.Namespace) -> int:
     from muscles.faces.importer import import_face, read_mesh  # noqa: PLC0415
 
+    check_rig_output(args.out_rig, args.mesh, args.features, args.face)
     raw = read_mesh(args.mesh)
     features = None if args.features == "-" else read_feature_points(args.features)
     base_face, base_rig = _load_base(args)
@@ -83,11 +94,12 @@ def _cmd_import(args: argparse.Namespace) -> int:
     for line in report.lines():
         print(line)
     print(_fapu_line(face))
-    print(f"wrote {args.out_rig} and {face_file}")
+    say(f"wrote {args.out_rig} and {face_file}")
     return 0
 
 
 def _cmd_features(args: argparse.Namespace) -> int:
+    check_output(args.out, None, "the feature points", inputs=[args.face] if args.face else [])
     face, _ = _load_base(args)
     pts = FeaturePoints.from_coords(face.fp_positions())
     scale = np.ones(3)
@@ -97,7 +109,7 @@ def _cmd_features(args: argparse.Namespace) -> int:
         scale = np.broadcast_to(np.asarray(args.scale, float), 3)
     pts.coords = {k: v * scale for k, v in pts.coords.items()}
     write_feature_points(args.out, pts)
-    print(f"wrote {len(pts)} feature points of face {face.name!r} to {args.out}")
+    say(f"wrote {len(pts)} feature points of face {face.name!r} to {args.out}")
     return 0
 
 

@@ -19,16 +19,15 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from codec.atomic import atomic_write
+from codec.atomic import atomic_output, atomic_write
 from codec.faps import FAPS, fap
 from codec.fdp import FEATURE_POINT_IDS
 from codec.highlevel import EXPRESSIONS, VISEMES, expression, viseme
+from muscles.cli.console import UsageError, check_output, load_sequence, progress_bar, say, warn
 
 
 def _face_arg(p: argparse.ArgumentParser) -> None:
@@ -121,6 +120,13 @@ def _cmd_face_check(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------------------------------- pose
+def _int(text: str, option: str, what: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise UsageError(f"{option}: {what} {text.strip()!r} is not a whole number") from None
+
+
 def _int_or_name(text: str, lookup, what: str) -> int:
     text = text.strip()
     if text.lstrip("-").isdigit():
@@ -128,18 +134,18 @@ def _int_or_name(text: str, lookup, what: str) -> int:
     try:
         return lookup(text).number
     except KeyError:
-        raise ValueError(f"{what} {text!r}: not a number or a known name") from None
+        raise UsageError(f"{what} {text!r}: not a number or a known name") from None
 
 
 def parse_viseme(text: str) -> tuple[int, int, int]:
     """'S1,S2,BLEND' (numbers or names: 'aa,0,63' or '10,2,32')."""
     parts = text.split(",")
     if len(parts) != 3:
-        raise ValueError(f"--viseme {text!r}: expected S1,S2,BLEND")
+        raise UsageError(f"--viseme {text!r}: expected S1,S2,BLEND")
     s1, s2 = (_int_or_name(p, viseme, "viseme") for p in parts[:2])
-    blend = int(parts[2])
+    blend = _int(parts[2], f"--viseme {text!r}", "blend")
     if not (0 <= s1 <= 14 and 0 <= s2 <= 14 and 0 <= blend <= 63):
-        raise ValueError(f"--viseme {text!r}: selects are 0..14, blend 0..63")
+        raise UsageError(f"--viseme {text!r}: selects are 0..14, blend 0..63")
     return s1, s2, blend
 
 
@@ -147,27 +153,33 @@ def parse_expression(text: str) -> tuple[int, int, int, int]:
     """'S1,I1[,S2,I2]' (numbers or names: 'joy,63' or '1,40,6,20')."""
     parts = text.split(",")
     if len(parts) not in (2, 4):
-        raise ValueError(f"--expression {text!r}: expected S1,I1 or S1,I1,S2,I2")
-    vals = [_int_or_name(p, expression, "expression") if i % 2 == 0 else int(p) for i, p in enumerate(parts)]
+        raise UsageError(f"--expression {text!r}: expected S1,I1 or S1,I1,S2,I2")
+    vals = [_int_or_name(p, expression, "expression") if i % 2 == 0 else _int(p, f"--expression {text!r}", "intensity")
+            for i, p in enumerate(parts)]
     if len(vals) == 2:
         vals += [0, 0]
     if not all(0 <= vals[i] <= 6 for i in (0, 2)) or not all(0 <= vals[i] <= 63 for i in (1, 3)):
-        raise ValueError(f"--expression {text!r}: selects are 0..6, intensities 0..63")
+        raise UsageError(f"--expression {text!r}: selects are 0..6, intensities 0..63")
     return tuple(vals)
 
 
 def parse_fap_assignment(text: str) -> tuple[int, float]:
     """'open_jaw=300' or '3=300'."""
     if "=" not in text:
-        raise ValueError(f"--fap {text!r}: expected NAME=VALUE")
+        raise UsageError(f"--fap {text!r}: expected NAME=VALUE")
     name, value = text.split("=", 1)
-    f = fap(name.strip())
+    try:
+        f = fap(name.strip())
+    except KeyError as e:
+        raise UsageError(f"--fap {text!r}: {e.args[0] if e.args else 'no such FAP'}") from None
     if f.is_high_level:
-        raise ValueError(f"--fap {text!r}: use --viseme / --expression for FAPs 1 and 2")
+        raise UsageError(f"--fap {text!r}: use --viseme / --expression for FAPs 1 and 2")
     try:
         v = float(value)
     except ValueError:
-        raise ValueError(f"--fap {text!r}: {value!r} is not a number") from None
+        raise UsageError(f"--fap {text!r}: {value!r} is not a number") from None
+    if not np.isfinite(v):
+        raise UsageError(f"--fap {text!r}: {value!r} is not a finite number")
     return f.number, v
 
 
@@ -204,39 +216,34 @@ def mesh_bytes(points: np.ndarray, triangles: np.ndarray, colors: np.ndarray, fm
     return header + v.tobytes() + f.tobytes()
 
 
+MESH_SUFFIXES = (".ply", ".obj", ".vtp")
+
+
 def write_mesh(path: "str | os.PathLike[str]", face, points: np.ndarray) -> None:
-    """Write the posed mesh as .ply, .obj or .vtp, atomically."""
+    """Write the posed mesh as .ply, .obj or .vtp, atomically, with the user's normal file mode."""
     p = Path(path)
-    ext = p.suffix.lower().lstrip(".")
+    ext = check_output(p, MESH_SUFFIXES, "a pose mesh").lstrip(".")
     if ext in ("ply", "obj"):
         atomic_write(p, mesh_bytes(points, face.triangles, face.colors, ext))
         return
-    if ext != "vtp":
-        raise ValueError(f"{p}: the pose is written as .ply, .obj or .vtp, not {p.suffix or 'no extension'}")
     mesh = face.to_polydata()
     mesh.points = points
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.stem}.", suffix=".tmp.vtp", dir=p.parent if str(p.parent) else ".")
-    os.close(fd)
-    try:
+    with atomic_output(p, suffix=".tmp.vtp") as tmp:
         mesh.save(tmp)
-        os.replace(tmp, p)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def _cmd_pose(args: argparse.Namespace) -> int:
     from muscles.deform import Deformer  # noqa: PLC0415
 
+    check_output(args.out, MESH_SUFFIXES, "a pose mesh")
+    v = pose_vector(args)
     face, rig = _load(args)
     d = Deformer(face, rig)
-    v = pose_vector(args)
     ignored = [n for n in np.nonzero(v)[0] + 1 if n >= 3 and n not in d.supported_faps]
     for n in ignored:
-        print(f"fba pose: warning: FAP {n} {fap(n).name} is not supported by this face: "
-              f"{d.unsupported_faps[n]}", file=sys.stderr)  # fmt: skip
+        warn(f"fba pose: warning: FAP {n} {fap(n).name} is not supported by this face: {d.unsupported_faps[n]}")
     write_mesh(args.out, face, d.deform(v))
-    print(f"wrote {args.out}: {face.n_vertices} vertices, {len(face.triangles)} triangles")
+    say(f"wrote {args.out}: {face.n_vertices} vertices, {len(face.triangles)} triangles")
     return 0
 
 
@@ -255,22 +262,7 @@ def named_pose(name: str) -> np.ndarray:
         if vis.name.lower() == key.lower():
             return resolve_pose(viseme=(vis.number, 0, 63))
     names = ["neutral"] + [e.name for e in EXPRESSIONS[1:]] + [v.name for v in VISEMES[1:]]
-    raise ValueError(f"--pose {name!r}: not a pose name ({', '.join(names)})")
-
-
-class _Progress:
-    """A one-line progress bar on stderr."""
-
-    def __init__(self, label: str) -> None:
-        self.label = label
-
-    def __call__(self, done: int, total: int) -> None:
-        width = 30
-        fill = int(width * done / max(total, 1))
-        sys.stderr.write(f"\r{self.label} [{'#' * fill}{'.' * (width - fill)}] {done}/{total}")
-        if done == total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
+    raise UsageError(f"--pose {name!r}: not a pose name ({', '.join(names)})")
 
 
 def contact_sheet(face, deformer, names: list[str], size: tuple[int, int], columns: int) -> np.ndarray:
@@ -293,47 +285,64 @@ def contact_sheet(face, deformer, names: list[str], size: tuple[int, int], colum
     return np.vstack(rows)
 
 
+def _usage(check, *a):
+    """A muscles.render argument check whose failure is a usage error (exit 2)."""
+    from muscles.render import RenderError  # noqa: PLC0415
+
+    try:
+        return check(*a)
+    except RenderError as e:
+        raise UsageError(str(e)) from None
+
+
 def _cmd_render(args: argparse.Namespace) -> int:
-    from muscles.render import DEFAULT_SIZE, parse_size  # noqa: PLC0415
+    from muscles.render import DEFAULT_SIZE, output_kind, parse_size  # noqa: PLC0415
 
     if args.photo:
         from muscles.cli.photo import render_cli  # noqa: PLC0415
 
         args.output = args.paths[-1]
         return int(render_cli(args) or 0)
-    size = parse_size(args.size) if args.size else DEFAULT_SIZE
-    from muscles.deform import Deformer  # noqa: PLC0415
-    from muscles.render import render_sequence, write_png  # noqa: PLC0415
-
+    size = _usage(parse_size, args.size) if args.size else DEFAULT_SIZE
     if args.pose:
-        if len(args.paths) != 1:
-            raise ValueError("fba render --pose NAME takes one output path (OUT.png)")
-        out = args.paths[0]
-        if Path(out).suffix.lower() != ".png":
-            raise ValueError(f"{out}: a pose is written as .png")
-        face, rig = _load(args)
-        d = Deformer(face, rig)
-        names = [n for n in args.pose.split(",") if n.strip()]
-        for n in names:
-            named_pose(n)  # check every name before rendering anything
-        img = contact_sheet(face, d, names, size, args.columns or min(len(names), 7))
-        write_png(out, img)
-        print(f"wrote {out} ({img.shape[1]}x{img.shape[0]}, {len(names)} pose{'s' if len(names) > 1 else ''})")
-        return 0
+        return _render_pose(args, size)
     if len(args.paths) != 2:
-        raise ValueError("fba render takes IN.(fap|fba) and OUT.(mp4|folder), or --pose NAME OUT.png")
-    from codec.files import load_sequence  # noqa: PLC0415
+        raise UsageError("fba render takes IN.(fap|fba) and OUT.(mp4|folder), or --pose NAME OUT.png")
+    from muscles.deform import Deformer  # noqa: PLC0415
+    from muscles.render import check_output as check_render_output  # noqa: PLC0415
+    from muscles.render import render_sequence  # noqa: PLC0415
 
     src, out = args.paths
+    _usage(output_kind, out)
+    check_render_output(out, args.overwrite)
     seq = load_sequence(src)
     face, rig = _load(args)
     d = Deformer(face, rig)
     sent = {int(i) + 1 for i in np.nonzero(seq.mask.any(axis=0))[0]} - {1, 2}
     for n in sorted(sent - d.supported_faps):
-        print(f"fba render: warning: {src} uses FAP {n} {fap(n).name}, which this face cannot show: "
-              f"{d.unsupported_faps[n]}", file=sys.stderr)  # fmt: skip
-    ok = render_sequence(seq, d, out, size=size, progress=_Progress(f"rendering {Path(src).name}"))
-    print(f"wrote {out}: {len(seq)} frames at {float(seq.fps):g} fps, {size[0]}x{size[1]}" if ok else "cancelled")
+        warn(f"fba render: warning: {src} uses FAP {n} {fap(n).name}, which this face cannot show: "
+             f"{d.unsupported_faps[n]}")  # fmt: skip
+    label = "stdin" if src == "-" else Path(src).name
+    ok = render_sequence(seq, d, out, size=size, progress=progress_bar(f"rendering {label}"), overwrite=args.overwrite)
+    say(f"wrote {out}: {len(seq)} frames at {float(seq.fps):g} fps, {size[0]}x{size[1]}" if ok else "cancelled")
+    return 0
+
+
+def _render_pose(args: argparse.Namespace, size: tuple[int, int]) -> int:
+    from muscles.deform import Deformer  # noqa: PLC0415
+    from muscles.render import write_png  # noqa: PLC0415
+
+    if len(args.paths) != 1:
+        raise UsageError("fba render --pose NAME takes one output path (OUT.png)")
+    out = args.paths[0]
+    check_output(out, (".png",), "a pose")
+    names = [n for n in args.pose.split(",") if n.strip()]
+    for n in names:
+        named_pose(n)  # check every name before rendering anything
+    face, rig = _load(args)
+    img = contact_sheet(face, Deformer(face, rig), names, size, args.columns or min(len(names), 7))
+    write_png(out, img)
+    say(f"wrote {out} ({img.shape[1]}x{img.shape[0]}, {len(names)} pose{'s' if len(names) > 1 else ''})")
     return 0
 
 
@@ -370,10 +379,13 @@ def register(sub: "argparse._SubParsersAction") -> None:
     p.set_defaults(func=_cmd_pose)
 
     p = sub.add_parser("render", help="render a FAP stream to MP4 or PNG frames, or a pose to PNG, off screen")
-    p.add_argument("paths", nargs="+", metavar="PATH", help="IN.(fap|fba) OUT.(mp4|folder), or OUT.png with --pose")
+    p.add_argument("paths", nargs="+", metavar="PATH",
+                   help="IN.(fap|fba) OUT.(mp4|folder), or OUT.png with --pose; IN may be - (stdin)")
     p.add_argument("--size", metavar="WxH", help="image size in pixels (default 640x800)")
     p.add_argument("--pose", metavar="NAME[,NAME...]", help="neutral, an expression or a viseme; several: a sheet")
     p.add_argument("--columns", type=int, help="tiles per row of a contact sheet (default: up to 7)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="render into a folder that is not empty, replacing only its frame_NNNNN.png files")
     p.add_argument("--photo", metavar="PHOTOFACE.json", help="render a photo face instead (muscles.photo.scene)")
     _face_arg(p)
     p.set_defaults(func=_cmd_render)
