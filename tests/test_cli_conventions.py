@@ -163,15 +163,28 @@ def test_ctrl_c_exits_130_and_removes_temporary_files(tmp_path, monkeypatch, cap
     assert list(tmp_path.iterdir()) == []
 
 
+SLOW_RENDER = """
+import sys, time
+import muscles.render as render
+real = render.FaceRenderer.render
+def slow(self, points=None):
+    time.sleep(0.1)  # a render long enough to be stopped in the middle
+    return real(self, points)
+render.FaceRenderer.render = slow
+from muscles.cli.main import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
 def test_sigterm_removes_the_temporary_frame_folder(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    p = subprocess.Popen([sys.executable, "-m", "muscles.cli", "render", str(SAMPLE), str(tmp_path / "frames"),
+    p = subprocess.Popen([sys.executable, "-c", SLOW_RENDER, "render", str(SAMPLE), str(tmp_path / "frames"),
                           "--size", "64x80"], stderr=subprocess.PIPE, env=env, cwd=tmp_path)  # fmt: skip
     try:
         deadline = time.monotonic() + 60
         while not any(f.name.endswith(".png") for d in tmp_path.glob(".frames.*") for f in d.iterdir()):
             assert time.monotonic() < deadline and p.poll() is None, "the render did not start"
-            time.sleep(0.05)
+            time.sleep(0.02)
         p.send_signal(signal.SIGTERM)
         assert p.wait(timeout=60) == 143
     finally:
