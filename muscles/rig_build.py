@@ -345,7 +345,8 @@ if __name__ == "__main__":
 
 def load_face_and_rig(path: "str | os.PathLike[str] | None" = None):
     """(face, rig) for ``--face``: a rig file and the face it points at, a bare face file (.npz, rig built
-    from the default layout), or the default face and rig when ``path`` is None."""
+    from the default layout), a downloadable face's name (``ict-facekit``, muscles.faces.fetch), or the
+    default face and rig when ``path`` is None."""
     from muscles.faces.mesh import DEFAULT_FACE_PATH, load_face  # noqa: PLC0415
 
     if path is None:
@@ -359,12 +360,17 @@ def load_face_and_rig(path: "str | os.PathLike[str] | None" = None):
                               "(regenerate it with: python -m muscles.rig_build)", stacklevel=2)  # fmt: skip
             rig = build_rig(face, face_ref=os.path.relpath(DEFAULT_FACE_PATH, DEFAULT_RIG_PATH.parent))
         return face, rig
+    from muscles.faces.ict import named_face  # noqa: PLC0415
+
+    face = named_face(path)  # a downloadable face by name ("ict-facekit"): the rig is built from its points
+    if face is not None:
+        return face, build_rig(face, face_ref=str(path))
     p = Path(path)
     if p.suffix.lower() == ".npz":
         face = load_face(p)
         return face, build_rig(face, face_ref=p.name)
     rig = load_rig(p)
-    face = load_face(face_file_of(rig, p))
+    face = named_face(rig.face) or load_face(face_file_of(rig, p))  # a tuned rig of a named face names it
     if face.n_vertices != rig.n_vertices:
         raise RigError(f"{p}: the rig is for {rig.n_vertices} vertices, its face {rig.face} has {face.n_vertices}")
     return face, rig

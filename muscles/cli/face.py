@@ -11,7 +11,9 @@
   ``fba render --pose joy OUT.png``: one pose; ``--pose neutral,joy,aa,...`` makes a labelled contact sheet;
   ``fba render --photo PHOTOFACE.json ...`` hands over to the photo renderer (muscles.photo.scene).
 
-Every command that takes a face accepts ``--face RIG`` (a rig file, or a bare face .npz).
+* ``fba face get ict-facekit``: the realistic head's files, downloaded once (or from ``$FBA_STUDIO_DATA``).
+
+Every command that takes a face accepts ``--face RIG`` (a rig file, a bare face .npz, or ``ict-facekit``).
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ from muscles.cli.console import UsageError, check_output, load_sequence, progres
 
 
 def _face_arg(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--face", metavar="RIG", help="rig file (or face .npz) to use instead of the default face")
+    p.add_argument("--face", metavar="RIG", help="rig file, face .npz, or ict-facekit, instead of the default face")
 
 
 def _load(args: argparse.Namespace):
@@ -82,6 +84,8 @@ def _cmd_face_info(args: argparse.Namespace) -> int:
 
     face, rig = _load(args)
     rep = face_report(face, rig, Deformer(face, rig))
+    if notice := _kit_licence(args):
+        rep["licence"] = notice
     if args.json:
         print(json.dumps(rep, indent=1))
         return 0
@@ -105,6 +109,8 @@ def _cmd_face_info(args: argparse.Namespace) -> int:
     out.append("unsupported FAPs: " + ("none" if not un else ""))
     for n, e in un.items():
         out.append(f"  {n:>2s} {e['name']}: {e['reason']}")
+    if "licence" in rep:
+        out += ["", "licence of the face:", rep["licence"]]
     print("\n".join(out))
     return 0
 
@@ -117,6 +123,34 @@ def _cmd_face_check(args: argparse.Namespace) -> int:
     rep = check_face(Deformer(face, rig), sweep=not args.no_sweep)
     print(json.dumps(rep, indent=1, ensure_ascii=False) if args.json else format_report(rep))
     return 0 if rep["ok"] else 1
+
+
+def _kit_licence(args: argparse.Namespace) -> str:
+    """The licence notice of a downloadable face named by ``--face`` (empty for other faces)."""
+    from muscles.faces.fetch import KITS, licence_text, local_files  # noqa: PLC0415
+
+    kit = KITS.get(str(getattr(args, "face", None)))
+    paths = local_files(kit, (kit.licence_file,)) if kit else None
+    return f"{kit.title}\n{licence_text(kit, paths)}" if paths else ""
+
+
+# ------------------------------------------------------------------------------------------- face get
+def _cmd_face_get(args: argparse.Namespace) -> int:
+    from muscles.faces.fetch import KITS, FetchError, data_dir, fetch, licence_text  # noqa: PLC0415
+
+    kit = KITS.get(args.name)
+    if kit is None:
+        raise FetchError(f"no downloadable face named {args.name!r} (there is: {', '.join(KITS)})")
+    bar = progress_bar(f"downloading {kit.name} (KiB)")
+    shown = (lambda _name, done, total: bar(done // 1024, max(total, done) // 1024)) if bar else None
+    paths, got = fetch(kit, progress=shown)
+    if got:  # the kit's notice, on first download
+        print(f"downloaded {', '.join(got)} to {data_dir(kit)}\n\n{kit.title}\n{licence_text(kit, paths)}\n")
+    from muscles.faces.ict import named_face  # noqa: PLC0415
+
+    face = named_face(kit.name)
+    say(f"{kit.name}: ready ({face.n_vertices} vertices; files in {data_dir(kit)}); use it with --face {kit.name}")
+    return 0
 
 
 # ------------------------------------------------------------------------------------------- pose
@@ -360,6 +394,9 @@ def register(sub: "argparse._SubParsersAction") -> None:
     q.add_argument("--no-sweep", action="store_true", help="only the poses, not each FAP's fold-free range")
     _face_arg(q)
     q.set_defaults(func=_cmd_face_check)
+    q = face_sub.add_parser("get", help="download the realistic head (ict-facekit) once, or use $FBA_STUDIO_DATA")
+    q.add_argument("name", metavar="NAME", help="the face to get: ict-facekit")
+    q.set_defaults(func=_cmd_face_get)
     try:
         from muscles.cli.calibrate import register as register_calibrate  # noqa: PLC0415
     except ImportError:

@@ -1,0 +1,101 @@
+"""The 84 FDP feature points on ICT-FaceKit's neutral head: feature point -> (kit vertex index, how it was chosen).
+
+The project's own data (the kit's files are not committed). "Multi-PIE landmark k" is entry k of the kit's
+``vertex_indices.json`` ``idx_to_landmark_verts`` (the 68-point Multi-PIE layout); "picked" points were chosen on
+the mesh by the rule given; "laid over" points are the default face's point carried over by a thin-plate warp
+driven by the others (as `fba face import` does) and snapped to the skin. Right-side points that are not
+landmarks are the mirror images of the left ones. 7.1 (the top of the spine) and 11.5 (hair thickness) have
+no vertex by nature: `VIRTUAL_POINTS` gives them in mm.
+"""
+
+from __future__ import annotations
+
+FEATURE_POINTS: dict[str, tuple[int, str]] = {
+    "2.1": (966, "Multi-PIE landmark 8"),
+    "2.2": (5533, "Multi-PIE landmark 62"),
+    "2.3": (5517, "Multi-PIE landmark 66"),
+    "2.4": (6207, "Multi-PIE landmark 64"),
+    "2.5": (5702, "Multi-PIE landmark 60"),
+    "2.6": (6216, "Multi-PIE landmark 63"),
+    "2.7": (5711, "Multi-PIE landmark 61"),
+    "2.8": (6470, "Multi-PIE landmark 65"),
+    "2.9": (5966, "Multi-PIE landmark 67"),
+    "2.10": (8, "laid over: the default face's point warped by the others, then the nearest skin vertex (4.6 mm)"),
+    "2.11": (3661, "Multi-PIE landmark 9"),
+    "2.12": (1447, "Multi-PIE landmark 7"),
+    "2.13": (4033, "laid over: the default face's point warped by the others, then the nearest skin vertex (11.6 mm)"),
+    "2.14": (1831, "the mirror image of 2.13's vertex (the kit's head is symmetric)"),
+    "3.1": (4161, "picked: the skin vertex nearest the middle of landmarks 43 and 44 (the lid margin between them)"),
+    "3.2": (1961, "picked: the skin vertex nearest the middle of landmarks 37 and 38 (the lid margin between them)"),
+    "3.3": (3768, "picked: the skin vertex nearest the middle of landmarks 46 and 47 (the lid margin between them)"),
+    "3.4": (1554, "picked: the skin vertex nearest the middle of landmarks 40 and 41 (the lid margin between them)"),
+    "3.5": (21481, "picked: the front-most eyeball vertex on the gaze axis (sclera centre to the iris shell's pole)"),
+    "3.6": (23051, "picked: the front-most eyeball vertex on the gaze axis (sclera centre to the iris shell's pole)"),
+    "3.7": (3721, "Multi-PIE landmark 45"),
+    "3.8": (1528, "Multi-PIE landmark 39"),
+    "3.9": (6556, "laid over: the default face's point warped by the others, then the nearest skin vertex (3.1 mm)"),
+    "3.10": (6598, "the mirror image of 3.9's vertex (the kit's head is symmetric)"),
+    "3.11": (3742, "Multi-PIE landmark 42"),
+    "3.12": (1507, "Multi-PIE landmark 36"),
+    "3.13": (6587, "laid over: the default face's point warped by the others, then the nearest skin vertex (3.0 mm)"),
+    "3.14": (6629, "the mirror image of 3.13's vertex (the kit's head is symmetric)"),
+    "4.1": (3615, "Multi-PIE landmark 22"),
+    "4.2": (1401, "Multi-PIE landmark 21"),
+    "4.3": (4114, "Multi-PIE landmark 24"),
+    "4.4": (1914, "Multi-PIE landmark 19"),
+    "4.5": (2509, "Multi-PIE landmark 26"),
+    "4.6": (268, "Multi-PIE landmark 17"),
+    "5.1": (2597, "laid over: the default face's point warped by the others, then the nearest skin vertex (4.0 mm)"),
+    "5.2": (356, "the mirror image of 5.1's vertex (the kit's head is symmetric)"),
+    "5.3": (3369, "laid over: the default face's point warped by the others, then the nearest skin vertex (6.3 mm)"),
+    "5.4": (1150, "the mirror image of 5.3's vertex (the kit's head is symmetric)"),
+    "6.1": (16817, "picked: the front-most tongue vertex"),
+    "6.2": (16726, "picked: the highest midline tongue vertex 20 mm behind the tip"),
+    "6.3": (15621, "picked: the left-most tongue vertex 23 mm behind the tip"),
+    "6.4": (15748, "picked: the right-most tongue vertex 23 mm behind the tip"),
+    "8.1": (0, "Multi-PIE landmark 51"),
+    "8.2": (5518, "Multi-PIE landmark 57"),
+    "8.3": (6213, "Multi-PIE landmark 54"),
+    "8.4": (5708, "Multi-PIE landmark 48"),
+    "8.5": (6225, "picked: the skin vertex nearest the middle of the outer lip contour, landmarks 54, 53, 52, 51"),
+    "8.6": (5720, "the mirror image of 8.5's vertex (the kit's head is symmetric)"),
+    "8.7": (6375, "picked: the skin vertex nearest the middle of the outer lip contour, landmarks 54, 55, 56, 57"),
+    "8.8": (5870, "the mirror image of 8.7's vertex (the kit's head is symmetric)"),
+    "8.9": (2081, "Multi-PIE landmark 50"),
+    "8.10": (4275, "Multi-PIE landmark 52"),
+    "9.1": (5025, "laid over: the default face's point warped by the others, then the nearest skin vertex (1.1 mm)"),
+    "9.2": (4560, "the mirror image of 9.1's vertex (the kit's head is symmetric)"),
+    "9.3": (4857, "Multi-PIE landmark 30"),
+    "9.4": (1140, "Multi-PIE landmark 31"),
+    "9.5": (3360, "Multi-PIE landmark 35"),
+    "9.6": (1361, "the mirror image of 9.7's vertex (the kit's head is symmetric)"),
+    "9.7": (3576, "laid over: the default face's point warped by the others, then the nearest skin vertex (1.6 mm)"),
+    "9.8": (18116, "picked: the highest front vertex of the upper central incisors"),
+    "9.9": (20285, "picked: the lowest front vertex of the lower central incisors"),
+    "9.10": (18074, "picked: the lowest vertex of the upper central incisors (their cutting edge)"),
+    "9.11": (20274, "picked: the highest vertex of the lower central incisors (their cutting edge)"),
+    "9.12": (4942, "Multi-PIE landmark 29"),
+    "9.13": (3188, "laid over: the default face's point warped by the others, then the nearest skin vertex (2.8 mm)"),
+    "9.14": (948, "the mirror image of 9.13's vertex (the kit's head is symmetric)"),
+    "9.15": (1147, "Multi-PIE landmark 33"),
+    "10.1": (6822, "picked: the highest vertex of the left ear's helix"),
+    "10.2": (7549, "picked: the highest vertex of the right ear's helix"),
+    "10.3": (6863, "picked: the rearmost vertex of the left ear's rim"),
+    "10.4": (7590, "picked: the rearmost vertex of the right ear's rim"),
+    "10.5": (7123, "picked: the lowest vertex of the left ear lobe"),
+    "10.6": (7850, "picked: the lowest vertex of the right ear lobe"),
+    "10.7": (9210, "picked: the lowest ear vertex where the left lobe meets the cheek"),
+    "10.8": (8887, "picked: the lowest ear vertex where the right lobe meets the cheek"),
+    "10.9": (7069, "picked: the ear vertex nearest the head in front of the left ear, at mid height"),
+    "10.10": (7796, "picked: the ear vertex nearest the head in front of the right ear, at mid height"),
+    "11.1": (8171, "picked: the front-most midline vertex 45 mm above the inner brows"),
+    "11.2": (1292, "picked: the front-most vertex at x -43.6, 36 mm above the inner brows (hairline corner)"),
+    "11.3": (3510, "picked: the front-most vertex at x 43.6, 36 mm above the inner brows (hairline corner)"),
+    "11.4": (10527, "picked: the highest skin vertex on the midline"),
+    "11.6": (9440, "picked: the rearmost midline vertex 28 mm above the pupils (as on the default face)"),
+}  # fmt: skip
+
+VIRTUAL_POINTS: dict[str, tuple[float, float, float]] = {
+    "7.1": (-0.0, -28.9, -5.7),  # the default face's 7.1 laid over by the warp
+    "11.5": (0.0, 145.05, 0.19),  # on 11.4: the kit's head has no hair
+}
