@@ -2,8 +2,8 @@
 
 * ``fba face fit TARGET.obj [--face F] [--json]``: the low-level FAPs (``name=value``, ready for
   ``fba pose --fap``) whose deformation best matches TARGET over the skin, and the residual;
-* ``fba face tune TARGET.obj... [--face F] --out RIG.json [--hold-out NAME]``: a rig whose muscle radii and
-  ellipses lower the summed residual of the fits (a table of the residual before and after per target).
+* ``fba face tune TARGET.obj... [--face F] --out RIG.json [--hold-out NAME] [--muscles A,B]``: a rig whose
+  muscle radii and ellipses lower the summed residual of the fits (a table of the residual before and after per target).
 """
 
 from __future__ import annotations
@@ -69,7 +69,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     train = [n for n in targets if n != held]
     if not train:
         raise ValueError("--hold-out leaves no target to tune on")
-    tuner = Tuner(face, rig, targets)
+    tuner = Tuner(face, rig, targets, muscles=args.muscles.split(",") if args.muscles else None)
     report = tuner.run(train=train, budget_s=args.budget)
     out = Path(args.out)
     tuner.rig.face = _face_ref_for(args, rig, out)
@@ -96,5 +96,6 @@ def register(face_sub: "argparse._SubParsersAction") -> None:
     q.add_argument("--face", metavar="RIG", help="rig file (or face .npz) to start from instead of the default")
     q.add_argument("--out", required=True, metavar="RIG.json", help="where to write the tuned rig")
     q.add_argument("--hold-out", metavar="NAME", help="a target (file stem) left out of tuning, reported only")
+    q.add_argument("--muscles", metavar="A,B", help="tune these muscles (and their twins) only")
     q.add_argument("--budget", type=float, default=600.0, metavar="S", help="time limit in seconds (default 600)")
     q.set_defaults(func=_cmd_tune)

@@ -111,9 +111,10 @@ class FitResult:
     error: np.ndarray = field(repr=False)  # (N,) mm, |fit − target| per vertex (0 off the skin)
     moved: np.ndarray = field(repr=False)  # (N,) bool: skin vertices the target moves
 
-    def named(self, tol: float = 1e-6) -> dict[str, float]:
-        """The non-zero FAPs as {name: value}, rounded to 0.01 FAPU (what `fba pose --fap` reads)."""
-        return {FAPS[i].name: round(float(v), 2) for i, v in enumerate(self.faps) if abs(v) > tol and i >= 2}
+    def named(self) -> dict[str, float]:
+        """The FAPs as {name: value}, rounded to 0.01 FAPU (what `fba pose --fap` reads); zeros left out."""
+        out = {FAPS[i].name: round(float(v), 2) for i, v in enumerate(self.faps) if i >= 2}
+        return {k: v for k, v in out.items() if v != 0.0}
 
 
 class Fitter:
@@ -143,6 +144,7 @@ class Fitter:
         norms = np.sqrt(np.asarray(a.multiply(a).sum(axis=0)).ravel())
         self.scale = np.where(norms > 0, norms, 1.0)
         g = (a.T @ a).toarray() / np.outer(self.scale, self.scale)
+        self.gram = g.copy()
         g[np.diag_indices_from(g)] += self.ridge
         self.chol = cho_factor(g, lower=False)
         self.r = np.triu(self.chol[0])
@@ -185,7 +187,8 @@ class Fitter:
 
     def _refine(self, x: np.ndarray, target: np.ndarray) -> np.ndarray:
         """Least squares on the full deformation, over the FAPs the linear fit uses and the lid FAPs."""
-        active = np.nonzero((np.abs(x) > 1e-9) | np.isin(self.faps, list(self.lids)))[0]
+        y = np.abs(x * self.scale)  # in mm of motion: the FAPs that matter, not the ridge's tiny values
+        active = np.nonzero((y > 1e-4 * max(float(y.max()), 1e-12)) | np.isin(self.faps, list(self.lids)))[0]
         if not len(active):
             return x
         s = self.scale[active]
@@ -231,9 +234,10 @@ class Fitter:
     def relative_linear(self, target: np.ndarray) -> float:
         """The relative residual of the linear fit only (what the tuner minimises: no deformation is built)."""
         delta = (target - self.neutral)[self.skin_ids].ravel()
-        x = self.solve_linear(delta)
-        r = self.a @ x - delta
-        return float(np.linalg.norm(r) / np.linalg.norm(delta))
+        bb = float(delta @ delta)
+        y = self.solve_linear(delta) * self.scale
+        h = (self.a.T @ delta) / self.scale  # ‖Ax − b‖² = yᵀGy − 2yᵀh + bᵀb, in the normalised columns y
+        return float(np.sqrt(max(0.0, float(y @ self.gram @ y) - 2.0 * float(y @ h) + bb) / bb))
 
 
 def fit_shape(deformer, target: np.ndarray, **kw) -> FitResult:

@@ -1,0 +1,171 @@
+"""Tune a rig's muscle sizes to target shapes: the radii and ellipses that lower the summed residual of the fits.
+
+The knobs are each parallel muscle's radius R, each ring muscle's outer ratio and its ellipse (a and b scaled
+together), always for a left muscle and its right twin at once: a face's muscles are the same size on both
+sides, and a one-sided shape (a left smile) then teaches both. Each knob stays within `BOUNDS` of the built
+value, and a change that costs a FAP its support (its feature point no longer moved by 100% ± 2%) is
+refused, so the tuned rig keeps the key invariant. The search is coordinate descent on the log of each knob,
+with the step halved when no knob improves; the objective is the mean relative residual of the linear fits.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from muscles.deform import Deformer
+from muscles.fidelity.fit import FitResult, Fitter
+from muscles.rig import OrbicularMuscle, ParallelMuscle
+
+#: knob -> (lowest, highest) factor of the built value. Tight on purpose: a tuned rig must still fit shapes it
+#: never saw, and the ellipse passes through the control points (changing it much moves their weight off 1).
+BOUNDS = {"radius": (0.7, 1.5), "outer_ratio": (0.8, 1.3), "ellipse": (0.9, 1.1)}
+FIRST_STEP = math.log(1.2)
+LAST_STEP = math.log(1.03)
+
+
+def twin_name(name: str) -> str:
+    """The muscle on the other side (``brow_l_inner`` ↔ ``brow_r_inner``), or the name itself (``jaw``)."""
+    parts = name.split("_")
+    swapped = ["r" if p == "l" else "l" if p == "r" else p for p in parts]
+    return "_".join(swapped)
+
+
+@dataclass
+class Knob:
+    muscles: tuple[str, ...]
+    param: str  # "radius", "outer_ratio" or "ellipse"
+    base: dict[str, tuple[float, ...]]  # built values per muscle
+    log_factor: float = 0.0
+
+    @property
+    def label(self) -> str:
+        return f"{'/'.join(self.muscles)}.{self.param}"
+
+    def factor(self) -> float:
+        return math.exp(self.log_factor)
+
+    def apply(self, rig, log_factor: float) -> None:
+        self.log_factor = log_factor
+        k = math.exp(log_factor)
+        for name in self.muscles:
+            m = rig.muscle(name)
+            if self.param == "radius":
+                m.radius = self.base[name][0] * k
+            elif self.param == "outer_ratio":
+                m.outer_ratio = max(1.05, self.base[name][0] * k)
+            else:
+                m.a, m.b = self.base[name][0] * k, self.base[name][1] * k
+
+
+@dataclass
+class TuneReport:
+    names: list[str]
+    before: list[float]
+    after: list[float]
+    changes: list[tuple[str, float]] = field(default_factory=list)  # (knob, factor) for the knobs that moved
+    evaluations: int = 0
+    seconds: float = 0.0
+
+
+def _knobs(rig, deformer: Deformer, moved: np.ndarray, only: "set[str] | None" = None) -> list[Knob]:
+    """One knob per size parameter of the muscles that reach a vertex some target moves (twins together),
+    or of the muscles named in ``only`` (and their twins)."""
+    seen: set[str] = set()
+    knobs: list[Knob] = []
+    for m in rig.muscles:
+        if m.name in seen or (only is not None and m.name not in only and twin_name(m.name) not in only):
+            continue
+        names = tuple(dict.fromkeys(n for n in (m.name, twin_name(m.name)) if any(x.name == n for x in rig.muscles)))
+        seen.update(names)
+        if not any((deformer.weights(n)[moved] > 0).any() for n in names):
+            continue
+        ms = [rig.muscle(n) for n in names]
+        if isinstance(m, ParallelMuscle):
+            knobs.append(Knob(names, "radius", {x.name: (x.radius,) for x in ms}))
+        elif isinstance(m, OrbicularMuscle):
+            knobs.append(Knob(names, "outer_ratio", {x.name: (x.outer_ratio,) for x in ms}))
+            knobs.append(Knob(names, "ellipse", {x.name: (x.a, x.b) for x in ms}))
+    return knobs
+
+
+class Tuner:
+    """Tunes a copy of ``rig`` for ``face`` to the targets; `rig` holds the result."""
+
+    def __init__(self, face, rig, targets: dict[str, np.ndarray], muscles: "list[str] | None" = None) -> None:
+        if not targets:
+            raise ValueError("tuning needs at least one target shape")
+        for n in muscles or []:
+            rig.muscle(n)  # KeyError naming the muscles there are
+        self.face = face
+        self.rig = copy.deepcopy(rig)
+        self.targets = targets
+        self.deformer = Deformer(face, self.rig)
+        self.fitter = Fitter(self.deformer)
+        self.support = frozenset(self.deformer.supported_faps)
+        ids = self.fitter.skin_ids
+        self.moved = np.zeros(face.n_vertices, dtype=bool)
+        for t in targets.values():
+            self.moved[ids] |= np.linalg.norm(t[ids] - self.fitter.neutral[ids], axis=1) > 0.05
+        self.knobs = _knobs(self.rig, self.deformer, self.moved, None if muscles is None else set(muscles))
+        self.evaluations = 0
+
+    def objective(self, names: "list[str] | None" = None) -> float:
+        """Mean relative residual of the linear fits of the targets (all, or the named ones)."""
+        self.evaluations += 1
+        use = names if names is not None else list(self.targets)
+        return float(np.mean([self.fitter.relative_linear(self.targets[n]) for n in use]))
+
+    def _set(self, knob: Knob, log_factor: float) -> bool:
+        """Apply a knob value; False (and nothing changed) when it costs a FAP its support."""
+        old = knob.log_factor
+        knob.apply(self.rig, log_factor)
+        for n in knob.muscles:
+            self.deformer.update_muscle(n)
+        if self.support <= self.deformer.supported_faps:
+            self.fitter.refresh()
+            return True
+        knob.apply(self.rig, old)
+        for n in knob.muscles:
+            self.deformer.update_muscle(n)
+        self.fitter.refresh()
+        return False
+
+    def run(self, train: "list[str] | None" = None, budget_s: float = 600.0, progress=None) -> TuneReport:
+        """Coordinate descent on the knobs over the ``train`` targets (default all); report every target."""
+        t0 = time.monotonic()
+        names = list(self.targets)
+        train = names if train is None else train
+        before = [self.fitter.fit(self.targets[n]).relative for n in names]
+        best = self.objective(train)
+        step = FIRST_STEP
+        while step >= LAST_STEP and time.monotonic() - t0 < budget_s:
+            improved = False
+            for knob in self.knobs:
+                lo, hi = (math.log(b) for b in BOUNDS[knob.param])
+                here = knob.log_factor
+                for cand in (here + step, here - step):
+                    cand = min(hi, max(lo, cand))
+                    if abs(cand - here) < 1e-9 or not self._set(knob, cand):
+                        continue
+                    value = self.objective(train)
+                    if value < best - 1e-5:
+                        best, here, improved = value, cand, True
+                        break
+                    self._set(knob, here)
+                if progress:
+                    progress(knob, best)
+                if time.monotonic() - t0 >= budget_s:
+                    break
+            if not improved:
+                step /= 2
+        after = [self.fitter.fit(self.targets[n]).relative for n in names]
+        changes = [(k.label, round(k.factor(), 4)) for k in self.knobs if abs(k.log_factor) > 1e-9]
+        return TuneReport(names, before, after, changes, self.evaluations, time.monotonic() - t0)
+
+    def fit(self, name: str) -> FitResult:
+        return self.fitter.fit(self.targets[name])
