@@ -129,7 +129,8 @@ class Deformer:
         Order: fades (never on ``keep``, the follow groups; a fade never reaches the control point ``anchor``:
         where the group lies closer, it shortens to 90% of that distance), then holds (near the point the
         weight becomes factor × ``carry``, whatever the fades made of it), then only / exclude / attenuate,
-        which always win, so an excluded group stays still even beside a held point.
+        which always win, so an excluded group stays still even beside a held point. A ``midline`` share
+        (with the control point ``anchor`` telling the muscle's side) comes after the holds.
         """
         w = np.array(w, dtype=np.float64)
         for g, dist in rules.fade.items():
@@ -149,6 +150,8 @@ class Deformer:
                 h = parallel_falloff(near, dist)
                 target = factor * (np.ones(len(idx)) if carry is None else carry)
                 w = w * (1.0 - h) + target * h
+        if rules.midline > 0 and anchor is not None and len(idx):
+            w *= self.midline_share(self.points0[idx, 0], float(anchor[0]), rules.midline)
         if rules.only:
             inside = np.zeros(len(idx), dtype=bool)
             for g in rules.only:
@@ -159,6 +162,13 @@ class Deformer:
         for g, a in rules.attenuate.items():
             w[self.mask(g)[idx]] *= a
         return w
+
+    def midline_share(self, x: np.ndarray, side_x: float, width: float) -> np.ndarray:
+        """A muscle's share of the midline with its mirror twin: 1 on its own side (that of ``side_x``) beyond
+        ``width`` mm from the midline, 0 beyond it on the other side, cos² between (the twin gets the rest)."""
+        mid = float(self.rig.virtual_points["7.1"][0]) if "7.1" in self.rig.virtual_points else 0.0
+        t = np.clip(((x - mid) * np.sign(side_x - mid) + width) / (2 * width), 0.0, 1.0)
+        return np.sin(t * np.pi / 2) ** 2
 
     # ------------------------------------------------------------------------------------------ muscles
     def _build_families(self) -> None:

@@ -85,12 +85,14 @@ EXPRESSIONS: dict[int, dict[str, float]] = {
         **_both("close_t_l_eyelid", 260),
         **_mouth(corners_up=-150, lower=40, wide=-20),
     },
-    # anger: inner brows pulled down and together, eyes wide open, lips pressed against each other
+    # anger: inner brows pulled down and together, eyes wide open, lips pressed against each other. The brows
+    # come down 5.5 mm and in 3.6 mm on the default face (they came down 12 mm, below the top of the eye
+    # opening, and folded the skin between the brows and the nose, which holds still: issue 13)
     3: {
-        **_both("raise_l_i_eyebrow", -260),
-        **_both("raise_l_m_eyebrow", -140),
+        **_both("raise_l_i_eyebrow", -120),
+        **_both("raise_l_m_eyebrow", -110),
         **_both("raise_l_o_eyebrow", -40),
-        **_both("squeeze_l_eyebrow", 110),
+        **_both("squeeze_l_eyebrow", 60),
         **_both("close_t_l_eyelid", -220),
         **_both("close_b_l_eyelid", 60),
         **_mouth(upper=80, lower=110, wide=-40, corners_up=-50),

@@ -48,7 +48,11 @@ class Rules:
     fade:      {group: mm}: the weight falls smoothly to 0 over that distance towards the group, so skin that
                borders an excluded part (the fold above an eyelid) does not tear away from it;
     hold:      {feature point: [factor, mm]}: near that point the muscle moves only ``factor`` of its motion,
-               blending back to full over the distance (the mouth corners follow the jaw by half).
+               blending back to full over the distance (the mouth corners follow the jaw by half);
+    midline:   mm (0: off): the muscle shares the face's midline with its mirror twin: full weight on its
+               own side beyond that distance from x = 0, none on the other side beyond it, cos² between, so
+               a left and a right brow raised together move the glabella no more than one, and one brow
+               leaves the other still.
     """
 
     exclude: list[str] = field(default_factory=list)
@@ -57,11 +61,13 @@ class Rules:
     only: list[str] = field(default_factory=list)
     fade: dict[str, float] = field(default_factory=dict)
     hold: dict[str, list[float]] = field(default_factory=dict)
+    midline: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         return {"exclude": list(self.exclude), "attenuate": dict(self.attenuate), "follow": list(self.follow),
                 "only": list(self.only), "fade": {g: float(v) for g, v in self.fade.items()},
-                "hold": {k: [float(f), float(r)] for k, (f, r) in self.hold.items()}}  # fmt: skip
+                "hold": {k: [float(f), float(r)] for k, (f, r) in self.hold.items()},
+                **({"midline": float(self.midline)} if self.midline else {})}  # fmt: skip
 
     def groups(self) -> set[str]:
         return set(self.exclude) | set(self.attenuate) | set(self.follow) | set(self.only) | set(self.fade)

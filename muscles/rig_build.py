@@ -66,6 +66,12 @@ def _eye(side: str, half: str) -> dict:
     }  # fmt: skip
 
 
+#: Brows share the midline with their twins over ±0.13·ES0 (8 mm on the default face, whose brows start
+#: 7 mm from it) and fade out towards the nose over 0.25·ES0, so the glabella and the nose bridge move less
+#: than the brows (docs/muscles.md, "Brows").
+BROW_MIDLINE = 0.20
+BROW_NOSE_FADE = 0.25
+
 #: The default muscle layout. Sizes are fractions of the FAPU distance named by ``unit`` (ES0, MW0, ...);
 #: for orbicular muscles ``depth`` is a fraction of the fitted semi-axis a. Points, FAPs and rules are the
 #: project's own choices (docs/muscles.md explains each).
@@ -83,7 +89,8 @@ LAYOUT: tuple[dict, ...] = (
     _eye("l", "upper"), _eye("l", "lower"), _eye("r", "upper"), _eye("r", "lower"),
     *(
         _p(f"brow_{s}_{part}", pt, 0.40, "ES", faps, family=f"brow_{s}",
-           exclude=_SKIN_EXCLUDE + [f"eyelid_upper_{s}", f"eyelid_lower_{s}"], fade={f"eyelid_upper_{s}": 0.18})
+           exclude=_SKIN_EXCLUDE + [f"eyelid_upper_{s}", f"eyelid_lower_{s}"],
+           fade={f"eyelid_upper_{s}": 0.18, "nose": BROW_NOSE_FADE}, midline=BROW_MIDLINE)
         for s, pts in (("l", ("4.1", "4.3", "4.5")), ("r", ("4.2", "4.4", "4.6")))
         for part, pt, faps in zip(("inner", "middle", "outer"), pts,
                                   ([31, 37], [33], [35]) if s == "l" else ([32, 38], [34], [36]))
@@ -124,6 +131,7 @@ def _filter_rules(rules: dict, groups: dict, scale: float) -> Rules:
         only=[g for g in rules.get("only", []) if g in groups],
         fade={g: f * scale for g, f in rules.get("fade", {}).items() if g in groups},
         hold={k: [f, r * scale] for k, (f, r) in rules.get("hold", {}).items()},
+        midline=rules.get("midline", 0.0) * scale,
     )
 
 
@@ -284,6 +292,8 @@ def _template_specs(template: Rig) -> list[dict]:
         rules = m.rules.to_dict()
         rules["fade"] = {g: v / unit0 for g, v in rules["fade"].items()}
         rules["hold"] = {k: [f, v / unit0] for k, (f, v) in rules["hold"].items()}
+        if "midline" in rules:
+            rules["midline"] /= unit0
         if isinstance(m, ParallelMuscle):
             specs.append({"type": "parallel", "name": m.name, "point": m.point, "size": m.radius / unit0,
                           "unit": m.unit, "faps": list(m.faps), "family": m.family, "rules": rules,

@@ -95,10 +95,10 @@ def _rules(r: _Reader, d: Any, path: str) -> Rules:
         return Rules()
     if not isinstance(d, dict):
         raise r.fail(path, "must be an object")
-    unknown = set(d) - {"exclude", "attenuate", "follow", "only", "fade", "hold"}
+    unknown = set(d) - {"exclude", "attenuate", "follow", "only", "fade", "hold", "midline"}
     if unknown:
         raise r.fail(path, f"unknown rule(s) {', '.join(sorted(unknown))} (exclude, attenuate, follow, only, fade, "
-                     "hold)")  # fmt: skip
+                     "hold, midline)")  # fmt: skip
     hold = {}
     for k, v in (d.get("hold") or {}).items():
         _check_fp(r, k, f"{path}.hold.{k}")
@@ -128,6 +128,7 @@ def _rules(r: _Reader, d: Any, path: str) -> Rules:
         only=r.str_list(d.get("only", []), f"{path}.only"),
         fade=fade,
         hold=hold,
+        midline=r.number(d.get("midline", 0.0), f"{path}.midline", low=0.0),
     )
 
 
