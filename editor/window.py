@@ -22,6 +22,8 @@ from PySide6.QtWidgets import (
     QMainWindow,
     QMessageBox,
     QScrollArea,
+    QTabWidget,
+    QWidget,
 )
 
 from codec.faps import FAPS
@@ -42,6 +44,15 @@ from editor.window_files import APP_NAME, FileActions
 from editor.window_muscles import MuscleActions, RadiusDrag
 
 ORG_NAME = "fba-studio"
+#: the saved dock layout's version: a layout saved by an older window (panels on both sides) is not restored
+LAYOUT_VERSION = 2
+PANEL_WIDTH = 384  # the panel column, px
+TIMELINE_HEIGHT = 160
+
+
+def fp_group(fp_id: str | None) -> str | None:
+    """A feature point's group ("2" for 2.1)."""
+    return fp_id.split(".", 1)[0] if fp_id else None
 
 
 def fap_label(key: str) -> str:
@@ -88,11 +99,14 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
         self.selected_muscle: str | None = None
         self._muscle_ranges: dict[str, dict[str, tuple[float, float]]] = {}
         self.docks: dict[str, QDockWidget] = {}
-        self.add_dock("FAPs", self.fap_panel, Qt.DockWidgetArea.LeftDockWidgetArea)
-        self.add_dock("High level", self.highlevel_panel, Qt.DockWidgetArea.RightDockWidgetArea, scroll=True)
-        self.add_dock("Muscles", self.muscle_panel, Qt.DockWidgetArea.RightDockWidgetArea, scroll=True)
-        self.tabifyDockWidget(self.docks["High level"], self.docks["Muscles"])
-        self.docks["High level"].raise_()
+        left = Qt.DockWidgetArea.LeftDockWidgetArea
+        self.setTabPosition(left, QTabWidget.TabPosition.North)
+        self.add_dock("FAPs", self.fap_panel, left)
+        self.add_dock("High level", self.highlevel_panel, left, scroll=True)
+        self.add_dock("Muscles", self.muscle_panel, left, scroll=True)
+        self.tabifyDockWidget(self.docks["FAPs"], self.docks["High level"])
+        self.tabifyDockWidget(self.docks["FAPs"], self.docks["Muscles"])
+        self.docks["FAPs"].raise_()
 
         self.fapu_label = QLabel("")
         self.hover_label = QLabel("")
@@ -285,15 +299,39 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
         return ids[j] if d[j] <= 0.03 * size else None
 
     def select_feature_point(self, fp_id: str | None) -> None:
-        """Select a feature point: the FAP panel shows the FAPs that move it."""
+        """Select a feature point: the FAP panel shows the FAPs that move it, the muscle panel the muscle
+        that moves it, and the view writes the ids of its group."""
         self.selected_fp = fp_id
         self.fap_panel.set_filter(fp_id or "")
         vertex = self.face.feature_points.get(fp_id, -1) if fp_id else -1
         self.overlays.mark(vertex, self.viewport.points)
-        self.viewport.render()
+        self.overlays.set_label_group(fp_group(fp_id))
+        muscle = self.muscle_of_feature_point(fp_id) if fp_id else None
+        if muscle is not None and muscle != self.selected_muscle:
+            self.select_muscle(muscle)  # renders
+        else:
+            self.viewport.render()
         if fp_id:
             names = ", ".join(FAPS[n - 1].name for n in faps_of_feature_point(fp_id)) or "no FAP"
-            self.statusBar().showMessage(f"feature point {fp_id}: {names}", 8000)
+            more = f"; muscle {muscle}" if muscle else ""
+            self.statusBar().showMessage(f"feature point {fp_id}: {names}{more}", 8000)
+
+    def muscle_of_feature_point(self, fp_id: str) -> str | None:
+        """The muscle that moves a feature point: the parallel muscle whose control point it is, else the
+        first muscle driven by a FAP of that point."""
+        rig = self.rig
+        if rig is None:
+            return None
+        for m in rig.muscles:
+            if getattr(m, "point", None) == fp_id:
+                return m.name
+            if any(c.point == fp_id for c in getattr(m, "controls", [])):
+                return m.name
+        for n in faps_of_feature_point(fp_id):
+            found = rig.muscles_for_fap(n)
+            if found:
+                return found[0].name
+        return None
 
     def _on_vertex_clicked(self, vertex: int) -> None:
         fp = self.feature_point_at(vertex)
@@ -301,10 +339,15 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
             self.select_feature_point(fp)
 
     def _on_vertex_hovered(self, vertex: int) -> None:
+        fp = self.feature_point_at(vertex) if vertex >= 0 else None
+        group = fp_group(fp) or fp_group(self.selected_fp)
+        if group != self.overlays.label_group:
+            self.overlays.set_label_group(group)
+            if self.overlays.visible["feature_points"]:
+                self.viewport.render()
         if vertex < 0:
             self.hover_label.setText("")
             return
-        fp = self.feature_point_at(vertex)
         p = self.viewport.points[vertex]
         text = f"vertex {vertex}  ({p[0]:.1f}, {p[1]:.1f}, {p[2]:.1f}) mm"
         if fp is not None:
@@ -383,11 +426,17 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
             text, key = titles[kind]
             a[f"overlay:{kind}"] = self.add_action("View", text, lambda on, k=kind: self.set_overlay(k, on),
                                                    QKeySequence(key), checkable=True)
+        a["all_regions"] = self.add_action("View", "R regions of &all muscles", self._set_all_regions,
+                                           checkable=True)
         self.menus["View"].addSeparator()
         for dock in self.docks.values():
             self.menus["View"].addAction(dock.toggleViewAction())
         self.menus["View"].addSeparator()
         a["about"] = self.add_action("Help", "&About FBA Studio", self.show_about)
+
+    def _set_all_regions(self, on: bool) -> None:
+        self.overlays.set_all_regions(on)
+        self.viewport.render()
 
     def _focus_filter(self) -> None:
         self.fap_panel.filter_box.setFocus()
@@ -415,29 +464,39 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
             self.restoreGeometry(geom)
         state = self.settings.value("window/state")
         if state is not None:
-            self.restoreState(state)
+            self.restoreState(state, LAYOUT_VERSION)
         self._fill_recent_menu()
         self._fill_pose_menu()
         self._update_title()
 
     def save_settings(self) -> None:
         self.settings.setValue("window/geometry", self.saveGeometry())
-        self.settings.setValue("window/state", self.saveState())
+        self.settings.setValue("window/state", self.saveState(LAYOUT_VERSION))
         self.settings.sync()
 
     def _default_layout(self) -> None:
-        """Docks of the other parts that land on the right are tabbed with the high-level panel; widths
-        and heights leave the viewport the largest part of a 1280x800 window (saved layouts override)."""
-        right = [d for d in self.docks.values() if self.dockWidgetArea(d) == Qt.DockWidgetArea.RightDockWidgetArea]
-        for d in right:
-            if d is not self.docks["High level"] and d not in self.tabifiedDockWidgets(self.docks["High level"]):
-                self.tabifyDockWidget(self.docks["High level"], d)
-        self.docks["High level"].raise_()
+        """The face gets the room: every panel is a tab of one column on the left (the other parts' side
+        docks join it), the timeline stays low, so at 1280x800 the view is about 920x590 px (it was
+        495x519 with a panel column on each side). Saved layouts of this version override."""
+        left = Qt.DockWidgetArea.LeftDockWidgetArea
+        first = self.docks["FAPs"]
+        for d in self.findChildren(QDockWidget):
+            if d is first or self.dockWidgetArea(d) == Qt.DockWidgetArea.BottomDockWidgetArea:
+                continue
+            if self.dockWidgetArea(d) != left:
+                self.addDockWidget(left, d)
+            if d not in self.tabifiedDockWidgets(first):
+                self.tabifyDockWidget(first, d)
+        for d in self.tabifiedDockWidgets(first) + [first]:
+            if d.titleBarWidget() is None:
+                d.setTitleBarWidget(QWidget())  # the tab names the panel: no second title bar
+        first.raise_()
         self.resize(1280, 800)
-        self.resizeDocks([self.docks["FAPs"], self.docks["High level"]], [462, 310], Qt.Orientation.Horizontal)
-        bottom = [d for d in self.docks.values() if self.dockWidgetArea(d) == Qt.DockWidgetArea.BottomDockWidgetArea]
+        self.resizeDocks([first], [PANEL_WIDTH], Qt.Orientation.Horizontal)
+        bottom = [d for d in self.findChildren(QDockWidget)
+                  if self.dockWidgetArea(d) == Qt.DockWidgetArea.BottomDockWidgetArea]
         if bottom:
-            self.resizeDocks(bottom, [190] * len(bottom), Qt.Orientation.Vertical)
+            self.resizeDocks(bottom, [TIMELINE_HEIGHT] * len(bottom), Qt.Orientation.Vertical)
 
     def _install_extensions(self) -> None:
         """Let the sequence part (timeline, streams, export, autosave) and the photo-face part add their

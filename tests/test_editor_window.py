@@ -102,6 +102,18 @@ def test_r_sphere_follows_the_muscle_radius(window):
     assert window.overlays.actors_visible("regions")
 
 
+def test_only_the_selected_muscles_r_sphere_is_drawn_unless_all_are_asked_for(window):
+    window.set_overlay("regions", True)
+    assert window.overlays.shown_muscles() == [m for m in window.overlays.shown_muscles()
+                                               if window.rig.muscle(m).kind != "parallel"]
+    window.select_muscle("brow_l_inner")
+    parallel = [m for m in window.overlays.shown_muscles() if window.rig.muscle(m).kind == "parallel"]
+    assert parallel == ["brow_l_inner"]
+    window.actions["all_regions"].trigger()
+    parallel = [m for m in window.overlays.shown_muscles() if window.rig.muscle(m).kind == "parallel"]
+    assert len(parallel) == sum(m.kind == "parallel" for m in window.rig.muscles) > 1
+
+
 def test_ellipses_follow_a_and_outer_ratio(window):
     from muscles.model import to_frame
 
@@ -135,11 +147,37 @@ def test_feature_point_overlay_follows_the_face(window):
     assert not window.overlays.actors_visible("feature_points")
 
 
+def test_feature_point_ids_are_written_for_the_hovered_or_selected_group_only(window):
+    window.set_overlay("feature_points", True)
+    assert window.overlays.shown_labels() == []
+    window._on_vertex_hovered(fp_vertex(window, "8.4"))
+    shown = window.overlays.shown_labels()
+    assert "8.4" in shown and all(t.startswith("8.") for t in shown)
+    window.select_feature_point("2.10")
+    window._on_vertex_hovered(-1)  # the pointer leaves: the selected point's group
+    shown = window.overlays.shown_labels()
+    assert "2.10" in shown and all(t.startswith("2.") for t in shown)
+
+
+def test_heat_map_says_what_to_select_and_uses_a_perceptual_map(window, qtbot):
+    window.set_overlay("heat_map", True)
+    assert window.viewport.hint.GetVisibility() and "select a muscle" in window.viewport.hint.GetInput()
+    assert not window.viewport.legend.GetVisibility()
+    window.select_muscle("brow_r_inner")
+    assert not window.viewport.hint.GetVisibility() and window.viewport.legend.GetVisibility()
+    lut = window.viewport.legend.GetLookupTable()
+    # viridis: dark violet at 0, yellow at 1, lightness rising all the way
+    lo, hi = np.array(lut.GetTableValue(0)[:3]), np.array(lut.GetTableValue(lut.GetNumberOfTableValues() - 1)[:3])
+    assert lo[2] > lo[1] and hi[0] > 0.9 and hi[1] > 0.85 and hi[2] < 0.3
+    luma = [np.dot(lut.GetTableValue(i)[:3], (0.2126, 0.7152, 0.0722)) for i in range(lut.GetNumberOfTableValues())]
+    assert np.all(np.diff(luma) > -1e-3)
+
+
 def test_heat_map_shows_the_selected_muscles_weights(window, qtbot):
     assert not window.viewport.legend.GetVisibility()
     window.set_overlay("heat_map", True)
-    assert window.viewport.legend.GetVisibility()
     window.select_muscle("brow_r_inner")
+    assert window.viewport.legend.GetVisibility()
     w = window.deformer.weights("brow_r_inner")
     shown = np.asarray(window.viewport.mesh.point_data["weights"])
     assert np.allclose(shown, w / w.max())
@@ -159,6 +197,9 @@ def test_clicking_a_feature_point_in_the_view_selects_it(window, qtbot):
     qtbot.mouseRelease(window.viewport.plotter, Qt.MouseButton.LeftButton, pos=pos)
     assert window.selected_fp == "2.10"
     assert window.fap_panel.visible_faps() == [18]
+    # the muscle that moves it is selected too (18 depress_chin)
+    assert window.selected_muscle is not None and 18 in window.rig.muscle(window.selected_muscle).all_faps()
+    assert window.muscle_panel.current == window.selected_muscle
     marker = np.array(window.overlays._mark_mesh.points[0])
     assert window.overlays._mark_actor.GetVisibility()
     assert np.allclose(marker, mesh_points(window)[fp_vertex(window, "2.10")])

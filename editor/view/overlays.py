@@ -2,7 +2,9 @@
 control and outer-R ellipses, and (in the viewport itself) the weight heat map.
 
 Actors are built once per scene (`rebuild`) and per muscle edit (`update_muscle`); per frame only
-the feature-point positions are written in place (`follow`). The geometry of each overlay comes
+the feature-point positions are written in place (`follow`). To leave the face readable, feature-point
+ids are written only for one group (the hovered or the selected point's, `label_group`), and only the
+selected parallel muscle's R sphere is drawn unless `all_regions` is set. The geometry of each overlay comes
 from `muscle_geometry.py` (no Qt, tested headless), so what is drawn and what is tested agree.
 """
 
@@ -40,6 +42,10 @@ class Overlays:
         self.curves: dict[str, dict[str, pv.PolyData]] = {}
         self._muscle_actors: dict[str, list] = {}
         self.selected: str | None = None
+        self.all_regions = False  # draw every parallel muscle's R sphere, not only the selected one's
+        self.label_group: str | None = None  # the feature-point group whose ids are written ("2" for 2.x)
+        self._labels: list[str] = []  # every feature point's label ("" for points inside the head)
+        self._label_array: vtkStringArray | None = None
         self._face = None
         self._rig = None
         self.built = False
@@ -92,10 +98,14 @@ class Overlays:
         inside = set()
         for g in INSIDE_GROUPS:
             inside |= set(np.asarray(face.groups.get(g, [])).tolist())
-        for i, v in zip(self.fp_ids, self.fp_vertices, strict=True):
-            # labels are 2-D and not depth tested: points inside the head get none (their markers are)
-            ids.InsertNextValue("" if v < 0 or int(v) in inside else i)
+        # labels are 2-D and not depth tested: points inside the head get none (their markers are)
+        self._labels = ["" if v < 0 or int(v) in inside else i for i, v in zip(self.fp_ids, self.fp_vertices,
+                                                                                strict=True)]
+        for _ in self._labels:
+            ids.InsertNextValue("")
+        self._label_array = ids
         self.fp_mesh.GetPointData().AddArray(ids)
+        self._write_labels()
         pts_actor = plotter.add_mesh(self.fp_mesh, color=FP_COLOR, point_size=9, render_points_as_spheres=True,
                                      lighting=False, pickable=False, reset_camera=False, render=False)
         labels = vtkLabeledDataMapper()
@@ -115,6 +125,30 @@ class Overlays:
         self.spheres, self.curves = {}, {}
         for name in self.shapes:
             self._build_muscle(name)
+        self._apply_visibility()
+
+    def set_label_group(self, group: str | None) -> None:
+        """Write the ids of one feature-point group only (None: no ids)."""
+        if group != self.label_group:
+            self.label_group = group
+            self._write_labels()
+
+    def shown_labels(self) -> list[str]:
+        if self._label_array is None:
+            return []
+        return [t for t in (self._label_array.GetValue(i) for i in range(self._label_array.GetNumberOfValues())) if t]
+
+    def _write_labels(self) -> None:
+        if self._label_array is None:
+            return
+        prefix = f"{self.label_group}." if self.label_group else None
+        for i, text in enumerate(self._labels):
+            self._label_array.SetValue(i, text if prefix and text.startswith(prefix) else "")
+        self._label_array.Modified()
+        self.fp_mesh.GetPointData().Modified()
+
+    def set_all_regions(self, on: bool) -> None:
+        self.all_regions = bool(on)
         self._apply_visibility()
 
     def _build_muscle(self, name: str) -> None:
@@ -184,12 +218,22 @@ class Overlays:
         for a in self._fp_actors:
             a.SetVisibility(self.visible["feature_points"])
         for name, actors in self._muscle_actors.items():
-            kind = "regions" if self.shapes[name].kind == "parallel" else "ellipses"
+            on = self._muscle_shown(name)
             for a in actors:
-                a.SetVisibility(self.visible[kind])
+                a.SetVisibility(on)
+
+    def _muscle_shown(self, name: str) -> bool:
+        if self.shapes[name].kind == "parallel":
+            return self.visible["regions"] and (self.all_regions or name == self.selected)
+        return self.visible["ellipses"]
 
     def actors_visible(self, kind: str) -> bool:
         if kind == "feature_points":
             return all(a.GetVisibility() for a in self._fp_actors)
         names = [n for n, s in self.shapes.items() if (s.kind == "parallel") == (kind == "regions")]
+        names = [n for n in names if self._muscle_shown(n)]
         return bool(names) and all(a.GetVisibility() for n in names for a in self._muscle_actors[n])
+
+    def shown_muscles(self) -> list[str]:
+        """The muscles whose overlay is drawn now."""
+        return [n for n, actors in self._muscle_actors.items() if actors and actors[0].GetVisibility()]

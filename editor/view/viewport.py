@@ -2,13 +2,15 @@
 
 Per frame the editor only writes new points into the existing mesh and renders once
 (`set_points`); actors are built once per face (`set_face`), so a photo face or another head can
-replace the default one without rebuilding the window. Normals come from a vtkPolyDataNormals
-filter wired to the mesh, so they follow the points without pyvista copying the mesh (pyvista's
-`smooth_shading=True` renders a copy, which would stop following in-place updates).
+replace the default one without rebuilding the window.
+
+Lighting is baked per vertex (`editor.view.shading`): the face is drawn unlit, with colours lit on the
+CPU from the one headlight, recomputed at the start of a render when the points or the camera changed.
+Why: on software GL (llvmpipe) VTK's per-fragment lighting was the largest part of a frame. A textured
+face (a photo) keeps VTK's lighting through a vtkPolyDataNormals filter wired to the mesh.
 
 Interaction renders without multisampling (FACE.md: 8x MSAA costs ~5x the frame time on software
-GL); `render_still` turns MSAA on for one frame when a screenshot wants it.
-"""
+GL); `render_still` turns MSAA on for one frame when a screenshot wants it."""
 
 from __future__ import annotations
 
@@ -19,9 +21,13 @@ from pyvistaqt import QtInteractor
 from vtkmodules.vtkCommonCore import vtkLookupTable
 from vtkmodules.vtkFiltersCore import vtkPolyDataNormals
 from vtkmodules.vtkRenderingAnnotation import vtkScalarBarActor
-from vtkmodules.vtkRenderingCore import vtkActor, vtkCellPicker, vtkLight, vtkPolyDataMapper
+from vtkmodules.vtkRenderingCore import vtkActor, vtkCellPicker, vtkLight, vtkPolyDataMapper, vtkTextActor
+
+from editor.view.shading import Material, VertexNormals, heat_colours, shade, viridis_table
 
 SKIN_BACKGROUND = (0.16, 0.17, 0.2)
+#: what the heat map says while it has nothing to show
+HEAT_HINT = "select a muscle (Muscles tab, or click a feature point), or click a FAP's name, to see its weights"
 
 
 def polydata(points: np.ndarray, triangles: np.ndarray) -> pv.PolyData:
@@ -50,7 +56,23 @@ class Viewport:
         self._mapper: vtkPolyDataMapper | None = None
         self.heat_map = False
         self.textured = False
+        self.material = Material()
+        self._vertex_normals: VertexNormals | None = None
+        self._normals_now: np.ndarray | None = None  # the normals of the points shown, None when stale
+        self._shaded_for: tuple | None = None  # (camera position, focal point, colouring) last shaded
+        self._heat_table = viridis_table()
+        self._mode = "lit"
         self.legend: vtkScalarBarActor | None = None  # the heat map's colour bar
+        self.has_weights = False  # the heat map has weights to show (else it says what to select)
+        self.hint = vtkTextActor()
+        self.hint.SetInput(HEAT_HINT)
+        tp = self.hint.GetTextProperty()
+        tp.SetFontSize(15)
+        tp.SetColor(1.0, 1.0, 0.75)
+        tp.SetShadow(True)
+        self.hint.SetPosition(12, 12)
+        self.hint.SetVisibility(False)
+        self.plotter.add_actor(self.hint, reset_camera=False, render=False)
         self._focus: np.ndarray | None = None
         self.render_count = 0
         # a cell picker finds the front-most surface under the pointer (a point picker takes the point
@@ -73,6 +95,7 @@ class Viewport:
         style.AddObserver("MouseMoveEvent", self._style_move)
         style.AddObserver("LeftButtonReleaseEvent", self._style_release)
         self._style = style
+        self.plotter.renderer.AddObserver("StartEvent", self._before_render)
         iren = self.plotter.iren
         iren.add_observer("LeftButtonPressEvent", self._on_press)
         iren.add_observer("LeftButtonReleaseEvent", self._on_release)
@@ -102,6 +125,9 @@ class Viewport:
         # a copy: VTK would otherwise share the face's colour array, and a texture or heat map could write to it
         mesh.point_data["rgb"] = np.array(colors, dtype=np.uint8).reshape(-1, 3)
         mesh.point_data["weights"] = np.zeros(mesh.n_points)
+        mesh.point_data["shade"] = mesh.point_data["rgb"].copy()  # the lit colours drawn (baked lighting)
+        self._vertex_normals = VertexNormals(triangles, mesh.n_points)
+        self._normals_now, self._shaded_for = None, None
         normals = vtkPolyDataNormals()
         normals.SetInputData(mesh)
         normals.SplittingOff()
@@ -110,11 +136,11 @@ class Viewport:
         normals.ComputePointNormalsOn()
         normals.ComputeCellNormalsOff()
         mapper = vtkPolyDataMapper()
-        mapper.SetInputConnection(normals.GetOutputPort())
-        lut = vtkLookupTable()
-        lut.SetHueRange(0.66, 0.0)
+        lut = vtkLookupTable()  # the legend's (and a textured face's) colours: the same perceptual map
+        lut.SetNumberOfTableValues(len(self._heat_table))
+        for i, (r, g, b) in enumerate(self._heat_table):
+            lut.SetTableValue(i, r / 255.0, g / 255.0, b / 255.0, 1.0)
         lut.SetTableRange(0.0, 1.0)
-        lut.Build()
         mapper.SetLookupTable(lut)
         mapper.SetScalarRange(0.0, 1.0)
         if self.legend is None:
@@ -124,16 +150,19 @@ class Viewport:
             self.legend.SetWidth(0.08)
             self.legend.SetHeight(0.4)
             self.legend.SetPosition(0.9, 0.05)
+            self.legend.UnconstrainedFontSizeOn()  # the text keeps its size in a large view
+            for tp in (self.legend.GetTitleTextProperty(), self.legend.GetLabelTextProperty()):
+                tp.SetFontSize(12)
             self.plotter.add_actor(self.legend, reset_camera=False, render=False)
         self.legend.SetLookupTable(lut)
         actor = vtkActor()
         actor.SetMapper(mapper)
         prop = actor.GetProperty()
         prop.SetInterpolationToPhong()
-        prop.SetAmbient(0.22)
-        prop.SetDiffuse(0.85)
-        prop.SetSpecular(0.12)
-        prop.SetSpecularPower(20)
+        prop.SetAmbient(self.material.ambient)
+        prop.SetDiffuse(self.material.diffuse)
+        prop.SetSpecular(self.material.specular)
+        prop.SetSpecularPower(self.material.specular_power)
         self.mesh, self.actor, self._normals, self._mapper = mesh, actor, normals, mapper
         self.textured = texture is not None and texture_coords is not None
         if self.textured:
@@ -169,6 +198,7 @@ class Viewport:
         """Write new vertex positions into the existing mesh and render once."""
         self.mesh.points[:] = points
         self.mesh.GetPoints().Modified()
+        self._normals_now = None
         self.render()
 
     @property
@@ -177,31 +207,74 @@ class Viewport:
 
     def set_weights(self, weights: np.ndarray | None) -> None:
         """The heat map's scalars (0..1 per vertex); None clears them. Shown while `heat_map` is on."""
+        self.has_weights = weights is not None
         w = np.zeros(self.mesh.n_points) if weights is None else np.asarray(weights, dtype=float)
         top = float(w.max()) if w.size and w.max() > 0 else 1.0
         self.mesh.point_data["weights"][:] = np.clip(w / top, 0.0, 1.0)
         self.mesh.GetPointData().GetArray("weights").Modified()
+        self._shaded_for = None
         self._apply_colouring()
 
     def show_heat_map(self, on: bool) -> None:
         self.heat_map = bool(on)
         self._apply_colouring()
 
+    @property
+    def baked(self) -> bool:
+        """Lighting baked per vertex (every face but a textured one, which VTK lights)."""
+        return self.actor is not None and self.actor.GetTexture() is None and not self.textured
+
     def _apply_colouring(self) -> None:
         if self.legend is not None:
-            self.legend.SetVisibility(self.heat_map)
+            self.legend.SetVisibility(self.heat_map and self.has_weights)
+        self.hint.SetVisibility(self.heat_map and not self.has_weights)
         m = self._mapper
         m.SetScalarModeToUsePointFieldData()
         m.ScalarVisibilityOn()
-        if self.textured and not self.heat_map:
-            m.ScalarVisibilityOff()
-        elif self.heat_map:
-            m.SelectColorArray("weights")
-            m.SetColorModeToMapScalars()
-        else:
-            m.SelectColorArray("rgb")
+        self._mode = "baked" if self.baked else "lit"
+        if self._mode == "baked":
+            m.SetInputData(self.mesh)
+            self.actor.GetProperty().LightingOff()
+            self.actor.GetProperty().SetAmbient(0.0)
+            self.actor.GetProperty().SetDiffuse(1.0)
+            m.SelectColorArray("shade")
             m.SetColorModeToDirectScalars()
+            self._shaded_for = None
+        else:
+            m.SetInputConnection(self._normals.GetOutputPort())
+            if self.textured and not self.heat_map:
+                m.ScalarVisibilityOff()
+            elif self.heat_map:
+                m.SelectColorArray("weights")
+                m.SetColorModeToMapScalars()
+            else:
+                m.SelectColorArray("rgb")
+                m.SetColorModeToDirectScalars()
         m.Modified()
+
+    def _before_render(self, _obj=None, _event=None) -> None:
+        """Bake the lighting when the points, the camera or the colouring changed since the last render."""
+        if self.mesh is None:
+            return
+        if self._mode != ("baked" if self.baked else "lit"):
+            self._apply_colouring()  # a texture was put on the actor since (the photo part does)
+        if self._mode != "baked":
+            return
+        cam = self.plotter.renderer.GetActiveCamera()
+        key = (cam.GetPosition(), cam.GetFocalPoint(), self.heat_map)
+        if self._normals_now is not None and key == self._shaded_for:
+            return
+        pts = np.asarray(self.mesh.points)
+        if self._normals_now is None:
+            self._normals_now = self._vertex_normals(pts)
+        if self.heat_map:
+            base = heat_colours(self.mesh.point_data["weights"], self._heat_table)
+        else:
+            base = np.asarray(self.mesh.point_data["rgb"])
+        out = self.mesh.point_data["shade"]
+        shade(base, self._normals_now, key[0], key[1], self.material, out=out)
+        self.mesh.GetPointData().GetArray("shade").Modified()
+        self._shaded_for = key
 
     def render(self) -> None:
         self.render_count += 1

@@ -1,0 +1,84 @@
+"""Per-vertex lighting on the CPU (no VTK): the colours the viewport draws unlit.
+
+Why: on software GL (Mesa llvmpipe) VTK's per-fragment lighting costs about a third of a frame at the
+editor's view size (measured: 35 ms lit vs 22 ms unlit at 1280x759, 20k vertices, loaded machine),
+while lighting 20k vertices here takes about a millisecond plus the normals. The model is VTK's own
+for one directional headlight (ambient + diffuse + Blinn-Phong specular, two-sided), so the face looks
+as it did lit by VTK, with colours interpolated between vertices (Gouraud) instead of per pixel.
+
+The heat map's colours come from a perceptual colour map (viridis: lightness rises monotonically, so
+weight reads as brightness, and it stays legible to colour-blind users), through the same shading.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+
+@dataclass(frozen=True)
+class Material:
+    ambient: float = 0.22
+    diffuse: float = 0.85
+    specular: float = 0.12
+    specular_power: float = 20.0
+    light: float = 0.85  # the headlight's intensity
+
+
+class VertexNormals:
+    """Area-weighted vertex normals of one triangle mesh, recomputed per frame: coordinates kept as separate
+    float32 arrays (gathers of scalars are several times faster than of rows) and summed onto the corners
+    with one sparse product per axis."""
+
+    def __init__(self, triangles: np.ndarray, n_points: int) -> None:
+        tri = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+        self.corners = [np.ascontiguousarray(tri[:, k]) for k in range(3)]
+        m = len(tri)
+        # vertex x triangle incidence: a triangle's (area-scaled) normal is added to its three corners
+        self.incidence = sp.csr_matrix(
+            (np.ones(3 * m, np.float32), (tri.T.ravel(), np.tile(np.arange(m), 3))), shape=(int(n_points), m))
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        """(3, N) float32 unit normals."""
+        x, y, z = np.ascontiguousarray(np.asarray(points, dtype=np.float32).T)
+        a, b, c = self.corners
+        ax, ay, az = x[a], y[a], z[a]
+        ux, uy, uz = x[b] - ax, y[b] - ay, z[b] - az
+        vx, vy, vz = x[c] - ax, y[c] - ay, z[c] - az
+        inc = self.incidence
+        n = np.stack([inc @ (uy * vz - uz * vy), inc @ (uz * vx - ux * vz), inc @ (ux * vy - uy * vx)])
+        n /= np.maximum(np.sqrt((n * n).sum(axis=0)), 1e-12)
+        return n
+
+
+def shade(base: np.ndarray, normals: np.ndarray, camera_position, focal_point,
+          material: Material = Material(), out: np.ndarray | None = None) -> np.ndarray:
+    """Colours (N, 3) uint8 of `base` (N, 3) uint8 with (3, N) `normals`, lit by VTK's headlight: directional
+    along the view direction, two-sided (a normal facing away is flipped), the viewer taken as far away so the
+    specular half-vector is the light direction. `out` is filled in place when given."""
+    to_light = np.asarray(camera_position, dtype=np.float64) - np.asarray(focal_point, dtype=np.float64)
+    to_light = (to_light / max(float(np.linalg.norm(to_light)), 1e-12)).astype(np.float32)
+    d = np.abs(to_light @ normals)
+    m = material
+    lit = base * (m.ambient + m.diffuse * m.light * d)[:, None]
+    lit += (255.0 * m.specular * m.light * d ** m.specular_power)[:, None]
+    if out is None:
+        out = np.empty(base.shape, np.uint8)
+    np.clip(lit, 0, 255, out=lit)
+    out[:] = lit
+    return out
+
+
+def viridis_table(n: int = 256) -> np.ndarray:
+    """The perceptual colour map as (n, 3) uint8, from pyqtgraph's bundled tables."""
+    import pyqtgraph as pg  # noqa: PLC0415 (only the viewport needs it)
+
+    return np.asarray(pg.colormap.get("viridis").getLookupTable(nPts=n, alpha=False), dtype=np.uint8)[:, :3]
+
+
+def heat_colours(weights: np.ndarray, table: np.ndarray) -> np.ndarray:
+    """Weights 0..1 -> colours of `table`."""
+    idx = np.clip(np.rint(np.asarray(weights, dtype=float) * (len(table) - 1)), 0, len(table) - 1).astype(np.int64)
+    return table[idx]
