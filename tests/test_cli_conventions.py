@@ -106,8 +106,14 @@ def test_outputs_are_checked_before_any_work(tmp_path, monkeypatch, capsys):
     def no_work(*a, **k):
         raise AssertionError("the face was loaded before the output was checked")
 
+    import muscles.cli.photo as photo
+
     monkeypatch.setattr(face, "_load", no_work)
     monkeypatch.setattr(calibrate, "_load_base", no_work)
+    monkeypatch.setattr(photo, "photo_scene", no_work)
+    photo_face = str(ROOT / "assets" / "photo" / "astronaut.json")
+    assert main(["render", "--photo", photo_face, "--pose", "joy", str(tmp_path / "missing" / "x.png")]) == 1
+    assert main(["render", "--photo", photo_face, str(SAMPLE), str(tmp_path / "missing" / "x.mp4")]) == 1
     assert main(["render", "--pose", "joy", str(tmp_path / "missing" / "x.png")]) == 1
     assert main(["render", str(SAMPLE), str(tmp_path / "missing" / "x.mp4")]) == 1
     assert main(["pose", str(tmp_path / "missing" / "x.ply")]) == 1

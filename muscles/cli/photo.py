@@ -22,6 +22,7 @@ import numpy as np
 from codec.atomic import atomic_write
 from codec.errors import FbaError
 from codec.faps import fap
+from muscles.cli.console import check_output
 from muscles.photo.face import PhotoFaceError
 from muscles.photo.scene import PhotoClampWarning, PhotoScene, photo_scene, pose_vector
 
@@ -152,6 +153,7 @@ def render_cli(args) -> int:
     suffix = Path(out).suffix.lower()
     if suffix not in (".png", ".jpg", ".jpeg"):
         raise PhotoFaceError(f"{out}: a photo face renders to a .png or .jpg image, not {suffix or 'no suffix'}")
+    check_output(out, (".png", ".jpg", ".jpeg"), "a photo still")  # its folder too, before any work
     names = [n.strip() for n in (getattr(args, "pose", None) or "neutral").split(",") if n.strip()]
     size = parse_size(getattr(args, "size", None))
     scene = photo_scene(args.photo)
@@ -178,13 +180,15 @@ def render_sequence_cli(args, src: str, out: str) -> int:
     """
     from codec.files import load_sequence  # noqa: PLC0415
     from muscles.photo.render import still_size  # noqa: PLC0415
+    from muscles.render import check_output as check_render_output  # noqa: PLC0415
     from muscles.render import render_sequence  # noqa: PLC0415
 
+    check_render_output(out, getattr(args, "overwrite", False))
     seq = load_sequence(src)
     scene = photo_scene(args.photo)
     w, h = still_size(scene.face, parse_size(getattr(args, "size", None)))
     size = (w + w % 2, h + h % 2)  # video encoders want even sizes
-    ok = render_sequence(seq, scene.deformer, out, size=size)
+    ok = render_sequence(seq, scene.deformer, out, size=size, overwrite=getattr(args, "overwrite", False))
     print(f"wrote {out}: {len(seq)} frames at {float(seq.fps):g} fps, {size[0]}x{size[1]}" if ok else "cancelled")
     return 0 if ok else 1
 
