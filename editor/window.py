@@ -499,13 +499,15 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
             self.resizeDocks(bottom, [TIMELINE_HEIGHT] * len(bottom), Qt.Orientation.Vertical)
 
     def _install_extensions(self) -> None:
-        """Let the sequence part (timeline, streams, export, autosave) and the photo-face part add their
-        docks and menus through the window's seams."""
+        """Let the sequence part (timeline, streams, export, autosave), the photo-face part and the fit dialog
+        add their docks, menus and buttons through the window's seams."""
+        from editor.panels import fit_dialog
         from editor.photo import hooks as photo_hooks
         from editor.sequence import hooks as sequence_hooks
 
         sequence_hooks.install(self)
         photo_hooks.install(self)
+        fit_dialog.install(self)
 
     def closeEvent(self, event) -> None:  # noqa: N802 (Qt's name)
         if not self.maybe_discard():

@@ -1,0 +1,214 @@
+"""Muscles tab ▸ "Fit to reference shape…": how close the rig comes to a scanned shape, and a rig tuned to it.
+
+The dialog reads a target OBJ (the face's vertices in the face's order), fits the FAPs with the window's
+deformer (`muscles.fidelity.fit`), poses the face at the fit and shows the remaining error per vertex in the
+heat map. "Tune muscles" runs `muscles.fidelity.tune` on a copy of the rig and shows the residual after;
+"Apply" sets the tuned sizes through the window's `edit_muscle` and poses the refit: one undo step.
+`install(window)` adds the button under the muscle panel (its layout only, so the panel itself knows nothing
+of fitting).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from PySide6.QtCore import Qt
+from PySide6.QtWidgets import (
+    QApplication,
+    QDialog,
+    QFileDialog,
+    QHBoxLayout,
+    QLabel,
+    QProgressDialog,
+    QPushButton,
+    QVBoxLayout,
+)
+
+from codec.errors import FbaError
+from codec.faps import FAPS
+from editor.pose import PoseState
+
+BUTTON_TEXT = "Fit to reference shape…"
+TUNE_BUDGET_S = 120.0
+
+
+class _Cancelled(Exception):
+    pass
+
+
+def install(window) -> QPushButton:
+    """Add the "Fit to reference shape…" button at the bottom of the Muscles tab."""
+    button = QPushButton(BUTTON_TEXT)
+    button.setObjectName("fit_reference_shape")
+    button.setToolTip("fit the FAPs to a scanned shape (OBJ, this face's vertex order); tune the muscles to it")
+    button.clicked.connect(lambda: open_fit_dialog(window))
+    window.muscle_panel.layout().addWidget(button)
+    return button
+
+
+def open_fit_dialog(window, path: "str | None" = None) -> "FitDialog | None":
+    if path is None:
+        path, _ = QFileDialog.getOpenFileName(window, "Reference shape", "", "OBJ mesh (*.obj);;All files (*)")
+        if not path:
+            return None
+    dialog = FitDialog(window)
+    dialog.show()
+    dialog.load(path)
+    return dialog
+
+
+def _describe(res) -> str:
+    return f"relative {res.relative:.3f}, rms {res.rms_mm:.2f} mm over {int(res.moved.sum())} moved skin vertices"
+
+
+class FitDialog(QDialog):
+    def __init__(self, window) -> None:
+        super().__init__(window)
+        self.window_ = window
+        self.setWindowTitle("Fit to reference shape")
+        self.target: np.ndarray | None = None
+        self.name = ""
+        self.before = self.after = None
+        self.tuner = None
+        lay = QVBoxLayout(self)
+        self.path_label = QLabel("no shape")
+        choose = QPushButton("Choose…")
+        choose.clicked.connect(self._choose)
+        row = QHBoxLayout()
+        row.addWidget(self.path_label, 1)
+        row.addWidget(choose)
+        lay.addLayout(row)
+        self.before_label = QLabel("")
+        self.after_label = QLabel("")
+        for w in (self.before_label, self.after_label):
+            w.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
+            lay.addWidget(w)
+        self.tune_button = QPushButton("Tune muscles to it")
+        self.apply_button = QPushButton("Apply tuned sizes")
+        self.show_button = QPushButton("Show fit and error")
+        close = QPushButton("Close")
+        row = QHBoxLayout()
+        for b in (self.show_button, self.tune_button, self.apply_button, close):
+            row.addWidget(b)
+        lay.addLayout(row)
+        self.tune_button.clicked.connect(self.tune)
+        self.apply_button.clicked.connect(self.apply)
+        self.show_button.clicked.connect(lambda: self.before is not None and self.show_result(self.before))
+        close.clicked.connect(self.close)
+        self._enable()
+
+    def _enable(self) -> None:
+        self.tune_button.setEnabled(self.target is not None)
+        self.show_button.setEnabled(self.before is not None)
+        self.apply_button.setEnabled(self.tuner is not None)
+
+    def _choose(self) -> None:
+        path, _ = QFileDialog.getOpenFileName(self, "Reference shape", "", "OBJ mesh (*.obj);;All files (*)")
+        if path:
+            self.load(path)
+
+    def load(self, path: str) -> bool:
+        """Read and fit a target; the face shows the fit and the heat map its error. False (and a message) if bad."""
+        from muscles.fidelity.fit import load_target  # noqa: PLC0415
+
+        w = self.window_
+        self.path_label.setText(Path(path).name)
+        self.tuner, self.after = None, None
+        self.after_label.setText("")
+        try:
+            self.target = load_target(path, w.face)
+            self.name = Path(path).stem
+            self.before = self._fit()
+        except FbaError as e:
+            self.target = self.before = None
+            self.before_label.setText(f"<span style='color:#b00'>{e}</span>")
+            self._enable()
+            return False
+        self.before_label.setText(f"this rig: {_describe(self.before)}")
+        self.show_result(self.before)
+        self._enable()
+        return True
+
+    def _fit(self):
+        from muscles.fidelity.fit import Fitter  # noqa: PLC0415
+
+        return Fitter(self.window_.deformer).fit(self.target)
+
+    def show_result(self, res) -> None:
+        """Pose the face at the fitted FAPs and put the remaining error (mm per vertex) in the heat map."""
+        w = self.window_
+        values = [0, 0] + [int(round(min(max(v, f.min_value), f.max_value)))
+                           for v, f in zip(res.faps[2:], FAPS[2:])]  # fmt: skip
+        state = w.pose.state()
+        w.push_pose(PoseState(tuple(values), state.viseme, state.expression), f"fit to {self.name}")
+        w.heat_source = None  # the heat map now shows the fit's error, until a FAP or muscle is selected
+        w.viewport.set_weights(res.error)
+        w.viewport.show_heat_map(True)
+        w.statusBar().showMessage(f"heat map: fit error, red = {float(res.error.max()):.1f} mm", 15000)
+        w.viewport.render()
+
+    def tune(self, budget_s: float = TUNE_BUDGET_S) -> None:
+        """Tune a copy of the rig to this shape (the window's rig changes only on Apply)."""
+        from muscles.fidelity.tune import Tuner  # noqa: PLC0415
+
+        if self.target is None:
+            return
+        w = self.window_
+        progress = QProgressDialog("Tuning muscle sizes…", "Cancel", 0, 0, self)
+        progress.setWindowModality(Qt.WindowModality.WindowModal)
+        progress.setMinimumDuration(300)
+
+        def tick(knob, best) -> None:
+            progress.setLabelText(f"Tuning muscle sizes… {knob.label}: relative {best:.3f}")
+            QApplication.processEvents()
+            if progress.wasCanceled():
+                raise _Cancelled
+
+        tuner = Tuner(w.face, w.rig, {self.name: self.target})
+        try:
+            tuner.run(budget_s=budget_s, progress=tick)
+        except _Cancelled:
+            self.after_label.setText("tuning cancelled")
+            return
+        finally:
+            progress.close()
+        self.tuner = tuner
+        self.after = tuner.fit(self.name)
+        moved = [f"{label} ×{factor:.2f}" for label, factor in tuner_changes(tuner)]
+        self.after_label.setText(f"tuned rig: {_describe(self.after)}" + (f"<br>{', '.join(moved)}" if moved else ""))
+        self._enable()
+
+    def apply(self) -> None:
+        """Set the tuned sizes on the window's rig (one undo step), refit and show."""
+        if self.tuner is None:
+            return
+        w = self.window_
+        w.undo_stack.beginMacro(f"tune muscles to {self.name}")
+        try:
+            for name, param, value in tuned_values(self.tuner):
+                w.edit_muscle(f"muscle:{name}:{param}", value)
+            self.before = self._fit()
+            self.show_result(self.before)
+        finally:
+            w.undo_stack.endMacro()
+        self.before_label.setText(f"this rig: {_describe(self.before)}")
+        self.tuner = None
+        self._enable()
+
+
+def tuner_changes(tuner) -> list[tuple[str, float]]:
+    return [(k.label, k.factor()) for k in tuner.knobs if abs(k.log_factor) > 1e-9]
+
+
+def tuned_values(tuner) -> list[tuple[str, str, float]]:
+    """(muscle, editor parameter, value) for every size the tuner changed."""
+    out = []
+    for k in tuner.knobs:
+        if abs(k.log_factor) <= 1e-9:
+            continue
+        for name in k.muscles:
+            m = tuner.rig.muscle(name)
+            params = {"radius": ("radius",), "outer_ratio": ("outer_ratio",), "ellipse": ("a", "b")}[k.param]
+            out += [(name, p, round(float(getattr(m, p)), 3)) for p in params]
+    return out

@@ -1,0 +1,80 @@
+"""The Muscles tab's "Fit to reference shape…" (editor.panels.fit_dialog), on the default face: the residual
+before and after tuning, the face posed at the fit with its error in the heat map, tuned sizes applied as one
+undo step."""
+
+import copy
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pyvistaqt")
+
+from PySide6.QtWidgets import QPushButton  # noqa: E402
+
+from codec.faps import fap  # noqa: E402
+from muscles.cli.face import mesh_bytes  # noqa: E402
+from muscles.deform import Deformer  # noqa: E402
+from tests import test_editor_support as support  # noqa: E402
+
+default_scene, window = support.default_scene, support.window
+
+
+def _target(w, tmp_path, deformer, name="shape", **values):
+    x = np.zeros(68)
+    for k, v in values.items():
+        x[fap(k).number - 1] = v
+    p = tmp_path / f"{name}.obj"
+    p.write_bytes(mesh_bytes(deformer.deform(x), w.face.triangles, w.face.colors, "obj"))
+    return str(p)
+
+
+def test_button_in_the_muscle_panel_and_an_exact_fit(window, tmp_path):
+    from editor.panels.fit_dialog import BUTTON_TEXT, open_fit_dialog
+
+    button = window.muscle_panel.findChild(QPushButton, "fit_reference_shape")
+    assert button is not None and button.text() == BUTTON_TEXT
+    path = _target(window, tmp_path, window.deformer, open_jaw=300, raise_l_cornerlip=200)
+    dlg = open_fit_dialog(window, path)
+    assert dlg.before.relative < 1e-3 and "relative 0.000" in dlg.before_label.text()
+    values = window.pose.state().values
+    assert values[fap("open_jaw").index] == 300 and values[fap("raise_l_cornerlip").index] == 200
+    assert values[fap("raise_r_cornerlip").index] == 0
+    assert window.viewport.heat_map
+    dlg.close()
+
+
+def test_tune_then_apply_is_one_undo_step(window, tmp_path):
+    from editor.panels.fit_dialog import open_fit_dialog
+
+    truth = copy.deepcopy(window.rig)
+    for name in ("cheek_l_lift", "cheek_r_lift"):
+        truth.muscle(name).radius *= 1.3
+    path = _target(window, tmp_path, Deformer(window.face, truth), "smile", raise_l_cornerlip=250,
+                   stretch_l_cornerlip=150, lift_l_cheek=300)  # fmt: skip
+    dlg = open_fit_dialog(window, path)
+    before = dlg.before.relative
+    assert before > 0.05
+    heat = np.asarray(window.viewport.mesh.point_data["weights"])
+    cheek = window.rig.feature_points["5.3"]
+    assert heat.max() == pytest.approx(1.0) and heat[cheek] > 0.1  # the error is where the cheek differs
+    r0 = window.rig.muscle("cheek_l_lift").radius
+    dlg.tune(budget_s=120)
+    assert dlg.after.relative < 0.5 * before
+    assert window.rig.muscle("cheek_l_lift").radius == r0  # nothing changes before Apply
+    dlg.apply()
+    assert window.rig.muscle("cheek_l_lift").radius == pytest.approx(r0 * 1.3, rel=0.08)
+    assert dlg.before.relative == pytest.approx(dlg.after.relative, abs=0.02)
+    window.undo_stack.undo()
+    assert window.rig.muscle("cheek_l_lift").radius == r0
+    dlg.close()
+
+
+def test_a_shape_of_another_face_is_reported_in_the_dialog(window, tmp_path):
+    from editor.panels.fit_dialog import open_fit_dialog
+
+    p = tmp_path / "other.obj"
+    p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n")
+    dlg = open_fit_dialog(window, str(p))
+    assert dlg.target is None and "3 vertices" in dlg.before_label.text()
+    assert not dlg.tune_button.isEnabled() and not dlg.show_button.isEnabled()
+    dlg.close()
