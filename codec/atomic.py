@@ -35,10 +35,18 @@ def _folder_of(p: Path) -> Path:
     return p.parent if str(p.parent) else Path(".")
 
 
+def _mkstemp(p: Path, suffix: str) -> tuple[int, str]:
+    """mkstemp beside ``p``; a failure names ``p``, never the temporary name the user did not ask for."""
+    try:
+        return tempfile.mkstemp(prefix=f".{p.name}.", suffix=suffix, dir=_folder_of(p))
+    except OSError as e:
+        raise type(e)(e.errno, e.strerror, str(p)) from None
+
+
 def atomic_write(path: "str | os.PathLike[str]", data: "bytes | str") -> None:
     p = Path(path)
     raw = data.encode() if isinstance(data, str) else data
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=_folder_of(p))
+    fd, tmp = _mkstemp(p, ".tmp")
     try:
         os.fchmod(fd, _target_mode(p))
         with os.fdopen(fd, "wb") as fh:
@@ -60,7 +68,7 @@ def atomic_output(path: "str | os.PathLike[str]", suffix: str = ".tmp") -> Itera
     ``path`` with the user's normal mode when the block ends, removed when it raises (Ctrl-C included).
     ``suffix`` lets a writer that picks its format by extension see the right one (".tmp.vtp")."""
     p = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=suffix, dir=_folder_of(p))
+    fd, tmp = _mkstemp(p, suffix)
     os.close(fd)
     try:
         yield Path(tmp)
@@ -78,6 +86,9 @@ def temp_folder(beside: "str | os.PathLike[str]") -> Path:
     """A new hidden folder beside ``beside`` (same file system, so its files can be renamed into place),
     with a plain mkdir()'s mode. The caller removes it."""
     p = Path(beside)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{p.name}.", suffix=".tmp", dir=_folder_of(p)))
+    try:
+        tmp = Path(tempfile.mkdtemp(prefix=f".{p.name}.", suffix=".tmp", dir=_folder_of(p)))
+    except OSError as e:
+        raise type(e)(e.errno, e.strerror, str(p)) from None
     os.chmod(tmp, folder_mode())
     return tmp

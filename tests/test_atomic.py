@@ -75,3 +75,19 @@ def test_temp_folder_gets_a_plain_mkdir_mode(tmp_path):
     finally:
         os.umask(old)
     assert d.parent == tmp_path and d.name.startswith(".frames.") and stat.S_IMODE(d.stat().st_mode) == 0o755
+
+
+def test_a_failure_names_the_target_not_the_temporary(tmp_path):
+    from codec.atomic import atomic_output, temp_folder
+
+    target = tmp_path / "missing" / "x.fba"
+    with pytest.raises(FileNotFoundError) as e:
+        atomic_write(target, b"1")
+    assert e.value.filename == str(target) and ".tmp" not in str(e.value)
+    with pytest.raises(FileNotFoundError) as e:
+        with atomic_output(target):
+            pass
+    assert e.value.filename == str(target)
+    with pytest.raises(FileNotFoundError) as e:
+        temp_folder(tmp_path / "missing" / "frames")
+    assert e.value.filename == str(tmp_path / "missing" / "frames")

@@ -223,3 +223,23 @@ def test_samples_are_listed_and_copied_out(tmp_path, capsys):
     assert main(["samples", str(tmp_path)]) == 1  # not over the user's file
     assert (tmp_path / "talking.fap").read_text() == "mine"
     assert main(["info", str(tmp_path / "expressions.fap")]) == 0
+
+
+def test_verbose_says_which_face_and_how_long(tmp_path, capsys):
+    assert main(["pose", "-v", str(tmp_path / "n.obj")]) == 0
+    err = capsys.readouterr().err
+    assert re.search(r"face 'default': \d+ vertices, \d+ muscles", err) and re.search(r"fba pose: [\d.]+ s", err)
+    assert main(["pose", str(tmp_path / "m.obj")]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_a_write_failure_names_the_output_not_a_temporary_file(tmp_path, capsys, monkeypatch):
+    import codec.atomic
+
+    def full(*a, **k):
+        raise OSError(28, "No space left on device", str(tmp_path / ".x.fba.abc123.tmp"))
+
+    monkeypatch.setattr(codec.atomic.tempfile, "mkstemp", full)
+    assert main(["encode", str(SAMPLE), str(tmp_path / "x.fba")]) == 1
+    err = capsys.readouterr().err
+    assert f"{tmp_path / 'x.fba'}: No space left on device" in err and ".tmp" not in err

@@ -29,7 +29,7 @@ from codec.atomic import atomic_output, atomic_write
 from codec.faps import FAPS, fap
 from codec.fdp import FEATURE_POINT_IDS
 from codec.highlevel import EXPRESSIONS, VISEMES, expression, viseme
-from muscles.cli.console import UsageError, check_output, load_sequence, progress_bar, say, warn
+from muscles.cli.console import UsageError, check_output, detail, load_sequence, progress_bar, say, warn
 
 
 def _face_arg(p: argparse.ArgumentParser) -> None:
@@ -39,7 +39,10 @@ def _face_arg(p: argparse.ArgumentParser) -> None:
 def _load(args: argparse.Namespace):
     from muscles.rig_build import load_face_and_rig  # noqa: PLC0415
 
-    return load_face_and_rig(getattr(args, "face", None))
+    face, rig = load_face_and_rig(getattr(args, "face", None))
+    detail(f"face {face.name!r}: {face.n_vertices} vertices, {len(rig.muscles)} muscles "
+           f"({getattr(args, 'face', None) or 'the default face'})")  # fmt: skip
+    return face, rig
 
 
 # ------------------------------------------------------------------------------------------- face info

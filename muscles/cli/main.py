@@ -14,6 +14,7 @@ import argparse
 import os
 import signal
 import sys
+import time
 from collections.abc import Callable, Sequence
 
 from codec.errors import FbaError
@@ -118,7 +119,8 @@ def _subparsers(parser: argparse.ArgumentParser):
 def build_parser(registrars: Sequence[Registrar] = ()) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="fba", description="MPEG-4 facial animation: encode, decode, inspect and render FAP streams.",
-        epilog="Files named - are stdin or stdout. Exit codes: 0 done, 1 failed, 2 usage error, 130 interrupted.",
+        epilog="Files named - are stdin or stdout. Exit codes: 0 done, 1 failed, 2 usage error, 130 Ctrl-C, "
+        "143 SIGTERM.",
     )  # fmt: skip
     parser.add_argument("--version", action="version", version=f"fba {provenance.version()}")
     _common_options(parser, top=True)
@@ -147,8 +149,12 @@ def run(argv: Sequence[str] | None, registrars: Sequence[Registrar] = ()) -> int
     console.level = (args.verbose or 0) - (args.quiet or 0)
     console.data_on_stdout = STDIO in _outputs(args)
     name = " ".join(filter(None, (args.command, getattr(args, "face_command", None))))
+    console.detail(f"fba {provenance.version()} from {provenance.home()}")
+    start = time.perf_counter()
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        console.detail(f"fba {name}: {time.perf_counter() - start:.2f} s")
+        return code
     except BrokenPipeError:  # `fba info x | head`: the reader left; not an error
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115
         return 0

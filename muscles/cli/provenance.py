@@ -29,7 +29,7 @@ def version() -> str:
         return dist_version(DISTRIBUTION)
     except PackageNotFoundError:
         pass
-    pyproject = _home() / "pyproject.toml"
+    pyproject = home() / "pyproject.toml"
     try:
         import tomllib  # noqa: PLC0415
 
@@ -38,7 +38,7 @@ def version() -> str:
         return "unknown (no package metadata)"
 
 
-def _home() -> Path:
+def home() -> Path:
     """The folder that holds this distribution's top-level packages (muscles' parent)."""
     import muscles  # noqa: PLC0415
 
@@ -47,7 +47,7 @@ def _home() -> Path:
 
 def problems(names: tuple[str, ...] = tuple(PACKAGES)) -> list[str]:
     """One sentence per package in ``names`` that is not this distribution's (empty when all are)."""
-    home = _home()
+    here = home()
     out = []
     for name in names:
         try:
@@ -55,7 +55,7 @@ def problems(names: tuple[str, ...] = tuple(PACKAGES)) -> list[str]:
         except (ImportError, ValueError):
             spec = None
         if spec is None:
-            out.append(f"package '{name}' is missing from {home}: the installation is incomplete; {ISOLATED}")
+            out.append(f"package '{name}' is missing from {here}: the installation is incomplete; {ISOLATED}")
             continue
         origin = spec.origin if spec.origin not in (None, "namespace") else None
         if origin is None or Path(origin).name != "__init__.py":
@@ -64,8 +64,8 @@ def problems(names: tuple[str, ...] = tuple(PACKAGES)) -> list[str]:
                        f"probably installed and removed in this environment; reinstall, or {ISOLATED}")
             continue
         folder = Path(os.path.abspath(origin)).parent
-        if folder.parent != home:
-            out.append(f"package '{name}' is imported from {folder}, not from FBA Studio's {home / name}: another "
+        if folder.parent != here:
+            out.append(f"package '{name}' is imported from {folder}, not from FBA Studio's {here / name}: another "
                        f"package named '{name}' comes first on the path; {ISOLATED}")
         elif not (folder / PACKAGES[name]).is_file():
             out.append(f"package '{name}' at {folder} is not FBA Studio's (it has no {PACKAGES[name]}): another "
