@@ -243,3 +243,16 @@ def test_a_write_failure_names_the_output_not_a_temporary_file(tmp_path, capsys,
     assert main(["encode", str(SAMPLE), str(tmp_path / "x.fba")]) == 1
     err = capsys.readouterr().err
     assert f"{tmp_path / 'x.fba'}: No space left on device" in err and ".tmp" not in err
+
+
+@pytest.mark.parametrize("name", ["p.vtp", "p.ply"])
+def test_pose_meshes_get_the_users_normal_mode(tmp_path, name):
+    import stat
+
+    old = os.umask(0o022)
+    try:
+        assert main(["pose", "-q", str(tmp_path / name)]) == 0
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / name).stat().st_mode) == 0o644  # mkstemp's 0600 before
+    assert [p.name for p in tmp_path.iterdir()] == [name]
