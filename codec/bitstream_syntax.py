@@ -32,9 +32,11 @@ QP_LIST = [int(q) for q in QP]
 DEFAULT_I_CODE = [-(-int(v) // RANGE_DELTA) for v in I_RANGE]
 DEFAULT_P_CODE = [-(-int(v) // RANGE_DELTA) for v in P_RANGE]
 
-#: Frame numbers (planes + skipped frames) per stream the decoder accepts: bounded memory on hostile skip counts;
-#: the encoder refuses longer sequences so that what it writes always decodes.
-MAX_FRAMES = 2_000_000
+#: Frame numbers (planes + skipped frames) a stream may hold: 0 .. MAX_FRAMES - 1, 66 minutes at 25 fps. A decoded
+#: frame costs about 770 bytes of arrays (68 values, masks, fields), so this keeps any decode near 100 MB whatever
+#: the input claims: a skip count or a run of empty planes beyond it is refused at the field that crosses it, not
+#: materialised (issue 17). The encoder refuses longer sequences, so that what it writes always decodes.
+MAX_FRAMES = 100_000
 
 MAX_SELECT_VISEME = 14
 MAX_SELECT_EXPRESSION = 6
@@ -178,7 +180,8 @@ def read_plane_header(r: BitReader, max_skip: int = 1 << 40) -> PlaneHeader:
             if g < 15:
                 break
             if total > max_skip:
-                raise r.error(f"skip count above the limit of {max_skip} frames", "number_of_frames_to_skip")
+                raise r.error(f"number_of_frames_to_skip above {max_skip}: the stream would hold more frames than "
+                              f"the limit of {MAX_FRAMES} (MAX_FRAMES, see docs/codec.md)", "number_of_frames_to_skip")
         h.skip = total
     return h
 

@@ -130,6 +130,9 @@ def encode_predictive(seq: FapSequence, *, quant: int = 1, intra_period: int | N
         raise EncodeError(f"fap_quant must be an integer 0..31, got {quant!r}")
     period = effective_intra_period(intra_period, policy, start_codes)
     limit = period if period is not None else 1 << 62
+    # the default policy with start codes keeps its random-access I-planes on a rhythm (every `limit` frames from
+    # the first): they carry the start code and a time code, and a resyncing decoder places them exactly
+    rhythm = policy == "default" and start_codes and period is not None
     smart = policy == "default"
     fr_fields = frame_rate_fields(seq.fps)
     n = len(seq)
@@ -152,7 +155,7 @@ def encode_predictive(seq: FapSequence, *, quant: int = 1, intra_period: int | N
     skips: list[int] = []
     last_fn = -1
     for t in range(n):
-        if (smart and 0 < t < n - 1 and fns[t] == fns[t - 1] + 1
+        if (smart and 0 < t < n - 1 and fns[t] == fns[t - 1] + 1 and not (rhythm and (fns[t] - fns[0]) % limit == 0)
                 and _same_frame(t, t - 1, vals, masks, interp, vis, exp)):
             continue
         coded.append(t)
@@ -208,7 +211,9 @@ def encode_predictive(seq: FapSequence, *, quant: int = 1, intra_period: int | N
         j = i + 1
         while j < len(coded):
             t = coded[j]
-            if fns[t] - fns[t0] >= limit or signature(t) != sig:
+            new_period = ((fns[t] - fns[0]) // limit != (fns[t0] - fns[0]) // limit if rhythm
+                          else fns[t] - fns[t0] >= limit)
+            if new_period or signature(t) != sig:
                 break
             row = vals[t]
             plev = []
@@ -244,8 +249,11 @@ def encode_predictive(seq: FapSequence, *, quant: int = 1, intra_period: int | N
             gop_skips.append(skips[j])
             gop_levels.append(plev)
             j += 1
+        # with the rhythm, an I-plane forced between (mask change, decision 7) gets no start code: every resync
+        # point is then on the rhythm
+        marked = start_codes and (not rhythm or (fns[t0] - fns[0]) % limit == 0)
         _write_gop(w, st, _Gop(gop_frames, gop_skips, faps, gop_levels), sig, quant, fr_fields, first, smart,
-                   start_codes, vis, exp, fns)
+                   marked, vis, exp, fns, seq.fps, start_codes)
         first = False
         i = j
     w.start_code(VISUAL_OBJECT_SEQUENCE_END_CODE)
@@ -308,11 +316,21 @@ def _choose_codes(st: CoderState, g: _Gop, fitted: list[list[int]], quant: int, 
     return chosen
 
 
+def time_code_of(frame_number: int, fps) -> tuple[int, int, int] | None:
+    """(hours, minutes, seconds) of floor(frame_number / fps), None beyond the 5-bit hours. A decoder that
+    resyncs at an I-plane places it by this (codec.decoder); the default policy writes it with start codes."""
+    t = int(frame_number // fps)
+    hh, rest = divmod(t, 3600)
+    return (hh, rest // 60, rest % 60) if hh < 32 else None
+
+
 def _write_gop(w: BitWriter, st: CoderState, g: _Gop, sig, quant: int, fr_fields, first: bool, smart: bool,
-               start_codes: bool, vis, exp, fns) -> None:
+               marked: bool, vis, exp, fns, fps, self_contained: bool) -> None:
+    """One I-plane and its P-planes; ``marked``: a plane start code (and, by the default policy, a time code)
+    before the I-plane; ``self_contained``: every range and the frame rate in the I-plane (start codes)."""
     mask = list(sig[0])
     fitted = _fitted_codes(g, quant)
-    if first or not smart or start_codes:
+    if first or not smart or self_contained:
         codes: list = [list(c) for c in fitted]
     else:
         codes = _choose_codes(st, g, fitted, quant, mask)
@@ -321,10 +339,12 @@ def _write_gop(w: BitWriter, st: CoderState, g: _Gop, sig, quant: int, fr_fields
     for p, (t, skip, levels) in enumerate(zip(g.frames, g.skips, g.levels)):
         intra = p == 0
         if intra:
-            if start_codes:
+            if marked:
                 w.start_code(FBA_OBJECT_PLANE_START_CODE)
-            send_rate = first or not smart or start_codes
-            write_plane_header(w, PlaneHeader(True, frame_rate=fr_fields if send_rate else None, skip=skip))
+            send_rate = first or not smart or self_contained
+            tc = time_code_of(fns[t], fps) if smart and marked else None
+            write_plane_header(w, PlaneHeader(True, frame_rate=fr_fields if send_rate else None, time_code=tc,
+                                              skip=skip))
             write_mask_section(w, params)
             write_new_minmax(w, codes, mask)
         else:

@@ -73,13 +73,21 @@ def test_resync_skips_to_the_next_i_plane_and_reports_the_loss():
         decode(bytes(data))
     res = decode_full(bytes(data), resync=True)
     assert len(res.events) == 1 and res.events[0].resumed_at == planes[2] * 8
+    ev = res.events[0]
     assert "resync" in res.sequence.comments[0]
+    # the frames after the loss keep their place in time (issue 17): the I-plane's time code says where
+    assert (ev.last_frame, ev.resumed_frame, ev.frames_lost, res.frames_lost) == (19, 40, 20, 20)
+    assert "20 frames lost (frames 20..39)" in str(ev) and ev.searched_from <= ev.resumed_at
+    assert int(str(ev).split(" bytes skipped")[0].rsplit(" ", 1)[1]) >= 0
     out = res.sequence
-    assert len(out) < len(seq)
+    assert len(out) == len(seq) and np.array_equal(out.frame_numbers, seq.frame_numbers)
+    assert (out.values[20:40] == out.values[19]).all()  # the lost frames hold the last good one
     # the frames of the third and fourth groups decode exactly (quant 1, QP 1..4 FAPs: within qstep/2)
     tail = out.values[-40:, 2:30]
     err = np.abs(tail - seq.values[-40:, 2:30])
     assert (err <= QP[2:30] / 2).all()
+    gaps = decode_full(bytes(data), resync=True, fill_skipped=False).sequence.frame_numbers
+    assert gaps.tolist() == list(range(20)) + list(range(40, 80))
 
 
 def test_cli_encode_info_decode(tmp_path, capsys):

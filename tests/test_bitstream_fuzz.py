@@ -115,3 +115,71 @@ def test_data_after_the_end_code_is_an_error_zero_padding_is_not():
     assert len(decode(data + bytes(7), fill_skipped=False)) == 14
     with pytest.raises(BitstreamError, match="after visual_object_sequence_end_code"):
         decode(data + b"\x00\x42")
+
+
+# --- hostile input: bounded memory and time (issue 17) ------------------------------------------------------------
+def _held_stream(p_planes: int, skip: int = 0) -> bytes:
+    """An I-plane with nothing masked, then ``p_planes`` empty P-planes (6 bits each); the first skips ``skip``."""
+    from codec.bitio import BitWriter
+
+    w = BitWriter()
+    w.write(0x000001BA, 32)
+    w.write_bits_str("1 01 0 0 0 00000" + " 100" * 10 + " 0 0 0000 01")  # I-plane: no FAP, no range, empty segment
+    for k in range(p_planes):
+        if k == 0 and skip:
+            w.write_bits_str("0 01 1")
+            for _ in range(skip // 15):
+                w.write(15, 4)
+            w.write(skip % 15, 4)
+            w.write_bits_str("01")
+        else:
+            w.write_bits_str("0 01 0 01")  # P-plane, FAPs, no skip; the empty FAP segment's flush
+    w.start_code(0x000001B1)
+    return w.getvalue()
+
+
+def _peak_bytes(fn) -> tuple[int, object]:
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        out = fn()
+    except BitstreamError as e:
+        out = e
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return peak, out
+
+
+def test_the_issues_skip_amplification_is_refused_at_the_field_in_little_memory():
+    data = _held_stream(1, skip=1_999_990)
+    assert 66_600 < len(data) < 66_800  # the issue's 66,684-byte case, give or take its I-plane
+    t = time.perf_counter()
+    peak, out = _peak_bytes(lambda: decode(data))
+    assert isinstance(out, BitstreamError) and out.field == "number_of_frames_to_skip"
+    assert "MAX_FRAMES" in str(out) and 0 <= out.bit < len(data) * 8
+    assert peak < 4_000_000 and time.perf_counter() - t < 5
+
+
+def test_empty_planes_cost_memory_in_proportion_to_the_stream():
+    data = _held_stream(20_000)
+    peak, out = _peak_bytes(lambda: decode(data, fill_skipped=False))
+    assert len(out) == 20_001
+    # ~1 KB per input byte: a 6-bit plane becomes a dense frame of ~770 bytes (68 int64 values, masks, fields)
+    assert peak < 1.25 * 1024 * len(data)
+    gaps = _held_stream(3, skip=5000)
+    assert len(decode(gaps)) == 5004 and len(decode(gaps, fill_skipped=False)) == 4
+
+
+def test_more_frames_than_the_limit_are_refused_with_the_limit_named():
+    from codec.bitstream import decode_full
+    from codec.bitstream_syntax import MAX_FRAMES
+
+    data = _held_stream(1500)
+    with pytest.raises(BitstreamError, match="more frames than the limit of 1000") as e:
+        decode_full(data, max_frames=1000)
+    assert e.value.frame == 1000 and 0 < e.value.bit < len(data) * 8
+    assert len(decode_full(data, max_frames=1501).sequence) == 1501
+    assert decode_full(data, max_frames=10 * MAX_FRAMES).sequence.frame_numbers[-1] == 1500  # capped, not raised
+    with pytest.raises(BitstreamError, match="MAX_FRAMES"):
+        decode(_held_stream(2, skip=MAX_FRAMES))
