@@ -23,6 +23,7 @@ from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from codec.faps import DIRECTION, FAPS, N_FAPS, fap
+from muscles.jaw import JawRotation, LipContact, jaw_share, rim_shares
 from muscles.model import ellipse_distance, hat_weights, orbicular_falloff, parallel_falloff, rotation_2d, to_frame
 from muscles.rig import OrbicularMuscle, ParallelMuscle, Rig, RigError
 
@@ -31,9 +32,18 @@ EYE_THRUST_FAPS = {"eye_l": 27, "eye_r": 28}
 PUPIL_FAPS = {"eye_l": 29, "eye_r": 30}
 HEAD_FAPS = (48, 49, 50)  # pitch, yaw, roll
 TONGUE_ROLL = 47
+OPEN_JAW = 3
 LID_FAPS = {"eye_l": (19, 21, 41), "eye_r": (20, 22, 42)}  # FAPs that move a lid (41/42 lift the cheek under it)
 #: The FAP that fixes each weight's point of reference: the weight there must be 1 (the key invariant).
 WEIGHT_TOLERANCE = 0.02
+#: How far from its rim (a fraction of MNS0) a pressed lip gives way when it meets the other.
+LIP_GIVE = 0.3
+#: Lips closer than this (a fraction of MNS0) in the neutral face are in contact: their rims.
+LIP_TOUCH = 0.002
+#: How far beyond the jaw (a fraction of the jaw muscle's radius, along the mesh) its motion fades out.
+JAW_BAND_OUT = 1.0
+#: How far behind the jaw joint (a fraction of the jaw muscle's radius) the jaw's motion has faded out.
+JAW_BEHIND = 0.5
 
 
 @dataclass
@@ -89,6 +99,9 @@ def _point_polyline_distance(p: np.ndarray, line: np.ndarray) -> np.ndarray:
 class Deformer:
     """Deforms one face with one rig. ``deform(fap68)`` returns new (N,3) positions; the neutral face is kept."""
 
+    #: pressed lips stop at contact (`muscles.jaw.LipContact`); a flat photo face has its own rule
+    lip_contact = True
+
     def __init__(self, face, rig: Rig) -> None:
         if rig.n_vertices != face.n_vertices:
             raise RigError(
@@ -103,8 +116,14 @@ class Deformer:
         self._contrib: dict[str, list[Contribution]] = {}
         self._special: list[Contribution] = []  # linear columns that are no muscle's: thrust, pupils, tongue roll
         self._special_vec: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # fap -> (idx, (k,3) vectors per unit)
+        self._jaw: JawRotation | None = None  # open_jaw as a rotation (a jaw muscle with a hinge)
         for m in rig.muscles:
             self._contrib[m.name] = []
+        self._lips = None
+        if "upper_lip" in rig.groups and "lower_lip" in rig.groups:
+            depth = LIP_GIVE * 1024.0 * float(rig.fapu.MNS)
+            self._lips = LipContact.build(self.points0, self.mask("upper_lip"), self.mask("lower_lip"), depth,
+                                          LIP_TOUCH * depth / LIP_GIVE)
         self._build_families()
         for m in rig.muscles:
             self._contrib[m.name] = self.muscle_contributions(m)
@@ -190,8 +209,42 @@ class Deformer:
         """One muscle's weights as (FAP, vertices, weights) columns. A hook: a subclass may override it (calling
         this one) to adjust a muscle's weights for its kind of face, as the photo deformer does."""
         if isinstance(m, ParallelMuscle):
+            if m.hinge is not None and OPEN_JAW in m.faps:
+                return self._jaw_weights(m)
             return self._parallel_weights(m)
         return self._orbicular_weights(m)
+
+    def _jaw_weights(self, m: ParallelMuscle) -> list[Contribution]:
+        """The jaw turns on its hinge (see muscles/jaw.py): each vertex's share of its motion is harmonic over
+        the mesh between the follow groups (1) and the rest (0), across a band of ``radius``/2 on either side
+        of their border; excluded groups stay. open_jaw becomes the rotation, thrust and shift stay linear."""
+        follow = np.zeros(self.n, dtype=bool)
+        for g in m.rules.follow:
+            follow |= self.mask(g)
+        still = np.zeros(self.n, dtype=bool)
+        for g in m.rules.exclude:
+            if g != "upper_lip" or self._lips is None:  # with the rims known, their shares are given below
+                still |= self.mask(g)
+        # nothing behind the joint belongs to the jaw: the back of the neck stays
+        still |= self.points0[:, 2] < m.hinge[2] - JAW_BEHIND * m.radius
+        v21 = self.rig.feature_points.get(m.point)
+        if v21 is not None:
+            follow[v21] = True
+        # the mouth corners (inner 2.4/2.5 and outer 8.3/8.4) go half-way with the jaw
+        ends = [self.rig.feature_points[k] for k in ("2.4", "2.5", "8.3", "8.4") if k in self.rig.feature_points]
+        given = (np.array(ends, dtype=np.int64), np.full(len(ends), 0.5))
+        corners = [self.rig.feature_points.get(k) for k in ("2.4", "2.5")]
+        if self._lips is not None and None not in corners:
+            sleeves = []
+            for lip in ("upper_lip", "lower_lip"):
+                inside = self.mask(f"{lip}_inner") if f"{lip}_inner" in self.rig.groups else self.mask("mouth_interior")
+                sleeves.append((np.nonzero(self.mask(lip) & inside)[0], lip == "upper_lip"))
+            given = rim_shares(self.points0, self._lips, corners, given, sleeves)
+        tris = np.asarray(self.face.triangles)
+        w = jaw_share(self.points0, tris, follow & ~still, still, 0.5 * m.radius, given, JAW_BAND_OUT * m.radius)
+        self._jaw = JawRotation.build(m.hinge, self.rig.fp_position(m.point, self.points0), w)
+        ids = self._jaw.ids
+        return [Contribution(f, ids, w[ids]) for f in m.faps if f != OPEN_JAW]
 
     def _parallel_weights(self, m: ParallelMuscle) -> list[Contribution]:
         p = self.points0
@@ -378,6 +431,10 @@ class Deformer:
         v = np.concatenate(vals) if vals else np.zeros(0)
         self.matrix = sp.csc_matrix((v, (r, c)), shape=(3 * self.n, N_FAPS))
         self.matrix.sum_duplicates()
+        # the frame's one product: the FAP columns, then the jaw's four (see JawRotation.columns)
+        self._full = self.matrix
+        if self._jaw is not None:
+            self._full = sp.hstack([self.matrix, self._jaw.columns(self.points0, self.n)], format="csc")
 
     def update_muscle(self, name: str) -> None:
         """Recompute one muscle's weights after its parameters changed (its family too), then reassemble M."""
@@ -404,6 +461,8 @@ class Deformer:
             for c in contribs:
                 if c.fap == number:
                     out[c.idx] += c.w
+        if number == OPEN_JAW and self._jaw is not None:
+            out[self._jaw.ids] += self._jaw.w
         if number in self._special_vec:
             idx, vec = self._special_vec[number]
             mag = np.linalg.norm(vec, axis=1)
@@ -433,6 +492,10 @@ class Deformer:
             elif n in PUPIL_FAPS.values():
                 ok = n in self._special_vec
                 reason = "the face has no pupil group"
+            elif n == OPEN_JAW and self._jaw is not None:
+                w = self.point_share(n)
+                ok = abs(w - 1.0) <= WEIGHT_TOLERANCE
+                reason = f"the jaw's share at feature point {fp} is {w:.0%}, not 100%"
             elif n == TONGUE_ROLL:
                 ok = self._tongue_ok
                 reason = "the face has no tongue with its border 6.3"
@@ -459,6 +522,10 @@ class Deformer:
     def share_at_point(self, faps: "tuple[int, ...]", fp_id: str) -> float:
         """The summed weight of these FAPs' muscle columns at the feature point's vertex."""
         v = self.rig.feature_points[fp_id]
+        if self._jaw is not None and OPEN_JAW in faps:
+            hit = self._jaw.w[self._jaw.ids == v]
+            return float(hit.sum()) + sum(float(c.w[c.idx == v].sum()) for cs in self._contrib.values() for c in cs
+                                          if c.fap in faps)  # fmt: skip
         return sum(float(c.w[c.idx == v].sum()) for cs in self._contrib.values() for c in cs if c.fap in faps)
 
     # ------------------------------------------------------------------------------------------ the frame
@@ -492,11 +559,15 @@ class Deformer:
             raise ValueError(f"a FAP vector has {N_FAPS} values, got shape {f.shape}")
         f = f.copy()
         f[:2] = 0.0
-        pts = self.points0 + (self.matrix @ f).reshape(self.n, 3)
+        if self._jaw is not None:
+            f = np.concatenate([f, self._jaw.coefficients(f[OPEN_JAW - 1] * self.unit[OPEN_JAW - 1])])
+        pts = self.points0 + (self._full @ f).reshape(self.n, 3)
         if out is not None:
             out[...] = pts
             pts = out
         au = self.unit  # rotations: the unit of FAPs 23-26 and 48-50 is AU in radians
+        if self._lips is not None and self.lip_contact:
+            self._lips.apply(pts, self.points0)
         for key, e in self._eyes.items():
             if any(f[n - 1] for n in LID_FAPS[key]) and len(e["lids"]):
                 lid = e["lids"]

@@ -156,11 +156,15 @@ def test_pupil_dilation_and_eyeball_thrust(setup):
     assert shift == pytest.approx([0, 0, val * rig.fapu.ES], abs=1e-9)
 
 
-def test_open_jaw_moves_lower_lip_and_chin_not_upper_lip_or_nose(setup):
+def test_open_jaw_moves_lower_lip_and_chin_not_the_upper_lips_middle_or_nose(setup):
     face, rig, d = setup
     pts = d.deform(vec(open_jaw=800))
     drop = 800 * rig.fapu.MNS
-    assert moved(face, pts, "upper_lip") == 0.0
+    # the middle of the upper lip stays (its ends near the corners go part of the way: a rounded opening)
+    up = face.groups["upper_lip"]
+    corners = face.points[[rig.feature_points["2.4"], rig.feature_points["2.5"]], 0]
+    middle = up[np.abs(face.points[up, 0] - corners.mean()) < 0.15 * abs(corners[0] - corners[1])]
+    assert np.abs(pts[middle] - face.points[middle]).max() < 0.02 * drop
     assert moved(face, pts, "nose") == 0.0
     low = face.groups["lower_lip"]
     chin = face.groups["chin"]
@@ -196,7 +200,16 @@ def test_eyebrow_faps_do_not_move_the_eyelids(setup):
 
 
 def test_upper_lip_does_not_follow_the_lower_lip_faps(setup):
+    """The muscles' reach; a lip raised into the other pushes it only through the contact rule (test_mouth)."""
     face, rig, d = setup
+    d.lip_contact = False
+    try:
+        _lips_apart(face, d)
+    finally:
+        d.lip_contact = True
+
+
+def _lips_apart(face, d):
     for name in ("raise_b_midlip", "raise_b_lip_lm", "raise_b_midlip_o", "raise_b_lip_rm_o", "push_b_lip"):
         pts = d.deform(vec(**{name: 300}))
         assert moved(face, pts, "lower_lip") > 0.3, name

@@ -75,6 +75,8 @@ def first_crossing(A0: np.ndarray, B: np.ndarray, C: np.ndarray, target: np.ndar
 class PhotoDeformer(Deformer):
     """The project's Deformer on a photo face, plus the two rules a flat picture needs (see module doc)."""
 
+    lip_contact = False  # a flat mouth has its own rule (_lips_meet)
+
     def __init__(self, face: FaceMesh, rig: Rig) -> None:
         super().__init__(face, rig)
         pm: PhotoMesh = face.photo_mesh

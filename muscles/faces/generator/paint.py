@@ -145,6 +145,8 @@ def assemble(sb, points, triangles, skin_total, extra_color, sleeve_ids, lid_sle
     up[corners] = lo[corners] = False
     groups["upper_lip"] = ids_of(up)
     groups["lower_lip"] = ids_of(lo)
+    groups["upper_lip_inner"] = np.asarray(sleeve_ids[True], dtype=np.int64)  # the sleeves inside the mouth
+    groups["lower_lip_inner"] = np.asarray(sleeve_ids[False], dtype=np.int64)
     neck = surface & is_grid & (y < -109.5 - 0.618 * z)
     s_back = np.clip((70 - z) / 70, 0, 1)
     jaw = lower_side & (y < stom_y + 38 * s_back) & (z > -2) & ~neck

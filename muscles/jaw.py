@@ -1,0 +1,267 @@
+"""The jaw as a rotation about its joint axis, blended over the skin, and the lips' contact rule.
+
+Why a rotation: a jaw that drops straight down (a translation) shears the skin where the moving and the still
+parts meet and tears a line under the chin. The mandible turns about the condyles' left–right axis while the
+condyles glide forwards and down the articular eminence; this module does the same, with the glide chosen so
+that feature point 2.1 moves exactly ``value × MNS`` straight down, as the standard defines `open_jaw`.
+
+Why harmonic weights: each vertex carries a share ``w`` of the jaw's rigid motion, 1 on the jaw, 0 on the
+skull, and in the band between them ``w`` solves Laplace's equation over the mesh (then a smoothstep, so the
+band starts and ends without a kink). A harmonic share has no ripples, so the blended skin stretches evenly.
+Distances are measured along the mesh, so across the mouth slit the two lips are far apart: the middle of
+the upper lip stays, the middle of the lower lip goes with the jaw, and near the mouth corners both lips
+take part of the motion, which rounds the open mouth's corners instead of making a box.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components, dijkstra
+from scipy.sparse.linalg import spsolve
+from scipy.spatial import cKDTree
+
+#: The articular eminence's slope: the condyles glide forwards and down at this angle below the horizontal
+#: (this project's choice, about the eminence's inclination in adults).
+GLIDE_ANGLE = np.radians(40.0)
+#: The middle part of the mouth's width that opens fully; beyond it the opening closes as a quarter ellipse.
+MOUTH_STRAIGHT = 0.3
+MOUTH_ROUND = 1.0  # the exponent of the corners' curve: 1 a parabola, which meets the corner at a finite angle
+
+
+def _edges(triangles: np.ndarray) -> np.ndarray:
+    e = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])
+    return np.unique(np.sort(e, axis=1), axis=0)
+
+
+def edge_graph(points: np.ndarray, triangles: np.ndarray) -> sp.csr_matrix:
+    """The mesh's edges as a symmetric sparse matrix of edge lengths."""
+    e = _edges(triangles)
+    ln = np.linalg.norm(points[e[:, 0]] - points[e[:, 1]], axis=1)
+    n = len(points)
+    rows, cols = np.concatenate([e[:, 0], e[:, 1]]), np.concatenate([e[:, 1], e[:, 0]])
+    return sp.coo_matrix((np.concatenate([ln, ln]), (rows, cols)), shape=(n, n)).tocsr()
+
+
+def graph_distance(graph: sp.csr_matrix, sources: np.ndarray, limit: float) -> np.ndarray:
+    """Distance along the mesh from the nearest source vertex (inf beyond ``limit``)."""
+    if not len(sources):
+        return np.full(graph.shape[0], np.inf)
+    return dijkstra(graph, directed=False, indices=sources, min_only=True, limit=limit)
+
+
+Given = "tuple[np.ndarray, np.ndarray] | None"  # (vertex ids, their shares)
+
+
+def harmonic_weights(points: np.ndarray, triangles: np.ndarray, one: np.ndarray, zero: np.ndarray,
+                     given: Given = None, smooth: bool = True) -> np.ndarray:  # fmt: skip
+    """w (N,) in [0, 1]: 1 on ``one``, 0 on ``zero`` (boolean masks), ``given`` = (ids, values) fixed too,
+    harmonic elsewhere (edge weights 1/length).
+
+    Vertices of a connected part with neither kind of constraint (a separate shell such as the mouth's dark
+    interior) take the share of the nearest constrained or solved vertex, then are smoothed over their own part.
+    """
+    n = len(points)
+    g = edge_graph(points, triangles)
+    inv = g.copy()
+    inv.data = 1.0 / np.maximum(inv.data, 1e-9)
+    deg = np.asarray(inv.sum(axis=1)).ravel()
+    fixed = one | zero
+    w = np.zeros(n)
+    w[one] = 1.0
+    if given is not None and len(given[0]):
+        fixed = fixed.copy()
+        fixed[given[0]] = True
+        w[given[0]] = given[1]
+    ncomp, comp = connected_components(g, directed=False)
+    has = np.bincount(comp[fixed], minlength=ncomp) > 0
+    free = ~fixed & has[comp] & (deg > 0)
+    if free.any():
+        fi = np.nonzero(free)[0]
+        L = (sp.diags(deg) - inv).tocsr()
+        A = L[fi][:, fi].tocsc()
+        b = -(L[fi][:, np.nonzero(fixed)[0]] @ w[fixed])
+        w[fi] = np.clip(spsolve(A, b), 0.0, 1.0)
+    known = fixed | free
+    lone = ~known
+    if lone.any() and known.any():
+        tree = cKDTree(points[known])
+        _, k = tree.query(points[lone])
+        w[lone] = w[np.nonzero(known)[0][k]]
+        W = sp.diags(1.0 / np.maximum(deg, 1e-12)) @ inv
+        lone_ids = np.nonzero(lone & (deg > 0))[0]
+        for _ in range(30):
+            w[lone_ids] = (W @ w)[lone_ids]
+    if smooth:
+        s = w * w * (3.0 - 2.0 * w)
+        if given is not None and len(given[0]):
+            s[given[0]] = given[1]  # values given are kept as given
+        w = s
+    return w
+
+
+def mouth_profile(x: np.ndarray, x_mid: float, half_width: float, straight: float = MOUTH_STRAIGHT) -> np.ndarray:
+    """The open mouth's shape along its width: 1 in the middle ``straight`` fraction, falling as a quarter
+    ellipse to 0 at the corners (so the corners are rounded, not a box)."""
+    t = np.abs(np.asarray(x, float) - x_mid) / max(half_width, 1e-9)
+    u = np.clip((t - straight) / (1.0 - straight), 0.0, 1.0)
+    return (1.0 - u * u) ** MOUTH_ROUND
+
+
+def jaw_share(points: np.ndarray, triangles: np.ndarray, jaw: np.ndarray, still: np.ndarray, band: float,
+              given: Given = None, band_out: "float | None" = None) -> np.ndarray:  # fmt: skip
+    """Each vertex's share of the jaw's motion: 1 on the jaw farther than ``band`` (mm, along the mesh) from
+    the rest, 0 off it farther than ``band`` from the jaw and on ``still`` (groups that never move with it),
+    ``given`` (ids, values) as given (the lip rims); harmonic in between."""
+    g = edge_graph(points, triangles)
+    band_out = band if band_out is None else band_out
+    d_to_jaw = graph_distance(g, np.nonzero(jaw)[0], band_out * 1.01)
+    d_to_rest = graph_distance(g, np.nonzero(~jaw & ~still)[0], band * 1.01)
+    one = jaw & (d_to_rest >= band) & ~still
+    zero = still | (~jaw & (d_to_jaw >= band_out))
+    if given is not None:
+        one[given[0]] = zero[given[0]] = False
+    return harmonic_weights(points, triangles, one, zero, given)
+
+
+@dataclass
+class JawRotation:
+    """The jaw's motion for ``open_jaw``: a rotation about the hinge's x axis plus the condyles' glide.
+
+    ``ids``/``w`` are the vertices that move and their shares; ``arm`` is 2.1 relative to the hinge.
+    """
+
+    hinge: np.ndarray
+    arm: np.ndarray
+    ids: np.ndarray
+    w: np.ndarray
+
+    @classmethod
+    def build(cls, hinge: np.ndarray, point: np.ndarray, w: np.ndarray) -> "JawRotation":
+        ids = np.nonzero(w > 1e-6)[0]
+        return cls(np.asarray(hinge, float), np.asarray(point, float) - hinge, ids, w[ids].copy())
+
+    def angle(self, drop: float) -> float:
+        """The rotation (radians) for a drop of 2.1 by ``drop`` mm: the part of the drop that the rotation makes
+        while the glide along the eminence makes the rest (small-angle split, exact to first order)."""
+        ry, rz = float(self.arm[1]), float(self.arm[2])
+        k = abs(rz) + abs(ry) * np.tan(GLIDE_ANGLE)
+        return drop / max(k, 1e-9)
+
+    def transform(self, drop: float) -> tuple[np.ndarray, np.ndarray]:
+        """(R, t): a point q of the jaw goes to hinge + R (q − hinge) + t; 2.1 goes exactly ``drop`` mm down."""
+        a = self.angle(drop)
+        c, s = np.cos(a), np.sin(a)
+        R = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])  # positive a: the chin turns down and back
+        t = np.array([0.0, -drop, 0.0]) - (R @ self.arm - self.arm)
+        return R, t
+
+    def apply(self, pts: np.ndarray, drop: float) -> None:
+        """Move ``pts`` in place: each vertex by its share of the jaw's rigid motion (of where it is now)."""
+        if not drop:
+            return
+        R, t = self.transform(drop)
+        q = pts[self.ids] - self.hinge
+        moved = q @ (R - np.eye(3)).T + t
+        pts[self.ids] += self.w[:, None] * moved
+
+    def columns(self, points: np.ndarray, n: int) -> sp.csc_matrix:
+        """The motion as a (3n × 4) sparse matrix on the neutral positions: its product with
+        `coefficients(drop)` is each vertex's share of the rotation (about x: y and z only) and the glide, so
+        a frame's jaw joins the muscles' one sparse product (the lips' own motion then rides on the jaw's)."""
+        q = points[self.ids] - self.hinge
+        w = self.w
+        ry, rz = 3 * self.ids + 1, 3 * self.ids + 2
+        rows = np.concatenate([ry, ry, rz, rz, ry, rz])
+        cols = np.concatenate([np.zeros_like(ry), np.ones_like(ry), np.zeros_like(rz), np.ones_like(rz),
+                               np.full_like(ry, 2), np.full_like(rz, 3)])  # fmt: skip
+        vals = np.concatenate([w * q[:, 1], -w * q[:, 2], w * q[:, 2], w * q[:, 1], w, w])
+        return sp.csc_matrix((vals, (rows, cols)), shape=(3 * n, 4))
+
+    def coefficients(self, drop: float) -> np.ndarray:
+        """(cos a − 1, sin a, t_y, t_z) for `columns`: y' − y = (c−1)·qy − s·qz + t_y, z' − z = s·qy + (c−1)·qz + t_z."""
+        if not drop:
+            return np.zeros(4)
+        R, t = self.transform(drop)
+        return np.array([R[1, 1] - 1.0, R[2, 1], t[1], t[2]])
+
+
+@dataclass
+class LipContact:
+    """Pressed lips stop at contact: where the lower lip's rim would rise above the upper lip's at the same x,
+    each lip pushes the other back by its own share of the overlap (a lip that did not move towards the other
+    just gives way, so one lip's FAP still moves its own point by the full value; two pressing lips meet at
+    the sum of their motions), and each gives way over ``depth`` mm around its rim, so it squashes, not pokes."""
+
+    up_rim: np.ndarray  # rim vertex pairs, sorted by neutral x (both lips in contact in the neutral face)
+    lo_rim: np.ndarray
+    gap0: np.ndarray  # the neutral vertical gap of each pair (0 for lips in contact)
+    up_ids: np.ndarray
+    up_g: np.ndarray
+    lo_ids: np.ndarray
+    lo_g: np.ndarray
+    x_of: np.ndarray  # neutral x of the pairs
+
+    @classmethod
+    def build(cls, points: np.ndarray, upper: np.ndarray, lower: np.ndarray, depth: float,
+              contact: float) -> "LipContact | None":  # fmt: skip
+        """The rims: lower-lip vertices within ``contact`` mm of an upper-lip vertex in the neutral face."""
+        up, lo = np.nonzero(upper)[0], np.nonzero(lower)[0]
+        if not len(up) or not len(lo):
+            return None
+        d, k = cKDTree(points[up]).query(points[lo], distance_upper_bound=contact)
+        ok = np.isfinite(d)
+        if ok.sum() < 3:
+            return None
+        lo_rim, up_rim = lo[ok], up[k[ok]]
+        order = np.argsort(points[lo_rim, 0])
+        lo_rim, up_rim = lo_rim[order], up_rim[order]
+        from muscles.model import parallel_falloff  # noqa: PLC0415
+
+        def give(ids: np.ndarray, rim: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            dist, _ = cKDTree(points[rim]).query(points[ids])
+            g = parallel_falloff(np.minimum(dist, depth), depth)
+            keep = g > 1e-6
+            return ids[keep], g[keep]
+
+        ui, ug = give(up, up_rim)
+        li, lg = give(lo, lo_rim)
+        x = points[lo_rim, 0]
+        return cls(up_rim, lo_rim, points[up_rim, 1] - points[lo_rim, 1], ui, ug, li, lg, x)
+
+    def overlap(self, pts: np.ndarray) -> np.ndarray:
+        """How far (mm) each lower rim vertex has risen past its upper partner (0 where apart)."""
+        return np.maximum(0.0, (pts[self.lo_rim, 1] - pts[self.up_rim, 1]) + self.gap0)
+
+    def apply(self, pts: np.ndarray, points0: np.ndarray) -> float:
+        """Resolve the overlap in place; returns the largest overlap found (mm)."""
+        o = self.overlap(pts)
+        worst = float(o.max()) if len(o) else 0.0
+        if worst <= 1e-9:
+            return 0.0
+        rise = np.maximum(0.0, pts[self.lo_rim, 1] - points0[self.lo_rim, 1])  # the lower lip's push upwards
+        fall = np.maximum(0.0, points0[self.up_rim, 1] - pts[self.up_rim, 1])  # the upper lip's push downwards
+        push = np.maximum(rise + fall, 1e-12)
+        down, up = o * fall / push, o * rise / push
+        pts[self.lo_ids, 1] -= np.interp(points0[self.lo_ids, 0], self.x_of, down) * self.lo_g
+        pts[self.up_ids, 1] += np.interp(points0[self.up_ids, 0], self.x_of, up) * self.up_g
+        return worst
+
+
+def rim_shares(points: np.ndarray, lips: LipContact, corners: list[int], ends: Given,
+               sleeves: list[tuple[np.ndarray, bool]]) -> Given:  # fmt: skip
+    """The jaw's share on the lip rims: the upper rim takes (1 − profile)/2 of the jaw's motion, the lower
+    (1 + profile)/2, so the opening is ``profile`` × the jaw's, rounded at the corners, which go half-way
+    (``ends``). A lip's inner sleeve (``sleeves``: ids, upper?) moves as its rim does at the same x."""
+    xc = points[corners, 0]
+    x_rim = points[lips.lo_rim, 0]
+    prof = mouth_profile(x_rim, float(xc.mean()), 0.5 * float(abs(xc[0] - xc[1])))
+    up, lo = 0.5 * (1 - prof), 0.5 * (1 + prof)
+    ids = [lips.up_rim, lips.lo_rim, ends[0]]
+    vals = [up, lo, ends[1]]
+    for inner, upper in sleeves:
+        ids.append(inner)
+        vals.append(np.interp(points[inner, 0], x_rim, up if upper else lo))
+    return np.concatenate(ids), np.concatenate(vals)

@@ -1,0 +1,132 @@
+"""The jaw and the mouth on the default face: a rotation that tears nothing, open mouths without folds,
+pressed lips that stop at contact (issue 13)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from codec.faps import fap
+from muscles.cli.face import named_pose
+from muscles.deform import Deformer
+from muscles.faces.mesh import DEFAULT_FACE_PATH
+from muscles.jaw import mouth_profile
+
+pytestmark = pytest.mark.skipif(not DEFAULT_FACE_PATH.exists(), reason="default face not generated yet")
+
+
+@pytest.fixture(scope="module")
+def setup():
+    from muscles.faces.mesh import load_face
+    from muscles.rig_build import build_rig
+
+    face = load_face()
+    rig = build_rig(face)
+    return face, rig, Deformer(face, rig)
+
+
+def vec(**values) -> np.ndarray:
+    v = np.zeros(68)
+    for name, x in values.items():
+        v[fap(name).index] = x
+    return v
+
+
+def flipped(face, pts) -> int:
+    """Triangles whose normal turned by more than 90° from the neutral face's (a fold)."""
+    t = face.triangles
+
+    def normals(p):
+        return np.cross(p[t[:, 1]] - p[t[:, 0]], p[t[:, 2]] - p[t[:, 0]])
+
+    return int((np.einsum("ij,ij->i", normals(pts), normals(face.points)) < 0).sum())
+
+
+def lip_overlap(d, pts) -> float:
+    """How far (mm) the lower lip's rim has passed up through the upper lip's."""
+    return float(d._lips.overlap(pts).max())
+
+
+OPEN = {n: named_pose(n) for n in ("aa", "oh", "E", "ou", "PP", "FF")}
+OPEN.update({"open_jaw 600": vec(open_jaw=600), "open_jaw 900": vec(open_jaw=900)})
+
+
+@pytest.mark.parametrize("name", list(OPEN))
+def test_open_mouths_and_visemes_have_no_folds(setup, name):
+    face, rig, d = setup
+    assert flipped(face, d.deform(OPEN[name])) == 0
+
+
+def test_the_flip_count_sees_a_fold(setup):
+    face, rig, d = setup
+    pts = face.points.copy()
+    t = face.triangles[1000]
+    pts[t[0]] = pts[t[1]] + pts[t[2]] - pts[t[0]]  # mirror one vertex across its opposite edge
+    assert flipped(face, pts) >= 1
+
+
+def test_open_jaw_is_a_rotation_of_the_lower_teeth_and_tongue(setup):
+    face, rig, d = setup
+    pts = d.deform(vec(open_jaw=600))
+    for g in ("teeth_lower", "tongue"):
+        ids = face.groups[g]
+        a, b = face.points[ids] - face.points[ids].mean(0), pts[ids] - pts[ids].mean(0)
+        u, _, vt = np.linalg.svd(b.T @ a)
+        R = u @ vt
+        assert np.abs(a @ R.T - b).max() < 1e-6  # rigid
+        angle = np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1)))
+        assert angle > 3.0, g  # turned, not only moved
+        assert abs(R[0, 1]) + abs(R[0, 2]) < 1e-9  # about the left-right axis
+    # 2.1 still drops by exactly value x MNS, straight down
+    v21 = rig.feature_points["2.1"]
+    assert pts[v21] - face.points[v21] == pytest.approx([0, -600 * rig.fapu.MNS, 0], abs=1e-9)
+
+
+def test_open_jaw_leaves_the_back_of_the_neck_and_the_skull(setup):
+    face, rig, d = setup
+    pts = d.deform(vec(open_jaw=900))
+    neck = face.groups["neck"]
+    back = neck[face.points[neck, 2] < rig.head.pivot[2]]
+    assert len(back) > 50
+    assert np.abs(pts[back] - face.points[back]).max() == 0.0
+    for g in ("nose", "teeth_upper", "eyeball_l", "forehead"):
+        assert np.abs(pts[face.groups[g]] - face.points[face.groups[g]]).max() == 0.0, g
+
+
+def test_the_open_mouth_is_rounded_at_the_corners(setup):
+    """The lips' gap shrinks smoothly towards the corners (no box with side walls)."""
+    face, rig, d = setup
+    pts = d.deform(vec(open_jaw=600))
+    up, lo = d._lips.up_rim, d._lips.lo_rim
+    x = face.points[lo, 0]
+    gap = pts[up, 1] - pts[lo, 1]
+    half = 0.5 * abs(face.points[rig.feature_points["2.4"], 0] - face.points[rig.feature_points["2.5"], 0])
+    mid = gap[np.abs(x) < 0.2 * half].mean()
+    near = gap[np.abs(x) > 0.9 * half]
+    assert len(near) and near.max() < 0.6 * mid
+    order = np.argsort(np.abs(x))
+    assert np.all(np.diff(gap[order][np.abs(x[order]) > 0.3 * half]) < 1e-9)  # only closing towards the corner
+    assert mouth_profile(np.array([0.0, half]), 0.0, half).tolist() == [1.0, 0.0]
+
+
+@pytest.mark.parametrize("name", ["PP", "anger", "sadness", "FF"])
+def test_pressed_lips_stop_at_contact(setup, name):
+    face, rig, d = setup
+    pts = d.deform(named_pose(name))
+    assert lip_overlap(d, pts) <= 1e-9
+    d.lip_contact = False
+    try:
+        raw = d.deform(named_pose(name))
+    finally:
+        d.lip_contact = True
+    if name in ("PP", "anger"):
+        assert lip_overlap(d, raw) > 2.0  # without the rule the lower lip passes through (issue 13: 4.6, 5.8 mm)
+
+
+def test_one_lip_pushed_into_the_other_moves_it_and_keeps_its_own_value(setup):
+    face, rig, d = setup
+    pts = d.deform(vec(raise_b_midlip=400))
+    v23, v22 = rig.feature_points["2.3"], rig.feature_points["2.2"]
+    want = 400 * rig.fapu.MNS
+    assert pts[v23, 1] - face.points[v23, 1] == pytest.approx(want, rel=0.02)
+    assert pts[v22, 1] - face.points[v22, 1] == pytest.approx(want, rel=0.02)  # the upper lip gives way
