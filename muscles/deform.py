@@ -23,7 +23,7 @@ from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from codec.faps import DIRECTION, FAPS, N_FAPS, fap
-from muscles.jaw import JawRotation, LipContact, jaw_share, rim_shares
+from muscles.jaw import JawRotation, LipContact, jaw_for
 from muscles.model import ellipse_distance, hat_weights, orbicular_falloff, parallel_falloff, rotation_2d, to_frame
 from muscles.rig import OrbicularMuscle, ParallelMuscle, Rig, RigError
 
@@ -37,13 +37,9 @@ LID_FAPS = {"eye_l": (19, 21, 41), "eye_r": (20, 22, 42)}  # FAPs that move a li
 #: The FAP that fixes each weight's point of reference: the weight there must be 1 (the key invariant).
 WEIGHT_TOLERANCE = 0.02
 #: How far from its rim (a fraction of MNS0) a pressed lip gives way when it meets the other.
-LIP_GIVE = 0.3
+LIP_GIVE = 0.6
 #: Lips closer than this (a fraction of MNS0) in the neutral face are in contact: their rims.
 LIP_TOUCH = 0.002
-#: How far beyond the jaw (a fraction of the jaw muscle's radius, along the mesh) its motion fades out.
-JAW_BAND_OUT = 1.0
-#: How far behind the jaw joint (a fraction of the jaw muscle's radius) the jaw's motion has faded out.
-JAW_BEHIND = 0.5
 
 
 @dataclass
@@ -122,8 +118,10 @@ class Deformer:
         self._lips = None
         if "upper_lip" in rig.groups and "lower_lip" in rig.groups:
             depth = LIP_GIVE * 1024.0 * float(rig.fapu.MNS)
-            self._lips = LipContact.build(self.points0, self.mask("upper_lip"), self.mask("lower_lip"), depth,
-                                          LIP_TOUCH * depth / LIP_GIVE)
+            ends = [rig.feature_points[k] for k in ("2.4", "2.5") if k in rig.feature_points]
+            self._lips = LipContact.build(self.points0, np.asarray(face.triangles), self.mask("upper_lip"),
+                                          self.mask("lower_lip"), depth, LIP_TOUCH * depth / LIP_GIVE,
+                                          self.points0[ends, 0] if len(ends) == 2 else None)  # fmt: skip
         self._build_families()
         for m in rig.muscles:
             self._contrib[m.name] = self.muscle_contributions(m)
@@ -215,36 +213,11 @@ class Deformer:
         return self._orbicular_weights(m)
 
     def _jaw_weights(self, m: ParallelMuscle) -> list[Contribution]:
-        """The jaw turns on its hinge (see muscles/jaw.py): each vertex's share of its motion is harmonic over
-        the mesh between the follow groups (1) and the rest (0), across a band of ``radius``/2 on either side
-        of their border; excluded groups stay. open_jaw becomes the rotation, thrust and shift stay linear."""
-        follow = np.zeros(self.n, dtype=bool)
-        for g in m.rules.follow:
-            follow |= self.mask(g)
-        still = np.zeros(self.n, dtype=bool)
-        for g in m.rules.exclude:
-            if g != "upper_lip" or self._lips is None:  # with the rims known, their shares are given below
-                still |= self.mask(g)
-        # nothing behind the joint belongs to the jaw: the back of the neck stays
-        still |= self.points0[:, 2] < m.hinge[2] - JAW_BEHIND * m.radius
-        v21 = self.rig.feature_points.get(m.point)
-        if v21 is not None:
-            follow[v21] = True
-        # the mouth corners (inner 2.4/2.5 and outer 8.3/8.4) go half-way with the jaw
-        ends = [self.rig.feature_points[k] for k in ("2.4", "2.5", "8.3", "8.4") if k in self.rig.feature_points]
-        given = (np.array(ends, dtype=np.int64), np.full(len(ends), 0.5))
-        corners = [self.rig.feature_points.get(k) for k in ("2.4", "2.5")]
-        if self._lips is not None and None not in corners:
-            sleeves = []
-            for lip in ("upper_lip", "lower_lip"):
-                inside = self.mask(f"{lip}_inner") if f"{lip}_inner" in self.rig.groups else self.mask("mouth_interior")
-                sleeves.append((np.nonzero(self.mask(lip) & inside)[0], lip == "upper_lip"))
-            given = rim_shares(self.points0, self._lips, corners, given, sleeves)
-        tris = np.asarray(self.face.triangles)
-        w = jaw_share(self.points0, tris, follow & ~still, still, 0.5 * m.radius, given, JAW_BAND_OUT * m.radius)
-        self._jaw = JawRotation.build(m.hinge, self.rig.fp_position(m.point, self.points0), w)
+        """The jaw turns on its hinge (muscles/jaw.py, `jaw_for`); open_jaw becomes the rotation, thrust and shift
+        stay linear columns with the same shares."""
+        self._jaw = jaw_for(self, m)
         ids = self._jaw.ids
-        return [Contribution(f, ids, w[ids]) for f in m.faps if f != OPEN_JAW]
+        return [Contribution(f, ids, self._jaw.w) for f in m.faps if f != OPEN_JAW]
 
     def _parallel_weights(self, m: ParallelMuscle) -> list[Contribution]:
         p = self.points0

@@ -26,6 +26,10 @@ from scipy.spatial import cKDTree
 #: The articular eminence's slope: the condyles glide forwards and down at this angle below the horizontal
 #: (this project's choice, about the eminence's inclination in adults).
 GLIDE_ANGLE = np.radians(40.0)
+#: How far beyond the jaw (a fraction of the jaw muscle's radius, along the mesh) its motion fades out.
+JAW_BAND_OUT = 1.0
+#: How far behind the jaw joint (a fraction of the jaw muscle's radius) the jaw's motion has faded out.
+JAW_BEHIND = 0.5
 #: The middle part of the mouth's width that opens fully; beyond it the opening closes as a quarter ellipse.
 MOUTH_STRAIGHT = 0.3
 MOUTH_ROUND = 1.0  # the exponent of the corners' curve: 1 a parabola, which meets the corner at a finite angle
@@ -181,7 +185,8 @@ class JawRotation:
         return sp.csc_matrix((vals, (rows, cols)), shape=(3 * n, 4))
 
     def coefficients(self, drop: float) -> np.ndarray:
-        """(cos a − 1, sin a, t_y, t_z) for `columns`: y' − y = (c−1)·qy − s·qz + t_y, z' − z = s·qy + (c−1)·qz + t_z."""
+        """(cos a − 1, sin a, t_y, t_z) for `columns`:
+        y' − y = (c−1)·qy − s·qz + t_y, z' − z = s·qy + (c−1)·qz + t_z."""
         if not drop:
             return np.zeros(4)
         R, t = self.transform(drop)
@@ -202,12 +207,16 @@ class LipContact:
     up_g: np.ndarray
     lo_ids: np.ndarray
     lo_g: np.ndarray
-    x_of: np.ndarray  # neutral x of the pairs
+    x_of: np.ndarray  # neutral x of the pairs (and of the corners, at both ends, when known)
 
     @classmethod
-    def build(cls, points: np.ndarray, upper: np.ndarray, lower: np.ndarray, depth: float,
-              contact: float) -> "LipContact | None":  # fmt: skip
-        """The rims: lower-lip vertices within ``contact`` mm of an upper-lip vertex in the neutral face."""
+    def build(cls, points: np.ndarray, triangles: np.ndarray, upper: np.ndarray, lower: np.ndarray,
+              depth: float, contact: float, corners: "np.ndarray | None" = None) -> "LipContact | None":  # fmt: skip
+        """The rims: lower-lip vertices within ``contact`` mm of an upper-lip vertex in the neutral face.
+
+        Each lip gives way over the skin within ``depth`` mm of its rim along the mesh (the other lip left
+        out of the mesh), so the skin beyond the lip's group goes along instead of tearing from it; the give
+        falls to 0 at the mouth corners (``corners``' x), where the lips always meet."""
         up, lo = np.nonzero(upper)[0], np.nonzero(lower)[0]
         if not len(up) or not len(lo):
             return None
@@ -220,15 +229,23 @@ class LipContact:
         lo_rim, up_rim = lo_rim[order], up_rim[order]
         from muscles.model import parallel_falloff  # noqa: PLC0415
 
-        def give(ids: np.ndarray, rim: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            dist, _ = cKDTree(points[rim]).query(points[ids])
-            g = parallel_falloff(np.minimum(dist, depth), depth)
-            keep = g > 1e-6
-            return ids[keep], g[keep]
+        graph = edge_graph(points, triangles)
 
-        ui, ug = give(up, up_rim)
-        li, lg = give(lo, lo_rim)
+        def give(rim: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            keep = np.nonzero(~other)[0]
+            sub = graph[keep][:, keep]
+            where = np.full(len(points), -1)
+            where[keep] = np.arange(len(keep))
+            dist = graph_distance(sub, where[rim], depth)
+            g = parallel_falloff(np.minimum(dist, depth), depth)
+            near = g > 1e-6
+            return keep[near], g[near]
+
+        ui, ug = give(up_rim, lower)
+        li, lg = give(lo_rim, upper)
         x = points[lo_rim, 0]
+        if corners is not None and len(corners) == 2:
+            x = np.concatenate([[min(corners)], x, [max(corners)]])
         return cls(up_rim, lo_rim, points[up_rim, 1] - points[lo_rim, 1], ui, ug, li, lg, x)
 
     def overlap(self, pts: np.ndarray) -> np.ndarray:
@@ -245,6 +262,8 @@ class LipContact:
         fall = np.maximum(0.0, points0[self.up_rim, 1] - pts[self.up_rim, 1])  # the upper lip's push downwards
         push = np.maximum(rise + fall, 1e-12)
         down, up = o * fall / push, o * rise / push
+        if len(self.x_of) > len(o):  # the corners, where the give is 0
+            down, up = np.concatenate([[0.0], down, [0.0]]), np.concatenate([[0.0], up, [0.0]])
         pts[self.lo_ids, 1] -= np.interp(points0[self.lo_ids, 0], self.x_of, down) * self.lo_g
         pts[self.up_ids, 1] += np.interp(points0[self.up_ids, 0], self.x_of, up) * self.up_g
         return worst
@@ -265,3 +284,35 @@ def rim_shares(points: np.ndarray, lips: LipContact, corners: list[int], ends: G
         ids.append(inner)
         vals.append(np.interp(points[inner, 0], x_rim, up if upper else lo))
     return np.concatenate(ids), np.concatenate(vals)
+
+
+def jaw_for(d, m) -> JawRotation:
+    """The jaw of deformer ``d`` from its jaw muscle ``m`` (a parallel muscle with a hinge): shares 1 on the
+    follow groups, 0 on the excluded ones and behind the joint, harmonic across radius/2 inside and one radius
+    outside their border; the lip rims and corners as `rim_shares` gives them."""
+    follow = np.zeros(d.n, dtype=bool)
+    for g in m.rules.follow:
+        follow |= d.mask(g)
+    still = np.zeros(d.n, dtype=bool)
+    for g in m.rules.exclude:
+        if g != "upper_lip" or d._lips is None:  # with the rims known, their shares are given below
+            still |= d.mask(g)
+    # nothing behind the joint belongs to the jaw: the back of the neck stays
+    still |= d.points0[:, 2] < m.hinge[2] - JAW_BEHIND * m.radius
+    fps = d.rig.feature_points
+    if m.point in fps:
+        follow[fps[m.point]] = True
+    # the mouth corners go half-way with the jaw (the inner ones 2.4/2.5 only where the rims are known: else
+    # they may lie in the still upper lip)
+    ends = [fps[k] for k in (("2.4", "2.5") if d._lips is not None else ()) + ("8.3", "8.4") if k in fps]
+    given: Given = (np.array(ends, dtype=np.int64), np.full(len(ends), 0.5))
+    corners = [fps.get(k) for k in ("2.4", "2.5")]
+    if d._lips is not None and None not in corners:
+        sleeves = []
+        for lip in ("upper_lip", "lower_lip"):
+            inside = d.mask(f"{lip}_inner") if f"{lip}_inner" in d.rig.groups else d.mask("mouth_interior")
+            sleeves.append((np.nonzero(d.mask(lip) & inside)[0], lip == "upper_lip"))
+        given = rim_shares(d.points0, d._lips, corners, given, sleeves)
+    tris = np.asarray(d.face.triangles)
+    w = jaw_share(d.points0, tris, follow & ~still, still, 0.5 * m.radius, given, JAW_BAND_OUT * m.radius)
+    return JawRotation.build(m.hinge, d.rig.fp_position(m.point, d.points0), w)

@@ -78,7 +78,8 @@ BROW_NOSE_FADE = 0.25
 LAYOUT: tuple[dict, ...] = (
     # with the face's jaw pivot the jaw turns on its hinge (muscles/jaw.py: fades and holds are for a face
     # without one, whose jaw is a translation)
-    _p("jaw", "2.1", 0.45, "MW", [3, 14, 15], hinge="jaw", follow=["jaw", "chin", "lower_lip", "teeth_lower", "tongue"],
+    _p("jaw", "2.1", 0.45, "MW", [3, 14, 15], hinge="jaw",
+       follow=["jaw", "chin", "lower_lip", "teeth_lower", "gums_lower", "tongue"],
        exclude=["upper_lip", "nose", "teeth_upper", *EYE_GROUPS, "brow_l", "brow_r", "forehead", "ear_l", "ear_r",
                 "eyelid_upper_l", "eyelid_upper_r", "eyelid_lower_l", "eyelid_lower_r"],
        fade={"upper_lip": 0.12, "nose": 0.15}, hold={p: [0.5, 0.22] for p in ("8.3", "8.4", "2.4", "2.5")}),
