@@ -134,6 +134,13 @@ class FaceRenderer:
         img = self.plotter.screenshot(return_img=True)
         return np.ascontiguousarray(img[:, :, :3])
 
+    def set_colors(self, rgb: "np.ndarray | None" = None) -> None:
+        """Per-vertex colours (N, 3) uint8 for the next renders (a heat map); None: the face's own."""
+        rgb = self.face.colors if rgb is None else np.asarray(rgb, dtype=np.uint8)
+        for ds, ids in ((self.mesh, None), (self._shown, self._shown_ids)):
+            ds.point_data["rgb"][:] = rgb if ids is None else rgb[ids]
+            ds.Modified()
+
     def close(self) -> None:
         self.plotter.close()
 

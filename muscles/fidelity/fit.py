@@ -17,12 +17,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.linalg import cho_factor, cho_solve, solve_triangular
 from scipy.optimize import least_squares, lsq_linear
 
 from codec.errors import FbaError
 from codec.faps import FAPS, N_FAPS
-from muscles.deform import EYE_ROTATION_FAPS, HEAD_FAPS, LID_FAPS
+from muscles.deform import EYE_ROTATION_FAPS, HEAD_FAPS
 from muscles.rig import RIGID_GROUPS
 
 #: A skin vertex counts as moved by the target when it is displaced by more than this (mm).
@@ -130,16 +131,41 @@ class Fitter:
         self.neutral = deformer.points0
         self.refresh()
 
-    def refresh(self) -> None:
-        """Recompute the skin block of the FAP→vertex map, its normal matrix and its Cholesky factor."""
+    def _probe(self) -> None:
+        """Which FAPs move the skin, and which of them do it non-linearly (the lids over the eyeball, a jaw that
+        turns): each is tried once at 30% of its range; the refinement differentiates the non-linear ones."""
         d = self.deformer
         rotation = set(HEAD_FAPS) | {n for pair in EYE_ROTATION_FAPS.values() for n in pair}
-        block = d.matrix[self.rows, :].tocsc()
-        touches = np.diff(block.indptr) > 0
-        self.faps = np.array([f.number for f in FAPS[2:] if f.number in d.supported_faps
-                              and f.number not in rotation and touches[f.number - 1]], dtype=np.int64)  # fmt: skip
+        faps, self.nonlinear = [], set()
+        for f in FAPS[2:]:
+            if f.number not in d.supported_faps or f.number in rotation:
+                continue
+            v = np.zeros(N_FAPS)
+            v[f.index] = 0.3 * f.max_value
+            full = d.deform(v)[self.skin_ids] - self.neutral[self.skin_ids]
+            linear = d.displacement(v)[self.skin_ids]
+            if np.abs(full).max() > 1e-9 or np.abs(linear).max() > 1e-9:
+                faps.append(f.number)
+            if np.abs(full - linear).max() > 1e-6:
+                self.nonlinear.add(f.number)
+        self.faps = np.array(faps, dtype=np.int64)
+
+    def _secant(self, n: int) -> np.ndarray:
+        """A non-linear FAP's skin displacement per unit at 30% of its range (its column in the linear step)."""
+        f = FAPS[n - 1]
+        v = np.zeros(N_FAPS)
+        v[f.index] = 0.3 * f.max_value
+        return ((self.deformer.deform(v)[self.skin_ids] - self.neutral[self.skin_ids]) / v[f.index]).ravel()
+
+    def refresh(self) -> None:
+        """Recompute the skin block of the FAP→vertex map, its normal matrix and its Cholesky factor."""
+        if not hasattr(self, "nonlinear"):
+            self._probe()
         cols = self.faps - 1
-        a = block[:, cols]
+        a = self.deformer.matrix[self.rows, :].tocsc()[:, cols]
+        if self.nonlinear:
+            a = sp.hstack([sp.csc_matrix(self._secant(int(n))[:, None]) if n in self.nonlinear else a[:, [k]]
+                           for k, n in enumerate(self.faps)], format="csc")  # fmt: skip
         self.a = a.tocsr()
         norms = np.sqrt(np.asarray(a.multiply(a).sum(axis=0)).ravel())
         self.scale = np.where(norms > 0, norms, 1.0)
@@ -150,7 +176,6 @@ class Fitter:
         self.r = np.triu(self.chol[0])
         self.lower = np.array([FAPS[c].min_value for c in cols], dtype=np.float64) * self.scale
         self.upper = np.array([FAPS[c].max_value for c in cols], dtype=np.float64) * self.scale
-        self.lids = {n for trio in LID_FAPS.values() for n in trio}
 
     def solve_linear(self, b: np.ndarray) -> np.ndarray:
         """FAP values (len(self.faps),) in FAPU for skin displacement rows ``b`` (3·n_skin,)."""
@@ -179,16 +204,16 @@ class Fitter:
             raise FitError("the target does not move the skin: there is nothing to fit")
         x = self.solve_linear(delta.ravel())
         pts = self.deformer.deform(self._vector(x))
-        linear = self.neutral + (self.deformer.matrix @ self._vector(x)).reshape(-1, 3)
-        if self.refine and np.abs(pts[self.skin_ids] - linear[self.skin_ids]).max() > 1e-6:
+        linear = self.neutral[self.skin_ids] + (self.a @ x).reshape(-1, 3)
+        if self.refine and np.abs(pts[self.skin_ids] - linear).max() > 1e-6:
             x = self._refine(x, target)
             pts = self.deformer.deform(self._vector(x))
         return self.result(x, pts, target)
 
     def _refine(self, x: np.ndarray, target: np.ndarray) -> np.ndarray:
-        """Least squares on the full deformation, over the FAPs the linear fit uses and the lid FAPs."""
+        """Least squares on the full deformation, over the FAPs the linear fit uses and the non-linear ones."""
         y = np.abs(x * self.scale)  # in mm of motion: the FAPs that matter, not the ridge's tiny values
-        active = np.nonzero((y > 1e-4 * max(float(y.max()), 1e-12)) | np.isin(self.faps, list(self.lids)))[0]
+        active = np.nonzero((y > 1e-4 * max(float(y.max()), 1e-12)) | np.isin(self.faps, list(self.nonlinear)))[0]
         if not len(active):
             return x
         s = self.scale[active]
@@ -199,8 +224,8 @@ class Fitter:
             v[active] = y / s
             return self.deformer.deform(self._vector(v))[self.skin_ids].ravel() - goal
 
-        lin = (self.a[:, active] / s).toarray()  # the linear part of the Jacobian; the lids' columns by differences
-        lid_cols = [k for k, i in enumerate(active) if self.faps[i] in self.lids]
+        lin = (self.a[:, active] / s).toarray()  # the Jacobian: M's columns, the non-linear FAPs' by differences
+        lid_cols = [k for k, i in enumerate(active) if self.faps[i] in self.nonlinear]
 
         def jac(y: np.ndarray) -> np.ndarray:
             j = lin.copy()

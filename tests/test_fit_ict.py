@@ -1,0 +1,76 @@
+"""Fits to the ICT-FaceKit expression shapes (the kit's scans, same vertices as its neutral head).
+
+The kit's files are read from ``../shared/fixtures/ict-facekit``; the tests skip, saying why, where absent.
+What must hold whatever the rig's sizes: every shape fits better than the neutral face, the fitted FAPs are
+the ones the shape is about, and a one-sided shape gives one-sided FAPs.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from codec.faps import fap
+
+KIT_DIR = Path(__file__).resolve().parents[1].parent / "shared" / "fixtures" / "ict-facekit"
+SHAPES = ("jawOpen", "mouthSmile_L", "eyeBlink_L", "browInnerUp_L", "mouthPucker")
+
+
+@pytest.fixture(scope="module")
+def ict(tmp_path_factory):
+    if not (KIT_DIR / "generic_neutral_mesh.obj").is_file():
+        pytest.skip(f"ICT-FaceKit fixtures not found at {KIT_DIR}")
+    from muscles.deform import Deformer
+    from muscles.fidelity.fit import Fitter, load_target
+    from muscles.rig_build import load_face_and_rig
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("FBA_STUDIO_DATA", str(KIT_DIR))
+        mp.setenv("XDG_CACHE_HOME", str(tmp_path_factory.mktemp("cache")))
+        face, rig = load_face_and_rig("ict-facekit")
+    fitter = Fitter(Deformer(face, rig), refine=False)
+    fits = {n: fitter.fit(load_target(KIT_DIR / f"{n}.obj", face)) for n in SHAPES}
+    return face, fitter, fits
+
+
+def _v(res, name: str) -> float:
+    return float(res.faps[fap(name).number - 1])
+
+
+def test_every_shape_fits_better_than_neutral(ict):
+    face, fitter, fits = ict
+    for n, res in fits.items():
+        assert 0.0 < res.relative < 0.8, n
+        assert res.rms_mm > 0 and res.moved.any()
+
+
+def test_the_shapes_fit_the_faps_they_are_about(ict):
+    face, fitter, fits = ict
+    assert _v(fits["jawOpen"], "open_jaw") > 300
+    assert _v(fits["mouthPucker"], "push_t_lip") > 100 and _v(fits["mouthPucker"], "push_b_lip") > 100
+    assert _v(fits["eyeBlink_L"], "close_t_l_eyelid") > 500
+
+
+def test_one_sided_shapes_give_one_sided_faps(ict):
+    face, fitter, fits = ict
+    pairs = {"eyeBlink_L": ("close_t_l_eyelid", "close_t_r_eyelid"),
+             "mouthSmile_L": ("raise_l_cornerlip_o", "raise_r_cornerlip_o"),
+             "browInnerUp_L": ("raise_l_i_eyebrow", "raise_r_i_eyebrow")}  # fmt: skip
+    for shape, (left, right) in pairs.items():
+        assert _v(fits[shape], left) > 5 * max(abs(_v(fits[shape], right)), 1.0), shape
+    # the symmetric shapes stay symmetric
+    for shape in ("jawOpen", "mouthPucker"):
+        assert _v(fits[shape], "stretch_l_cornerlip") == pytest.approx(_v(fits[shape], "stretch_r_cornerlip"),
+                                                                        abs=1.0)  # fmt: skip
+
+
+def test_the_shapes_are_read_in_the_kit_order_and_in_mm(ict):
+    face, fitter, fits = ict
+    from muscles.fidelity.fit import read_obj_vertices
+
+    raw = read_obj_vertices(KIT_DIR / "eyeBlink_L.obj")
+    assert len(raw) == face.n_vertices == 26719
+    teeth = np.arange(17039, 21451)  # the kit's teeth (its README's ranges) do not blink: same vertex, same place
+    assert np.abs(raw[teeth] * 10.0 - face.points[teeth]).max() < 2e-3  # the shapes are printed to 1e-4 cm
