@@ -66,7 +66,7 @@ def test_noise_degrades_the_residual_gracefully(rigged):
 def test_the_fit_is_bounded_by_the_fap_ranges(rigged):
     face, rig, d, fitter = rigged
     # pushing the jaw up (a negative open_jaw, which the FAP is not allowed) fits as 0, not as a negative value
-    target = d.points0 + d.displacement(_vector({"open_jaw": -300}))
+    target = 2 * d.points0 - d.deform(_vector({"open_jaw": 300}))  # the jaw's motion reversed
     res = fitter.fit(target)
     assert res.faps[fap("open_jaw").number - 1] >= 0.0
     assert res.relative > 0.05
