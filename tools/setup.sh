@@ -7,6 +7,7 @@
 # so nothing is installed outside .venv. Idempotent: a second run only checks.
 #   PYTHON=python3.12 bash tools/setup.sh    another interpreter (>= 3.11) for the venv
 #   FBA_EXTRAS=test bash tools/setup.sh      lighter extras (default: dev = test + photo + ruff)
+#   FBA_SKIP_APT=1 bash tools/setup.sh       leave the Debian packages alone (installed some other way)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -26,7 +27,9 @@ DEBIAN_PACKAGES=(
 
 say() { echo "setup: $*"; }
 
-if command -v dpkg-query >/dev/null 2>&1 && command -v apt-get >/dev/null 2>&1; then
+if [ -n "${FBA_SKIP_APT:-}" ]; then
+  say "FBA_SKIP_APT: not checking the Debian packages"
+elif command -v dpkg-query >/dev/null 2>&1 && command -v apt-get >/dev/null 2>&1; then
   missing=()
   for p in "${DEBIAN_PACKAGES[@]}"; do
     dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null | grep -qx installed || missing+=("$p")
