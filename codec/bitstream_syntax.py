@@ -91,6 +91,35 @@ def hl_value(level: int, fap_quant: int) -> int:
 MAX_DECODED_INTENSITY = max(hl_max_level(q) * hl_step(q) for q in range(32))
 
 
+def check_codable(seq) -> None:
+    """What every mode refuses up front, so that it never writes what its decoder rejects (issue 17): no frames
+    (``do { fba_object_plane() }`` needs one), frame numbers that are negative, do not increase or reach
+    MAX_FRAMES, and FAP 3..68 values beyond 31 x 60 levels of QP (the largest any fap_quant >= 1 codes)."""
+    import numpy as np  # noqa: PLC0415
+
+    n = len(seq)
+    if n == 0:
+        raise EncodeError("the sequence has no frames: a stream needs at least one plane")
+    fns = seq.frame_numbers
+    if n > 1 and (np.diff(fns) <= 0).any():
+        t = int(np.nonzero(np.diff(fns) <= 0)[0][0]) + 1
+        raise EncodeError(f"frame numbers must increase: frame index {t} has number {fns[t]} after {fns[t - 1]}")
+    if fns[0] < 0:
+        raise EncodeError(f"frame numbers must not be negative (first is {fns[0]})")
+    if fns[-1] >= MAX_FRAMES:
+        raise EncodeError(f"frame number {fns[-1]} is beyond the {MAX_FRAMES} frames a stream may hold "
+                          "(MAX_FRAMES, see docs/codec.md)")
+    limit = np.array(QP_LIST, dtype=np.int64) * (MAX_RANGE_CODE * RANGE_DELTA)
+    bad = seq.mask & (np.abs(seq.values) > limit)
+    bad[:, :2] = False
+    if bad.any():
+        t, i = (int(x[0]) for x in np.nonzero(bad))
+        from codec.faps import FAPS  # noqa: PLC0415
+
+        raise EncodeError(f"frame {fns[t]}: {FAPS[i].name} = {seq.values[t, i]} is beyond what an FBA stream can "
+                          f"code (|value| <= {limit[i]}, 31 x 60 levels of QP {QP_LIST[i]})")
+
+
 # --- plane header (spec 5.3) -------------------------------------------------------------------------------------
 @dataclass
 class PlaneHeader:
@@ -110,7 +139,8 @@ def frame_rate_fields(fps: Fraction) -> tuple[int, int, int]:
             fr, sec = divmod(int(sixteenths), 16)
             if 0 <= fr <= 255:
                 return fr, sec, offset
-    raise EncodeError(f"frame rate {fps} cannot be coded (needs (n + k/16) or (n + k/16)*1000/1001, n <= 255)")
+    raise EncodeError(f"frame rate {fps} cannot be coded (needs (n + k/16) or (n + k/16)*1000/1001, n <= 255; "
+                      "NTSC 29.97 is 30000/1001)")
 
 
 def fields_frame_rate(fields: tuple[int, int, int]) -> Fraction:
@@ -375,8 +405,12 @@ def viseme_levels(vis: tuple[int, ...] | list[int], fap_quant: int, frame: int) 
     for name, v, hi in (("viseme_select1", s1, MAX_SELECT_VISEME), ("viseme_select2", s2, MAX_SELECT_VISEME),
                         ("viseme_blend", blend, MAX_DECODED_INTENSITY)):
         if not 0 <= v <= hi:
-            raise EncodeError(f"frame {frame}: {name} = {v} is outside 0..{hi}")
+            raise EncodeError(f"frame {frame}: {name} = {v} is outside 0..{_range_text(hi)}")
     return [s1, s2, _hl_level(blend, fap_quant)]
+
+
+def _range_text(hi: int) -> str:
+    return f"{MAX_INTENSITY} (up to {hi} from a decoded stream)" if hi == MAX_DECODED_INTENSITY else str(hi)
 
 
 def expression_levels(exp: tuple[int, ...] | list[int], fap_quant: int, frame: int) -> list[int]:
@@ -386,7 +420,7 @@ def expression_levels(exp: tuple[int, ...] | list[int], fap_quant: int, frame: i
                         ("expression_select2", s2, MAX_SELECT_EXPRESSION),
                         ("expression_intensity2", i2, MAX_DECODED_INTENSITY)):
         if not 0 <= v <= hi:
-            raise EncodeError(f"frame {frame}: {name} = {v} is outside 0..{hi}")
+            raise EncodeError(f"frame {frame}: {name} = {v} is outside 0..{_range_text(hi)}")
     return [s1, _hl_level(i1, fap_quant), s2, _hl_level(i2, fap_quant)]
 
 

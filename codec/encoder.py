@@ -25,11 +25,11 @@ from codec.arith import encode_segment
 from codec.bitio import FBA_OBJECT_PLANE_START_CODE, FBA_OBJECT_START_CODE, VISUAL_OBJECT_SEQUENCE_END_CODE, BitWriter
 from codec.bitstream_syntax import (
     LOW_LEVEL,
-    MAX_FRAMES,
     RANGE_SLOTS,
     CoderState,
     IntraParams,
     PlaneHeader,
+    check_codable,
     expression_levels,
     frame_rate_fields,
     mask_types_for,
@@ -134,6 +134,7 @@ def encode_predictive(seq: FapSequence, *, quant: int = 1, intra_period: int | N
     # the first): they carry the start code and a time code, and a resyncing decoder places them exactly
     rhythm = policy == "default" and start_codes and period is not None
     smart = policy == "default"
+    check_codable(seq)
     fr_fields = frame_rate_fields(seq.fps)
     n = len(seq)
     vals = seq.values.tolist()
@@ -142,13 +143,6 @@ def encode_predictive(seq: FapSequence, *, quant: int = 1, intra_period: int | N
     vis = seq.viseme.tolist()
     exp = seq.expression.tolist()
     fns = [int(f) for f in seq.frame_numbers]
-    for t in range(1, n):
-        if fns[t] <= fns[t - 1]:
-            raise EncodeError(f"frame numbers must increase: frame index {t} has number {fns[t]} after {fns[t - 1]}")
-    if n and fns[0] < 0:
-        raise EncodeError(f"frame numbers must not be negative (first is {fns[0]})")
-    if n and fns[-1] >= MAX_FRAMES:
-        raise EncodeError(f"frame number {fns[-1]} is beyond the {MAX_FRAMES} frames a stream may hold here")
 
     # which frames become planes, and the skip count of each
     coded: list[int] = []

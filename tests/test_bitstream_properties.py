@@ -1,14 +1,20 @@
 """Property-based round trips (hypothesis): random masks changing mid-stream, frame-number gaps, repeated frames,
-visemes and expressions, values at the limits of what each fap_quant can code; both policies, quant 0..31."""
+visemes and expressions (blend and intensities often near 63), values at the limits of what each fap_quant can
+code; both policies, quant 0..31, start codes on and off. Each stream is also decoded by the simple reference
+decoder of tests/fba_reference.py (written from the spec text, sharing no syntax code), which must agree value
+for value (issue 17)."""
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from codec.bitstream import decode, encode
 from codec.bitstream_syntax import max_levels, qstep
+from codec.errors import EncodeError
 from codec.faps import QP
 from codec.sequence import FapSequence
+from tests.fba_reference import decode_reference
 
 
 def _sequence(seed: int, n: int, quant: int, extreme: bool, repeats: bool, gaps: bool, hl: bool) -> FapSequence:
@@ -31,9 +37,12 @@ def _sequence(seed: int, n: int, quant: int, extreme: bool, repeats: bool, gaps:
         ends = rng.random((n, 68)) < 0.2
         vals = np.where(ends, np.where(rng.random((n, 68)) < 0.5, -limit, limit), vals)
     seq.values[:] = vals
-    seq.viseme[:] = np.c_[rng.integers(0, 15, (n, 2)), rng.integers(0, 64, n), rng.integers(0, 2, n)]
-    seq.expression[:] = np.c_[rng.integers(0, 7, n), rng.integers(0, 64, n), rng.integers(0, 7, n),
-                              rng.integers(0, 64, n), rng.integers(0, 2, (n, 2))]
+    def hl_value(size):  # blend / intensity: half of them near the top, where fap_quant 2, 4, 8... give 64
+        return np.where(rng.random(size) < 0.5, rng.integers(0, 64, size), rng.integers(55, 64, size))
+
+    seq.viseme[:] = np.c_[rng.integers(0, 15, (n, 2)), hl_value(n), rng.integers(0, 2, n)]
+    seq.expression[:] = np.c_[rng.integers(0, 7, n), hl_value(n), rng.integers(0, 7, n),
+                              hl_value(n), rng.integers(0, 2, (n, 2))]
     if repeats:
         for t in range(1, n):
             if rng.random() < 0.3:
@@ -67,8 +76,25 @@ def _check(seq: FapSequence, out: FapSequence, quant: int, plain: bool) -> None:
     assert (out.interpolate[idx] | ~flagged).all()
 
 
-@settings(max_examples=60, deadline=None, derandomize=True)
-@given(seed=st.integers(0, 2**32 - 1), n=st.integers(0, 70), quant=st.integers(0, 31),
+def _agrees_with_the_reference(data: bytes, out: FapSequence) -> None:
+    ref = decode_reference(data)
+    assert [p.frame_number for p in ref] == out.frame_numbers.tolist()
+    for k, p in enumerate(ref):
+        assert p.mask == out.mask[k].tolist()
+        assert p.values == {i + 1: int(out.values[k, i]) for i in range(2, 68) if out.mask[k, i]}
+        if p.viseme is not None:
+            assert list(p.viseme) == out.viseme[k].tolist()
+        if p.expression is not None:
+            assert list(p.expression) == out.expression[k].tolist()
+
+
+def test_no_frames_is_refused():
+    with pytest.raises(EncodeError, match="no frames"):
+        encode(FapSequence.empty(0))
+
+
+@settings(max_examples=120, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 40), quant=st.integers(0, 31),
        policy=st.sampled_from(["plain", "default"]), start_codes=st.booleans(), extreme=st.booleans(),
        repeats=st.booleans(), gaps=st.booleans(), hl=st.booleans(), period=st.sampled_from([None, 1, 7, 25]))
 def test_round_trip_within_the_quantiser_bound(seed, n, quant, policy, start_codes, extreme, repeats, gaps, hl,
@@ -77,8 +103,9 @@ def test_round_trip_within_the_quantiser_bound(seed, n, quant, policy, start_cod
     data = encode(seq, quant=quant, policy=policy, start_codes=start_codes, intra_period=period)
     out = decode(data, fill_skipped=False)
     _check(seq, out, quant, policy == "plain")
+    _agrees_with_the_reference(data, out)
     filled = decode(data)
-    assert len(filled) == (seq.frame_numbers[-1] - seq.frame_numbers[0] + 1 if n else 0)
+    assert len(filled) == seq.frame_numbers[-1] - seq.frame_numbers[0] + 1
     _check(seq, filled, quant, False)
 
 

@@ -170,7 +170,7 @@ def test_values_the_syntax_cannot_hold_are_refused_with_frame_and_field():
     seq.viseme[12, 0] = 15
     with pytest.raises(EncodeError, match="frame 12: viseme_select1"):
         dct.encode(seq, quant=1)
-    with pytest.raises(EncodeError, match="empty"):
+    with pytest.raises(EncodeError, match="no frames"):
         dct.encode(FapSequence.empty(0))
 
 

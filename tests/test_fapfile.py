@@ -1,5 +1,7 @@
 """The .fap text format: fixtures, round trips and errors with their line numbers."""
 
+from fractions import Fraction
+
 import numpy as np
 import pytest
 
@@ -106,7 +108,7 @@ def test_comment_lines_count_for_line_numbers():
 def test_binary_garbage_is_a_fap_file_error(tmp_path):
     p = tmp_path / "g.fap"
     p.write_bytes(b"2.1 x 25 1\n\xff\xfe")
-    with pytest.raises(FapFileError, match="not ASCII"):
+    with pytest.raises(FapFileError, match="not UTF-8"):
         read_fap(p)
 
 
@@ -130,3 +132,37 @@ def test_held_keeps_previous_values():
     held = seq.held()
     assert held.values[:, 5].tolist() == [40, 40, 40]
     assert np.array_equal(seq.values[1, 5], 999)
+
+
+def test_ntsc_rates_round_trip_through_a_fap_file():
+    """The writer writes 30000/1001 as 29.970030; the reader takes that back as 30000/1001 (issue 17)."""
+    from codec.bitstream import decode, encode
+
+    for fps in (Fraction(30000, 1001), Fraction(24000, 1001), Fraction(60000, 1001)):
+        seq = FapSequence.empty(3, fps=fps)
+        seq.mask[:, 2] = True
+        seq.values[:, 2] = [10, 20, 30]
+        text = format_fap(decode(encode(seq)))
+        assert f"{float(fps):.6f}" in text.splitlines()[0]
+        back = parse_fap(text)
+        assert back.fps == fps
+        assert decode(encode(back)).fps == fps
+    assert parse_fap("2.1 x 29.97 1\n" + _frame(0) + "\n").fps == Fraction(2997, 100)  # not snapped: 3e-5 away
+
+
+def test_a_huge_declared_frame_count_allocates_nothing():
+    import tracemalloc
+
+    tracemalloc.start()
+    with pytest.raises(FapFileError, match="truncated") as e:
+        parse_fap("2.1 x 25 1000000000\n" + _frame(0) + "\n", "huge.fap")
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 2_000_000 and e.value.line == 3
+
+
+def test_bom_and_utf8_names_are_read(tmp_path):
+    p = tmp_path / "bom.fap"
+    p.write_bytes(b"\xef\xbb\xbf# caf\xc3\xa9\n2.1 Gesicht \xc3\xa4 25 1\n" + _frame(0).encode() + b"\n")
+    seq = read_fap(p)
+    assert seq.name == "Gesicht \u00e4" and seq.comments == ["caf\u00e9"] and len(seq) == 1

@@ -49,6 +49,7 @@ from codec.bitstream_syntax import (
     DecodedFrame,
     IntraParams,
     PlaneHeader,
+    check_codable,
     expression_levels,
     frame_rate_fields,
     mask_types_for,
@@ -249,14 +250,7 @@ def encode(seq: FapSequence, *, quant: int = 1, intra_period: int | None = None,
     if not isinstance(index, int) or not 0 <= index < len(FAP_SCALE):
         raise EncodeError(f"FAP_SCALE index must be an integer 0..{len(FAP_SCALE) - 1}, got {index!r}")
     intra_period = intra_period_for(intra_period, start_codes)
-    fns = seq.frame_numbers
-    if len(seq) > 1 and (np.diff(fns) <= 0).any():
-        t = int(np.nonzero(np.diff(fns) <= 0)[0][0]) + 1
-        raise EncodeError(f"frame numbers must increase: frame index {t} has number {fns[t]} after {fns[t - 1]}")
-    if len(seq) and fns[0] < 0:
-        raise EncodeError(f"frame numbers must not be negative (first is {fns[0]})")
-    if len(seq) == 0:
-        raise EncodeError("an empty sequence has no frames to code")
+    check_codable(seq)  # frames, frame numbers and magnitudes, as predictive mode (codec.bitstream_syntax)
     segments = plan(seq, index, intra_period)
     fps = frame_rate_fields(seq.fps)
     bw = BitWriter()

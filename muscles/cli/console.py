@@ -116,20 +116,14 @@ def load_sequence(path: "str | os.PathLike[str]"):
 
 
 def sequence_from_bytes(data: bytes, name: str):
-    from codec.errors import FapFileError  # noqa: PLC0415
-    from codec.fapfile import parse_fap  # noqa: PLC0415
+    from codec.fapfile import fap_text, parse_fap  # noqa: PLC0415
     from codec.files import BITSTREAM_MAGIC  # noqa: PLC0415
 
     if data[:4] == BITSTREAM_MAGIC:
         from codec.bitstream import decode_full  # noqa: PLC0415
 
         return decode_full(data).sequence
-    try:
-        text = data.decode("ascii")
-    except UnicodeDecodeError as e:
-        line = data[: e.start].count(b"\n") + 1
-        raise FapFileError(name, line, f"not a text .fap file (byte {e.start} is not ASCII)") from None
-    return parse_fap(text, name)
+    return parse_fap(fap_text(data, name), name)  # UTF-8, a byte-order mark dropped (codec.fapfile)
 
 
 def write_output(path: "str | os.PathLike[str]", data: "bytes | str") -> None:
