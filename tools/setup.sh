@@ -22,6 +22,7 @@ DEBIAN_PACKAGES=(
   libxkbcommon0 libxkbcommon-x11-0 libxcb-cursor0 libxcb-icccm4 libxcb-image0 libxcb-keysyms1
   libxcb-randr0 libxcb-render-util0 libxcb-shape0 libxcb-xinerama0 libxcb-xfixes0 libxcb-xkb1
   libxrender1 libxi6 libxext6 libsm6 libice6 libdbus-1-3 libfontconfig1 libfreetype6   # Qt's xcb plugin
+  libglib2.0-0                               # Qt itself (QtCore links GLib; Ubuntu 24.04: libglib2.0-0t64)
   fonts-dejavu-core
 )
 
@@ -31,8 +32,8 @@ if [ -n "${FBA_SKIP_APT:-}" ]; then
   say "FBA_SKIP_APT: not checking the Debian packages"
 elif command -v dpkg-query >/dev/null 2>&1 && command -v apt-get >/dev/null 2>&1; then
   missing=()
-  for p in "${DEBIAN_PACKAGES[@]}"; do
-    dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null | grep -qx installed || missing+=("$p")
+  for p in "${DEBIAN_PACKAGES[@]}"; do   # Ubuntu 24.04 renamed some libraries NAMEt64 (apt maps NAME to it)
+    dpkg-query -W -f='${db:Status-Status}\n' "$p" "${p}t64" 2>/dev/null | grep -qx installed || missing+=("$p")
   done
   if [ ${#missing[@]} -gt 0 ]; then
     if [ "$(id -u)" -eq 0 ]; then SUDO=()
