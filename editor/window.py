@@ -39,6 +39,7 @@ from editor.scene import Scene, load_scene
 from editor.tuning import MuscleTuning
 from editor.user_library import PoseLibrary
 from editor.view.overlays import KINDS, Overlays
+from editor.view.playmode import PlayMode
 from editor.view.viewport import Viewport
 from editor.window_files import APP_NAME, FileActions
 from editor.window_muscles import MuscleActions, RadiusDrag
@@ -88,6 +89,7 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
 
         self.viewport = Viewport(self)
         self.overlays = Overlays(self.viewport)
+        self.playmode = PlayMode(self)
         #: what the heat map shows: ("fap", number) or ("muscle", name); the last one selected
         self.heat_source: tuple[str, object] | None = None
         self.setCentralWidget(self.viewport.widget)
@@ -277,8 +279,23 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
         points = self.scene.deform(self.resolved)
         self.before_render(points)
         self.viewport.set_points(points)
+        if self.playing:
+            return  # only the face moves while playing (editor.view.playmode); the panels follow on stop
         self.fap_panel.show_pose(state.values, self.contributions)
         self.highlevel_panel.show_pose(state.viseme, state.expression, self.contributions)
+
+    @property
+    def playing(self) -> bool:
+        return self.playmode.active
+
+    def set_playing(self, on: bool) -> None:
+        """Playback started or stopped (the timeline's play button): draw only what moves while playing."""
+        (self.playmode.enter if on else self.playmode.leave)()
+
+    def set_preview_while_playing(self, on: bool) -> None:
+        self.playmode.use_preview = bool(on)
+        if self.playing:
+            self.viewport.use_preview(on)
 
     def before_render(self, points: np.ndarray) -> None:
         """Overlays that follow the deformed points move before the one render."""
@@ -426,6 +443,8 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
             text, key = titles[kind]
             a[f"overlay:{kind}"] = self.add_action("View", text, lambda on, k=kind: self.set_overlay(k, on),
                                                    QKeySequence(key), checkable=True)
+        a["preview"] = self.add_action("View", "&Decimated preview while playing", self.set_preview_while_playing,
+                                       checkable=True)
         a["all_regions"] = self.add_action("View", "R regions of &all muscles", self._set_all_regions,
                                            checkable=True)
         self.menus["View"].addSeparator()
@@ -508,6 +527,9 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
         sequence_hooks.install(self)
         photo_hooks.install(self)
         fit_dialog.install(self)
+        seq = getattr(self, "sequence", None)
+        if seq is not None:
+            seq.timeline.play_button.toggled.connect(self.set_playing)
 
     def closeEvent(self, event) -> None:  # noqa: N802 (Qt's name)
         if not self.maybe_discard():

@@ -35,7 +35,7 @@ def test_fap_panel_has_the_66_low_level_faps_with_ranges(window):
     jaw = rows[3]
     assert (jaw.slider.minimum(), jaw.slider.maximum()) == (0, fap(3).max_value)
     assert (rows[31].slider.minimum(), rows[31].slider.maximum()) == (-fap(31).max_value, fap(31).max_value)
-    assert "open_jaw" in jaw.label.text() and "MNS" in jaw.label.text()
+    assert "open_jaw" in jaw.label.text() and "unit MNS" in jaw.label.toolTip()  # the unit: in the tooltip
     assert "2.1" in jaw.slider.toolTip() and "Vertical jaw displacement" in jaw.slider.toolTip()
 
 

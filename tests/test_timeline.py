@@ -88,6 +88,20 @@ def test_interpolation_choice_applies_to_the_selected_key(tl, qtbot):
     assert doc.track[0].interp == "linear"
 
 
+def test_every_frame_mode_shows_each_frame_and_says_so(tl, qtbot):
+    w, doc, _, rig, clock = tl
+    qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
+    w.every_frame_box.setChecked(True)
+    qtbot.mouseClick(w.play_button, Qt.MouseButton.LeftButton)
+    for _ in range(5):
+        clock.t += 0.2  # rendering takes 5 frame periods: no frame is dropped, the animation runs slower
+        w.timer.timeout.emit()
+    assert doc.playhead == 5 and w.clock.dropped == 0
+    assert w.clock.achieved_fps() == pytest.approx(6 / 1.0)
+    w.set_playing(False)
+    assert "every frame" in w.status_label.text() and "dropped" not in w.status_label.text()
+
+
 def test_play_advances_the_playhead_at_the_frame_rate(tl, qtbot):
     w, doc, _, rig, clock = tl
     qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
@@ -96,13 +110,17 @@ def test_play_advances_the_playhead_at_the_frame_rate(tl, qtbot):
     for _ in range(12):  # 12 ticks of 20 ms = 0.24 s = 6 frames at 25 fps
         clock.t += 0.02
         w.timer.timeout.emit()
-    assert doc.playhead == 6
-    assert w.frame_spin.value() == 6
+    assert doc.playhead == 6 and len(rig.shown) >= 7  # every frame reached the face
+    assert w.frame_spin.value() == 0  # the counter is redrawn a few times a second only, while playing
+    clock.t += 0.02
+    w.timer.timeout.emit()
+    assert w.frame_spin.value() == 6  # 0.26 s after the start
     # a slow frame: the playhead jumps with the clock, and the status says frames were dropped
     clock.t += 0.2
     w.timer.timeout.emit()
     assert doc.playhead == 11
     assert "dropped 4 frames" in w.status_label.text()
+    assert "showing" in w.status_label.text() and "of 25" in w.status_label.text()  # the rate really shown
     # reaching the end stops playback (no loop)
     clock.t += 1.0
     w.timer.timeout.emit()

@@ -62,6 +62,11 @@ _drag_ids = itertools.count(1)
 #: While playback drops frames, the timeline's playhead and counter are redrawn at most this often (s):
 #: repainting them costs as much as a good part of a frame on software rendering, the face comes first.
 SLOW_VIEW_PERIOD = 0.1
+#: While playing at all, they are redrawn at most this often (s): measured under load on software GL,
+#: moving the two playhead lines cost about as much as rendering the face (the plots' scenes repaint).
+PLAYING_VIEW_PERIOD = 0.25
+#: the live frame-rate report while playing is rewritten this often (s)
+RATE_PERIOD = 0.5
 _CACHE = QGraphicsItem.CacheMode.DeviceCoordinateCache
 
 
@@ -164,6 +169,8 @@ class TimelineWidget(QWidget):
         self.clock: PlaybackClock | None = None
         self._view_time = float("-inf")  # when the playhead was last drawn
         self._view_pending = False
+        self._rate_time = float("-inf")  # when the live frame rate was last reported
+        self._reported_drops = 0
         self.timer = QTimer(self)
         self.timer.setTimerType(Qt.TimerType.PreciseTimer)
         self.timer.timeout.connect(self._on_tick)
@@ -180,6 +187,9 @@ class TimelineWidget(QWidget):
         self.play_button.setCheckable(True)
         self.play_button.toggled.connect(self.set_playing)
         self.loop_box = QCheckBox("Loop")
+        self.every_frame_box = QCheckBox("All frames")
+        self.every_frame_box.setToolTip("show every frame, slower than real time if rendering cannot keep up "
+                                        "(otherwise frames are dropped to keep time)")
         self.frame_spin = QSpinBox()
         self.frame_spin.setKeyboardTracking(False)
         self.frame_spin.valueChanged.connect(self.doc.set_playhead)
@@ -215,10 +225,10 @@ class TimelineWidget(QWidget):
         self.interp_combo.activated.connect(lambda i: self.set_interp(INTERPOLATIONS[i]))
 
         bar = QHBoxLayout()
-        for w in (self.play_button, self.loop_box, QLabel("frame"), self.frame_spin, self.count_label,
-                  QLabel("length"), self.length_spin, self.fps_spin):
+        for w in (self.play_button, self.loop_box, self.every_frame_box, QLabel("frame"), self.frame_spin,
+                  self.count_label, QLabel("length"), self.length_spin, self.fps_spin):
             bar.addWidget(w)
-        bar.addSpacing(12)
+        bar.addSpacing(6)
         for w in (self.record_button, self.delete_button, self.left_button, self.right_button, self.interp_combo):
             bar.addWidget(w)
         bar.addWidget(self.status_label, 1)
@@ -338,8 +348,9 @@ class TimelineWidget(QWidget):
     def _on_playhead(self, frame: int) -> None:
         self._show_frame(frame)
         c = self.clock
-        if self.playing and c is not None and c.dropped and self.now() - self._view_time < SLOW_VIEW_PERIOD:
-            self._view_pending = True  # rendering cannot keep up: the face first, the timeline at 10 Hz
+        period = SLOW_VIEW_PERIOD if c is not None and c.dropped else PLAYING_VIEW_PERIOD
+        if self.playing and c is not None and self.now() - self._view_time < period:
+            self._view_pending = True  # the face first, the timeline a few times a second
             return
         self._show_playhead(frame)
 
@@ -439,7 +450,9 @@ class TimelineWidget(QWidget):
             self.play_button.setChecked(on)  # re-enters through toggled
             return
         if on:
-            self.clock = PlaybackClock(self.doc.fps, self.doc.length, now=self.now, loop=self.loop_box.isChecked())
+            self.clock = PlaybackClock(self.doc.fps, self.doc.length, now=self.now, loop=self.loop_box.isChecked(),
+                                       every_frame=self.every_frame_box.isChecked())
+            self._rate_time, self._reported_drops = self.now(), 0
             self.clock.start(self.doc.playhead)
             self.doc.set_playhead(self.clock._start)
             self.timer.start(max(1, int(500 / self.doc.fps)))  # two ticks per frame period
@@ -467,6 +480,8 @@ class TimelineWidget(QWidget):
         if c is None:
             return ""
         text = f"played {c.shown} frames at {c.achieved_fps():.1f} fps of {c.fps:g}"
+        if c.every_frame:
+            text += " (every frame)"
         if c.dropped:
             text += f"; dropped {c.dropped} frames to keep time"
         return text
@@ -479,8 +494,17 @@ class TimelineWidget(QWidget):
         t = c.tick()
         if t.changed:
             self.doc.set_playhead(t.frame)
-            if c.dropped:
-                self._status(f"dropped {c.dropped} frames to keep {c.fps:g} fps (rendering is slower)")
+            # the rate really shown, not the stream's: twice a second, and at once when frames were dropped
+            if self.now() - self._rate_time >= RATE_PERIOD or c.dropped != self._reported_drops:
+                self._rate_time, self._reported_drops = self.now(), c.dropped
+                text = f"showing {c.recent_fps():.1f} fps of {c.fps:g}"
+                if c.dropped:
+                    text += f"; dropped {c.dropped} frames to keep time (rendering is slower)"
+                elif c.every_frame:
+                    text += " (every frame)"
+                self._status(text)
+        elif self._view_pending and self.now() - self._view_time >= PLAYING_VIEW_PERIOD:
+            self._show_playhead(self.doc.playhead)  # a frame held longer than the period: catch up now
         if t.finished:
             self.set_playing(False)
 

@@ -27,6 +27,7 @@ def main(argv: list[str] | None = None) -> int:
     from codec.fapfile import read_fap
     from editor.sequence.stream_model import EncodeOptions, encode_preview, summarize
     from editor.window import MainWindow, application
+    from editor.shots.window import grab_window
 
     app = application()
     w = MainWindow(settings=QSettings(str(Path(tempfile.mkdtemp()) / "s.ini"), QSettings.Format.IniFormat))
@@ -78,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
     full = args.out / "timeline_window.png"
     ctl.stream_dock.setFloating(False)
     app.processEvents()
-    w.grab().save(str(full))
+    grab_window(w).save(str(full))
     print(f"wrote {full}")
     w.close()
     return 0

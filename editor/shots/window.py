@@ -5,7 +5,7 @@
 Writes editor_neutral.png (the default face, nothing selected), editor_joy_overlays.png (expression
 joy at intensity 63 with feature points and ellipses) and editor_tuning.png (a brow muscle
 selected in the muscle panel, its R enlarged, the R regions and its weights as a heat map). The
-window grab includes the 3-D view; each still is rendered once with 8x multisampling, as stills should be.
+3-D view is rendered once per still with 8x multisampling, as stills should be, and pasted into the window grab.
 """
 
 from __future__ import annotations
@@ -13,6 +13,23 @@ from __future__ import annotations
 import sys
 import tempfile
 from pathlib import Path
+
+
+def grab_window(w):
+    """The window as a QPixmap with the 3-D view's own 8x-multisampled render pasted in: a native GL view
+    (editor.view.native) is not in what `QWidget.grab` reads."""
+    from PySide6.QtCore import QPoint  # noqa: PLC0415
+    from PySide6.QtGui import QImage, QPainter  # noqa: PLC0415
+
+    img = w.viewport.render_still(multi_samples=8)
+    pixmap = w.grab()
+    view = w.viewport.widget
+    h, wd = img.shape[:2]
+    still = QImage(img.tobytes(), wd, h, 3 * wd, QImage.Format.Format_RGB888)
+    painter = QPainter(pixmap)
+    painter.drawImage(view.mapTo(w, QPoint(0, 0)), still.scaled(view.width(), view.height()))
+    painter.end()
+    return pixmap
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -32,11 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     def shot(name: str) -> None:
         for _ in range(5):
             app.processEvents()
-        rw = w.viewport.plotter.render_window
-        rw.SetMultiSamples(8)
-        w.viewport.plotter._render()
-        w.grab().save(str(out / name))
-        rw.SetMultiSamples(0)
+        grab_window(w).save(str(out / name))
         print(out / name)
 
     shot("editor_neutral.png")

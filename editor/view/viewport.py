@@ -14,15 +14,17 @@ GL); `render_still` turns MSAA on for one frame when a screenshot wants it."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pyvista as pv
 from PySide6.QtCore import QObject, QTimer, Signal
-from pyvistaqt import QtInteractor
 from vtkmodules.vtkCommonCore import vtkLookupTable
 from vtkmodules.vtkFiltersCore import vtkPolyDataNormals
 from vtkmodules.vtkRenderingAnnotation import vtkScalarBarActor
 from vtkmodules.vtkRenderingCore import vtkActor, vtkCellPicker, vtkLight, vtkPolyDataMapper, vtkTextActor
 
+from editor.view.native import make_interactor
 from editor.view.shading import Material, VertexNormals, heat_colours, shade, viridis_table
 
 SKIN_BACKGROUND = (0.16, 0.17, 0.2)
@@ -36,6 +38,13 @@ def polydata(points: np.ndarray, triangles: np.ndarray) -> pv.PolyData:
     return pv.PolyData(np.asarray(points, dtype=np.float64).copy(), faces)
 
 
+@dataclass
+class _Preview:
+    mesh: pv.PolyData  # the decimated face
+    indices: np.ndarray  # its vertices' indices in the face
+    normals: VertexNormals
+
+
 class _Picks(QObject):
     clicked = Signal(int)  # vertex id under a click (no drag)
     hovered = Signal(int)  # vertex id under the pointer, -1 for none
@@ -45,7 +54,7 @@ class Viewport:
     """Owns the plotter, the face mesh and its actor; overlays add their own actors beside it."""
 
     def __init__(self, parent=None) -> None:
-        self.plotter = QtInteractor(parent, multi_samples=0, auto_update=False)
+        self.plotter = make_interactor(parent, multi_samples=0)
         self.plotter.set_background(SKIN_BACKGROUND)
         self._set_lights()
         self.widget = self.plotter
@@ -62,6 +71,8 @@ class Viewport:
         self._shaded_for: tuple | None = None  # (camera position, focal point, colouring) last shaded
         self._heat_table = viridis_table()
         self._mode = "lit"
+        self._preview: _Preview | None = None  # the decimated face drawn while playing, when asked for
+        self.previewing = False
         self.legend: vtkScalarBarActor | None = None  # the heat map's colour bar
         self.has_weights = False  # the heat map has weights to show (else it says what to select)
         self.hint = vtkTextActor()
@@ -127,6 +138,8 @@ class Viewport:
         mesh.point_data["weights"] = np.zeros(mesh.n_points)
         mesh.point_data["shade"] = mesh.point_data["rgb"].copy()  # the lit colours drawn (baked lighting)
         self._vertex_normals = VertexNormals(triangles, mesh.n_points)
+        self._neutral, self._triangles = mesh.points.copy(), np.asarray(triangles)
+        self._preview, self.previewing = None, False
         self._normals_now, self._shaded_for = None, None
         normals = vtkPolyDataNormals()
         normals.SetInputData(mesh)
@@ -198,8 +211,35 @@ class Viewport:
         """Write new vertex positions into the existing mesh and render once."""
         self.mesh.points[:] = points
         self.mesh.GetPoints().Modified()
+        if self.previewing:
+            self._preview.mesh.points[:] = self.mesh.points[self._preview.indices]
+            self._preview.mesh.GetPoints().Modified()
         self._normals_now = None
         self.render()
+
+    def use_preview(self, on: bool) -> bool:
+        """Draw a decimated copy of the face (built once per face) instead of the face; False if there is none
+        (a textured face keeps its mesh). Returns whether the preview is drawn."""
+        on = bool(on) and self.mesh is not None and self._mode == "baked"
+        if on and self._preview is None:
+            from editor.view.playmode import preview_mesh  # noqa: PLC0415
+
+            try:
+                idx, tri = preview_mesh(self._neutral, self._triangles)
+            except ValueError:
+                return False
+            mesh = polydata(self.mesh.points[idx], tri)
+            mesh.point_data["shade"] = np.asarray(self.mesh.point_data["rgb"])[idx].copy()
+            self._preview = _Preview(mesh, idx, VertexNormals(tri, len(idx)))
+        if on == self.previewing:
+            return on
+        self.previewing = on
+        if on:
+            self._preview.mesh.points[:] = self.mesh.points[self._preview.indices]
+            self._preview.mesh.GetPoints().Modified()
+        self._mapper.SetInputData(self._preview.mesh if on else self.mesh)
+        self._normals_now, self._shaded_for = None, None
+        return on
 
     @property
     def points(self) -> np.ndarray:
@@ -233,7 +273,7 @@ class Viewport:
         m.ScalarVisibilityOn()
         self._mode = "baked" if self.baked else "lit"
         if self._mode == "baked":
-            m.SetInputData(self.mesh)
+            m.SetInputData(self._preview.mesh if self.previewing else self.mesh)
             self.actor.GetProperty().LightingOff()
             self.actor.GetProperty().SetAmbient(0.0)
             self.actor.GetProperty().SetDiffuse(1.0)
@@ -241,6 +281,7 @@ class Viewport:
             m.SetColorModeToDirectScalars()
             self._shaded_for = None
         else:
+            self.previewing = False
             m.SetInputConnection(self._normals.GetOutputPort())
             if self.textured and not self.heat_map:
                 m.ScalarVisibilityOff()
@@ -264,16 +305,18 @@ class Viewport:
         key = (cam.GetPosition(), cam.GetFocalPoint(), self.heat_map)
         if self._normals_now is not None and key == self._shaded_for:
             return
-        pts = np.asarray(self.mesh.points)
+        drawn, normals, idx = self.mesh, self._vertex_normals, slice(None)
+        if self.previewing:
+            drawn, normals, idx = self._preview.mesh, self._preview.normals, self._preview.indices
         if self._normals_now is None:
-            self._normals_now = self._vertex_normals(pts)
+            self._normals_now = normals(np.asarray(drawn.points))
         if self.heat_map:
-            base = heat_colours(self.mesh.point_data["weights"], self._heat_table)
+            base = heat_colours(np.asarray(self.mesh.point_data["weights"])[idx], self._heat_table)
         else:
-            base = np.asarray(self.mesh.point_data["rgb"])
-        out = self.mesh.point_data["shade"]
+            base = np.asarray(self.mesh.point_data["rgb"])[idx]
+        out = drawn.point_data["shade"]
         shade(base, self._normals_now, key[0], key[1], self.material, out=out)
-        self.mesh.GetPointData().GetArray("shade").Modified()
+        drawn.GetPointData().GetArray("shade").Modified()
         self._shaded_for = key
 
     def render(self) -> None:
