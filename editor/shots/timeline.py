@@ -26,8 +26,8 @@ def main(argv: list[str] | None = None) -> int:
 
     from codec.fapfile import read_fap
     from editor.sequence.stream_model import EncodeOptions, encode_preview, summarize
-    from editor.window import MainWindow, application
     from editor.shots.window import grab_window
+    from editor.window import MainWindow, application
 
     app = application()
     w = MainWindow(settings=QSettings(str(Path(tempfile.mkdtemp()) / "s.ini"), QSettings.Format.IniFormat))
