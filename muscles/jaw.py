@@ -26,6 +26,8 @@ from scipy.spatial import cKDTree
 #: The articular eminence's slope: the condyles glide forwards and down at this angle below the horizontal
 #: (this project's choice, about the eminence's inclination in adults).
 GLIDE_ANGLE = np.radians(40.0)
+#: Lips apart at rest: their facing edges count where closer than this fraction of the give depth.
+FACING_GAP = 0.5
 #: How far beyond the jaw (a fraction of the jaw muscle's radius, along the mesh) its motion fades out.
 JAW_BAND_OUT = 1.0
 #: How far behind the jaw joint (a fraction of the jaw muscle's radius) the jaw's motion has faded out.
@@ -200,19 +202,22 @@ class LipContact:
     just gives way, so one lip's FAP still moves its own point by the full value; two pressing lips meet at
     the sum of their motions), and each gives way over ``depth`` mm around its rim, so it squashes, not pokes."""
 
-    up_rim: np.ndarray  # rim vertex pairs, sorted by neutral x (both lips in contact in the neutral face)
+    up_rim: np.ndarray  # rim vertex pairs, sorted by neutral x
     lo_rim: np.ndarray
-    gap0: np.ndarray  # the neutral vertical gap of each pair (0 for lips in contact)
+    gap0: np.ndarray  # how far the lower rim lies above the upper one in the neutral face where they overlap (≥ 0)
     up_ids: np.ndarray
     up_g: np.ndarray
     lo_ids: np.ndarray
     lo_g: np.ndarray
     x_of: np.ndarray  # neutral x of the pairs (and of the corners, at both ends, when known)
+    touching: bool = True  # the rims are shared vertices in contact (else the lips' facing edges, a gap apart)
 
     @classmethod
     def build(cls, points: np.ndarray, triangles: np.ndarray, upper: np.ndarray, lower: np.ndarray,
               depth: float, contact: float, corners: "np.ndarray | None" = None) -> "LipContact | None":  # fmt: skip
-        """The rims: lower-lip vertices within ``contact`` mm of an upper-lip vertex in the neutral face.
+        """The rims: lower-lip vertices within ``contact`` mm of an upper-lip vertex in the neutral face; for
+        lips that do not touch (a gap at rest), each lip's facing edge: across the mouth, in x bins, the
+        upper lip's lowest and the lower lip's highest vertex, where less than ``depth``/2 apart.
 
         Each lip gives way over the skin within ``depth`` mm of its rim along the mesh (the other lip left
         out of the mesh), so the skin beyond the lip's group goes along instead of tearing from it; the give
@@ -222,9 +227,15 @@ class LipContact:
             return None
         d, k = cKDTree(points[up]).query(points[lo], distance_upper_bound=contact)
         ok = np.isfinite(d)
-        if ok.sum() < 3:
+        touching = ok.sum() >= 3
+        if touching:
+            lo_rim, up_rim = lo[ok], up[k[ok]]
+        elif corners is not None and len(corners) == 2:
+            lo_rim, up_rim = _facing_edges(points, up, lo, min(corners), max(corners), FACING_GAP * depth)
+            if len(lo_rim) < 3:
+                return None
+        else:
             return None
-        lo_rim, up_rim = lo[ok], up[k[ok]]
         order = np.argsort(points[lo_rim, 0])
         lo_rim, up_rim = lo_rim[order], up_rim[order]
         from muscles.model import parallel_falloff  # noqa: PLC0415
@@ -246,11 +257,16 @@ class LipContact:
         x = points[lo_rim, 0]
         if corners is not None and len(corners) == 2:
             x = np.concatenate([[min(corners)], x, [max(corners)]])
-        return cls(up_rim, lo_rim, points[up_rim, 1] - points[lo_rim, 1], ui, ug, li, lg, x)
+        gap0 = np.maximum(0.0, points[lo_rim, 1] - points[up_rim, 1])
+        return cls(up_rim, lo_rim, gap0, ui, ug, li, lg, x, bool(touching))
 
     def overlap(self, pts: np.ndarray) -> np.ndarray:
-        """How far (mm) each lower rim vertex has risen past its upper partner (0 where apart)."""
-        return np.maximum(0.0, (pts[self.lo_rim, 1] - pts[self.up_rim, 1]) + self.gap0)
+        """How far (mm) each lower rim vertex has risen past the upper rim at the same x, where it is now (the
+        rims slide sideways against each other when the corners move); 0 where apart."""
+        xu, yu = pts[self.up_rim, 0], pts[self.up_rim, 1]
+        order = np.argsort(xu)
+        above = pts[self.lo_rim, 1] - np.interp(pts[self.lo_rim, 0], xu[order], yu[order])
+        return np.maximum(0.0, np.maximum(above, pts[self.lo_rim, 1] - yu) - self.gap0)
 
     def apply(self, pts: np.ndarray, points0: np.ndarray) -> float:
         """Resolve the overlap in place; returns the largest overlap found (mm)."""
@@ -267,6 +283,28 @@ class LipContact:
         pts[self.lo_ids, 1] -= np.interp(points0[self.lo_ids, 0], self.x_of, down) * self.lo_g
         pts[self.up_ids, 1] += np.interp(points0[self.up_ids, 0], self.x_of, up) * self.up_g
         return worst
+
+
+def _facing_edges(points: np.ndarray, up: np.ndarray, lo: np.ndarray, x0: float, x1: float,
+                  gap: float) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """(lower, upper) vertex pairs of lips apart at rest: per 0.5-mm bin between the corners (10% inset), the
+    lower lip's highest and the upper lip's lowest vertex, kept where they lie less than ``gap`` apart."""
+    inset = 0.1 * (x1 - x0)
+    edges = np.arange(x0 + inset, x1 - inset + 0.5, 0.5)
+
+    def extreme(ids: np.ndarray, sign: float) -> dict[int, int]:
+        b = np.digitize(points[ids, 0], edges)
+        order = np.lexsort((sign * points[ids, 1], b))
+        firsts = np.unique(b[order], return_index=True)[1]
+        return {int(b[order][i]): int(ids[order][i]) for i in firsts if 0 < b[order][i] < len(edges)}
+
+    top, bottom = extreme(lo, -1.0), extreme(up, 1.0)
+    pairs = [(top[k], bottom[k]) for k in sorted(top) if k in bottom
+             and abs(points[bottom[k], 1] - points[top[k], 1]) < gap]  # fmt: skip
+    if not pairs:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    arr = np.array(pairs, dtype=np.int64)
+    return arr[:, 0], arr[:, 1]
 
 
 def rim_shares(points: np.ndarray, lips: LipContact, corners: list[int], ends: Given,
@@ -290,12 +328,13 @@ def jaw_for(d, m) -> JawRotation:
     """The jaw of deformer ``d`` from its jaw muscle ``m`` (a parallel muscle with a hinge): shares 1 on the
     follow groups, 0 on the excluded ones and behind the joint, harmonic across radius/2 inside and one radius
     outside their border; the lip rims and corners as `rim_shares` gives them."""
+    touching = d._lips is not None and d._lips.touching
     follow = np.zeros(d.n, dtype=bool)
     for g in m.rules.follow:
         follow |= d.mask(g)
     still = np.zeros(d.n, dtype=bool)
     for g in m.rules.exclude:
-        if g != "upper_lip" or d._lips is None:  # with the rims known, their shares are given below
+        if g != "upper_lip" or not touching:  # with the rims known, their shares are given below
             still |= d.mask(g)
     # nothing behind the joint belongs to the jaw: the back of the neck stays
     still |= d.points0[:, 2] < m.hinge[2] - JAW_BEHIND * m.radius
@@ -304,10 +343,10 @@ def jaw_for(d, m) -> JawRotation:
         follow[fps[m.point]] = True
     # the mouth corners go half-way with the jaw (the inner ones 2.4/2.5 only where the rims are known: else
     # they may lie in the still upper lip)
-    ends = [fps[k] for k in (("2.4", "2.5") if d._lips is not None else ()) + ("8.3", "8.4") if k in fps]
+    ends = [fps[k] for k in (("2.4", "2.5") if touching else ()) + ("8.3", "8.4") if k in fps]
     given: Given = (np.array(ends, dtype=np.int64), np.full(len(ends), 0.5))
     corners = [fps.get(k) for k in ("2.4", "2.5")]
-    if d._lips is not None and None not in corners:
+    if d._lips is not None and d._lips.touching and None not in corners:
         sleeves = []
         for lip in ("upper_lip", "lower_lip"):
             inside = d.mask(f"{lip}_inner") if f"{lip}_inner" in d.rig.groups else d.mask("mouth_interior")

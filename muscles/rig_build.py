@@ -45,7 +45,7 @@ def _mouth(half: str) -> dict:
         "type": "orbicular", "name": f"mouth_{half}", "fit": ["8.1", "8.2", "8.3", "8.4", "8.5", "8.6", "8.7", "8.8"],
         "half": half, "half_group": "upper_lip" if up else "lower_lip", "controls": outer, "inner": inner,
         "blend_group": "upper_lip" if up else "lower_lip", "inner_groups": ["mouth_interior"],
-        "outer_ratio": 3.2, "depth": 0.75, "unit": "MW",
+        "outer_ratio": 4.8, "depth": 0.75, "unit": "MW",  # 3.2 folded the skin above raised corners (joy)
         "rules": {"exclude": _SKIN_EXCLUDE + ["lower_lip" if up else "upper_lip"] + ([] if up else ["nose"]),
                   "attenuate": {"nose": 0.25} if up else {}},
     }  # fmt: skip
@@ -101,9 +101,12 @@ LAYOUT: tuple[dict, ...] = (
     *(
         _p(f"cheek_{s}_{what}", pt, size, "ES", faps,
            exclude=_SKIN_EXCLUDE + ["upper_lip", "lower_lip", f"eyelid_upper_{s}", f"brow_{s}"],
-           fade={f"eyelid_upper_{s}": 0.15, f"eyelid_lower_{s}": 0.12}, attenuate={"nose": 0.3})
+           fade={f"eyelid_upper_{s}": 0.15, **lid}, attenuate={"nose": 0.3})
         for s, puff, lift in (("l", ("5.1", [39]), ("5.3", [41])), ("r", ("5.2", [40]), ("5.4", [42])))
-        for what, (pt, faps), size in (("puff", puff, 0.32), ("lift", lift, 0.28))
+        # the lifted cheek pushes the lower lid up with it, fading out towards the eyeball (a fade to the lid
+        # itself, 8 mm from 5.3, folded the skin between them from lift_cheek 82)
+        for what, (pt, faps), size, lid in (("puff", puff, 0.32, {f"eyelid_lower_{s}": 0.12}),
+                                            ("lift", lift, 0.28, {f"eyeball_{s}": 0.2}))
     ),
     _p("nostril_l", "9.1", 0.35, "ENS", [61], exclude=_SKIN_EXCLUDE + ["upper_lip", "lower_lip"]),
     _p("nostril_r", "9.2", 0.35, "ENS", [62], exclude=_SKIN_EXCLUDE + ["upper_lip", "lower_lip"]),

@@ -113,7 +113,7 @@ def test_the_open_mouth_is_rounded_at_the_corners(setup):
 def test_pressed_lips_stop_at_contact(setup, name):
     face, rig, d = setup
     pts = d.deform(named_pose(name))
-    assert lip_overlap(d, pts) <= 1e-9
+    assert lip_overlap(d, pts) <= 1e-3  # the rims compared at their x as they are now: a micron left
     d.lip_contact = False
     try:
         raw = d.deform(named_pose(name))
@@ -130,3 +130,27 @@ def test_one_lip_pushed_into_the_other_moves_it_and_keeps_its_own_value(setup):
     want = 400 * rig.fapu.MNS
     assert pts[v23, 1] - face.points[v23, 1] == pytest.approx(want, rel=0.02)
     assert pts[v22, 1] - face.points[v22, 1] == pytest.approx(want, rel=0.02)  # the upper lip gives way
+
+
+def test_lips_touching_along_a_slope_are_not_counted_as_crossing(setup):
+    """The checker's envelope follows a sloping contact line (sadness lowers the corners, joy raises them);
+    1-mm bins counted a sloped contact as crossing (sadness 0.63 mm with the lips in contact)."""
+    from muscles.faces.check import FaceChecker
+
+    face, rig, d = setup
+    ck = FaceChecker(d)
+    pts = face.points.copy()
+    lips = np.union1d(face.groups["upper_lip"], face.groups["lower_lip"])
+    pts[lips, 1] += 0.8 * np.abs(pts[lips, 0])  # both lips bent down towards the corners, still touching
+    assert ck.lip_overlap(pts) <= 0.05
+    mid = face.groups["lower_lip"][np.argmin(np.abs(pts[face.groups["lower_lip"], 0]))]
+    pts[mid, 1] += 1.0
+    assert ck.lip_overlap(pts) > 0.9
+
+
+@pytest.mark.parametrize("name", ["PP", "anger", "sadness", "FF", "joy"])
+def test_the_checker_finds_no_lip_crossing_in_the_libraries_mouths(setup, name):
+    from muscles.faces.check import LIP_TOLERANCE, FaceChecker
+
+    face, rig, d = setup
+    assert FaceChecker(d).lip_overlap(d.deform(named_pose(name))) <= LIP_TOLERANCE

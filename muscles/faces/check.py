@@ -7,8 +7,9 @@ rig's, and is reported apart):
   (the skin folded over itself); eyeballs, teeth, tongue and the mouth interior are left out;
 * **lid–eyeball penetration**: a lid vertex closer to its eyeball's centre than the eyeball's radius plus
   `LID_MARGIN` (the centre follows the eyeball, which turns, thrusts and rides on the head);
-* **lip interpenetration**: across the mouth, in bins of x, the lower lip's highest point above the upper
-  lip's lowest one (beyond what the neutral face has), in mm.
+* **lip interpenetration**: across the mouth, how far a lower-lip vertex lies above the upper lip's lower
+  envelope at its x (the lowest upper-lip vertex of each 0.5 mm bin, joined), beyond what the neutral face
+  has, in mm.
 
 `fold_free_ranges` sweeps each FAP alone from 0 to each end of the standard's range and finds where the first
 defect appears (bisected to a few units). `python -m muscles.rig_build` stores the result with the rig
@@ -29,8 +30,9 @@ from muscles.rig import RIGID_GROUPS
 LID_MARGIN = 0.1
 #: Lip overlap (mm) below which the lips count as touching, not passing through each other.
 LIP_TOLERANCE = 0.05
-#: Width (mm) of the x bins in which the two lips are compared.
-LIP_BIN = 1.0
+#: Width (mm) of the x bins whose lowest upper-lip vertices make the upper lip's envelope (about half the
+#: lips' vertex spacing, so the envelope follows the rim vertex by vertex).
+LIP_BIN = 0.5
 #: Groups whose triangles are not skin: rigid parts and the inside of the mouth.
 NOT_SKIN = (*RIGID_GROUPS, "tongue", "mouth_interior")
 #: Coarse steps over each half of a FAP's range, then bisection steps.
@@ -163,18 +165,25 @@ class FaceChecker:
         return count, depth
 
     def _lip_overlap(self, pts: np.ndarray) -> np.ndarray:
+        """Per lower-lip vertex: its height above the upper lip's lower envelope at its x (−inf outside the
+        compared span). The envelope runs through the upper lip's lowest vertex of each bin, so lips that
+        touch along a sloping line (the corners raised or lowered) count as touching, not crossing."""
         up, lo, edges = self._lips
         bu = np.digitize(pts[up, 0], edges)
-        bl = np.digitize(pts[lo, 0], edges)
-        nb = len(edges) + 1
-        low_of_upper = np.full(nb, np.inf)
-        np.minimum.at(low_of_upper, bu, pts[up, 1])
-        top_of_lower = np.full(nb, -np.inf)
-        np.maximum.at(top_of_lower, bl, pts[lo, 1])
-        over = top_of_lower - low_of_upper
-        over[[0, nb - 1]] = -np.inf  # outside the compared span
-        over[~np.isfinite(over)] = -np.inf
-        return over
+        inner = (bu > 0) & (bu < len(edges))
+        up, bu = up[inner], bu[inner]
+        out = np.full(len(lo), -np.inf)
+        if len(up) < 2:
+            return out
+        order = np.lexsort((pts[up, 1], bu))  # by bin, then height: the first of each bin is its lowest
+        first = order[np.unique(bu[order], return_index=True)[1]]
+        ex, ey = pts[up[first], 0], pts[up[first], 1]
+        s = np.argsort(ex)
+        ex, ey = ex[s], ey[s]
+        x = pts[lo, 0]
+        inside = (x >= ex[0]) & (x <= ex[-1])
+        out[inside] = pts[lo[inside], 1] - np.interp(x[inside], ex, ey)
+        return out
 
     def lip_overlap(self, pts: np.ndarray) -> float:
         """How far (mm) the lower lip reaches above the upper lip at the same x, beyond the neutral face's."""
