@@ -40,6 +40,7 @@ from editor.tuning import MuscleTuning
 from editor.user_library import PoseLibrary
 from editor.view.overlays import KINDS, Overlays
 from editor.view.playmode import PlayMode
+from editor.view.point_drag import PointDrag
 from editor.view.viewport import Viewport
 from editor.window_files import APP_NAME, FileActions
 from editor.window_muscles import MuscleActions, RadiusDrag
@@ -130,6 +131,7 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
         self.pose.changed.connect(self.refresh)
         self.undo_stack.cleanChanged.connect(self._update_title)
         self.viewport.drag_handler = RadiusDrag(self)
+        self.viewport.point_handler = PointDrag(self)
         self.viewport.picks.clicked.connect(self._on_vertex_clicked)
         self.viewport.picks.hovered.connect(self._on_vertex_hovered)
 

@@ -99,7 +99,9 @@ class Viewport:
         #: an object with begin(x, y) -> bool, move(x, y), end(): Shift + left drag goes to it instead of the
         #: camera when begin accepts (the window uses it to drag a muscle's R in the view)
         self.drag_handler = None
-        self._handler_drag = False
+        #: the same for a left drag without Shift that starts on a feature point (the window drags the point)
+        self.point_handler = None
+        self._handler_drag = None  # the handler of the drag under way
         style = self.plotter.iren.interactor.GetInteractorStyle()
         # an observer on the style replaces its default handler; these call the default unless a drag is ours
         style.AddObserver("LeftButtonPressEvent", self._style_press)
@@ -355,23 +357,45 @@ class Viewport:
         w = ren.GetWorldPoint()
         return np.array(w[:3]) / w[3]
 
+    def world_to_display(self, points: np.ndarray) -> np.ndarray:
+        """Display positions (N, 2) (VTK's origin: bottom left) of world points (N, 3)."""
+        ren = self.plotter.renderer
+        out = np.empty((len(points), 2))
+        for i, p in enumerate(np.asarray(points, dtype=float)):
+            ren.SetWorldPoint(*p, 1.0)
+            ren.WorldToDisplay()
+            out[i] = ren.GetDisplayPoint()[:2]
+        return out
+
+    def view_plane(self) -> np.ndarray:
+        """(2, 3): the camera's right and up directions (the plane the pointer moves in)."""
+        cam = self.plotter.renderer.GetActiveCamera()
+        forward = np.array(cam.GetFocalPoint()) - np.array(cam.GetPosition())
+        up = np.array(cam.GetViewUp(), dtype=float)
+        right = np.cross(forward, up)
+        right /= np.linalg.norm(right)
+        up = np.cross(right, forward)
+        return np.vstack([right, up / np.linalg.norm(up)])
+
     def _style_press(self, _obj, _event) -> None:
         iren = self.plotter.iren.interactor
-        if iren.GetShiftKey() and self.drag_handler is not None and self.drag_handler.begin(*self._event_position()):
-            self._handler_drag = True
+        pos = self._event_position()
+        handler = self.drag_handler if iren.GetShiftKey() else self.point_handler
+        if handler is not None and handler.begin(*pos):
+            self._handler_drag = handler
             return
         self._style.OnLeftButtonDown()
 
     def _style_move(self, _obj, _event) -> None:
         if self._handler_drag:
-            self.drag_handler.move(*self._event_position())
+            self._handler_drag.move(*self._event_position())
             return
         self._style.OnMouseMove()
 
     def _style_release(self, _obj, _event) -> None:
         if self._handler_drag:
-            self._handler_drag = False
-            self.drag_handler.end()
+            handler, self._handler_drag = self._handler_drag, None
+            handler.end()
             self._press_pos = None
             return
         self._style.OnLeftButtonUp()
