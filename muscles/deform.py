@@ -24,6 +24,7 @@ from scipy.spatial.transform import Rotation
 
 from codec.faps import DIRECTION, FAPS, N_FAPS, fap
 from muscles.jaw import JawRotation, LipContact, jaw_for
+from muscles.lids import LidSlide, gaze_follow, lid_weights
 from muscles.model import ellipse_distance, hat_weights, orbicular_falloff, parallel_falloff, rotation_2d, to_frame
 from muscles.rig import OrbicularMuscle, ParallelMuscle, Rig, RigError
 
@@ -324,13 +325,17 @@ class Deformer:
         else:
             radial = np.where(inner_grp[idx], 1.0, paper)
         out: list[Contribution] = []
+        if m.param == "angle" and m.half != "all" and any(m.half_group in e.lid_groups for e in self.rig.eyes.values()):
+            ctl = [c for c in m.controls if c.faps]  # a lid over a 3-D eye: by columns (muscles.lids.lid_weights)
+            own = self.mask(m.half_group)[idx] if m.half_group else np.ones(len(idx), dtype=bool)
+            knots = np.array([x[self.rig.feature_points[c.point]] for c in ctl])
+            ws = [base * w for w in lid_weights(x[idx], y[idx], dn[idx], m, knots, own)]
+            return [Contribution(f, idx[w > 1e-9], w[w > 1e-9]) for c, w in zip(ctl, ws) for f in c.faps]
         for controls, share in ((m.controls, lam * radial), (m.inner, (1.0 - lam) * radial)):
             if not controls or not any(c.faps for c in controls):
                 continue
             hats = hat_weights(s, s_of([c.point for c in controls]))
-            if m.param == "angle":
-                # an eyelid contracts like the ellipse itself: a margin point at angle θ moves by Δ·sin θ, so a
-                # lid closed by its full height meets the other all along the eye, corners included
+            if m.param == "angle":  # a lid with no 3-D eye under it (a photo's): along the ellipse by angle
                 hats = np.sqrt(hats)
             for c, h in zip(controls, hats):
                 w = base * share * h
@@ -356,11 +361,16 @@ class Deformer:
             # dilation: the pupil's diameter grows by value × IRISD (its radius by half that)
             self._special_vec[PUPIL_FAPS[key]] = (pupil, radial / rmax * 0.5)
             self._special_vec[EYE_THRUST_FAPS[key]] = (ids, np.tile([0.0, 0.0, 1.0], (len(ids), 1)))
-            lids = np.unique(np.concatenate([self.rig.groups[g] for g in eye.lid_groups])) if eye.lid_groups else (
-                np.zeros(0, dtype=np.int64))
-            lid_front = lids[p[lids, 2] > eye.pivot[2]] if len(lids) else lids
-            r2 = np.sum((p[lid_front] - eye.pivot) ** 2, axis=1)
-            self._eyes[key] = {"ids": ids, "pivot": eye.pivot, "lids": lid_front, "r2": r2}
+            lids = (
+                np.unique(np.concatenate([self.rig.groups[g] for g in eye.lid_groups]))
+                if eye.lid_groups
+                else (np.zeros(0, dtype=np.int64))
+            )
+            # all that this eye's lid muscles move slides over the eye, not only the lid groups (skin they drag)
+            dragged = [c.idx for m in self.rig.muscles if isinstance(m, OrbicularMuscle) and m.param == "angle"
+                       and m.half_group in eye.lid_groups for c in self._contrib.get(m.name, [])]  # fmt: skip
+            slide = LidSlide(p, eye.pivot, ids, np.unique(np.concatenate([lids, *dragged])), self.face.triangles)
+            self._eyes[key] = {"ids": ids, "pivot": eye.pivot, "slide": slide}
         self._tongue_ok = False
         if self.rig.tongue_group and "6.3" in self.rig.feature_points:
             t = self.rig.groups[self.rig.tongue_group]
@@ -532,6 +542,8 @@ class Deformer:
             raise ValueError(f"a FAP vector has {N_FAPS} values, got shape {f.shape}")
         f = f.copy()
         f[:2] = 0.0
+        for key, e in self._eyes.items():  # the lids follow the eye's pitch: added to the lid FAPs
+            gaze_follow(f, EYE_ROTATION_FAPS[key][1], LID_FAPS[key][:2], self.unit, e["slide"].surface.front)
         if self._jaw is not None:
             f = np.concatenate([f, self._jaw.coefficients(f[OPEN_JAW - 1] * self.unit[OPEN_JAW - 1])])
         pts = self.points0 + (self._full @ f).reshape(self.n, 3)
@@ -542,17 +554,15 @@ class Deformer:
         if self._lips is not None and self.lip_contact:
             self._lips.apply(pts, self.points0)
         for key, e in self._eyes.items():
-            if any(f[n - 1] for n in LID_FAPS[key]) and len(e["lids"]):
-                lid = e["lids"]
-                rel = pts[lid] - e["pivot"]
-                rad = e["r2"] - rel[:, 0] ** 2 - rel[:, 1] ** 2
-                ok = rad > 0
-                pts[lid[ok], 2] = e["pivot"][2] + np.sqrt(rad[ok])
             yaw, pitch = (f[n - 1] * au[n - 1] for n in EYE_ROTATION_FAPS[key])
-            if yaw or pitch:
-                pivot = e["pivot"] + np.array([0.0, 0.0, f[EYE_THRUST_FAPS[key] - 1] * au[EYE_THRUST_FAPS[key] - 1]])
+            thrust = f[EYE_THRUST_FAPS[key] - 1] * au[EYE_THRUST_FAPS[key] - 1]
+            rot = eye_rotation(yaw, pitch) if yaw or pitch else None
+            pivot = e["pivot"] + np.array([0.0, 0.0, thrust])
+            if rot is not None:
                 ids = e["ids"]
-                pts[ids] = pivot + np.einsum("nj,ij->ni", pts[ids] - pivot, eye_rotation(yaw, pitch))
+                pts[ids] = pivot + np.einsum("nj,ij->ni", pts[ids] - pivot, rot)
+            if rot is not None or thrust or any(f[n - 1] for n in LID_FAPS[key]):
+                e["slide"].apply(pts, pivot, rot)
         if self._head is not None and head:
             pitch, yaw, roll = (f[n - 1] * au[n - 1] for n in HEAD_FAPS)
             if pitch or yaw or roll:

@@ -43,7 +43,8 @@ def test_a_lid_vertex_pushed_into_the_eyeball_is_counted_with_its_depth(default)
     pts = d.points0.copy()
     v = e.lids[0]
     to = pts[v] - e.pivot
-    pts[v] = e.pivot + to / np.linalg.norm(to) * (e.radius - 0.3)
+    radius = float(e.surface(to[None])[0])
+    pts[v] = e.pivot + to / np.linalg.norm(to) * (radius - 0.3)
     n, depth = ck.lid_penetration(pts)
     assert n == 1 and depth == pytest.approx(0.3 + LID_MARGIN, abs=1e-6)
 

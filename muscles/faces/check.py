@@ -5,8 +5,9 @@ rig's, and is reported apart):
 
 * **flipped triangles**: a skin or lip triangle whose normal turns more than 90° from its neutral normal
   (the skin folded over itself); eyeballs, teeth, tongue and the mouth interior are left out;
-* **lid–eyeball penetration**: a lid vertex closer to its eyeball's centre than the eyeball's radius plus
-  `LID_MARGIN` (the centre follows the eyeball, which turns, thrusts and rides on the head);
+* **lid–eyeball penetration**: a lid vertex closer to the eye's pivot than the eye's surface in that
+  direction plus `LID_MARGIN`, measured in the eye's own rest frame (it turns, thrusts and rides on the
+  head), so an eye that is no sphere (a cornea's bulge, an off-centre pivot) is measured as it is;
 * **lip interpenetration**: across the mouth, how far a lower-lip vertex lies above the upper lip's lower
   envelope at its x (the lowest upper-lip vertex of each 0.5 mm bin, joined), beyond what the neutral face
   has, in mm.
@@ -24,6 +25,7 @@ import numpy as np
 
 from codec.faps import FAPS, fap
 from codec.highlevel import EXPRESSIONS, VISEMES
+from muscles.lids import EyeSurface
 from muscles.rig import RIGID_GROUPS
 
 #: Lids keep this far (mm) outside the eyeball's sphere.
@@ -33,8 +35,10 @@ LIP_TOLERANCE = 0.05
 #: Width (mm) of the x bins whose lowest upper-lip vertices make the upper lip's envelope (about half the
 #: lips' vertex spacing, so the envelope follows the rim vertex by vertex).
 LIP_BIN = 0.5
-#: Groups whose triangles are not skin: rigid parts and the inside of the mouth.
-NOT_SKIN = (*RIGID_GROUPS, "tongue", "mouth_interior")
+#: Groups whose triangles are not skin: rigid parts, the inside of the mouth, and an imported head's hair
+#: cards and eye shells (the ICT head's lashes and its eyes' wet films; groups a face lacks are skipped).
+NOT_SKIN = (*RIGID_GROUPS, "tongue", "mouth_interior", "gums_upper", "gums_lower", "eye_shells",
+            "lashes_upper_l", "lashes_upper_r", "lashes_lower_l", "lashes_lower_r")  # fmt: skip
 #: Coarse steps over each half of a FAP's range, then bisection steps.
 SWEEP_STEPS = 16
 BISECT_STEPS = 7
@@ -69,11 +73,15 @@ class Defects:
 
 @dataclass
 class _Eye:
-    eyeball: np.ndarray  # vertex ids of the rigid eyeball (used to follow its centre)
+    eyeball: np.ndarray  # vertex ids of the rigid eye (eyeball, iris, pupil), used to follow it
     pivot: np.ndarray
-    radius: float
-    lids: np.ndarray  # lid vertices outside sphere + margin at rest
+    shape: EyeSurface  # the eye's surface by direction, as the deformer's lid slide sees it
+    lids: np.ndarray  # lid vertices outside the surface + margin at rest
     lids_inside_at_rest: int
+
+    def surface(self, rel: np.ndarray) -> np.ndarray:
+        """The eye's radius towards each of ``rel`` (rest frame, from the pivot)."""
+        return self.shape.radius(rel)
 
 
 @dataclass
@@ -106,15 +114,17 @@ class FaceChecker:
         self.eyes: list[_Eye] = []
         for key, eye in rig.eyes.items():
             s = key[-1]
-            ball = rig.groups.get(f"eyeball_{s}")
-            if ball is None or not len(ball) or not eye.lid_groups:
+            ball = np.unique(np.concatenate([rig.groups[g] for g in eye.groups if g in rig.groups]))
+            if f"eyeball_{s}" not in rig.groups or not eye.lid_groups:
                 self.limits.append(f"{key}: no eyeball or lid groups: lid penetration not checked")
                 continue
-            r = float(np.median(np.linalg.norm(p0[ball] - eye.pivot, axis=1)))
+            pivot = np.asarray(eye.pivot, float)
+            e = _Eye(ball, pivot, EyeSurface(p0[ball] - pivot), ball[:0], 0)
             lids = np.unique(np.concatenate([rig.groups[g] for g in eye.lid_groups]))
-            dist = np.linalg.norm(p0[lids] - eye.pivot, axis=1)
-            out = dist >= r + self.margin
-            self.eyes.append(_Eye(np.asarray(ball), np.asarray(eye.pivot, float), r, lids[out], int((~out).sum())))
+            lrel = p0[lids] - pivot
+            out = np.linalg.norm(lrel, axis=1) >= e.surface(lrel) + self.margin
+            e.lids, e.lids_inside_at_rest = lids[out], int((~out).sum())
+            self.eyes.append(e)
             if (~out).any():
                 self.limits.append(f"{key}: {int((~out).sum())} lid vertices lie inside the eyeball (+{self.margin} mm)"
                                    " at rest; they are left out")  # fmt: skip
@@ -156,13 +166,47 @@ class FaceChecker:
         for e in self.eyes:
             if not len(e.lids):
                 continue
-            centre = _follow_centre(self.deformer.points0[e.eyeball], pts[e.eyeball], e.pivot)
-            inside = e.radius + self.margin - np.linalg.norm(pts[e.lids] - centre, axis=1)
+            r, c0, c1 = _rigid(self.deformer.points0[e.eyeball], pts[e.eyeball])
+            rel = (pts[e.lids] - c1) @ r + c0 - e.pivot  # into the eye's rest frame, from its pivot
+            inside = e.surface(rel) + self.margin - np.linalg.norm(rel, axis=1)
             hit = inside > 1e-6
             count += int(hit.sum())
             if hit.any():
                 depth = max(depth, float(inside[hit].max()))
         return count, depth
+
+    def iris_showing(self, pts: np.ndarray) -> int:
+        """How many iris and pupil vertices a viewer straight in front (along +z) would see: not behind a
+        skin triangle. 0 with the lids closed means no iris shows through them."""
+        rig = self.deformer.rig
+        tri_xy = pts[self.tris][:, :, :2]
+        seen = 0
+        for key in rig.eyes:
+            s = key[-1]
+            ids = [rig.groups[g] for g in (f"iris_{s}", f"pupil_{s}") if g in rig.groups]
+            if not ids:
+                continue
+            q = pts[np.unique(np.concatenate(ids))]
+            lo, hi = q[:, :2].min(axis=0), q[:, :2].max(axis=0)
+            near = np.nonzero((tri_xy.max(axis=1) >= lo).all(axis=1) & (tri_xy.min(axis=1) <= hi).all(axis=1))[0]
+            covered = np.zeros(len(q), dtype=bool)
+            for chunk in np.array_split(near, max(1, len(near) // 256)):
+                t = pts[self.tris[chunk]]  # (T,3,3)
+                a, b, c = t[:, 0], t[:, 1], t[:, 2]
+                v0, v1 = b[:, :2] - a[:, :2], c[:, :2] - a[:, :2]
+                den = v0[:, 0] * v1[:, 1] - v0[:, 1] * v1[:, 0]
+                ok = np.abs(den) > 1e-12
+                if not ok.any():
+                    continue
+                a, b, c, v0, v1, den = a[ok], b[ok], c[ok], v0[ok], v1[ok], den[ok]
+                d = q[:, None, :2] - a[None, :, :2]  # (Q,T,2)
+                u = (d[..., 0] * v1[:, 1] - d[..., 1] * v1[:, 0]) / den
+                v = (v0[:, 0] * d[..., 1] - v0[:, 1] * d[..., 0]) / den
+                inside = (u >= 0) & (v >= 0) & (u + v <= 1)
+                z = a[:, 2] + u * (b[:, 2] - a[:, 2]) + v * (c[:, 2] - a[:, 2])
+                covered |= (inside & (z > q[:, None, 2] + 1e-6)).any(axis=1)
+            seen += int((~covered).sum())
+        return seen
 
     def _lip_overlap(self, pts: np.ndarray) -> np.ndarray:
         """Per lower-lip vertex: its height above the upper lip's lower envelope at its x (−inf outside the
@@ -208,15 +252,12 @@ class FaceChecker:
         return np.nonzero(moved[self.tris].any(axis=1))[0]
 
 
-def _follow_centre(ball0: np.ndarray, ball: np.ndarray, pivot0: np.ndarray) -> np.ndarray:
-    """Where the eyeball's centre went: the rigid motion (Kabsch) of its vertices applied to the rest centre."""
+def _rigid(ball0: np.ndarray, ball: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The eye's rigid motion (Kabsch) from its rest vertices: (R, c0, c1) with ball ≈ (ball0 − c0) Rᵀ + c1."""
     c0, c1 = ball0.mean(axis=0), ball.mean(axis=0)
     u, _, vt = np.linalg.svd((ball0 - c0).T @ (ball - c1))
-    r = (u @ vt).T
-    if np.linalg.det(r) < 0:
-        vt[-1] *= -1
-        r = (u @ vt).T
-    return c1 + r @ (pivot0 - c0)
+    dfix = np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))])
+    return (u @ dfix @ vt).T, c0, c1
 
 
 # ------------------------------------------------------------------------------------------------ poses
