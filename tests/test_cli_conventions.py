@@ -217,7 +217,8 @@ def test_samples_are_listed_and_copied_out(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "talking.fap" in out and "72 frames" in out
     assert main(["samples", str(tmp_path)]) == 0
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["blinks_head.fap", "expressions.fap", "talking.fap"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["astronaut.json", "blinks_head.fap", "expressions.fap",
+                                                          "talking.fap"]  # fmt: skip
     assert (tmp_path / "talking.fap").read_bytes() == SAMPLE.read_bytes()
     (tmp_path / "talking.fap").write_text("mine")
     assert main(["samples", str(tmp_path)]) == 1  # not over the user's file

@@ -1,4 +1,4 @@
-"""`fba samples [DIR]`: list the sample sequences that ship inside the package, or copy them into DIR.
+"""`fba samples [DIR]`: list the sample files that ship inside the package, or copy them into DIR.
 
 The README's examples name these files; installed as a wheel (pipx, uv tool) they live in site-packages,
 where nobody should have to look for them.
@@ -15,18 +15,23 @@ from muscles.cli.console import OutputError, say
 
 
 def sample_files() -> list[Path]:
-    """The bundled .fap samples (assets/samples in the package)."""
+    """The bundled .fap samples (assets/samples) and the photo face of the README (assets/photo: its image is
+    scikit-image's astronaut, named, not a file, so the copy works anywhere)."""
     import assets  # noqa: PLC0415
 
-    return sorted((Path(assets.__file__).parent / "samples").glob("*.fap"))
+    root = Path(assets.__file__).parent
+    return sorted((root / "samples").glob("*.fap")) + sorted((root / "photo").glob("*.json"))
 
 
 def _cmd_samples(args: argparse.Namespace) -> int:
     files = sample_files()
     if args.dir is None:
         for f in files:
-            seq = read_fap(f)
-            print(f"{f.name:20s} {len(seq):5d} frames  {seq.duration:6.2f} s  {f}")
+            if f.suffix == ".fap":
+                seq = read_fap(f)
+                print(f"{f.name:20s} {len(seq):5d} frames  {seq.duration:6.2f} s  {f}")
+            else:
+                print(f"{f.name:20s} a photo face (fba render --photo {f.name}; needs the photo extra)  {f}")
         say("copy them out with: fba samples DIR")
         return 0
     out = Path(args.dir)
