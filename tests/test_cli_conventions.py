@@ -257,3 +257,17 @@ def test_pose_meshes_get_the_users_normal_mode(tmp_path, name):
         os.umask(old)
     assert stat.S_IMODE((tmp_path / name).stat().st_mode) == 0o644  # mkstemp's 0600 before
     assert [p.name for p in tmp_path.iterdir()] == [name]
+
+
+def test_an_interrupted_rig_write_leaves_no_face_file_without_its_rig(tmp_path, monkeypatch):
+    import muscles.rig_file
+    from muscles.cli.calibrate import write_rig_and_face
+    from muscles.faces.synthetic import synthetic_face
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(muscles.rig_file, "save_rig", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        write_rig_and_face(tmp_path / "r.json", synthetic_face())
+    assert list(tmp_path.iterdir()) == []

@@ -53,8 +53,14 @@ def write_rig_and_face(out_rig: "str | Path", face, template=None):
 
     face_file = face_path_for(out_rig)
     rig = build_rig(face, template=template, face_ref=face_file.name)
+    existed = face_file.exists()
     save_face(face, face_file)
-    save_rig(rig, out_rig)
+    try:
+        save_rig(rig, out_rig)
+    except BaseException:  # a failed or interrupted rig write leaves no new face file without its rig
+        if not existed:
+            face_file.unlink(missing_ok=True)
+        raise
     return rig, face_file
 
 
