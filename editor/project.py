@@ -99,7 +99,7 @@ def project_from_json(data: object, path: Path) -> Project:
         v = data.get(key)
         if v is not None and not isinstance(v, str):
             raise ProjectError(f"{path}: '{key}' must be a path string or null, got {v!r}")
-        refs[key] = None if v is None else str((path.parent / v) if not os.path.isabs(v) else Path(v))
+        refs[key] = None if v is None else _abs(v, path)
     try:
         pose = PoseState.from_json(data.get("pose", {}), "pose")
     except ValueError as e:
@@ -111,8 +111,10 @@ def project_from_json(data: object, path: Path) -> Project:
 
 
 def _rel(p: str | None, base: Path | None) -> str | None:
-    if p is None:
-        return None
+    from muscles.faces.fetch import KITS  # noqa: PLC0415
+
+    if p is None or p in KITS:
+        return p
     if base is not None:
         try:
             return str(Path(p).resolve().relative_to(base.resolve()))
@@ -122,6 +124,8 @@ def _rel(p: str | None, base: Path | None) -> str | None:
 
 
 def _abs(p: str | None, project_path: Path | None) -> str | None:
-    if p is None or os.path.isabs(p) or project_path is None:
+    from muscles.faces.fetch import KITS  # noqa: PLC0415
+
+    if p is None or os.path.isabs(p) or project_path is None or p in KITS:  # a face by name stays a name
         return p
     return str(project_path.parent / p)

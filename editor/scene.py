@@ -72,17 +72,21 @@ def load_scene(face_path: "str | os.PathLike[str] | None" = None, rig_path: "str
                library_path: "str | os.PathLike[str] | None" = None) -> Scene:
     """A face (default: the default head), its rig (default: the committed rig for the default face, or
     one built for another face from the default rig as template), its deformer and the library."""
+    from muscles.faces.ict import named_face
     from muscles.faces.mesh import load_face
     from muscles.rig_build import build_rig
     from muscles.rig_file import load_rig
 
-    face = load_face(face_path)
+    named = named_face(face_path)  # a downloadable face by name ("ict-facekit")
+    face = named if named is not None else load_face(face_path)
     if rig_path is not None:
         rig = load_rig(rig_path)
     elif face_path is None:
         rig = _default_rig(face)
         if rig.n_vertices != face.n_vertices:  # a committed rig older than the committed face
             rig = build_rig(face)
+    elif named is not None:
+        rig = build_rig(face, face_ref=str(face_path))  # from its own points, as `--face NAME` does
     else:
         rig = build_rig(face, template=_default_rig(face), face_ref=str(face_path))
     check_rig_fits(face, rig, str(rig_path or "rig"))

@@ -520,8 +520,9 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
             self.resizeDocks(bottom, [TIMELINE_HEIGHT] * len(bottom), Qt.Orientation.Vertical)
 
     def _install_extensions(self) -> None:
-        """Let the sequence part (timeline, streams, export, autosave), the photo-face part and the fit dialog
-        add their docks, menus and buttons through the window's seams."""
+        """Let the sequence part (timeline, streams, export, autosave), the photo-face part, the fit dialog and
+        the realistic head add their docks, menus and buttons through the window's seams."""
+        from editor import realistic_head
         from editor.panels import fit_dialog
         from editor.photo import hooks as photo_hooks
         from editor.sequence import hooks as sequence_hooks
@@ -532,6 +533,7 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
         seq = getattr(self, "sequence", None)
         if seq is not None:
             seq.timeline.play_button.toggled.connect(self.set_playing)
+        realistic_head.install(self)  # last: it may open the window on the realistic head
 
     def closeEvent(self, event) -> None:  # noqa: N802 (Qt's name)
         if not self.maybe_discard():

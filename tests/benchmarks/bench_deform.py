@@ -5,7 +5,8 @@ of one `Deformer.deform` for three kinds of frame: muscles only (a typical expre
 the face supports), muscles + eye rotations and lid sliding, and everything including a head rotation (which
 moves every vertex). Each subdivision splits every triangle in four (edge midpoints), so the vertex count
 grows about fourfold while the feature points keep their vertices; the rig is rebuilt from the new mesh.
-Targets (issue 4): <= 1 ms per frame on the default face, <= 15 ms at 100k vertices, linear growth.
+Targets (issue 4): <= 1 ms per frame on the default face, <= 15 ms at 100k vertices, linear growth. The
+ICT-FaceKit head (26,719 vertices, issue 12: <= 1 ms per frame) is timed too when its files are here.
 """
 
 from __future__ import annotations
@@ -71,6 +72,17 @@ def time_frame(d: Deformer, v: np.ndarray, repeat: int) -> float:
     return best * 1e3
 
 
+def ict_face() -> FaceMesh | None:
+    """The ICT-FaceKit head when its files are here (the scanned head with teeth, tongue, eyes and lashes)."""
+    from codec.errors import FbaError  # noqa: PLC0415
+    from muscles.faces.ict import load_ict_face  # noqa: PLC0415
+
+    try:
+        return load_ict_face()
+    except FbaError:
+        return None
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--levels", type=int, default=2, help="subdivision levels beyond the default face")
@@ -89,6 +101,16 @@ def main() -> int:
         print(f"{face.n_vertices:9d} {d.matrix.nnz:9d} {build:8.2f} " + " ".join(f"{t:11.3f}" for t in times.values()))
         if level < args.levels:
             face = subdivide(face)
+    ict = ict_face()
+    if ict is None:
+        print("ict-facekit: not here (fba face get ict-facekit, or FBA_STUDIO_DATA=../shared/fixtures/ict-facekit)")
+    else:
+        t0 = time.perf_counter()
+        d = Deformer(ict, build_rig(ict))
+        build = time.perf_counter() - t0
+        times = {k: time_frame(d, v, args.repeat) for k, v in frames(d).items()}
+        print(f"{ict.n_vertices:9d} {d.matrix.nnz:9d} {build:8.2f} " + " ".join(f"{t:11.3f}" for t in times.values())
+              + "  (ict-facekit; target <= 1 ms per frame)")  # fmt: skip
     if len(rows) > 1:
         n = np.array([r[0] for r in rows], dtype=float)
         for key in rows[0][1]:
