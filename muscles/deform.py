@@ -386,9 +386,13 @@ class Deformer:
             if h.neck_group:
                 neck = self.mask(h.neck_group)
                 if neck.any() and (~neck).any():
-                    dist, _ = cKDTree(p[~neck]).query(p[neck])
-                    # the fade ends before the neck does, so the bottom of a short neck stays put too
-                    w[neck] = parallel_falloff(dist, min(h.neck_falloff, 0.9 * float(dist.max()) or h.neck_falloff))
+                    # the turn blends from the head (all of it) to the neck's bottom rim (none) over the whole
+                    # neck, by the share t of the way down, so a 30° turn shears the throat and nape gently
+                    ny = p[neck, 1]
+                    rim = p[neck][ny <= ny.min() + 0.03 * (ny.max() - ny.min())]
+                    up, _ = cKDTree(p[~neck]).query(p[neck])
+                    down, _ = cKDTree(rim).query(p[neck])
+                    w[neck] = np.sin(np.pi / 2 * down / np.maximum(up + down, 1e-12)) ** 2
             rest = np.nonzero(w < 1.0 - 1e-12)[0]  # the neck: turned by part of the angle, or not at all
             self._head = {"pivot": h.pivot, "w": w, "rest": rest, "w_rest": w[rest]}
 

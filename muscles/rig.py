@@ -182,7 +182,8 @@ class EyeRig:
 
 @dataclass
 class HeadRig:
-    """Head rotation (FAPs 48–50) about ``pivot`` (7.1); the ``neck_group`` fades out over ``neck_falloff`` mm."""
+    """Head rotation (FAPs 48–50) about ``pivot`` (7.1), blended over the whole ``neck_group`` (issue 13;
+    ``neck_falloff``, the old fade length in mm, is no longer used and kept so older rigs load)."""
 
     pivot: np.ndarray
     neck_group: str | None
