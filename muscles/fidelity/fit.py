@@ -177,11 +177,12 @@ class Fitter:
         self.lower = np.array([FAPS[c].min_value for c in cols], dtype=np.float64) * self.scale
         self.upper = np.array([FAPS[c].max_value for c in cols], dtype=np.float64) * self.scale
 
-    def solve_linear(self, b: np.ndarray) -> np.ndarray:
-        """FAP values (len(self.faps),) in FAPU for skin displacement rows ``b`` (3·n_skin,)."""
+    def solve_linear(self, b: np.ndarray, bounded: bool = True) -> np.ndarray:
+        """FAP values (len(self.faps),) in FAPU for skin displacement rows ``b`` (3·n_skin,); ``bounded=False``
+        ignores the FAP ranges (how much of a residual the ranges cause)."""
         h = (self.a.T @ b) / self.scale
         unbounded = cho_solve(self.chol, h)
-        if np.all(unbounded >= self.lower) and np.all(unbounded <= self.upper):
+        if not bounded or (np.all(unbounded >= self.lower) and np.all(unbounded <= self.upper)):
             y = unbounded
         else:
             rhs = solve_triangular(self.r, h, trans="T", lower=False)
@@ -256,11 +257,11 @@ class Fitter:
         rms = float(np.sqrt(np.mean(err[moved] ** 2))) if moved.any() else 0.0
         return FitResult(self._vector(x), pts, rms, float(np.linalg.norm(err[ids]) / norm0), err, moved)
 
-    def relative_linear(self, target: np.ndarray) -> float:
+    def relative_linear(self, target: np.ndarray, bounded: bool = True) -> float:
         """The relative residual of the linear fit only (what the tuner minimises: no deformation is built)."""
         delta = (target - self.neutral)[self.skin_ids].ravel()
         bb = float(delta @ delta)
-        y = self.solve_linear(delta) * self.scale
+        y = self.solve_linear(delta, bounded) * self.scale
         h = (self.a.T @ delta) / self.scale  # ‖Ax − b‖² = yᵀGy − 2yᵀh + bᵀb, in the normalised columns y
         return float(np.sqrt(max(0.0, float(y @ self.gram @ y) - 2.0 * float(y @ h) + bb) / bb))
 

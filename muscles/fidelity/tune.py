@@ -24,6 +24,8 @@ from muscles.rig import OrbicularMuscle, ParallelMuscle
 #: knob -> (lowest, highest) factor of the built value. Tight on purpose: a tuned rig must still fit shapes it
 #: never saw, and the ellipse passes through the control points (changing it much moves their weight off 1).
 BOUNDS = {"radius": (0.7, 1.5), "outer_ratio": (0.8, 1.3), "ellipse": (0.9, 1.1)}
+#: a muscle gets knobs when it reaches a vertex that some target moves by this share of its largest motion
+MOVED_NOTICEABLY = 0.05
 FIRST_STEP = math.log(1.2)
 LAST_STEP = math.log(1.03)
 
@@ -109,8 +111,9 @@ class Tuner:
         self.support = frozenset(self.deformer.supported_faps)
         ids = self.fitter.skin_ids
         self.moved = np.zeros(face.n_vertices, dtype=bool)
-        for t in targets.values():
-            self.moved[ids] |= np.linalg.norm(t[ids] - self.fitter.neutral[ids], axis=1) > 0.05
+        for t in targets.values():  # noticeably: a scan moves every vertex a little, the ears included
+            dist = np.linalg.norm(t[ids] - self.fitter.neutral[ids], axis=1)
+            self.moved[ids] |= dist > max(MOVED_NOTICEABLY * float(dist.max()), 0.05)
         self.knobs = _knobs(self.rig, self.deformer, self.moved, None if muscles is None else set(muscles))
         self.evaluations = 0
 

@@ -86,6 +86,14 @@ def main() -> int:
             held[n] = rep.after[rep.names.index(n)]
     print(f"ICT-FaceKit, {face.n_vertices} vertices, skin {int(built.skin.sum())}; {len(names)} shapes; "
           f"one fit {t_fit:.1f} s; tuning {report.seconds:.0f} s, {report.evaluations} evaluations")  # fmt: skip
+    print("where the built rig's error is: share of ‖target − neutral‖² left unexplained, per axis x, y, z; and the")
+    print("relative residual without the FAP ranges (the ranges are not what limits the fit if it is close)")
+    for n in names:
+        d = (targets[n] - face.points)[built.skin_ids]
+        e = (before[n].points - targets[n])[built.skin_ids]
+        share = (e**2).sum(axis=0) / (d**2).sum()
+        print(f"  {n:14s} x {share[0]:.3f}  y {share[1]:.3f}  z {share[2]:.3f}   "
+              f"unbounded {built.relative_linear(targets[n], bounded=False):.3f}")  # fmt: skip
     head = "| shape | built: relative | built: rms mm | tuned: relative | tuned: rms mm |"
     head += " held out: relative |" if held else ""
     print(head)
