@@ -134,7 +134,7 @@ EXPRESSIONS: dict[int, dict[str, float]] = {
         **_both("raise_l_i_eyebrow", 190),
         **_both("raise_l_m_eyebrow", 200),
         **_both("raise_l_o_eyebrow", 160),
-        **_both("close_t_l_eyelid", -300),
+        **_both("close_t_l_eyelid", -280),
         **_mouth(jaw=620, upper=-60, lower=0, wide=-40),
     },
 }

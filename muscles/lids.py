@@ -112,7 +112,8 @@ class LidSlide:
             extra = np.maximum(length**2 - self.len0**2, 0.0) / (8 * self.surface.front)  # only what stretching adds
             np.maximum.at(sag, e[:, 0], extra)
             np.maximum.at(sag, e[:, 1], extra)
-            clear = np.maximum(clear, sag + CHORD_CLEARANCE * self.surface.front)  # only vertices near the eye
+            # only vertices near the eye need it; none at all while nothing stretches
+            clear = np.maximum(clear, np.minimum(clear, CHORD_CLEARANCE * self.surface.front) + sag)
         for _ in range(2):  # the direction changes with the depth; twice is within 0.01 mm on a bulging eye
             local = rel if rot is None else rel @ rot
             target = self.surface.radius(local) + clear
