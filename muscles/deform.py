@@ -26,6 +26,7 @@ from codec.faps import DIRECTION, FAPS, N_FAPS, fap
 from muscles.jaw import JawRotation, LipContact, jaw_for
 from muscles.lids import LidSlide, gaze_follow, lid_weights
 from muscles.model import ellipse_distance, hat_weights, orbicular_falloff, parallel_falloff, rotation_2d, to_frame
+from muscles.riders import Riders
 from muscles.rig import OrbicularMuscle, ParallelMuscle, Rig, RigError
 
 EYE_ROTATION_FAPS = {"eye_l": (23, 25), "eye_r": (24, 26)}  # (yaw, pitch)
@@ -127,6 +128,7 @@ class Deformer:
         for m in rig.muscles:
             self._contrib[m.name] = self.muscle_contributions(m)
         self._build_rigid()
+        self._riders = Riders(rig, self.points0)  # lashes on their lids (rig.attached)
         self._assemble()
         self._check_support()
 
@@ -567,6 +569,8 @@ class Deformer:
                 pts[ids] = pivot + np.einsum("nj,ij->ni", pts[ids] - pivot, rot)
             if rot is not None or thrust or any(f[n - 1] for n in LID_FAPS[key]):
                 e["slide"].apply(pts, pivot, rot)
+        if self._riders:  # after the lids, before the head
+            self._riders.apply(pts, self.points0)
         if self._head is not None and head:
             pitch, yaw, roll = (f[n - 1] * au[n - 1] for n in HEAD_FAPS)
             if pitch or yaw or roll:

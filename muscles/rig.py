@@ -212,6 +212,9 @@ class Rig:
     #: {FAP number: (lo, hi)} in FAP units: where that FAP alone neither folds the skin nor pushes a lid into
     #: the eye (`muscles.faces.check.fold_free_ranges`); a slider's default span. Empty: not measured.
     fold_free: dict[int, tuple[int, int]] = field(default_factory=dict)
+    #: {rider group: anchor group}: each rider vertex moves as the anchor vertex nearest it at rest (lashes
+    #: on their lids: hair cards ride on the skin instead of being bent by the muscles)
+    attached: dict[str, str] = field(default_factory=dict)
 
     def muscle(self, name: str) -> Muscle:
         for m in self.muscles:
@@ -243,5 +246,6 @@ class Rig:
             "head": self.head.to_dict() if self.head else None,
             "tongue_group": self.tongue_group,
             "fold_free": {fap(n).name: [int(lo), int(hi)] for n, (lo, hi) in sorted(self.fold_free.items())},
+            "attached": dict(self.attached),
             "muscles": [m.to_dict() for m in self.muscles],
         }

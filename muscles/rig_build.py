@@ -279,6 +279,8 @@ def build_rig(face, template: Rig | None = None, face_ref: str | None = None, fo
         from muscles.faces.check import fold_free_ranges  # noqa: PLC0415
 
         rig.fold_free = fold_free_ranges(Deformer(face, rig))
+    rig.attached = {f"lashes_{h}_{s}": f"eyelid_{h}_{s}" for h in ("upper", "lower") for s in "lr"
+                    if len(groups.get(f"lashes_{h}_{s}", ())) and f"eyelid_{h}_{s}" in groups}  # fmt: skip
     check_rig(rig, f"rig built for face {face.name!r}")
     return rig
 

@@ -267,9 +267,19 @@ def rig_from_dict(d: Any, where: str = "rig") -> Rig:
         tongue_group=r.string(d.get("tongue_group"), "tongue_group", allow_none=True),
         version=SCHEMA_VERSION,
         fold_free=_fold_free(r, d.get("fold_free")),
+        attached=_attached(r, d.get("attached")),
     )
     check_rig(rig, where)
     return rig
+
+
+def _attached(r: _Reader, v: Any) -> dict[str, str]:
+    """The optional ``attached`` field: {rider group: anchor group} (that both exist: `check_rig`)."""
+    if v is None:
+        return {}
+    if not isinstance(v, dict) or not all(isinstance(k, str) and isinstance(g, str) for k, g in v.items()):
+        raise r.fail("attached", "must be an object {rider group: anchor group}")
+    return dict(v)
 
 
 def _fold_free(r: _Reader, v: Any) -> dict[int, tuple[int, int]]:
@@ -327,6 +337,10 @@ def check_rig(rig: Rig, where: str = "rig") -> None:
                 raise r.fail(f"eyes.{k}", f"group {g!r} is not one of this rig's groups")
     if rig.head and rig.head.neck_group and rig.head.neck_group not in rig.groups:
         raise r.fail("head.neck_group", f"group {rig.head.neck_group!r} is not one of this rig's groups")
+    for rider, anchor in rig.attached.items():
+        for g in (rider, anchor):
+            if g not in rig.groups:
+                raise r.fail(f"attached.{rider}", f"group {g!r} is not one of this rig's groups")
     if rig.tongue_group and rig.tongue_group not in rig.groups:
         raise r.fail("tongue_group", f"group {rig.tongue_group!r} is not one of this rig's groups")
     for n, (lo, hi) in rig.fold_free.items():

@@ -126,7 +126,7 @@ def test_the_kit_order_and_units_are_kept(ict):
 
 
 def test_parts_are_groups_from_the_kits_ranges(ict):
-    face, _, _ = ict
+    face, rig, _ = ict
     g = face.groups
     assert np.array_equal(g["skin"], np.arange(0, 11248))
     assert np.array_equal(g["mouth_interior"], np.arange(11248, 13294))
@@ -137,7 +137,7 @@ def test_parts_are_groups_from_the_kits_ranges(ict):
     assert not np.intersect1d(g["teeth_upper"], g["teeth_lower"]).size
     for s in "lr":
         assert set(g[f"pupil_{s}"]) <= set(g[f"iris_{s}"]) <= set(g[f"eyeball_{s}"])
-        assert set(g[f"lashes_upper_{s}"]) <= set(g[f"eyelid_upper_{s}"])
+        assert rig.attached[f"lashes_upper_{s}"] == f"eyelid_upper_{s}"  # lashes ride on their lids
         assert len(g[f"lashes_upper_{s}"]) and len(g[f"lashes_lower_{s}"])
     up, lo = face.points[g["teeth_upper"]], face.points[g["teeth_lower"]]
     assert np.median(up[:, 1]) > np.median(lo[:, 1])
@@ -241,3 +241,29 @@ def test_face_info_shows_the_kits_licence(ict, tmp_path, monkeypatch, capsys):
     assert main(["face", "info", "--face", "ict-facekit"]) == 0
     out = capsys.readouterr().out
     assert "ICT-FaceKit" in out and "Permission is hereby granted" in out and "26719 vertices" in out
+
+
+def test_attached_groups_round_trip_in_the_rig_file_and_are_checked(ict, tmp_path):
+    import copy
+
+    from muscles.rig import RigError
+    from muscles.rig_file import load_rig, save_rig
+
+    _, rig, _ = ict
+    save_rig(rig, tmp_path / "ict.json")
+    assert load_rig(tmp_path / "ict.json").attached == rig.attached == {
+        f"lashes_{h}_{s}": f"eyelid_{h}_{s}" for h in ("upper", "lower") for s in "lr"}
+    bad = copy.deepcopy(rig)
+    bad.attached = {"lashes_upper_l": "no_such_group"}
+    with pytest.raises(RigError, match="attached.lashes_upper_l.*no_such_group"):
+        save_rig(bad, tmp_path / "bad.json")
+
+
+def test_riders_move_as_their_anchors(ict):
+    face, _, d = ict
+    v = np.zeros(68)
+    v[18] = 1024  # close_t_l_eyelid, fully
+    pts = d.deform(v)
+    r, a = d._riders.riders, d._riders.anchors
+    assert np.allclose(pts[r] - face.points[r], pts[a] - face.points[a])
+    assert np.isin(a, face.groups["eyelid_upper_l"]).sum() > 0

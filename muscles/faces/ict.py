@@ -42,13 +42,13 @@ RANGES: dict[str, tuple[int, int]] = {
     "eyeball_r": (23021, 24590), "eye_shells": (24591, 25350), "lashes": (25351, 26718),
 }  # fmt: skip
 IRIS_SHELL = 800  # the last 800 vertices of each eyeball: the inner (iris) shell
-IRIS_RADIUS = 6.0  # mm from the gaze axis: an adult iris is about 12 mm across
+IRIS_RADIUS = 5.6  # mm from the gaze axis: an adult iris is about 12 mm across
 PUPIL_RADIUS = 2.0
 
 COLORS = {
     "skin": (214, 164, 140), "lips": (178, 92, 92), "brow": (120, 86, 66), "socket": (58, 24, 28),
     "eye_socket": (150, 90, 88), "gums": (176, 84, 92), "tongue": (184, 92, 98), "teeth": (236, 230, 214),
-    "sclera": (238, 236, 230), "iris": (72, 98, 126), "pupil": (14, 14, 16), "lashes": (62, 46, 38),
+    "sclera": (238, 236, 230), "iris": (72, 98, 126), "pupil": (14, 14, 16), "lashes": (40, 30, 26),
 }  # fmt: skip
 
 
@@ -142,6 +142,21 @@ def _polyline_y(line: np.ndarray, x: np.ndarray) -> np.ndarray:
     return np.interp(x, line[order, 0], line[order, 1])
 
 
+def _mouth_line(points: np.ndarray, fps: dict[str, int]) -> np.ndarray:
+    """The mouth line (K,2 of x, y): halfway between the inner contours, from corner to corner."""
+    up = np.array([points[fps[i], :2] for i in ("2.5", "2.7", "2.2", "2.6", "2.4")])
+    lo = np.array([points[fps[i], :2] for i in ("2.5", "2.9", "2.3", "2.8", "2.4")])
+    return (up + lo) / 2
+
+
+def _above_mouth_line(q: np.ndarray, points: np.ndarray, fps: dict[str, int], margin: float = 6.0) -> np.ndarray:
+    """Points (of ``q``) above the mouth line, from the corners' x widened by ``margin`` mm, in front of the ears."""
+    line = _mouth_line(points, fps)
+    x = q[:, 0]
+    near = (x > line[:, 0].min() - margin) & (x < line[:, 0].max() + margin) & (q[:, 2] > points[fps["8.3"], 2] - 25)
+    return near & (q[:, 1] >= _polyline_y(line, x))
+
+
 def lip_groups(points: np.ndarray, skin: np.ndarray, fps: dict[str, int]) -> tuple[np.ndarray, np.ndarray]:
     """The lips from their feature points: skin in front of the mouth corners, between the outer contours,
     split at the mouth line (halfway between the inner contours), so each lip's inner surface stays with it."""
@@ -183,6 +198,11 @@ def convert(obj_path: "str | Path") -> FaceMesh:
         groups[g] = ids[is_skin[ids]]
     groups["skin"] = skin
     groups["upper_lip"], groups["lower_lip"] = lip_groups(points, skin, fps)
+    # the warp's jaw and chin end at the mouth line: nothing of the upper lip or above it beside the mouth
+    above = skin[_above_mouth_line(points[skin], points, fps)]
+    for g in ("jaw", "chin"):
+        groups[g] = np.setdiff1d(groups[g], np.union1d(above, groups["upper_lip"]))
+    groups["jaw"] = np.union1d(groups["jaw"], groups["lower_lip"])  # as on the default face
     eyes = {s: eye_parts(points, s) for s in "lr"}
     for s, e in eyes.items():
         groups[f"eyeball_{s}"], groups[f"iris_{s}"], groups[f"pupil_{s}"] = e["eyeball"], e["iris"], e["pupil"]
@@ -201,9 +221,9 @@ def convert(obj_path: "str | Path") -> FaceMesh:
     groups["eye_shells"] = _range("eye_shells")
     lashes = lash_groups(points, tris, eyes)
     groups.update(lashes)
-    for h in ("upper", "lower"):
-        for s in "lr":  # lashes follow their lids
-            groups[f"eyelid_{h}_{s}"] = np.union1d(groups[f"eyelid_{h}_{s}"], lashes[f"lashes_{h}_{s}"])
+    for h in ("upper", "lower"):  # lashes ride on their lids (build_rig attaches lashes_* to eyelid_*)
+        for s in "lr":
+            groups[f"eyelid_{h}_{s}"] = np.setdiff1d(groups[f"eyelid_{h}_{s}"], lashes[f"lashes_{h}_{s}"])
     groups = {g: np.unique(v).astype(np.int64) for g, v in groups.items()}
     shells = _range("eye_shells")
     drawn = ~np.isin(tris, shells).any(axis=1)
@@ -260,7 +280,12 @@ def paint(points: np.ndarray, tris: np.ndarray, groups: dict[str, np.ndarray], e
     c[_range("gums_tongue")] = COLORS["gums"]
     c[groups["tongue"]] = COLORS["tongue"]
     c[_range("teeth")] = COLORS["teeth"]
-    c[_range("lashes")] = COLORS["lashes"]
+    # lashes: dark at the root, fading towards the skin's colour at the tip (the kit's cards are alpha-textured;
+    # drawn opaque, a uniform colour would read as a band)
+    lashes = _range("lashes")
+    d = cKDTree(points[_range("face")]).query(points[lashes])[0]
+    t = np.clip(d / 3.0, 0.0, 1.0)[:, None] * 0.8
+    c[lashes] = (1 - t) * np.array(COLORS["lashes"]) + t * np.array(COLORS["skin"])
     for e in eyes.values():
         ids, r, ahead = e["eyeball"], e["radial"], e["ahead"]
         t_iris = np.clip((IRIS_RADIUS - r) / 0.6, 0, 1) * ahead  # a soft limbus
