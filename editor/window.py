@@ -192,6 +192,7 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
         names = self.tuning.names()
         self._muscle_ranges = {n: self._slider_ranges(n) for n in names}
         self.muscle_panel.set_muscles(names)
+        self.fap_panel.set_spans(getattr(self.scene.rig, "fold_free", None) or {})
         self.selected_muscle = None
         if self.heat_source and self.heat_source[0] == "muscle":
             self.heat_source = None
@@ -533,7 +534,19 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
         seq = getattr(self, "sequence", None)
         if seq is not None:
             seq.timeline.play_button.toggled.connect(self.set_playing)
+            self.menus["View"].addSeparator()
+            self.actions["step_back"] = self.add_action("View", "Step &back one frame", lambda: self.step_frame(-1),
+                                                        QKeySequence(","))
+            self.actions["step_forward"] = self.add_action("View", "Step f&orward one frame",
+                                                           lambda: self.step_frame(1), QKeySequence("."))
         realistic_head.install(self)  # last: it may open the window on the realistic head
+
+    def step_frame(self, delta: int) -> None:
+        """Show the previous or next frame of the sequence (playback pauses)."""
+        tl = self.sequence.timeline
+        if tl.playing:
+            tl.set_playing(False)
+        tl.doc.set_playhead(tl.doc.playhead + int(delta))
 
     def closeEvent(self, event) -> None:  # noqa: N802 (Qt's name)
         if not self.maybe_discard():

@@ -199,3 +199,4 @@ def test_the_viewport_does_not_share_the_faces_arrays(window):
     window.viewport.mesh.point_data["rgb"][:] = 255
     window.viewport.set_points(points + 5.0)
     assert np.array_equal(face.colors, colours) and np.array_equal(face.points, points)
+

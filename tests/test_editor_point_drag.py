@@ -68,3 +68,19 @@ def test_dragging_a_lip_corner_with_link_lr_moves_its_twin_too(window, qtbot):
     lo, hi = raise_l.min_value, raise_l.max_value
     assert all(lo <= vals[fap(n).index] <= hi for n in (12, 13, 6, 7))
     assert window.undo_stack.count() == 1
+
+
+def test_comma_and_period_step_one_frame_and_pause(window, qtbot):
+    doc = window.sequence.timeline.doc
+    doc.set_playhead(5)
+    window.activateWindow()
+    qtbot.waitUntil(window.isActiveWindow, timeout=10000)
+    window.viewport.plotter.setFocus()
+    qtbot.keyClick(window, Qt.Key.Key_Period)
+    assert doc.playhead == 6
+    qtbot.keyClick(window, Qt.Key.Key_Comma)
+    qtbot.keyClick(window, Qt.Key.Key_Comma)
+    assert doc.playhead == 4
+    window.sequence.timeline.set_playing(True)
+    qtbot.keyClick(window, Qt.Key.Key_Period)
+    assert not window.sequence.timeline.playing and not window.playing

@@ -75,8 +75,8 @@ def test_undo_restores_the_previous_points_exactly(window):
 def test_the_lr_link_mirrors_on_the_mesh(window, qtbot):
     qtbot.mouseClick(window.fap_panel.mirror_box, Qt.MouseButton.LeftButton)
     assert window.pose.mirror
-    window.fap_panel.rows[12].slider.setValue(400)  # raise_l_cornerlip; the link sets raise_r_cornerlip
-    assert window.fap_panel.rows[13].slider.value() == 400
+    window.fap_panel.rows[12].spin.setValue(400)  # raise_l_cornerlip; the link sets raise_r_cornerlip
+    assert window.fap_panel.rows[13].spin.value() == 400 and window.pose.values[12] == 400
     pts, neutral = mesh_points(window), window.face.points
     left, right = fp_vertex(window, "2.4"), fp_vertex(window, "2.5")
     dl, dr = pts[left] - neutral[left], pts[right] - neutral[right]
@@ -272,3 +272,45 @@ def test_shift_drag_in_the_view_sets_r_and_plain_drag_turns_the_camera(window, q
     qtbot.mouseMove(plotter, end)
     qtbot.mouseRelease(plotter, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier, end)
     assert plotter.camera.position != cam and window.undo_stack.count() == 1
+
+
+def test_sliders_span_the_fold_free_range_and_the_full_range_stays_reachable(window, qtbot):
+    from PySide6.QtCore import QPointF
+    from PySide6.QtGui import QWheelEvent
+    from PySide6.QtWidgets import QApplication
+
+    lo, hi = window.rig.fold_free[12]  # raise_l_cornerlip
+    row = window.fap_panel.rows[12]
+    assert (row.slider.minimum(), row.slider.maximum()) == (lo, hi)
+    # typing reaches the standard's range; the value is marked as beyond the fold-free range
+    row.spin.setValue(hi + 100)
+    assert window.pose.values[11] == hi + 100 and row.slider.beyond(hi + 100)
+    assert row.spin.property("beyond") and "fold-free" in row.spin.toolTip()
+    row.spin.setValue(0)
+    assert not row.spin.property("beyond")
+    # the full-range toggle
+    window.fap_panel.full_box.setChecked(True)
+    f = row.fap
+    assert (row.slider.minimum(), row.slider.maximum()) == (f.min_value, f.max_value)
+    window.fap_panel.full_box.setChecked(False)
+    assert (row.slider.minimum(), row.slider.maximum()) == (lo, hi)
+    # fine control: Shift + drag moves a tenth as fast as a plain drag, as one undo step
+    window.undo_stack.clear()
+    s = row.slider
+    s.resize(200, s.height())
+    y = s.height() // 2
+    qtbot.mousePress(s, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.ShiftModifier, QPoint(100, y))
+    for x in (120, 140, 160):
+        qtbot.mouseMove(s, QPoint(x, y))
+    qtbot.mouseRelease(s, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.ShiftModifier, QPoint(160, y))
+    expected = round(60 * (hi - lo) / 200 * 0.1)
+    assert abs(window.pose.values[11] - expected) <= 2 and window.pose.values[11] > 0
+    assert window.undo_stack.count() == 1
+    # the wheel: one step (a hundredth of the span) a notch, one unit with Shift
+    before = window.pose.values[11]
+    for mods, step in ((Qt.KeyboardModifier.NoModifier, s.singleStep()), (Qt.KeyboardModifier.ShiftModifier, 1)):
+        ev = QWheelEvent(QPointF(50, y), QPointF(s.mapToGlobal(QPoint(50, y))), QPoint(0, 0), QPoint(0, 120),
+                         Qt.MouseButton.NoButton, mods, Qt.ScrollPhase.NoScrollPhase, False)
+        QApplication.sendEvent(s, ev)
+        assert window.pose.values[11] == before + step
+        before += step

@@ -16,7 +16,6 @@ from PySide6.QtWidgets import (
     QLineEdit,
     QPushButton,
     QScrollArea,
-    QSlider,
     QSpinBox,
     QToolButton,
     QVBoxLayout,
@@ -27,6 +26,7 @@ from superqt import QCollapsible
 from codec.faps import GROUPS, Fap, twin
 from codec.fdp import feature_point
 from editor.panels.fap_filter import fap_matches
+from editor.panels.fap_slider import FapSlider
 
 UNIT_TEXT = {"ES": "ES", "ENS": "ENS", "MNS": "MNS", "MW": "MW", "IRISD": "IRISD", "AU": "AU"}
 
@@ -61,10 +61,7 @@ class FapRow(QWidget):
         lay.setContentsMargins(2, 0, 2, 0)
         lay.setSpacing(4)
         self.label = QLabel(f"{f.number:>2} {f.name}")  # the unit is in the tooltip: the column is narrow
-        self.slider = QSlider(Qt.Orientation.Horizontal)
-        self.slider.setRange(f.min_value, f.max_value)
-        self.slider.setSingleStep(max(1, f.qp))
-        self.slider.setPageStep(max(1, f.max_value // 10))
+        self.slider = FapSlider((f.min_value, f.max_value))
         self.slider.setObjectName(self.key)
         self.slider.setMinimumWidth(60)
         self.spin = QSpinBox()
@@ -99,6 +96,14 @@ class FapRow(QWidget):
                 w.blockSignals(True)
                 w.setValue(int(value))
                 w.blockSignals(False)
+        beyond = self.slider.beyond(int(value))
+        if beyond != bool(self.spin.property("beyond")):
+            self.spin.setProperty("beyond", beyond)
+            self.spin.setStyleSheet("background:#f6c8c0" if beyond else "")
+            self.spin.setToolTip(f"{value} is beyond {self.fap.name}'s fold-free range "
+                                 f"{self.slider.fold_free[0]}..{self.slider.fold_free[1]}: the face may fold"
+                                 if beyond else fap_tooltip(self.fap))
+        self.slider.update()
         text = f"{contribution:+d}" if contribution else ""
         if self.contribution.text() != text:
             self.contribution.setText(text)
@@ -124,8 +129,13 @@ class FapPanel(QWidget):
         self.filter_box.setClearButtonEnabled(True)
         self.mirror_box = QCheckBox("link L/R")
         self.mirror_box.setToolTip("mirror a left FAP onto its right twin, and back")
+        self.full_box = QCheckBox("full")
+        self.full_box.setToolTip("sliders over the standard's full range (hatched red: beyond the fold-free "
+                                 "range, where the face may fold); off: the fold-free range. Shift + drag: "
+                                 "fine; wheel: one step, Shift + wheel: one unit; type any value in the field")
         top.addWidget(self.filter_box, 1)
         top.addWidget(self.mirror_box)
+        top.addWidget(self.full_box)
         outer.addLayout(top)
         self.rows: dict[int, FapRow] = {}
         self.sections: dict[int, QCollapsible] = {}
@@ -162,6 +172,8 @@ class FapPanel(QWidget):
         scroll.setWidget(body)
         self.scroll = scroll
         outer.addWidget(scroll, 1)
+        self.fold_free: dict[int, tuple[int, int]] = {}
+        self.full_box.toggled.connect(lambda _on: self.set_spans(self.fold_free))
         self.filter_box.textChanged.connect(self.set_filter)
         self.mirror_box.toggled.connect(self.mirror_toggled.emit)
 
@@ -179,6 +191,14 @@ class FapPanel(QWidget):
             sec.setVisible(any_shown)
             if text.strip() and any_shown and not sec.isExpanded():
                 sec.expand(animate=False)
+
+    def set_spans(self, fold_free: dict[int, tuple[int, int]]) -> None:
+        """The sliders span each FAP's fold-free range (the rig's, FAP number -> (lo, hi)), or the full
+        range when the "full" box is checked or the FAP has none."""
+        self.fold_free = dict(fold_free or {})
+        for n, row in self.rows.items():
+            row.slider.set_span(self.fold_free.get(n), self.full_box.isChecked())
+            row.show_value(row.spin.value())
 
     def visible_faps(self) -> list[int]:
         return [n for n, r in self.rows.items() if not r.isHidden() and not self.sections[r.fap.group].isHidden()]
