@@ -59,6 +59,7 @@ class PoseCommand(QUndoCommand):
         if other.key != self.key or other.token != self.token:
             return False
         self.after = other.after
+        self.setText(other.text())  # the label names the drag's last value, where it ends
         return True
 
 
@@ -85,4 +86,5 @@ class ValueCommand(QUndoCommand):
         if other.key != self.key or other.token != self.token:
             return False
         self.after = other.after
+        self.setText(other.text())  # the label names the drag's last value, where it ends
         return True

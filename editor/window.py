@@ -435,7 +435,8 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
         self.menus["Edit"].addSeparator()
         a["reset_pose"] = self.add_action("Edit", "Reset &pose", self.reset_pose, QKeySequence("Ctrl+0"))
         a["filter"] = self.add_action("Edit", "&Find FAP…", self._focus_filter, QKeySequence.StandardKey.Find)
-        a["mirror"] = self.add_action("Edit", "&Link left/right", self.fap_panel.mirror_box.setChecked,
+        # a lambda, not the bound setChecked: PySide picks triggered()'s no-argument overload for a builtin slot
+        a["mirror"] = self.add_action("Edit", "&Link left/right", lambda on: self.fap_panel.mirror_box.setChecked(on),
                                       QKeySequence("Ctrl+L"), checkable=True)
         self.fap_panel.mirror_box.toggled.connect(a["mirror"].setChecked)
         a["front"] = self.add_action("View", "&Front view", self._front_view, QKeySequence("Ctrl+1"))

@@ -33,6 +33,7 @@ DIR_ENV = "FBA_STUDIO_RECOVERY_DIR"
 INTERVAL_ENV = "FBA_STUDIO_AUTOSAVE_SECONDS"
 ANSWER_ENV = "FBA_STUDIO_RECOVER"
 DEFAULT_INTERVAL = 60.0
+RIG_SUFFIX = ".rig.json"
 
 
 class RecoveryError(ValueError):
@@ -93,6 +94,20 @@ class RecoveryStore:
     def path(self) -> Path:
         return self.folder / f"autosave-{self.pid}.json"
 
+    @staticmethod
+    def rig_path_of(path: Path) -> Path:
+        """Where a recovery file keeps the tuned rig it refers to (a rig tuned but never saved has no file
+        of its own, and the project file holds only a rig's path)."""
+        return path.with_suffix(RIG_SUFFIX)
+
+    def write_rig(self, rig) -> Path:
+        from muscles.rig_file import save_rig  # noqa: PLC0415
+
+        self.folder.mkdir(parents=True, exist_ok=True)
+        target = self.rig_path_of(self.path)
+        save_rig(rig, target)
+        return target
+
     def write(self, project_json: dict[str, Any], project_path: str | None) -> Path:
         self.folder.mkdir(parents=True, exist_ok=True)
         data = {
@@ -107,10 +122,12 @@ class RecoveryStore:
         return self.path
 
     def discard(self, path: "Path | None" = None) -> None:
-        try:
-            (path or self.path).unlink()
-        except FileNotFoundError:
-            pass
+        p = path or self.path
+        for f in (p, self.rig_path_of(p)):
+            try:
+                f.unlink()
+            except FileNotFoundError:
+                pass
 
     @staticmethod
     def read(path: Path) -> Recovery:
@@ -136,6 +153,8 @@ class RecoveryStore:
         if not self.folder.is_dir():
             return found, problems
         for p in self.folder.glob("autosave-*.json"):
+            if p.name.endswith(RIG_SUFFIX):
+                continue
             try:
                 r = self.read(p)
             except RecoveryError as e:

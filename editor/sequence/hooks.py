@@ -29,6 +29,8 @@ from editor.sequence.timeline import TimelineDock, TimelineWidget
 from muscles.keyframes import KeyframeError, KeyTrack
 
 SEQUENCE_SUFFIXES = (".fap", ".fba")
+#: in a recovery file's project extras: the rig file a tuned (unsaved) rig was loaded from
+RIG_ORIGIN_KEY = "recovery.rig_origin"
 BITSTREAM_MAGIC = b"\x00\x00\x01\xba"
 
 
@@ -316,7 +318,13 @@ class SequenceController(QObject):
 
         extras = dict(project.extras)
         extras[EXTRAS_KEY] = self.doc.to_dict()
-        copy = dataclasses.replace(project, face=absolute(project.face), rig=absolute(project.rig),
+        rig = absolute(project.rig)
+        if getattr(w, "rig_modified", False) and w.rig is not None:
+            # a tuned rig lives only in memory: it goes beside the recovery file, and the recovery names
+            # the rig file it came from, so saving the recovered project still writes the tuned rig
+            extras[RIG_ORIGIN_KEY] = rig
+            rig = str(self.store.write_rig(w.rig))
+        copy = dataclasses.replace(project, face=absolute(project.face), rig=rig,
                                    library=absolute(project.library), pose=w.pose.state(), extras=extras, path=None)
         return copy.to_json(), (str(project.path) if project.path else None)
 
@@ -370,9 +378,13 @@ class SequenceController(QObject):
             w.error(f"cannot recover {r.path}: {e}")
             return False
         project.path = Path(r.project_path) if r.project_path else None
+        tuned = RIG_ORIGIN_KEY in project.extras
+        if tuned:
+            project.rig = project.extras.pop(RIG_ORIGIN_KEY)
         w.project = project
         w.undo_stack.clear()
         w.set_scene(scene)
+        w.rig_modified = tuned  # set_scene clears it: the recovered tuning is still unsaved
         w.pose.restore(project.pose)
         self.load_from_project()
         w.undo_stack.resetClean()  # recovered work is unsaved work

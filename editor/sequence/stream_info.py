@@ -61,7 +61,9 @@ class StreamInfoWidget(QWidget):
             intra = np.zeros(len(bpf), bool)
         self.bars.setOpts(x=x[~intra], height=bpf[~intra])
         self.i_bars.setOpts(x=x[intra], height=bpf[intra])
-        self.plot.setXRange(-0.5, max(len(bpf), 1) - 0.5, padding=0.01)
+        # a new stream gets its own axes, whatever the user zoomed to on the last one
+        top = float(bpf.max(initial=0.0)) or 1.0
+        self.plot.setRange(xRange=(-0.5, max(len(bpf), 1) - 0.5), yRange=(0.0, top), padding=0.02)
         rows = list(s.group_kbps.items()) + [("headers, masks, ranges", s.other_kbps)]
         self.groups.setRowCount(len(rows))
         for r, (name, kbps) in enumerate(rows):

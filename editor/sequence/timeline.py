@@ -113,6 +113,7 @@ class _KeyMarkers(pg.ScatterPlotItem):
         super().__init__(**kw)
         self.timeline = timeline
         self._from: int | None = None
+        self.setAcceptHoverEvents(True)  # pyqtgraph sends hover events only to items that accept them
 
     def mouseClickEvent(self, ev) -> None:  # noqa: N802
         pts = self.pointsAt(ev.pos())
@@ -122,6 +123,14 @@ class _KeyMarkers(pg.ScatterPlotItem):
         ev.accept()
         add = bool(ev.modifiers() & (Qt.KeyboardModifier.ControlModifier | Qt.KeyboardModifier.ShiftModifier))
         self.timeline.click_key(int(round(pts[0].pos().x())), add)
+
+    def hoverEvent(self, ev) -> None:  # noqa: N802 (pyqtgraph's name)
+        """Claim the drag over a key: pyqtgraph hands a drag to the first item that claimed it while hovering,
+        and the movable playhead claims it too, so a key under the playhead would move the playhead."""
+        super().hoverEvent(ev)
+        if not ev.isExit() and len(self.pointsAt(ev.pos())):
+            ev.acceptDrags(Qt.MouseButton.LeftButton)
+            ev.acceptClicks(Qt.MouseButton.LeftButton)
 
     def mouseDragEvent(self, ev) -> None:  # noqa: N802
         if ev.button() != Qt.MouseButton.LeftButton:
@@ -459,11 +468,12 @@ class TimelineWidget(QWidget):
             self.play_button.setText("Pause")
             self._status(f"playing at {self.doc.fps:g} fps")
         else:
+            was_playing = self.timer.isActive()
             self.timer.stop()
             self.play_button.setText("Play")
             if self._view_pending:
                 self._show_playhead(self.doc.playhead)
-            if self.clock is not None:
+            if self.clock is not None and was_playing:  # stopping what is not playing keeps the last report
                 self.clock.stop()
                 self._status(self._play_report())
 
