@@ -14,7 +14,7 @@ from PySide6.QtGui import QMouseEvent, QUndoStack  # noqa: E402
 from PySide6.QtWidgets import QApplication  # noqa: E402
 
 from codec.faps import fap  # noqa: E402
-from tests.test_editor_support import default_scene  # noqa: E402,F401 (a fixture)
+from tests.test_editor_support import default_scene  # noqa: E402,F401,F811 (a fixture)
 from tests.test_sequence_window import make_window  # noqa: E402
 
 pytestmark = pytest.mark.gui
@@ -45,7 +45,7 @@ def test_a_merged_drag_is_labelled_with_its_last_value(window):
     assert window.undo_stack.text(0) == "set open_jaw = 340"
 
 
-def test_a_tuned_rig_survives_crash_recovery(qtbot, tmp_path, monkeypatch, default_scene):
+def test_a_tuned_rig_survives_crash_recovery(qtbot, tmp_path, monkeypatch, default_scene):  # noqa: F811
     import copy
 
     from PySide6.QtCore import QSettings
