@@ -5,6 +5,9 @@ viseme/expression coding: ``write_plane_header``/``read_plane_header``, ``write_
 ``read_mask_section``, ``write_new_minmax``/``read_new_minmax``, ``viseme_expression_models`` and
 ``write_high_level``/``read_high_level``. Every project decision of the spec's "Bit accounting decisions"
 lives in one named place here or in codec.arith / codec.bitio.
+
+A little over 500 lines on purpose: this is the one place of the plane syntax and its decisions (and of what
+every encoder refuses up front, ``check_codable``); split, the rules would be spread over several modules.
 """
 
 from __future__ import annotations
