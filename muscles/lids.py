@@ -49,10 +49,15 @@ class EyeSurface:
         cells = np.stack([np.sin(tt) * np.cos(pp), np.sin(tt) * np.sin(pp), np.cos(tt)], axis=-1).reshape(-1, 3)
         _, k = cKDTree(rel / r[:, None]).query(cells, k=min(4, len(r)))
         self.grid = r[k].reshape(len(cells), -1).max(axis=1).reshape(nt, nph)
+        self.largest = float(self.grid.max())
+        # a sphere about its pivot (the built-in eyes) needs no look-up: the frame budget is a millisecond
+        self.constant = self.largest if np.ptp(self.grid) <= 1e-9 * self.largest else None
         self.front = float(self.radius(np.array([[0.0, 0.0, 1.0]]))[0])
 
     def radius(self, rel: np.ndarray) -> np.ndarray:
         """Bilinear in the grid (continuous: a lid sliding across cells does not jump)."""
+        if self.constant is not None:
+            return np.full(len(rel), self.constant)
         nt, nph = self.grid.shape
         r = np.maximum(np.linalg.norm(rel, axis=1), 1e-12)
         t = np.arccos(np.clip(rel[:, 2] / r, -1.0, 1.0)) * (nt / np.pi) - 0.5
@@ -85,15 +90,21 @@ class LidSlide:
         self.clear = np.minimum(rest, KEEP_OFF * self.surface.front)
         # the edges between slid vertices: a stretched edge is a chord that dips below its ends by L²/8r, so
         # its ends keep that much more off the eye (else a closed lid's long triangles cut into the cornea)
-        self.edges = np.zeros((0, 2), dtype=np.int64)
+        self.nbr = np.zeros((len(self.ids), 0), dtype=np.int64)  # each slid vertex's slid neighbours, padded
         if triangles is not None and len(self.ids):
             local = np.full(len(points0), -1, dtype=np.int64)
             local[self.ids] = np.arange(len(self.ids))
             t = local[np.asarray(triangles)]
             e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
             e = np.unique(np.sort(e[(e >= 0).all(axis=1)], axis=1), axis=0)
-            self.edges = e
-            self.len0 = np.linalg.norm(points0[self.ids[e[:, 0]]] - points0[self.ids[e[:, 1]]], axis=1)
+            e = np.concatenate([e, e[:, ::-1]])
+            e = e[np.argsort(e[:, 0], kind="stable")]
+            deg = np.bincount(e[:, 0], minlength=len(self.ids))
+            self.nbr = np.tile(np.arange(len(self.ids))[:, None], (1, int(deg.max()) if len(e) else 0))
+            slot = np.arange(len(e)) - np.repeat(np.cumsum(deg) - deg, deg)
+            self.nbr[e[:, 0], slot] = e[:, 1]  # padding points at the vertex itself: a zero-length edge
+            d0 = rel0[:, None, :] - rel0[self.nbr]
+            self.len0_sq = np.einsum("ijk,ijk->ij", d0, d0)
 
     def apply(self, pts: np.ndarray, pivot: np.ndarray, rot: "np.ndarray | None" = None) -> None:
         """Push the lids of ``pts`` (in place) back out over the eye at ``pivot`` turned by ``rot`` (eye to
@@ -105,27 +116,30 @@ class LidSlide:
             return
         rel = pts[self.ids] - pivot
         clear = self.clear
-        if len(self.edges):
-            e = self.edges
-            length = np.linalg.norm(rel[e[:, 0]] - rel[e[:, 1]], axis=1)
-            sag = np.zeros(len(rel))
-            extra = np.maximum(length**2 - self.len0**2, 0.0) / (8 * self.surface.front)  # only what stretching adds
-            np.maximum.at(sag, e[:, 0], extra)
-            np.maximum.at(sag, e[:, 1], extra)
+        if self.nbr.shape[1]:
+            d = rel[:, None, :] - rel[self.nbr]
+            sag = np.maximum(np.einsum("ijk,ijk->ij", d, d) - self.len0_sq, 0.0).max(axis=1) / (8 * self.surface.front)
             # only vertices near the eye need it; none at all while nothing stretches
             clear = np.maximum(clear, np.minimum(clear, CHORD_CLEARANCE * self.surface.front) + sag)
+        n = np.sqrt(np.einsum("ij,ij->i", rel, rel))
+        k = np.nonzero(n < self.surface.largest + clear)[0]  # the others cannot be in, whatever the direction
+        if not len(k):
+            return
+        local = rel[k] if rot is None else rel[k] @ rot
+        k = k[n[k] < self.surface.radius(local) + clear[k]]  # only these went in; the rest stay as they are
+        if not len(k):
+            return
+        r, c = rel[k], clear[k]
         for _ in range(2):  # the direction changes with the depth; twice is within 0.01 mm on a bulging eye
-            local = rel if rot is None else rel @ rot
-            target = self.surface.radius(local) + clear
-            n = np.linalg.norm(rel, axis=1)
-            inside = n < target
-            facing = rel[:, 2] > 0.5 * n
-            rad = target**2 - rel[:, 0] ** 2 - rel[:, 1] ** 2
-            lift = inside & facing & (rad > 0)
-            rel[lift, 2] = np.sqrt(rad[lift])
+            t = self.surface.radius(r if rot is None else r @ rot) + c
+            m = np.sqrt(np.einsum("ij,ij->i", r, r))
+            inside = m < t
+            rad = t**2 - r[:, 0] ** 2 - r[:, 1] ** 2
+            lift = inside & (r[:, 2] > 0.5 * m) & (rad > 0)
+            r[lift, 2] = np.sqrt(rad[lift])
             ray = inside & ~lift
-            rel[ray] *= (target[ray] / np.maximum(n[ray], 1e-12))[:, None]
-        pts[self.ids] = pivot + rel
+            r[ray] *= (t[ray] / np.maximum(m[ray], 1e-12))[:, None]
+        pts[self.ids[k]] = pivot + r
 
 
 def gaze_follow(f: np.ndarray, pitch_fap: int, lid_faps: tuple[int, int], unit: np.ndarray, radius: float) -> None:
