@@ -31,7 +31,9 @@ class FileActions:
         return not self.undo_stack.isClean()
 
     def _update_title(self, *_args) -> None:
-        self.setWindowTitle(f"{self.project.title}{' *' if self.is_modified() else ''} — {APP_NAME}")
+        seq = getattr(self, "sequence", None)
+        note = seq.title_note() if seq is not None else ""
+        self.setWindowTitle(f"{self.project.title}{note}{' *' if self.is_modified() else ''} — {APP_NAME}")
 
     def error(self, text: str) -> None:
         """Report a user error in a dialog (and the status bar), never a traceback."""
@@ -67,7 +69,9 @@ class FileActions:
         self.undo_stack.setClean()
         self.add_recent(str(path))
         self._update_title()
-        self.statusBar().showMessage(f"saved {path}", 5000)
+        seq = getattr(self, "sequence", None)
+        keys = f", the animation ({len(seq.doc.track)} keys)" if seq is not None and len(seq.doc.track) else ""
+        self.statusBar().showMessage(f"saved {path}: the face, the rig, the pose library, the pose{keys}", 8000)
         return True
 
     def open_file(self, path: "str | os.PathLike[str]") -> bool:
@@ -247,8 +251,10 @@ class FileActions:
         """True if there are no unsaved edits, or the user chose to save or discard them."""
         if not self.is_modified() or not self.prompt_unsaved:
             return True
+        seq = getattr(self, "sequence", None)
+        note = seq.unsaved_note() if seq is not None else ""
         answer = QMessageBox.question(
-            self, APP_NAME, f"{self.project.title} has unsaved changes. Save them?",
+            self, APP_NAME, f"{self.project.title} has unsaved changes. Save the project?{note}",
             QMessageBox.StandardButton.Save | QMessageBox.StandardButton.Discard | QMessageBox.StandardButton.Cancel,
         )
         if answer == QMessageBox.StandardButton.Save:
@@ -273,5 +279,5 @@ class FileActions:
         for p in self.recent_files():
             act = self.recent_menu.addAction(os.path.basename(p))
             act.setToolTip(p)
-            act.triggered.connect(lambda _=False, p=p: self.maybe_discard() and self.open_project(p))
+            act.triggered.connect(lambda _=False, p=p: self.maybe_discard() and self.open_file(p))
         self.recent_menu.setEnabled(bool(self.recent_files()))

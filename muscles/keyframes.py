@@ -421,3 +421,58 @@ class KeyTrack:
 def low_level_names() -> list[str]:
     """'3 open_jaw' ... for pickers."""
     return [f"{f.number} {f.name}" for f in FAPS[2:]]
+
+
+def reduce_keys(track: KeyTrack, tolerance: float = 1.0, relative: float = 0.02) -> KeyTrack:
+    """The fewest linear keys that reproduce ``track`` within ``tolerance`` FAPU at every frame (curve
+    decimation, as animation tools offer it for baked or captured curves): a dense stream opened as a key
+    per frame becomes keys only where the curves bend.
+
+    Douglas-Peucker over all channels at once: a span between two kept frames is split at its worst frame
+    while linear interpolation misses any transmitted FAP, viseme blend or expression intensity by more
+    than its tolerance: ``tolerance`` FAPU, or ``relative`` of that channel's own spread over the track
+    when that is more (captured streams carry sensor noise, and angles count in 1e-5 rad). A span whose
+    viseme or expression selects change, or a frame setting ``def`` / ``init_face``, keeps its frames.
+    Every kept key transmits what the track transmits anywhere.
+    """
+    if len(track) < 3:
+        return track.copy()
+    seq = track.to_sequence()
+    n = len(seq)
+    active = track.active_mask()
+    vals = seq.held().values.astype(np.float64)
+    hl = np.concatenate([seq.viseme[:, 2:3], seq.expression[:, 1:2], seq.expression[:, 3:4]], axis=1).astype(float)
+    sel = np.concatenate([seq.viseme[:, :2], seq.expression[:, [0, 2]]], axis=1)
+    cols = np.concatenate([vals[:, active], hl], axis=1)
+    tol = np.maximum(float(tolerance), float(relative) * np.ptp(cols, axis=0)) if n else np.zeros(0)
+    flagged = (seq.viseme[:, 3] != 0) | (seq.expression[:, 4] != 0) | (seq.expression[:, 5] != 0)
+    first = min(track.frames)
+    keep = {first, n - 1} | {int(f) for f in np.nonzero(flagged)[0] if f >= first}
+    stack = sorted(keep)
+    spans = list(zip(stack[:-1], stack[1:]))
+    while spans:
+        a, b = spans.pop()
+        if b - a < 2:
+            continue
+        changed = (sel[a + 1:b] != sel[a]).any(axis=1)
+        if changed.any():  # selects hold from the earlier key: a change inside the span needs its own key
+            worst = a + 1 + int(np.argmax(changed))
+        else:
+            u = (np.arange(a + 1, b) - a) / (b - a)
+            guess = np.rint(cols[a] + u[:, None] * (cols[b] - cols[a]))
+            if (sel[b] != sel[a]).any():
+                guess[:, -3:] = cols[a, -3:]  # blend and intensities hold when the selects differ
+            err = (np.abs(guess - cols[a + 1:b]) / tol).max(axis=1, initial=0.0)
+            if err.max(initial=0.0) <= 1.0:
+                continue
+            worst = a + 1 + int(np.argmax(err))
+        keep.add(worst)
+        spans += [(a, worst), (worst, b)]
+    out = KeyTrack(track.length, track.fps, track.name)
+    mask = active.copy()
+    mask[0] = mask[0] or bool(seq.mask[:, 0].any())
+    mask[1] = mask[1] or bool(seq.mask[:, 1].any())
+    for f in sorted(keep):
+        v = np.rint(vals[f]).astype(np.int64)
+        out._keys[f] = Key(f, v, mask, seq.viseme[f], seq.expression[f], "linear")
+    return out

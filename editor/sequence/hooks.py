@@ -22,13 +22,19 @@ from codec.errors import FbaError
 from codec.fapfile import write_fap
 from codec.files import load_sequence
 from editor.sequence.autosave import ANSWER_ENV, Autosaver, Recovery, RecoveryError, RecoveryStore
-from editor.sequence.model import EXTRAS_KEY, SequenceDocument
+from editor.sequence.commands import push
+from editor.sequence.model import EXTRAS_KEY, ReplaceTrack, SequenceDocument
 from editor.sequence.stream_info import StreamInfoDock, StreamInfoWidget
 from editor.sequence.stream_model import EncodeOptions, EncodePreview, encode_preview, have_bitstream, summarize
 from editor.sequence.timeline import TimelineDock, TimelineWidget
-from muscles.keyframes import KeyframeError, KeyTrack
+from muscles.keyframes import KeyframeError, KeyTrack, reduce_keys
 
 SEQUENCE_SUFFIXES = (".fap", ".fba")
+#: a stream opened with at least this many keys, one at every frame, is offered key reduction
+DENSE_KEYS = 12
+#: what a saved stream holds, and what only the project keeps (said where streams are saved)
+STREAM_HOLDS = ("a stream holds the animation's frames only (FAP values at every frame); the keys, their "
+                "interpolation, the face, the tuned rig and the pose library are kept only in the project")
 #: in a recovery file's project extras: the rig file a tuned (unsaved) rig was loaded from
 RIG_ORIGIN_KEY = "recovery.rig_origin"
 BITSTREAM_MAGIC = b"\x00\x00\x01\xba"
@@ -106,6 +112,7 @@ class SequenceController(QObject):
             ok = original(path)
             if ok:
                 self.timeline.set_playing(False)
+                self.saved_to = (None, None)
                 self.load_from_project()
                 w.undo_stack.clear()
                 w.undo_stack.setClean()
@@ -181,10 +188,73 @@ class SequenceController(QObject):
         stream = head if head[:4] == BITSTREAM_MAGIC else None
         self.doc.replace(KeyTrack.from_sequence(seq), source=str(path), stream=stream)
         self.window.undo_stack.clear()
+        self.saved_to = (str(path), self.doc.revision)
         self.show_stream_info(title=Path(path).name)
+        self.window.add_recent(str(path))
         self.window.statusBar().showMessage(
             f"opened {path}: {len(seq)} frames at {float(seq.fps):g} fps", 8000)
+        self.window._update_title()
+        self.offer_reduction()
         return True
+
+    # ---------------------------------------------------------------- key reduction
+    def is_dense(self) -> bool:
+        t = self.doc.track
+        return len(t) >= DENSE_KEYS and len(t) == t.length
+
+    def reduce_keys(self, tolerance: float = 1.0) -> int:
+        """Keep only the keys the curves need within ``tolerance`` FAPU (one undo step); returns the count."""
+        before = len(self.doc.track)
+        reduced = reduce_keys(self.doc.track, tolerance)
+        if len(reduced) < before:
+            push(self.window.undo_stack, ReplaceTrack(self.doc, reduced, f"reduce {before} keys to {len(reduced)}"))
+        self.window.statusBar().showMessage(
+            f"{before} keys reduced to {len(reduced)} (within {tolerance:g} FAPU or 2% of each FAP's spread)", 8000)
+        return len(reduced)
+
+    def offer_reduction(self) -> None:
+        """A stream opens with a key at every frame; offer the fewer keys a hand-made animation would have
+        (scripts and tests, with ``prompt_unsaved`` off, are not asked: they call ``reduce_keys``)."""
+        if not self.is_dense() or not getattr(self.window, "prompt_unsaved", False):
+            return
+        n = len(reduce_keys(self.doc.track))
+        if n >= len(self.doc.track):
+            return
+        box = QMessageBox(QMessageBox.Icon.Question, "Reduce keys?",
+                          f"{Path(self.doc.source or 'The stream').name} has a key at every frame "
+                          f"({len(self.doc.track)}). Keep only the {n} keys its curves need (within 1 FAPU or "
+                          "2% of each FAP's spread)? Undo brings every frame back.",
+                          QMessageBox.StandardButton.Yes | QMessageBox.StandardButton.No, self.window)
+        box.button(QMessageBox.StandardButton.Yes).setText(f"Reduce to {n} keys")
+        box.button(QMessageBox.StandardButton.No).setText("Keep every frame")
+        box.finished.connect(lambda r: r == QMessageBox.StandardButton.Yes and self.reduce_keys())
+        self.reduction_box = box
+        box.open()
+
+    # ---------------------------------------------------------------- what is saved where
+    def stream_saved(self, path) -> None:
+        """The animation was written to a stream: the title and the quit prompt say so. With no project and
+        no tuned rig the stream is the document (as a text editor's file is), so it counts as saved."""
+        self.saved_to = (str(path), self.doc.revision)
+        w = self.window
+        w.add_recent(str(path))
+        if w.project.path is None and not w.rig_modified:
+            w.undo_stack.setClean()
+        w._update_title()
+
+    def title_note(self) -> str:
+        path, rev = getattr(self, "saved_to", (None, None))
+        if path is None or self.window.project.path is not None:
+            return ""
+        changed = "" if rev == self.doc.revision else ", changed since"
+        return f" (animation: {Path(path).name}{changed})"
+
+    def unsaved_note(self) -> str:
+        path, rev = getattr(self, "saved_to", (None, None))
+        if path is not None and rev == self.doc.revision:
+            return (f" The animation's frames are saved in {Path(path).name}; its keys, the pose and the muscle "
+                    "tuning are kept only in a project.")
+        return ""
 
     def save_fap_dialog(self) -> None:
         path, _ = QFileDialog.getSaveFileName(self.window, "Save sequence as .fap", self._suggest(".fap"),
@@ -198,7 +268,9 @@ class SequenceController(QObject):
         except OSError as e:
             self.window.error(f"cannot save {path}: {e.strerror}")
             return False
-        self.window.statusBar().showMessage(f"saved {path}", 5000)
+        self.stream_saved(path)
+        self.window.statusBar().showMessage(f"saved {path}: {len(self.doc.sequence())} frames; {STREAM_HOLDS}",
+                                            10000)
         return True
 
     def _suggest(self, suffix: str) -> str:
@@ -238,7 +310,8 @@ class SequenceController(QObject):
             return None
         self.doc.stream = p.data
         self.show_stream_info(title=Path(path).name)
-        self.window.statusBar().showMessage(f"saved {path}: {p.summary()}", 8000)
+        self.stream_saved(path)
+        self.window.statusBar().showMessage(f"saved {path}: {p.summary()}; {STREAM_HOLDS}", 10000)
         return p
 
     def show_stream_info(self, title: str = "") -> None:

@@ -334,3 +334,23 @@ class SetFps(Command):
     def undo(self) -> None:
         self.doc.track.fps = self._old
         self.doc.touch()
+
+
+class ReplaceTrack(Command):
+    """Put another track in place of the whole animation (key reduction), keeping the playhead."""
+
+    def __init__(self, doc, track: KeyTrack, text: str) -> None:
+        super().__init__(doc)
+        self.new, self.old, self.text = track, doc.track, text
+
+    def _set(self, track: KeyTrack) -> None:
+        self.doc.track = track
+        self.doc.selected_keys = set()
+        self.doc.touch()
+        self.doc.selection_changed.emit()
+
+    def redo(self) -> None:
+        self._set(self.new)
+
+    def undo(self) -> None:
+        self._set(self.old)
