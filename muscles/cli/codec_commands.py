@@ -39,7 +39,8 @@ def _cmd_encode(args: argparse.Namespace) -> int:
         raise EncodeError(f"{args.input}: {e}") from None
     write_output(args.output, data)
     if used != "predictive":
-        what = "the DCT mode was chosen: the stream" if args.mode == "auto" else "the stream"
+        what = f"--mode auto chose {'DCT' if used == 'dct' else 'DCT for some chunks'}, so the stream" \
+            if args.mode == "auto" else "the stream"
         warn(f"fba encode: warning: {args.output}: {what} {DCT_ONLY_HERE}")
     span = int(seq.frame_numbers[-1] - seq.frame_numbers[0] + 1) if len(seq) else 0
     rate = len(data) * 8 / (span / float(seq.fps)) / 1000 if span else 0.0
