@@ -69,6 +69,10 @@ def _fields(data: object, names: tuple[str, ...], where: str) -> tuple[int, ...]
     return tuple(out)
 
 
+#: the weight a viseme or expression pick sets when its own is 0 (full: what the library's pose shows)
+VISIBLE_WEIGHT = MAX_BLEND
+
+
 def mirror_sign(number: int) -> int:
     """+1 or -1: the factor that turns a FAP's value into its twin's value for a mirror-image pose.
 
@@ -150,6 +154,19 @@ class PoseModel:
         _check_highlevel(vis, VISEME_FIELDS, (N_VISEMES, N_VISEMES, MAX_BLEND, 1), "viseme")
         s = self.state()
         return PoseState(s.values, tuple(vis), s.expression)
+
+    def visible_default(self, kind: str, name: str, value: int) -> dict[str, int]:
+        """The weight a pick also sets: picking a viseme (select1) or an expression while its blend or
+        intensity is 0 would show nothing, so the pick sets it to 63 unless the user has set one."""
+        if not value:
+            return {}
+        if kind == "viseme" and name == "select1" and self.viseme[VISEME_FIELDS.index("blend")] == 0:
+            return {"blend": VISIBLE_WEIGHT}
+        if kind == "expression" and name in ("select1", "select2"):
+            weight = "intensity" + name[-1]
+            if self.expression[EXPRESSION_FIELDS.index(weight)] == 0:
+                return {weight: VISIBLE_WEIGHT}
+        return {}
 
     def with_expression(self, **fields: int) -> PoseState:
         expr = list(self.state().expression)

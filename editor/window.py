@@ -239,10 +239,12 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
             after = self.pose.with_fap(int(name), int(value))
             if self.heat_source != ("fap", int(name)) and self.viewport.heat_map:
                 self.set_heat_source("fap", int(name))
-        elif kind == "viseme":
-            after = self.pose.with_viseme(**{name: int(value)})
-        elif kind == "expression":
-            after = self.pose.with_expression(**{name: int(value)})
+        elif kind in ("viseme", "expression"):
+            extra = self.pose.visible_default(kind, name, int(value))
+            fields = {name: int(value), **extra}
+            after = (self.pose.with_viseme if kind == "viseme" else self.pose.with_expression)(**fields)
+            if extra:
+                value = f"{value} ({', '.join(f'{k} {v}' for k, v in extra.items())})"
         else:
             raise KeyError(f"unknown edit key {key!r}")
         self.push_pose(after, f"set {fap_label(key)} = {value}", key)

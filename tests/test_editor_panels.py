@@ -102,7 +102,7 @@ def test_highlevel_panel_sets_fields(window):
     hl.sliders["viseme:blend"].setValue(40)
     assert list(window.pose.expression[:2]) == [1, 63] and list(window.pose.viseme[:3]) == [2, 0, 40]
     window.undo_stack.undo()
-    assert window.pose.viseme[2] == 0 and hl.spins["viseme:blend"].value() == 0
+    assert window.pose.viseme[2] == 63 and hl.spins["viseme:blend"].value() == 63  # back to the pick's visible default
     window.fap_panel.rows[3].slider.setValue(50)
     hl.reset_button.click()
     assert not window.pose.expression.any() and not window.pose.viseme.any() and window.pose.values[2] == 50

@@ -161,3 +161,54 @@ def test_stream_info_plot_frames_each_new_stream(qtbot):
     qtbot.wait(20)
     (x0, x1), (y0, y1) = vb.viewRange()
     assert -1 <= x0 and x1 < 30 and 40 <= y1 < 100  # the second stream's axes, not the first's
+
+
+def test_picking_a_viseme_or_expression_at_weight_0_makes_it_visible(window):
+    window.edit("expression:select1", 1)  # joy, intensity1 still 0
+    assert window.pose.expression[1] == 63 and window.undo_stack.text(0) == "set expression select1 = 1 (intensity1 63)"
+    window.edit("expression:intensity1", 20)
+    window.edit("expression:select1", 2)  # the user's intensity stays
+    assert window.pose.expression[1] == 20
+    window.edit("expression:select2", 3)
+    assert window.pose.expression[3] == 63
+    window.edit("viseme:select1", 4)
+    assert window.pose.viseme[2] == 63
+    window.edit("viseme:select1", 0)  # picking none sets nothing
+    assert window.pose.viseme[2] == 63
+    window.undo_stack.undo()
+    window.undo_stack.undo()
+    assert window.pose.viseme[2] == 0  # the default came with the pick, in the same undo step
+
+
+def test_a_damaged_stream_opens_with_its_good_frames(window, xface_dir, tmp_path):
+    from codec.fapfile import read_fap
+    from editor.sequence.stream_model import EncodeOptions, encode_preview
+
+    joy = read_fap(xface_dir / "joy.fap")
+    data = bytearray(encode_preview(joy, EncodeOptions(quant=2, intra_period=10, start_codes=True)).data)
+    mid = len(data) // 2
+    data[mid:mid + 6] = b"\xff\x00\xff\x13\x37\x00"
+    (tmp_path / "bad.fba").write_bytes(bytes(data))
+    assert window.open_file(tmp_path / "bad.fba")
+    s = window.sequence
+    assert s.damage and 10 <= s.doc.length
+    assert "damaged" in window.statusBar().currentMessage() and "good frames" in window.statusBar().currentMessage()
+
+
+def test_exported_video_gets_the_users_file_mode(window, tmp_path):
+    import os
+
+    from editor.sequence.export import export_sequence
+
+    tl = window.sequence.timeline
+    window.edit("fap:3", 0)
+    tl.record_key()
+    tl.frame_spin.setValue(3)
+    window.edit("fap:3", 500)
+    tl.record_key()
+    window.sequence.doc.track.length = 4
+    window.sequence.doc.touch()
+    out = export_sequence(window, window.sequence.doc.sequence(), tmp_path / "a.mp4", "mp4", (64, 48))
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~umask

@@ -71,6 +71,7 @@ class SequenceController(QObject):
             app.aboutToQuit.connect(self.shutdown)
         self.autosaver.start()
         self.last_export = None
+        self.damage: list[str] = []  # what the decoder lost in the stream last opened
         self.load_from_project()
         QTimer.singleShot(0, self.offer_recovery)
 
@@ -180,7 +181,7 @@ class SequenceController(QObject):
         """Open a .fap text file or an .fba bitstream (by content) as the animation."""
         try:
             head = Path(path).read_bytes()
-            seq = load_sequence(str(path))
+            seq, self.damage = self._read(path, head)
         except (FbaError, OSError, ImportError) as e:
             self.window.error(f"{path}: {e}" if str(path) not in str(e) else str(e))
             return False
@@ -194,8 +195,38 @@ class SequenceController(QObject):
         self.window.statusBar().showMessage(
             f"opened {path}: {len(seq)} frames at {float(seq.fps):g} fps", 8000)
         self.window._update_title()
-        self.offer_reduction()
+        if self.damage:
+            self.report_damage(path, len(seq))
+        else:
+            self.offer_reduction()
         return True
+
+    def _read(self, path, data: bytes):
+        """The sequence and what was lost: a damaged bitstream opens with its good frames (the decoder's
+        resync skips to the next I-plane start code), and says where it lost what."""
+        if data[:4] != BITSTREAM_MAGIC:
+            return load_sequence(str(path)), []
+        from codec.bitstream import decode_full  # noqa: PLC0415
+
+        result = decode_full(data, resync=True)
+        seq = result.sequence
+        seq.name = Path(path).name
+        if not len(seq):
+            detail = "; ".join(str(e) for e in result.events) or "no frames"
+            raise FbaError(f"{path}: no frame could be decoded ({detail})")
+        return seq, [str(e) for e in result.events]
+
+    def report_damage(self, path, n_frames: int) -> None:
+        w = self.window
+        text = (f"{Path(path).name} is damaged: opened its {n_frames} good frames. What was lost: "
+                + "; ".join(self.damage))
+        self.stream_panel.info.setText(f"<b>{Path(path).name}</b> (damaged)<br>" + "<br>".join(self.damage)
+                                       + "<br>" + self.stream_panel.info.text())
+        w.statusBar().showMessage(text, 20000)
+        if getattr(w, "prompt_unsaved", False):
+            box = QMessageBox(QMessageBox.Icon.Warning, "Damaged stream", text, QMessageBox.StandardButton.Ok, w)
+            self.damage_box = box
+            box.open()
 
     # ---------------------------------------------------------------- key reduction
     def is_dense(self) -> bool:
