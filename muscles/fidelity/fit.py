@@ -241,7 +241,7 @@ class Fitter:
 
         y0 = np.clip(x[active] * s, self.lower[active], self.upper[active])
         sol = least_squares(resid, y0, jac=jac, bounds=(self.lower[active], self.upper[active]),
-                            max_nfev=50)  # fmt: skip
+                            max_nfev=25)  # fmt: skip
         out = x.copy()
         if 0.5 * float(sol.fun @ sol.fun) <= 0.5 * float(resid(y0) @ resid(y0)):
             out[active] = sol.x / s

@@ -139,11 +139,12 @@ class Tuner:
         return False
 
     def run(self, train: "list[str] | None" = None, budget_s: float = 600.0, progress=None) -> TuneReport:
-        """Coordinate descent on the knobs over the ``train`` targets (default all); report every target."""
-        t0 = time.monotonic()
+        """Coordinate descent on the knobs over the ``train`` targets (default all), for at most ``budget_s``
+        seconds; report every target's full-fit residual before and after."""
         names = list(self.targets)
         train = names if train is None else train
         before = [self.fitter.fit(self.targets[n]).relative for n in names]
+        t0 = time.monotonic()  # the budget is the search's: the full fits before and after are not counted
         best = self.objective(train)
         step = FIRST_STEP
         while step >= LAST_STEP and time.monotonic() - t0 < budget_s:
