@@ -23,6 +23,7 @@ class DragTracker:
     def __init__(self) -> None:
         self.active: str | None = None
         self.generation = 0
+        self.stopped: list[Callable[[str], None]] = []  # called with the key when a drag ends (auto-key)
 
     def start(self, key: str) -> None:
         self.active = key
@@ -32,6 +33,8 @@ class DragTracker:
         if self.active == key:
             self.active = None
             self.generation += 1
+            for f in self.stopped:
+                f(key)
 
     def token(self, key: str) -> int | None:
         """A merge token: equal for edits of the same key within one drag, None outside a drag."""

@@ -70,6 +70,12 @@ class SequenceController(QObject):
         if app is not None:
             app.aboutToQuit.connect(self.shutdown)
         self.autosaver.start()
+        # the pose-differs marker and auto-key
+        window.pose.changed.connect(self._on_pose_changed)
+        self._index = window.undo_stack.index()
+        window.undo_stack.indexChanged.connect(self._on_index)
+        if hasattr(window, "drags"):
+            window.drags.stopped.append(lambda _key: self._autokey_soon())
         self.last_export = None
         self.damage: list[str] = []  # what the decoder lost in the stream last opened
         self.load_from_project()
@@ -164,6 +170,37 @@ class SequenceController(QObject):
         self.actions = acts
         if hasattr(w, "actions"):
             w.actions.update(acts)
+
+    # ---------------------------------------------------------------- pose differs, auto-key
+    def _on_pose_changed(self) -> None:
+        if not self.timeline.playing:
+            self.timeline.update_differs()
+
+    def _on_index(self, index: int) -> None:
+        """A pose edit just pushed (at the top of the stack: not a redo) is keyed when Auto-key is on; a
+        slider drag is keyed once, when it ends."""
+        from editor.commands import PoseCommand  # noqa: PLC0415
+
+        prev, self._index = self._index, index
+        try:
+            stack = self.window.undo_stack
+            if index < prev or index != stack.count() or index == 0:
+                return
+            top = stack.command(index - 1)
+        except RuntimeError:  # the window is being torn down (its stack clears as it goes)
+            return
+        if isinstance(top, PoseCommand) and not getattr(self.window.drags, "active", None):
+            self._autokey_soon()
+
+    def _autokey_soon(self) -> None:
+        if self.timeline.autokey_box.isChecked():
+            QTimer.singleShot(0, self._autokey)  # not inside the undo stack's own push
+
+    def _autokey(self) -> None:
+        tl = self.timeline
+        if tl.autokey_box.isChecked() and (tl.pose_differs() or not len(self.doc.track)):
+            self.timeline.record_key()
+            self.timeline.update_differs()
 
     def toggle_play(self) -> None:
         self.timeline.set_playing(not self.timeline.playing)

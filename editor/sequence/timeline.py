@@ -183,6 +183,7 @@ class TimelineWidget(QWidget):
         self.timer = QTimer(self)
         self.timer.setTimerType(Qt.TimerType.PreciseTimer)
         self.timer.timeout.connect(self._on_tick)
+        self.differs = False
         self._build()
         doc.changed.connect(self._on_changed)
         doc.playhead_changed.connect(self._on_playhead)
@@ -196,6 +197,10 @@ class TimelineWidget(QWidget):
         self.play_button.setCheckable(True)
         self.play_button.toggled.connect(self.set_playing)
         self.loop_box = QCheckBox("Loop")
+        self.autokey_box = QCheckBox("Auto-key")
+        self.autokey_box.setToolTip("every edit of the pose records a key at the playhead (as animation tools do)")
+        self.differs_label = QLabel("")
+        self.differs_label.setStyleSheet("color: #d06000; font-weight: bold")
         self.every_frame_box = QCheckBox("All frames")
         self.every_frame_box.setToolTip("show every frame, slower than real time if rendering cannot keep up "
                                         "(otherwise frames are dropped to keep time)")
@@ -290,8 +295,15 @@ class TimelineWidget(QWidget):
         pl.setContentsMargins(0, 0, 0, 0)
         pl.addWidget(self.keys_plot)
         pl.addWidget(self.curves_plot, 1)
+        side = QWidget()  # auto-key and the pose-differs marker sit above the curve list, not in the full bar
+        sl = QVBoxLayout(side)
+        sl.setContentsMargins(0, 0, 0, 0)
+        sl.addWidget(self.autokey_box)
+        sl.addWidget(self.differs_label)
+        sl.addWidget(self.fap_list, 1)
+        side.setMaximumWidth(220)
         split = QSplitter()
-        split.addWidget(self.fap_list)
+        split.addWidget(side)
         split.addWidget(plots)
         split.setStretchFactor(1, 1)
 
@@ -375,7 +387,33 @@ class TimelineWidget(QWidget):
 
     def _show_frame(self, frame: int) -> None:
         if self.frame_sink is not None and len(self.doc.track):
+            if self.differs and not self.playing:
+                self._status("the pose's change was not keyed and is gone: Record key (Ctrl+K) or Auto-key keeps "
+                             "edits")
             self.frame_sink(*self.doc.frame(frame))
+        self.update_differs()
+
+    # ---------------------------------------------------------------- pose differs from the animation
+    def pose_differs(self) -> bool:
+        """The pose being edited is not what the animation shows at the playhead (an edit not keyed yet)."""
+        if self.pose_source is None or not len(self.doc.track):
+            return False
+        have = self.pose_source()
+        want = self.doc.frame(self.doc.playhead)
+        return not all(np.array_equal(np.asarray(a)[s], np.asarray(b)[s])
+                       for a, b, s in zip(have, want, (slice(2, None), slice(0, 3), slice(0, 4))))
+
+    def update_differs(self) -> None:
+        """The marker: an orange playhead and a note while the pose differs from the key (or the animation)."""
+        self.differs = self.pose_differs()
+        at_key = self.doc.playhead in self.doc.track
+        self.differs_label.setText(("◆ pose differs from the key" if at_key else "◆ pose not keyed")
+                                   if self.differs else "")
+        self.differs_label.setToolTip("Record key (Ctrl+K) keeps the change; moving the playhead drops it"
+                                      if self.differs else "")
+        if getattr(self, "_pen_differs", None) != self.differs:  # repaint the strip only when it changes
+            self._pen_differs = self.differs
+            self.keys_playhead.setPen(pg.mkPen("#ff8000" if self.differs else "r", width=3 if self.differs else 2))
 
     def _on_selection(self) -> None:
         self._draw_keys()
