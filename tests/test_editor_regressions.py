@@ -212,3 +212,45 @@ def test_exported_video_gets_the_users_file_mode(window, tmp_path):
     umask = os.umask(0)
     os.umask(umask)
     assert out.stat().st_mode & 0o777 == 0o666 & ~umask
+
+
+def test_save_dialog_says_dct_streams_need_fba_studio(qtbot, xface_dir):
+    from codec.fapfile import read_fap
+    from editor.sequence.stream_save import SaveBitstreamDialog
+
+    dlg = SaveBitstreamDialog(read_fap(xface_dir / "joy.fap"))
+    qtbot.addWidget(dlg)
+    assert "only with FBA Studio" not in dlg.result.text()
+    dlg.mode.setCurrentText("dct")
+    assert "DCT-mode streams decode only with FBA Studio" in dlg.result.text()
+
+
+def test_export_proposes_a_writable_place_the_faces_aspect_and_says_when_done(window, qtbot, tmp_path,
+                                                                               monkeypatch):
+    import os
+
+    from editor.sequence.export import ExportDialog
+
+    ro = tmp_path / "samples"  # a read-only folder of samples (root can write anywhere: the check is faked)
+    ro.mkdir()
+    real_access = os.access
+    monkeypatch.setattr("editor.sequence.export.os.access",
+                        lambda p, mode: False if str(p).startswith(str(ro)) else real_access(p, mode))
+    window.sequence.doc.source = str(ro / "clip.fap")
+    dlg = ExportDialog(window, window.sequence.doc)
+    qtbot.addWidget(dlg)
+    target = dlg.path_edit.text()
+    assert not target.startswith(str(ro)) and target.endswith("clip.mp4")
+    assert os.access(os.path.dirname(target), os.W_OK)
+    pts = window.face.points
+    aspect = np.ptp(pts[:, 0]) / np.ptp(pts[:, 1])
+    assert dlg.width_box.value() / dlg.height_box.value() == pytest.approx(aspect, abs=0.01)
+    tl = window.sequence.timeline
+    tl.record_key()
+    window.sequence.doc.track.length = 2
+    window.sequence.doc.touch()
+    dlg.width_box.setValue(64)
+    dlg.height_box.setValue(48)
+    dlg.path_edit.setText(str(tmp_path / "done.mp4"))
+    dlg.export_button.click()
+    assert dlg.result_path is not None and "exported 2 frames" in window.statusBar().currentMessage()

@@ -74,6 +74,26 @@ class _SceneResolver:
         return self.scene.resolve(pose)
 
 
+def face_frame_size(face, height: int = 720) -> tuple[int, int]:
+    """A frame of the face's own aspect ratio (its width over its height, front view), even for H.264."""
+    pts = np.asarray(face.points, dtype=np.float64)
+    w, h = np.ptp(pts[:, 0]), np.ptp(pts[:, 1])
+    aspect = w / h if h > 0 and w > 0 else 4 / 3
+    width = int(round(height * aspect / 2)) * 2
+    return max(16, min(width, 7680)), height
+
+
+def writable_folder(kind: str) -> Path:
+    from PySide6.QtCore import QStandardPaths  # noqa: PLC0415
+
+    where = QStandardPaths.StandardLocation
+    loc = where.MoviesLocation if kind == "mp4" else where.PicturesLocation
+    for cand in (QStandardPaths.writableLocation(loc), str(Path.home())):
+        if cand and os.path.isdir(cand) and os.access(cand, os.W_OK):
+            return Path(cand)
+    return Path.home()
+
+
 def check_target(path: "str | os.PathLike[str]", kind: str, size: tuple[int, int]) -> Path:
     """The export target, refused (ExportError naming it) before anything is rendered when unusable."""
     p = Path(path)
@@ -119,7 +139,7 @@ class ExportDialog(QDialog):
             self.kind.addItem(label, k)
         self.width_box = QSpinBox()
         self.height_box = QSpinBox()
-        for box, v in ((self.width_box, 1280), (self.height_box, 800)):
+        for box, v in zip((self.width_box, self.height_box), face_frame_size(window.face), strict=True):
             box.setRange(16, 7680)
             box.setSingleStep(2)
             box.setValue(v)
@@ -154,8 +174,13 @@ class ExportDialog(QDialog):
         return self.kind.currentData()
 
     def _default_path(self, kind: str) -> str:
-        base = Path(self.doc.source).with_suffix("") if self.doc.source else Path.cwd() / self.doc.track.name
-        return str(base.with_name(base.name + ("_frames" if kind == "png" else ".mp4")))
+        """Beside the source when that folder is writable; otherwise (a read-only sample, a mounted disc)
+        the user's videos or pictures folder, or home."""
+        name = Path(self.doc.source).stem if self.doc.source else self.doc.track.name
+        folder = Path(self.doc.source).parent if self.doc.source else Path.cwd()
+        if not os.access(folder, os.W_OK):
+            folder = writable_folder(kind)
+        return str(folder / (name + ("_frames" if kind == "png" else ".mp4")))
 
     def _browse(self) -> None:
         if self.kind_key() == "png":
@@ -197,6 +222,8 @@ class ExportDialog(QDialog):
             self.note.setText("export cancelled: nothing was written")
             return None
         self.result_path = out
-        self.note.setText(f"exported {n} frames to {out}")
+        done = f"exported {n} frames to {out}"
+        self.note.setText(done)
+        self.window_.statusBar().showMessage(done, 15000)  # the dialog closes: the window says it is done
         self.accept()
         return out

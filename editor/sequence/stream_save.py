@@ -93,6 +93,12 @@ class SaveBitstreamDialog(QDialog):
             text += f"<br>largest at {p.worst}"
         if p.options.mode == "predictive":
             text += f"<br>half a quantiser step (largest over the sent FAPs): {bound:g} FAPU"
+        if p.options.mode != "predictive":
+            text += ("<br><b>Note:</b> DCT-mode streams decode only with FBA Studio; other MPEG-4 FBA "
+                     "players read predictive streams. Choose predictive for a stream to share."
+                     if p.options.mode == "dct" else
+                     "<br><b>Note:</b> auto may choose DCT mode, which decodes only with FBA Studio; choose "
+                     "predictive for a stream to share.")
         self.result.setText(text)
         save.setEnabled(True)
 
