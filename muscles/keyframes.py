@@ -18,8 +18,10 @@ Rules (one place for each):
   the value the animation shows there, so one key's edit never changes what the other keys show.
 * A frame between keys transmits what either neighbouring key transmits; values round to integers.
 * Viseme and expression selects hold from the earlier key; blend and intensities interpolate when
-  both keys select the same visemes / expressions; the ``def`` and ``init_face`` flags are set only on
-  the key frame itself.
+  both keys select the same visemes / expressions; when they select others (none -> a viseme, joy ->
+  sadness) the two keys' weights cross-fade (each viseme's weight blend/63 or 1 - blend/63, each
+  expression's intensity/63), as long as two selects can express the mix; the ``def`` and
+  ``init_face`` flags are set only on the key frame itself.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from typing import Any, Literal
 import numpy as np
 
 from codec.faps import FAPS, N_FAPS
+from codec.highlevel import MAX_BLEND
 from codec.sequence import FapSequence, frame_rate
 from muscles.versioned import declare
 
@@ -89,6 +92,46 @@ def _tangents(x: np.ndarray, y: np.ndarray) -> np.ndarray:
         harm = (w1 + w2) / (w1 / d0 + w2 / d1)
     m[1:-1] = np.where(same, harm, 0.0)
     return m
+
+
+def _mix(a: dict[int, float], b: dict[int, float], w: float) -> dict[int, float]:
+    ids = set(a) | set(b)
+    out = {k: (1 - w) * a.get(k, 0.0) + w * b.get(k, 0.0) for k in ids if k}
+    return {k: v for k, v in out.items() if v > 1e-9}
+
+
+def _mix_viseme(a: np.ndarray, b: np.ndarray, w: float, hold: np.ndarray) -> np.ndarray:
+    """select1, select2, blend between two viseme fields with different selects: viseme s1 weighs blend/63 and
+    s2 the rest (0 = none), the weights cross-fade; what two selects cannot express holds ``hold``."""
+
+    def weights(v):
+        return {int(v[0]): v[2] / MAX_BLEND, int(v[1]): (1 - v[2] / MAX_BLEND)}
+
+    m = sorted(_mix(weights(a), weights(b), w).items(), key=lambda kv: -kv[1])
+    total = sum(p for _, p in m)
+    if len(m) == 1:
+        return np.array([m[0][0], 0, round(MAX_BLEND * m[0][1])], np.int64)
+    if len(m) == 2 and abs(total - 1) < 1e-6:
+        return np.array([m[0][0], m[1][0], round(MAX_BLEND * m[0][1])], np.int64)
+    if not m:
+        return np.zeros(3, np.int64)
+    return np.asarray(hold[:3], np.int64)
+
+
+def _mix_expression(a: np.ndarray, b: np.ndarray, w: float, hold: np.ndarray) -> np.ndarray:
+    """select1, intensity1, select2, intensity2 cross-faded between keys with different selects."""
+
+    def weights(e):
+        out: dict[int, float] = {}
+        for s, i in ((e[0], e[1]), (e[2], e[3])):
+            out[int(s)] = out.get(int(s), 0.0) + i / MAX_BLEND
+        return out
+
+    m = sorted(_mix(weights(a), weights(b), w).items(), key=lambda kv: -kv[1])
+    if len(m) > 2:
+        return np.asarray(hold[:4], np.int64)
+    m += [(0, 0.0)] * (2 - len(m))
+    return np.array([m[0][0], round(MAX_BLEND * m[0][1]), m[1][0], round(MAX_BLEND * m[1][1])], np.int64)
 
 
 class KeyTrack:
@@ -323,6 +366,11 @@ class KeyTrack:
             seq.expression[same_e, c] = np.rint(
                 e0[same_e, c] + w[same_e] * (e1[same_e, c] - e0[same_e, c])
             ).astype(np.int64)
+        # different selects (none -> a viseme, joy -> sadness): a cross-fade of the two keys' weights
+        for i in np.nonzero(inside & ~step & ~same_v & (t != x[jj]))[0]:
+            seq.viseme[i, :3] = _mix_viseme(vis[jj[i]], vis[jn[i]], w[i], vis[jj[i]])
+        for i in np.nonzero(inside & ~step & ~same_e & (t != x[jj]))[0]:
+            seq.expression[i, :4] = _mix_expression(expr[jj[i]], expr[jn[i]], w[i], expr[jj[i]])
         on_key = np.isin(t, x)
         seq.viseme[~on_key, 3] = 0
         seq.expression[~on_key, 4:] = 0
@@ -455,13 +503,18 @@ def reduce_keys(track: KeyTrack, tolerance: float = 1.0, relative: float = 0.02)
         if b - a < 2:
             continue
         changed = (sel[a + 1:b] != sel[a]).any(axis=1)
-        if changed.any():  # selects hold from the earlier key: a change inside the span needs its own key
+        if changed.any():  # a change of selects inside the span: keys on both sides of it (no cross-fade)
             worst = a + 1 + int(np.argmax(changed))
+            if worst - 1 > a:
+                keep.add(worst - 1)
+                spans += [(a, worst - 1), (worst - 1, worst), (worst, b)]
+                keep.add(worst)
+                continue
         else:
             u = (np.arange(a + 1, b) - a) / (b - a)
             guess = np.rint(cols[a] + u[:, None] * (cols[b] - cols[a]))
-            if (sel[b] != sel[a]).any():
-                guess[:, -3:] = cols[a, -3:]  # blend and intensities hold when the selects differ
+            if (sel[b] != sel[a]).any():  # other selects at b cross-fade: keep b's neighbour exact
+                guess[:, -3:] = np.inf
             err = (np.abs(guess - cols[a + 1:b]) / tol).max(axis=1, initial=0.0)
             if err.max(initial=0.0) <= 1.0:
                 continue

@@ -55,3 +55,20 @@ def test_auto_key_records_each_edit_and_a_drag_once(window, qtbot):
     window.undo_stack.redo()
     qtbot.wait(20)
     assert window.undo_stack.count() == n  # a redo is not keyed again
+
+
+def test_the_curves_show_the_high_level_values(window):
+    from editor.sequence.model import HIGH_LEVEL_CURVES
+
+    s = window.sequence
+    tl = s.timeline
+    tl.record_key()
+    tl.frame_spin.setValue(10)
+    window.edit("viseme:select1", 3)  # blend 63 by the visible default
+    tl.record_key()
+    items = {tl.fap_list.item(r).text(): tl.fap_list.item(r) for r in range(tl.fap_list.count())}
+    items["viseme blend"].setSelected(True)
+    assert 101 in s.doc.selected_faps and HIGH_LEVEL_CURVES[101][0] == "viseme blend"
+    line, pts = tl.curve_items[101]
+    x, y = line.getData()
+    assert y[0] == 0 and y[5] == 32 and y[10] == 63

@@ -219,3 +219,18 @@ def test_a_fap_file_with_skipped_frames_holds_them_as_a_decoder_does():
     except ImportError:
         return
     assert np.array_equal(t.to_sequence().values[:, JAW], fill_skipped(seq).held().values[:, JAW])
+
+
+def test_viseme_and_expression_keys_cross_fade_instead_of_popping():
+    t = KeyTrack(21, 25)
+    z = np.zeros(68, np.int64)
+    t.record(0, z)
+    t.record(10, z, viseme=[3, 0, 63, 0], expression=[1, 63, 0, 0, 0, 0])
+    t.record(20, z, viseme=[5, 0, 63, 0], expression=[2, 63, 0, 0, 0, 0])
+    seq = t.to_sequence()
+    assert list(seq.viseme[5, :3]) == [3, 0, 32] and list(seq.expression[5, :4]) == [1, 32, 0, 0]  # none -> 3/joy
+    blend = seq.viseme[:11, 2]
+    assert (np.diff(blend) >= 0).all() and blend[0] == 0 and blend[10] == 63  # a ramp, not a jump at the key
+    assert sorted([tuple(seq.viseme[15, :2])]) == [(3, 5)] and seq.viseme[15, 2] == 32  # 3 -> 5 half way
+    e = seq.expression[15]
+    assert {(int(e[0]), int(e[1])), (int(e[2]), int(e[3]))} == {(1, 32), (2, 32)}  # joy -> sadness

@@ -19,6 +19,21 @@ from muscles.keyframes import KeyframeError, KeyTrack
 from muscles.versioned import declare
 
 SEQUENCE_FILE = declare("fba-studio.sequence", 1)
+#: curve numbers past the 68 FAPs for the high-level values: (label, field array, column)
+HIGH_LEVEL_CURVES = {101: ("viseme blend", "viseme", 2), 102: ("expression intensity1", "expression", 1),
+                     103: ("expression intensity2", "expression", 3)}
+
+
+def curve_values(seq: FapSequence, number: int) -> np.ndarray:
+    """A curve over the frames: a low-level FAP (3..68) or a high-level value (HIGH_LEVEL_CURVES)."""
+    if number in HIGH_LEVEL_CURVES:
+        _, name, col = HIGH_LEVEL_CURVES[number]
+        return getattr(seq, name)[:, col]
+    return seq.values[:, number - 1]
+
+
+def _curve(n: int) -> bool:
+    return 3 <= n <= 68 or n in HIGH_LEVEL_CURVES
 EXTRAS_KEY = "sequence"
 
 
@@ -88,7 +103,7 @@ class SequenceDocument:
             self.selection_changed.emit()
 
     def select_faps(self, numbers: Iterable[int]) -> None:
-        new = [int(n) for n in numbers if 3 <= int(n) <= 68]
+        new = [int(n) for n in numbers if _curve(int(n))]
         if new != self.selected_faps:
             self.selected_faps = new
             self.selection_changed.emit()
@@ -130,7 +145,7 @@ class SequenceDocument:
         faps = data.get("selected_faps", [])
         if not isinstance(faps, list) or not all(isinstance(n, int) for n in faps):
             raise KeyframeError(f"{where}.selected_faps: expected a list of FAP numbers")
-        doc.selected_faps = [n for n in faps if 3 <= n <= 68]
+        doc.selected_faps = [n for n in faps if _curve(n)]
         ph = data.get("playhead", 0)
         doc.playhead = min(max(int(ph), 0), doc.length - 1) if isinstance(ph, int) else 0
         return doc

@@ -41,6 +41,7 @@ from PySide6.QtWidgets import (
 from codec.faps import FAPS
 from editor.sequence.commands import push
 from editor.sequence.model import (
+    HIGH_LEVEL_CURVES,
     DeleteKeys,
     MoveKeys,
     RecordKey,
@@ -49,6 +50,7 @@ from editor.sequence.model import (
     SetInterp,
     SetKeyValue,
     SetLength,
+    curve_values,
 )
 from editor.sequence.playback import PlaybackClock
 from muscles.keyframes import INTERPOLATIONS, KeyframeError
@@ -68,6 +70,10 @@ PLAYING_VIEW_PERIOD = 0.25
 #: the live frame-rate report while playing is rewritten this often (s)
 RATE_PERIOD = 0.5
 _CACHE = QGraphicsItem.CacheMode.DeviceCoordinateCache
+
+
+def _curve_name(n: int) -> str:
+    return HIGH_LEVEL_CURVES[n][0] if n in HIGH_LEVEL_CURVES else f"{n} {FAPS[n - 1].name}"
 
 
 class _CurvePoints(pg.ScatterPlotItem):
@@ -253,6 +259,11 @@ class TimelineWidget(QWidget):
             it = QListWidgetItem(f"{f.number} {f.name}")
             it.setData(Qt.ItemDataRole.UserRole, f.number)
             self.fap_list.addItem(it)
+        for number, (label, _, _) in HIGH_LEVEL_CURVES.items():  # the high-level values after the FAPs
+            it = QListWidgetItem(label)
+            it.setData(Qt.ItemDataRole.UserRole, number)
+            it.setToolTip("0..63; interpolated between keys (a cross-fade where the selects differ)")
+            self.fap_list.addItem(it)
         self.fap_list.itemSelectionChanged.connect(self._on_fap_list)
         self.fap_list.setMaximumWidth(220)
 
@@ -352,7 +363,7 @@ class TimelineWidget(QWidget):
         for i, n in enumerate(wanted):
             color = pg.intColor(i, hues=max(len(wanted), 6))
             if n not in self.curve_items:
-                line = pg.PlotDataItem(pen=pg.mkPen(color, width=2), name=f"{n} {FAPS[n - 1].name}")
+                line = pg.PlotDataItem(pen=pg.mkPen(color, width=2), name=_curve_name(n))
                 pts = _CurvePoints(n, self._on_point_drag, size=9, pen=pg.mkPen("k"), brush=pg.mkBrush(color))
                 # cached: while playing only the playhead moves, and the curves are blitted, not redrawn
                 line.curve.setCacheMode(_CACHE)
@@ -361,7 +372,7 @@ class TimelineWidget(QWidget):
                 self.curves_plot.addItem(pts)
                 self.curve_items[n] = (line, pts)
             line, pts = self.curve_items[n]
-            y = seq.values[:, n - 1]
+            y = curve_values(seq, n)
             line.setData(x, y)
             kf = frames[frames < len(seq)]
             pts.setData(x=kf, y=y[kf], size=9 if len(kf) <= 60 else 5)  # a stream has a key per frame
@@ -487,6 +498,9 @@ class TimelineWidget(QWidget):
         self.doc.set_playhead(frame)
 
     def _on_point_drag(self, fap_number: int, frame: int, value: float, drag: int) -> None:
+        if fap_number in HIGH_LEVEL_CURVES:
+            self._status("high-level values are edited in the High level panel and recorded as a key")
+            return
         f = FAPS[fap_number - 1]
         v = int(round(min(max(value, f.min_value), f.max_value)))
         self._push(lambda: SetKeyValue(self.doc, frame, fap_number, v, drag=drag))
