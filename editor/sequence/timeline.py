@@ -399,8 +399,9 @@ class TimelineWidget(QWidget):
     def _show_frame(self, frame: int) -> None:
         if self.frame_sink is not None and len(self.doc.track):
             if self.differs and not self.playing:
-                self._status("the pose's change was not keyed and is gone: Record key (Ctrl+K) or Auto-key keeps "
-                             "edits")
+                text = "the pose's change was not keyed and is gone: Record key (Ctrl+K) or Auto-key keeps edits"
+                self._status(text)
+                self.message.emit(text)  # the window's status bar has the room the timeline's label lacks
             self.frame_sink(*self.doc.frame(frame))
         self.update_differs()
 
