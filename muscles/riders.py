@@ -1,8 +1,8 @@
 """Riders: vertex groups that move as the skin they grow from (`Rig.attached`: the ICT head's lashes on its lids).
 
 Hair cards are thin sheets; bent by the muscles' smooth weights they crumple. A rider vertex instead copies the
-motion of one anchor vertex, the one nearest it at rest among the anchors at the seam (those within
-`SEAM` mm of the riders' closest approach), so a lash's root and its tip both go with the lid margin.
+motion of the anchor vertices nearest it at rest among the anchors at the seam (those within `SEAM` mm of
+the riders' closest approach), so a lash's root and its tip both go with the lid margin.
 """
 
 from __future__ import annotations
@@ -12,6 +12,9 @@ from scipy.spatial import cKDTree
 
 #: mm: anchor vertices this much farther from the riders than the nearest one still count as the seam
 SEAM = 1.0
+#: Each rider follows this many seam anchors near it, weighted by inverse square distance (a smooth motion
+#: along the seam, so a card spanning a lid corner is not torn between a moving and a still vertex)
+NEIGHBOURS = 6
 
 
 class Riders:
@@ -26,14 +29,20 @@ class Riders:
                 continue
             gap = cKDTree(points0[r_ids]).query(points0[a_ids])[0]
             a_ids = a_ids[gap <= gap.min() + SEAM]
+            k = min(NEIGHBOURS, len(a_ids))
+            d, j = cKDTree(points0[a_ids]).query(points0[r_ids], k=k)
+            d, j = d.reshape(len(r_ids), k), j.reshape(len(r_ids), k)
+            w = 1.0 / (d + 0.5) ** 2
             riders.append(r_ids)
-            anchors.append(a_ids[cKDTree(points0[a_ids]).query(points0[r_ids])[1]])
+            anchors.append((a_ids[j], w / w.sum(axis=1, keepdims=True)))
         self.riders = np.concatenate(riders) if riders else np.zeros(0, dtype=np.int64)
-        self.anchors = np.concatenate(anchors) if anchors else np.zeros(0, dtype=np.int64)
+        self.anchors = np.concatenate([a for a, _ in anchors]) if anchors else np.zeros((0, 1), dtype=np.int64)
+        self.weights = np.concatenate([w for _, w in anchors]) if anchors else np.zeros((0, 1))
 
     def __bool__(self) -> bool:
         return bool(len(self.riders))
 
     def apply(self, pts: np.ndarray, points0: np.ndarray) -> None:
-        """Move each rider by its anchor's displacement (in place)."""
-        pts[self.riders] = points0[self.riders] + pts[self.anchors] - points0[self.anchors]
+        """Move each rider by its anchors' weighted displacement (in place)."""
+        moved = np.einsum("rk,rkc->rc", self.weights, pts[self.anchors] - points0[self.anchors])
+        pts[self.riders] = points0[self.riders] + moved

@@ -264,6 +264,33 @@ def test_riders_move_as_their_anchors(ict):
     v = np.zeros(68)
     v[18] = 1024  # close_t_l_eyelid, fully
     pts = d.deform(v)
-    r, a = d._riders.riders, d._riders.anchors
-    assert np.allclose(pts[r] - face.points[r], pts[a] - face.points[a])
-    assert np.isin(a, face.groups["eyelid_upper_l"]).sum() > 0
+    r, a, w = d._riders.riders, d._riders.anchors, d._riders.weights
+    assert np.allclose(w.sum(axis=1), 1.0) and (w > 0).all()
+    moved = np.einsum("rk,rkc->rc", w, pts[a] - face.points[a])
+    assert np.allclose(pts[r] - face.points[r], moved)
+    upper = np.isin(r, face.groups["lashes_upper_l"])
+    assert np.isin(a[upper], face.groups["eyelid_upper_l"]).all()
+    # a lash goes down with the lid margin: as far as the margin's own vertices, not the skin above them
+    assert np.median(face.points[r[upper], 1] - pts[r[upper], 1]) > 2.0
+
+
+def test_the_jaw_ends_at_the_mouth_line(ict):
+    """The warp laid the default face's jaw over part of the upper lip; the lower-lip muscles then folded it."""
+    face, _, _ = ict
+    g, fp, p = face.groups, face.feature_points, face.points
+    assert not np.intersect1d(g["jaw"], g["upper_lip"]).size and not np.intersect1d(g["chin"], g["upper_lip"]).size
+    mouth_y = (p[fp["2.2"], 1] + p[fp["2.3"], 1]) / 2
+    near = g["jaw"][np.abs(p[g["jaw"], 0]) < abs(p[fp["2.4"], 0]) - 2]  # between the corners
+    near = near[p[near, 2] > p[fp["8.3"], 2] - 10]  # on the face, not the socket's back
+    assert (p[near, 1] < mouth_y + 0.5).all()
+
+
+def test_no_iris_shows_through_the_closed_lids(ict):
+    from muscles.faces.check import FaceChecker, eyes_closed_value
+
+    face, rig, d = ict
+    ck = FaceChecker(d)
+    v = np.zeros(68)
+    v[[18, 19]] = eyes_closed_value(rig, d.points0)  # close_t_l/r_eyelid
+    assert ck.iris_showing(d.points0.copy()) > 0
+    assert ck.iris_showing(d.deform(v)) == 0

@@ -96,8 +96,10 @@ def _check(kit: Kit, path: Path) -> None:
     want = kit.files[path.name]
     got = sha256(path)
     if got != want:
+        fix = (f"replace it with {kit.url(path.name)}" if os.environ.get(DATA_ENV) else
+               f"delete it and run: fba face get {kit.name}")  # fmt: skip
         raise FetchError(f"{path}: checksum wrong (sha256 {got[:12]}…, expected {want[:12]}…): the file is "
-                         f"damaged or another version; delete it and run: fba face get {kit.name}")
+                         f"damaged or another version; {fix}")
 
 
 def local_files(kit: Kit, names: "tuple[str, ...] | None" = None) -> dict[str, Path] | None:
@@ -193,7 +195,7 @@ def _downloader(name: str, progress: Progress | None, cancelled: Callable[[], bo
         def close(self) -> None:
             pass
 
-    return pooch.HTTPDownloader(progressbar=_Bar(), timeout=30)
+    return pooch.HTTPDownloader(progressbar=_Bar(), chunk_size=65536, timeout=30)
 
 
 def licence_text(kit: Kit, paths: dict[str, Path]) -> str:
