@@ -8,6 +8,7 @@ the riders' closest approach), so a lash's root and its tip both go with the lid
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 #: mm: anchor vertices this much farther from the riders than the nearest one still count as the seam
@@ -38,11 +39,15 @@ class Riders:
         self.riders = np.concatenate(riders) if riders else np.zeros(0, dtype=np.int64)
         self.anchors = np.concatenate([a for a, _ in anchors]) if anchors else np.zeros((0, 1), dtype=np.int64)
         self.weights = np.concatenate([w for _, w in anchors]) if anchors else np.zeros((0, 1))
+        # per frame: the few distinct anchors' displacements, spread by one sparse product
+        self._seam, inv = np.unique(self.anchors, return_inverse=True)
+        rows = np.repeat(np.arange(len(self.riders)), self.anchors.shape[1])
+        self._spread = sp.csr_matrix((self.weights.ravel(), (rows, inv.ravel())),
+                                     shape=(len(self.riders), len(self._seam)))  # fmt: skip
 
     def __bool__(self) -> bool:
         return bool(len(self.riders))
 
     def apply(self, pts: np.ndarray, points0: np.ndarray) -> None:
         """Move each rider by its anchors' weighted displacement (in place)."""
-        moved = np.einsum("rk,rkc->rc", self.weights, pts[self.anchors] - points0[self.anchors])
-        pts[self.riders] = points0[self.riders] + moved
+        pts[self.riders] = points0[self.riders] + self._spread @ (pts[self._seam] - points0[self._seam])
