@@ -13,7 +13,7 @@ and updates the panels and overlays.
 from __future__ import annotations
 
 import numpy as np
-from PySide6.QtCore import QSettings, Qt
+from PySide6.QtCore import QSettings, Qt, QTimer
 from PySide6.QtGui import QAction, QKeySequence, QUndoStack
 from PySide6.QtWidgets import (
     QApplication,
@@ -127,6 +127,10 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
         self.muscle_panel.edited.connect(self.edit_muscle)
         self.muscle_panel.drag.connect(self._on_drag)
         self.muscle_panel.rules_edited.connect(self.edit_rules)
+        self._fold_timer = QTimer(self)
+        self._fold_timer.setSingleShot(True)
+        self._fold_timer.setInterval(300)
+        self._fold_timer.timeout.connect(self.check_folds)
         self.fap_panel.mirror_toggled.connect(self._set_mirror)
         self.pose.changed.connect(self.refresh)
         self.undo_stack.cleanChanged.connect(self._update_title)
@@ -192,6 +196,7 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
         names = self.tuning.names()
         self._muscle_ranges = {n: self._slider_ranges(n) for n in names}
         self.muscle_panel.set_muscles(names)
+        self.muscle_panel.rules_form.set_groups(list(getattr(self.scene.rig, "groups", {}) or {}))
         self.fap_panel.set_spans(getattr(self.scene.rig, "fold_free", None) or {})
         self.selected_muscle = None
         if self.heat_source and self.heat_source[0] == "muscle":
@@ -542,6 +547,9 @@ class MainWindow(FileActions, MuscleActions, QMainWindow):
                                                         QKeySequence(","))
             self.actions["step_forward"] = self.add_action("View", "Step f&orward one frame",
                                                            lambda: self.step_frame(1), QKeySequence("."))
+            self.actions["every_frame"] = self.add_action(
+                "View", "Play &every frame (slower than real time if need be)",
+                lambda on: setattr(seq.timeline, "every_frame", bool(on)), checkable=True)
         realistic_head.install(self)  # last: it may open the window on the realistic head
 
     def step_frame(self, delta: int) -> None:

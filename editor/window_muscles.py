@@ -43,6 +43,35 @@ class RadiusDrag:
         self.key = None
 
 
+def fold_report(window, name: str) -> str:
+    """What folds when the muscle's FAPs go to the ends of their fold-free range ("" if nothing)."""
+    from muscles.faces.check import FaceChecker  # noqa: PLC0415
+
+    d = window.deformer
+    checker = getattr(window, "_fold_checker", None)
+    if checker is None or checker.deformer is not d:
+        checker = window._fold_checker = FaceChecker(d)
+    worst = (0, None, 0)
+    fold_free = getattr(window.rig, "fold_free", {}) or {}
+    for n in window.rig.muscle(name).all_faps():
+        lo, hi = fold_free.get(n, (0, 0))
+        for v in (lo, hi):
+            if not v:
+                continue
+            faps = np.zeros(68)
+            faps[n - 1] = v
+            flips = checker.flipped(d.deform(faps))[0]
+            if flips > worst[0]:
+                worst = (flips, n, v)
+    if not worst[0]:
+        return ""
+    flips, n, v = worst
+    from codec.faps import FAPS  # noqa: PLC0415
+
+    return (f"⚠ folds the face: {flips} skin triangles flip at {FAPS[n - 1].name} = {v} (inside its fold-free range "
+            "as measured with the rig loaded); a smaller R or a fade rule may help")
+
+
 class MuscleActions:
     """Muscle tuning of `MainWindow` (a mixin: it uses the window's scene, rig, panels and overlays)."""
 
@@ -62,6 +91,20 @@ class MuscleActions:
                 out[p] = (max(low, 0.1 * v), min(high, 3.0 * v))
         return out
 
+    def check_folds(self, name: str | None = None) -> str:
+        """Flag the selected muscle if it folds the face: each of its FAPs at the ends of its fold-free range
+        (measured with the rig as loaded) must flip no skin triangle (`muscles.faces.check`); an R made larger
+        since may. The text is shown under the muscle's parameters ("" when it does not fold)."""
+        name = name or self.selected_muscle
+        text = ""
+        if name:
+            try:
+                text = fold_report(self, name)
+            except (AttributeError, KeyError, ValueError):  # a deformer the checker cannot read (a photo)
+                text = ""
+        self.muscle_panel.fold_label.setText(text)
+        return text
+
     def select_muscle(self, name: str | None) -> None:
         """Select a muscle: its parameters fill the panel, its overlay is highlighted, the heat map shows it."""
         self.selected_muscle = name
@@ -73,6 +116,7 @@ class MuscleActions:
             self.muscle_panel.show_muscle(name, m.kind, m.all_faps(), params, {p: t.get(name, p) for p in params},
                                           t.rules_text(name), self._muscle_ranges.get(name, {}))
             self.set_heat_source("muscle", name)
+            self._fold_timer.start()
         else:
             self.viewport.render()
 
@@ -115,4 +159,5 @@ class MuscleActions:
         if name == self.selected_muscle:
             t = self.tuning
             self.muscle_panel.show_values({p: t.get(name, p) for p in t.params(name)}, t.rules_text(name))
+            self._fold_timer.start()  # once the edits pause (a slider drag sends many)
         self.refresh()

@@ -314,3 +314,32 @@ def test_sliders_span_the_fold_free_range_and_the_full_range_stays_reachable(win
         QApplication.sendEvent(s, ev)
         assert window.pose.values[11] == before + step
         before += step
+
+
+def test_muscle_rules_are_edited_in_a_form_and_undo_in_one_step(window):
+    window.select_muscle("brow_r_inner")
+    form = window.muscle_panel.rules_form
+    m = window.rig.muscle("brow_r_inner")
+    before = m.rules.to_dict()
+    assert form.edits["exclude"].text() == ", ".join(before["exclude"])
+    form.edits["exclude"].setText(", ".join([*before["exclude"], "nose"]))
+    form.edits["attenuate"].setText("eyelid_upper_r = 0.25")
+    form.apply_button.click()
+    assert "nose" in m.rules.exclude and m.rules.attenuate == {"eyelid_upper_r": 0.25}
+    assert window.undo_stack.count() == 1
+    form.edits["fade"].setText("nose 3")  # not 'group = number': said in the form, nothing applied
+    form.apply_button.click()
+    assert "fade" in form.error.text() and window.undo_stack.count() == 1
+    window.undo_stack.undo()
+    assert m.rules.to_dict() == before and form.edits["attenuate"].text() == ""
+
+
+def test_an_r_that_folds_the_face_is_flagged(window, qtbot):
+    window.select_muscle("brow_l_inner")
+    assert window.check_folds() == "" and window.muscle_panel.fold_label.text() == ""
+    m = window.rig.muscle("brow_l_inner")
+    window.muscle_panel.spins["radius"].setValue(m.radius * 2)
+    qtbot.waitUntil(lambda: "folds the face" in window.muscle_panel.fold_label.text(), timeout=10000)
+    assert "raise_l_i_eyebrow" in window.muscle_panel.fold_label.text()
+    window.undo_stack.undo()
+    qtbot.waitUntil(lambda: window.muscle_panel.fold_label.text() == "", timeout=10000)

@@ -91,7 +91,7 @@ def test_interpolation_choice_applies_to_the_selected_key(tl, qtbot):
 def test_every_frame_mode_shows_each_frame_and_says_so(tl, qtbot):
     w, doc, _, rig, clock = tl
     qtbot.mouseClick(w.record_button, Qt.MouseButton.LeftButton)
-    w.every_frame_box.setChecked(True)
+    w.every_frame = True
     qtbot.mouseClick(w.play_button, Qt.MouseButton.LeftButton)
     for _ in range(5):
         clock.t += 0.2  # rendering takes 5 frame periods: no frame is dropped, the animation runs slower

@@ -22,6 +22,7 @@ from PySide6.QtWidgets import (
 )
 
 from codec.faps import FAPS
+from editor.panels.rules_form import RulesForm
 
 SLIDER_STEPS = 1000
 
@@ -46,13 +47,21 @@ class MusclePanel(QWidget):
         self.form = QFormLayout(self.form_host)
         self.form.setContentsMargins(0, 0, 0, 0)
         lay.addWidget(self.form_host)
+        #: a parameter that folds the face is flagged here (the window checks after each edit)
+        self.fold_label = QLabel("")
+        self.fold_label.setWordWrap(True)
+        self.fold_label.setStyleSheet("color:#c03020")
+        lay.addWidget(self.fold_label)
+        lay.addWidget(QLabel("<b>rules</b>"))
+        self.rules_form = RulesForm()
+        lay.addWidget(self.rules_form)
         self.rules_edit = QLineEdit()
-        self.rules_edit.setToolTip("knowledge rules as JSON: exclude, attenuate {group: factor}, follow, only")
-        self.rules_apply = QPushButton("apply rules")
+        self.rules_edit.setToolTip("the same rules as the rig file's JSON")
+        self.rules_apply = QPushButton("apply JSON")
         rules_row = QHBoxLayout()
+        rules_row.addWidget(QLabel("as JSON"))
         rules_row.addWidget(self.rules_edit, 1)
         rules_row.addWidget(self.rules_apply)
-        lay.addWidget(QLabel("rules"))
         lay.addLayout(rules_row)
         lay.addStretch(1)
         self.spins: dict[str, QDoubleSpinBox] = {}
@@ -63,6 +72,7 @@ class MusclePanel(QWidget):
         self.rules_apply.clicked.connect(lambda: self.current and self.rules_edited.emit(self.current,
                                                                                         self.rules_edit.text()))
         self.rules_edit.returnPressed.connect(self.rules_apply.click)
+        self.rules_form.applied.connect(lambda text: self.current and self.rules_edited.emit(self.current, text))
 
     def set_muscles(self, names: list[str]) -> None:
         self.list.blockSignals(True)
@@ -114,6 +124,8 @@ class MusclePanel(QWidget):
             slider.sliderReleased.connect(lambda k=key: self.drag.emit(k, False))
             self.spins[param], self.sliders[param] = spin, slider
         self.rules_edit.setText(rules)
+        self.rules_form.show_rules(rules)
+        self.fold_label.setText("")
 
     def show_values(self, values: dict, rules: str | None = None) -> None:
         for param, v in values.items():
@@ -127,6 +139,9 @@ class MusclePanel(QWidget):
                     w.blockSignals(False)
         if rules is not None and self.rules_edit.text() != rules:
             self.rules_edit.setText(rules)
+            self.rules_form.show_rules(rules)
+        self.rules_form.show_rules(rules)
+        self.fold_label.setText("")
 
     def _to_slider(self, param: str, v: float) -> int:
         lo, hi = self._ranges[param]

@@ -207,9 +207,9 @@ class TimelineWidget(QWidget):
         self.autokey_box.setToolTip("every edit of the pose records a key at the playhead (as animation tools do)")
         self.differs_label = QLabel("")
         self.differs_label.setStyleSheet("color: #d06000; font-weight: bold")
-        self.every_frame_box = QCheckBox("All frames")
-        self.every_frame_box.setToolTip("show every frame, slower than real time if rendering cannot keep up "
-                                        "(otherwise frames are dropped to keep time)")
+        #: show every frame, slower than real time if rendering cannot keep up (else frames are dropped to
+        #: keep time); the window's View > Play every frame sets it
+        self.every_frame = False
         self.frame_spin = QSpinBox()
         self.frame_spin.setKeyboardTracking(False)
         self.frame_spin.valueChanged.connect(self.doc.set_playhead)
@@ -245,10 +245,10 @@ class TimelineWidget(QWidget):
         self.interp_combo.activated.connect(lambda i: self.set_interp(INTERPOLATIONS[i]))
 
         bar = QHBoxLayout()
-        for w in (self.play_button, self.loop_box, self.every_frame_box, QLabel("frame"), self.frame_spin,
-                  self.count_label, QLabel("length"), self.length_spin, self.fps_spin):
+        for w in (self.play_button, self.loop_box, QLabel("frame"), self.frame_spin, self.count_label,
+                  QLabel("length"), self.length_spin, self.fps_spin):
             bar.addWidget(w)
-        bar.addSpacing(6)
+        bar.addSpacing(12)
         for w in (self.record_button, self.delete_button, self.left_button, self.right_button, self.interp_combo):
             bar.addWidget(w)
         bar.addWidget(self.status_label, 1)
@@ -513,7 +513,7 @@ class TimelineWidget(QWidget):
             return
         if on:
             self.clock = PlaybackClock(self.doc.fps, self.doc.length, now=self.now, loop=self.loop_box.isChecked(),
-                                       every_frame=self.every_frame_box.isChecked())
+                                       every_frame=self.every_frame)
             self._rate_time, self._reported_drops = self.now(), 0
             self.clock.start(self.doc.playhead)
             self.doc.set_playhead(self.clock._start)
