@@ -27,8 +27,17 @@ def test_window_closes_cleanly(window):
 
 
 def test_hovering_shows_the_vertex_and_feature_point(window, qtbot):
+    from PySide6.QtCore import QEvent, QPointF, Qt
+    from PySide6.QtGui import QMouseEvent
+    from PySide6.QtWidgets import QApplication
+
     pos = _display(window, window.face.points[fp_vertex(window, "2.10")])
-    qtbot.mouseMove(window.viewport.plotter, pos)
+    # the move is sent to the view itself: a button-less QTest move is not always delivered to a native child
+    # window under the test runner's virtual screen (presses and drags are)
+    plotter = window.viewport.plotter
+    ev = QMouseEvent(QEvent.Type.MouseMove, QPointF(pos), QPointF(plotter.mapToGlobal(pos)), Qt.MouseButton.NoButton,
+                     Qt.MouseButton.NoButton, Qt.KeyboardModifier.NoModifier)
+    QApplication.sendEvent(plotter, ev)
     qtbot.waitUntil(lambda: "feature point 2.10" in window.hover_label.text(), timeout=10000)
     assert "vertex " in window.hover_label.text() and " mm" in window.hover_label.text()
 
