@@ -32,6 +32,8 @@ FACING_GAP = 0.5
 JAW_BAND_OUT = 1.0
 #: How far behind the jaw joint (a fraction of the jaw muscle's radius) the jaw's motion has faded out.
 JAW_BEHIND = 0.5
+#: The height (a fraction of MNS0) over which the mouth's interior stretches from its still roof to its floor.
+INTERIOR_BAND = 0.6
 #: The middle part of the mouth's width that opens fully; beyond it the opening closes as a quarter ellipse.
 MOUTH_STRAIGHT = 0.3
 MOUTH_ROUND = 1.0  # the exponent of the corners' curve: 1 a parabola, which meets the corner at a finite angle
@@ -349,9 +351,29 @@ def jaw_for(d, m) -> JawRotation:
     if d._lips is not None and d._lips.touching and None not in corners:
         sleeves = []
         for lip in ("upper_lip", "lower_lip"):
-            inside = d.mask(f"{lip}_inner") if f"{lip}_inner" in d.rig.groups else d.mask("mouth_interior")
-            sleeves.append((np.nonzero(d.mask(lip) & inside)[0], lip == "upper_lip"))
+            if f"{lip}_inner" in d.rig.groups:  # the lip's sleeve (and whatever moves as it: cheek walls)
+                inner = d.mask(f"{lip}_inner")
+            else:
+                inner = d.mask(lip) & d.mask("mouth_interior")
+            sleeves.append((np.nonzero(inner)[0], lip == "upper_lip"))
         given = rim_shares(d.points0, d._lips, corners, given, sleeves)
+    given = _interior_shares(d, given)
     tris = np.asarray(d.face.triangles)
     w = jaw_share(d.points0, tris, follow & ~still, still, 0.5 * m.radius, given, JAW_BAND_OUT * m.radius)
     return JawRotation.build(m.hinge, d.rig.fp_position(m.point, d.points0), w)
+
+
+def _interior_shares(d, given: Given) -> Given:
+    """The mouth's dark interior (a separate shell behind the teeth) opens with the jaw: its floor turns with
+    it, its roof stays, and it stretches between them across the biting line (``INTERIOR_BAND`` × MNS0)."""
+    fps = d.rig.feature_points
+    if "mouth_interior" not in d.rig.groups or not {"2.2", "2.3"} <= set(fps):
+        return given
+    inside = d.mask("mouth_interior") & ~d.mask("upper_lip") & ~d.mask("lower_lip") & ~d.mask("skin")
+    ids = np.setdiff1d(np.nonzero(inside)[0], given[0])
+    if not len(ids):
+        return given
+    y_mid = 0.5 * (d.points0[fps["2.2"], 1] + d.points0[fps["2.3"], 1])
+    h = INTERIOR_BAND * 1024.0 * float(d.rig.fapu.MNS)
+    t = np.clip((y_mid - d.points0[ids, 1]) / h + 0.5, 0.0, 1.0)
+    return np.concatenate([given[0], ids]), np.concatenate([given[1], t * t * (3.0 - 2.0 * t)])

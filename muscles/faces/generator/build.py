@@ -27,6 +27,7 @@ NOSTRIL = (120, 76, 70)
 N_HALF_COLUMNS = 72
 N_ROWS = 92
 SMOOTHING_ITERATIONS = 8
+BAG_RADII = (21.0, 18.0, 20.0)  # the mouth interior's half ellipsoid (mm): 1 mm inside the cheeks at rest
 
 _angles_of = angles_of
 
@@ -288,7 +289,8 @@ def build_face() -> FaceMesh:
     add_part("teeth_lower", teeth(edge, z_front - 1.2, False))
     tip = np.array([0.0, edge, z_front - L.teeth_thickness - 1.5])
     add_part("tongue", tongue(tip))
-    add_part("mouth_interior", mouth_bag(np.array([0.0, stom[1] - 2.0, stom[2] - 22.0]), np.array([20.0, 18.0, 20.0])))
+    # a little wider than before: the mouth's sides behind the corners show less of the cheeks' back faces
+    add_part("mouth_interior", mouth_bag(np.array([0.0, stom[1] - 2.0, stom[2] - 22.0]), np.array(BAG_RADII)))
     for name, side in (("l", 1.0), ("r", -1.0)):
         c = np.array([side * L.ear_c[0], L.ear_c[1], L.ear_c[2]])
         add_part(f"ear_{name}", ear(c, side, SKIN))

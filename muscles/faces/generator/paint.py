@@ -19,6 +19,7 @@ SKIN = np.array((222, 184, 160), float)
 LIP = np.array((188, 110, 106), float)
 BROW = np.array((96, 68, 50), float)
 NOSTRIL = np.array((110, 66, 62), float)
+LIP_EDGE = 3.0  # mm: width of the vermilion border's colour step (the rows above the lip are ~3 mm apart)
 
 
 def _smooth(x: np.ndarray) -> np.ndarray:
@@ -102,7 +103,9 @@ def assemble(sb, points, triangles, skin_total, extra_color, sleeve_ids, lid_sle
     front = is_grid & (z > 70)
     xc = L.mouth_corner_x + 0.5
     ub, lb = upper_border(x, stom_y), lower_border(x, stom_y)
-    w_lip = np.where(front & (np.abs(x) < xc + 1), _smooth((ub - y) / 1.6 + 0.5) * _smooth((y - lb) / 1.6 + 0.5), 0.0)
+    # a smooth step about as wide as the rows are apart there, so the border is a gradient, not per-row steps
+    inside = _smooth((ub - y) / LIP_EDGE + 0.5) * _smooth((y - lb) / LIP_EDGE + 0.5)
+    w_lip = np.where(front & (np.abs(x) < xc + 1), inside, 0.0)
     col = col * (1 - w_lip[:, None]) + LIP * w_lip[:, None]
     for side in (1.0, -1.0):
         wb, _ = brow_weight(P, side)

@@ -166,7 +166,7 @@ def tongue(tip: np.ndarray) -> Part:
 
 def mouth_bag(center: np.ndarray, radii: np.ndarray) -> Part:
     """The dark mouth interior: a half ellipsoid open to the front, its normals facing into the cavity."""
-    thetas = np.linspace(0.15, np.radians(100), 14)
+    thetas = np.linspace(0.15, np.radians(104), 16)  # a little past the half: its rim nears the cheeks
     unit, tris, _ = uv_sphere(thetas, 32, back_pole=False)
     unit = unit * np.array([-1.0, 1.0, -1.0])  # pole to the back (a rotation: winding still outward)
     pts = center + unit * radii
