@@ -358,6 +358,8 @@ def jaw_for(d, m) -> JawRotation:
             sleeves.append((np.nonzero(inner)[0], lip == "upper_lip"))
         given = rim_shares(d.points0, d._lips, corners, given, sleeves)
     given = _interior_shares(d, given)
+    if m.point in fps:  # the control point goes all the way, whatever the band around it (the key invariant)
+        given = (np.concatenate([given[0], [fps[m.point]]]), np.concatenate([given[1], [1.0]]))
     tris = np.asarray(d.face.triangles)
     w = jaw_share(d.points0, tris, follow & ~still, still, 0.5 * m.radius, given, JAW_BAND_OUT * m.radius)
     return JawRotation.build(m.hinge, d.rig.fp_position(m.point, d.points0), w)
