@@ -191,7 +191,7 @@ def test_a_damaged_stream_opens_with_its_good_frames(window, xface_dir, tmp_path
     (tmp_path / "bad.fba").write_bytes(bytes(data))
     assert window.open_file(tmp_path / "bad.fba")
     s = window.sequence
-    assert s.damage and 10 <= s.doc.length
+    assert s.damage and 10 <= s.doc.length and "frame(s) lost in 1 place(s)" in s.damage[0]
     assert "damaged" in window.statusBar().currentMessage() and "good frames" in window.statusBar().currentMessage()
 
 

@@ -251,7 +251,11 @@ class SequenceController(QObject):
         if not len(seq):
             detail = "; ".join(str(e) for e in result.events) or "no frames"
             raise FbaError(f"{path}: no frame could be decoded ({detail})")
-        return seq, [str(e) for e in result.events]
+        lost = [getattr(e, "frames_lost", None) for e in result.events]
+        notes = [str(e) for e in result.events]
+        if result.events and all(n is not None for n in lost):
+            notes.insert(0, f"{sum(lost)} frame(s) lost in {len(lost)} place(s)")
+        return seq, notes
 
     def report_damage(self, path, n_frames: int) -> None:
         w = self.window
