@@ -121,3 +121,18 @@ def test_deformer_subclasses_use_its_public_hooks_only():
         assert issubclass(cls, Deformer)
         private = [n for n in vars(cls) if n.startswith("_") and not n.startswith("__") and hasattr(Deformer, n)]
         assert not private, f"{cls.__name__} overrides private Deformer methods: {private}"
+
+
+def test_the_docs_module_map_matches_the_tree():
+    """docs/architecture.md's module tables are generated from the tree (tools/module_map.py)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("module_map", ROOT / "tools" / "module_map.py")
+    mm = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mm)
+    text = mm.DOC.read_text()
+    assert mm.rewrite(text) == text, "docs/architecture.md's module map is stale: run python tools/module_map.py"
+    for pkg in PACKAGES:
+        for p in (ROOT / pkg).rglob("*.py"):
+            if p.name != "__init__.py":
+                assert f"| `{p.name}` |" in text, f"{p.relative_to(ROOT)} is missing from the module map"
