@@ -4,9 +4,14 @@ but not in a fresh clone elsewhere: tests that need it skip with the reason."""
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 import pytest
+
+# Tests never see (nor leave) a user's crash-recovery files: a window would offer to recover them in a modal
+# dialog, and every later GUI test would wait on it. Tests that need their own folder set their own.
+os.environ["FBA_STUDIO_RECOVERY_DIR"] = tempfile.mkdtemp(prefix="fba-studio-test-recovery-")
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED_FIXTURES = ROOT.parent / "shared" / "fixtures" / "xface-fap"

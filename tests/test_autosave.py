@@ -193,3 +193,13 @@ def test_kill_and_restart_recovers_the_edits(tmp_path):
     assert state["project"] == str(proj)
     # the recovered process took the work over: the crashed process's file is gone; a clean exit left none
     assert not list((tmp_path / "recovery").glob("autosave-*.json"))
+
+
+def test_the_tests_recover_nothing_of_a_users(tmp_path):
+    """A recovery file in the user's folder (a crashed editor's) must not reach the tests' windows."""
+    import os
+
+    from editor.sequence.autosave import recovery_dir
+
+    assert recovery_dir() == Path(os.environ["FBA_STUDIO_RECOVERY_DIR"])
+    assert "fba-studio-test-recovery-" in str(recovery_dir())

@@ -148,11 +148,14 @@ def test_fba_studio_main_opens_the_default_face(qtbot, monkeypatch, tmp_path, de
         seen["vertices"] = w.viewport.mesh.n_points
         w.prompt_unsaved = False
         w.close()
+        w.deleteLater()  # as the real exec's end would: no window of this test outlives it
         return 0
 
     monkeypatch.setattr(QApplication, "exec", fake_exec)
     assert editor.app.main([]) == 0
     assert seen["vertices"] == len(default_scene.face.points)
+    qtbot.waitUntil(lambda: not [x for x in QApplication.topLevelWidgets() if isinstance(x, window_mod.MainWindow)],
+                    timeout=10000)  # fmt: skip
 
 
 def test_closing_releases_the_window(qtbot, tmp_path, default_scene, monkeypatch):
