@@ -11,6 +11,9 @@ the FAP's muscle reaches, ``weight × FAPU_k × direction_k`` (weights come from
 
 Changing a muscle's parameters recomputes that muscle's weights only (`update_muscle`); assembling M from the
 cached per-muscle weights is a single sparse construction. See docs/muscles.md for the rules.
+
+Why one module near 600 lines: building M, the support check and the frame share one state (the
+muscles' contributions); the parts that stand alone already live apart (`jaw`, `lids`, `riders`, `model`).
 """
 
 from __future__ import annotations

@@ -6,6 +6,9 @@ autosave with crash recovery, and the sequence's place in the project file.
 ``actions``, ``undo_stack``, ``pose`` (``set_frame``), ``project.extras``, ``file_openers``,
 ``open_project``, ``maybe_discard``, ``is_modified``, ``error``, ``set_scene`` and ``editor.scene``.
 The controller is kept as ``window.sequence``.
+
+Why one module of some 550 lines: it is the one place where the sequence part meets the window (docks,
+menus, openers, autosave); its models and widgets live in the sibling modules.
 """
 
 from __future__ import annotations

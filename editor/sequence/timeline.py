@@ -8,6 +8,9 @@ status line says how many were dropped.
 
 Mouse: click a key (Ctrl/Shift-click adds) on the key strip, drag it sideways to shift the selection;
 drag a point of a curve up or down to change that FAP at that key (one drag is one undo step).
+
+Why one module of some 580 lines: the transport, key strip and curves share the document's selection and
+the playhead's drag state; the models they draw are Qt-free in `model` and `playback`.
 """
 
 from __future__ import annotations
