@@ -44,22 +44,12 @@ def _mkstemp(p: Path, suffix: str) -> tuple[int, str]:
 
 
 def atomic_write(path: "str | os.PathLike[str]", data: "bytes | str") -> None:
-    p = Path(path)
+    """Write ``data`` (text as UTF-8) to ``path`` through `atomic_output`, synced to disk before the rename."""
     raw = data.encode() if isinstance(data, str) else data
-    fd, tmp = _mkstemp(p, ".tmp")
-    try:
-        os.fchmod(fd, _target_mode(p))
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(raw)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, p)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    with atomic_output(path) as tmp, open(tmp, "wb") as fh:
+        fh.write(raw)
+        fh.flush()
+        os.fsync(fh.fileno())
 
 
 @contextmanager
