@@ -79,3 +79,41 @@ def test_an_opened_stream_reduces_in_one_undo_step_and_is_in_open_recent(qtbot, 
     w.edit("fap:3", 120)
     assert w.is_modified()
     assert "saved in out.fap" in s.unsaved_note()
+
+
+@pytest.mark.gui
+def test_edit_reduce_keys_dialog_counts_live_and_applies_the_chosen_tolerance(qtbot, tmp_path, monkeypatch):
+    """Edit ▸ Reduce keys… (issue 14, item 12): a tolerance the user picks, the count before committing."""
+    from PySide6.QtWidgets import QDialog
+
+    from tests.test_sequence_window import make_window
+
+    w = make_window(qtbot, tmp_path, monkeypatch)
+    noisy = three_keys().to_sequence()
+    noisy.values[1::2, JAW] += 3  # open_jaw jitters by 3 FAPU every other frame
+    write_fap(noisy, tmp_path / "noisy.fap")
+    assert w.open_file(tmp_path / "noisy.fap")
+    s = w.sequence
+    dense = len(s.doc.track)
+    w.actions["reduce_keys"].trigger()
+    box = s.reduce_dialog
+    qtbot.waitUntil(box.isVisible)
+    strict, loose = len(reduce_keys(s.doc.track, 1.0, 0.0)), len(reduce_keys(s.doc.track, 5.0, 0.0))
+    assert loose < strict <= dense
+    box.relative.setValue(0.0)
+    box.tolerance.setValue(5.0)
+    qtbot.waitUntil(lambda: box.kept == loose)  # recounted once the user pauses
+    assert f"{dense} → {loose}" in box.count.text() and box.ok.isEnabled()
+    box.done(QDialog.DialogCode.Accepted)
+    assert len(s.doc.track) == loose
+    assert "within 5 FAPU or 0% of each channel's spread" in w.statusBar().currentMessage()
+    w.undo_stack.undo()
+    assert len(s.doc.track) == dense
+    # nothing left to remove: the dialog says so and cannot be confirmed
+    s.reduce_keys(1.0, 0.0)
+    w.actions["reduce_keys"].trigger()
+    box = s.reduce_dialog
+    box.relative.setValue(0.0)
+    box.update_count()
+    assert "nothing to remove" in box.count.text() and not box.ok.isEnabled()
+    box.reject()

@@ -27,6 +27,7 @@ from codec.files import load_sequence
 from editor.sequence.autosave import ANSWER_ENV, Autosaver, Recovery, RecoveryError, RecoveryStore
 from editor.sequence.commands import push
 from editor.sequence.model import EXTRAS_KEY, ReplaceTrack, SequenceDocument
+from editor.sequence.reduce_dialog import DEFAULT_RELATIVE, DEFAULT_TOLERANCE, ReduceKeysDialog
 from editor.sequence.stream_info import StreamInfoDock, StreamInfoWidget
 from editor.sequence.stream_model import EncodeOptions, EncodePreview, encode_preview, have_bitstream, summarize
 from editor.sequence.timeline import TimelineDock, TimelineWidget
@@ -164,6 +165,7 @@ class SequenceController(QObject):
         for key, menu, text, slot, shortcut in (
             ("record_key", edit_menu, "Record &key at the playhead", self.timeline.record_key, "Ctrl+K"),
             ("delete_keys", edit_menu, "Delete selected keys", self.timeline.delete_selected, "Ctrl+Shift+K"),
+            ("reduce_keys", edit_menu, "&Reduce keys…", self.reduce_keys_dialog, "Ctrl+Alt+K"),
             ("play", view_menu, "&Play / pause", self.toggle_play, "Ctrl+Space"),
         ):
             act = menu.addAction(text)
@@ -277,15 +279,25 @@ class SequenceController(QObject):
         t = self.doc.track
         return len(t) >= DENSE_KEYS and len(t) == t.length
 
-    def reduce_keys(self, tolerance: float = 1.0) -> int:
-        """Keep only the keys the curves need within ``tolerance`` FAPU (one undo step); returns the count."""
+    def reduce_keys(self, tolerance: float = DEFAULT_TOLERANCE, relative: float = DEFAULT_RELATIVE) -> int:
+        """Keep only the keys the curves need within ``tolerance`` FAPU or ``relative`` of each channel's
+        spread (one undo step); returns the count."""
         before = len(self.doc.track)
-        reduced = reduce_keys(self.doc.track, tolerance)
+        reduced = reduce_keys(self.doc.track, tolerance, relative)
         if len(reduced) < before:
             push(self.window.undo_stack, ReplaceTrack(self.doc, reduced, f"reduce {before} keys to {len(reduced)}"))
-        self.window.statusBar().showMessage(
-            f"{before} keys reduced to {len(reduced)} (within {tolerance:g} FAPU or 2% of each FAP's spread)", 8000)
+        self.window.statusBar().showMessage(f"{before} keys reduced to {len(reduced)} (within {tolerance:g} FAPU "
+                                            f"or {100 * relative:g}% of each channel's spread)", 8000)
         return len(reduced)
+
+    def reduce_keys_dialog(self) -> None:
+        """Edit ▸ Reduce keys…: the tolerances chosen in a dialog with a live count (`ReduceKeysDialog`)."""
+        if self.timeline.playing:
+            self.timeline.set_playing(False)
+        box = ReduceKeysDialog(self.doc.track, self.window)
+        box.accepted.connect(lambda: self.reduce_keys(*box.values()))
+        self.reduce_dialog = box
+        box.open()
 
     def offer_reduction(self) -> None:
         """A stream opens with a key at every frame; offer the fewer keys a hand-made animation would have
@@ -302,6 +314,8 @@ class SequenceController(QObject):
                           QMessageBox.StandardButton.Yes | QMessageBox.StandardButton.No, self.window)
         box.button(QMessageBox.StandardButton.Yes).setText(f"Reduce to {n} keys")
         box.button(QMessageBox.StandardButton.No).setText("Keep every frame")
+        other = box.addButton("Other tolerance…", QMessageBox.ButtonRole.ActionRole)
+        other.clicked.connect(self.reduce_keys_dialog)
         box.finished.connect(lambda r: r == QMessageBox.StandardButton.Yes and self.reduce_keys())
         self.reduction_box = box
         box.open()
