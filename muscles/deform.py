@@ -27,7 +27,7 @@ from scipy.spatial.transform import Rotation
 
 from codec.faps import DIRECTION, FAPS, N_FAPS, fap
 from muscles.jaw import JawRotation, LipContact, jaw_for
-from muscles.lids import LidSlide, gaze_follow, lid_weights
+from muscles.lids import LidSlide, LidSlides, gaze_follow, lid_weights
 from muscles.model import ellipse_distance, hat_weights, orbicular_falloff, parallel_falloff, rotation_2d, to_frame
 from muscles.riders import Riders
 from muscles.rig import OrbicularMuscle, ParallelMuscle, Rig, RigError
@@ -366,16 +366,13 @@ class Deformer:
             # dilation: the pupil's diameter grows by value × IRISD (its radius by half that)
             self._special_vec[PUPIL_FAPS[key]] = (pupil, radial / rmax * 0.5)
             self._special_vec[EYE_THRUST_FAPS[key]] = (ids, np.tile([0.0, 0.0, 1.0], (len(ids), 1)))
-            lids = (
-                np.unique(np.concatenate([self.rig.groups[g] for g in eye.lid_groups]))
-                if eye.lid_groups
-                else (np.zeros(0, dtype=np.int64))
-            )
+            lids = [self.rig.groups[g] for g in eye.lid_groups] or [np.zeros(0, dtype=np.int64)]
             # all that this eye's lid muscles move slides over the eye, not only the lid groups (skin they drag)
             dragged = [c.idx for m in self.rig.muscles if isinstance(m, OrbicularMuscle) and m.param == "angle"
                        and m.half_group in eye.lid_groups for c in self._contrib.get(m.name, [])]  # fmt: skip
-            slide = LidSlide(p, eye.pivot, ids, np.unique(np.concatenate([lids, *dragged])), self.face.triangles)
+            slide = LidSlide(p, eye.pivot, ids, np.unique(np.concatenate([*lids, *dragged])), self.face.triangles)
             self._eyes[key] = {"ids": ids, "pivot": eye.pivot, "slide": slide}
+        self._slides = LidSlides({key: e["slide"] for key, e in self._eyes.items()})
         self._tongue_ok = False
         if self.rig.tongue_group and "6.3" in self.rig.feature_points:
             t = self.rig.groups[self.rig.tongue_group]
@@ -546,10 +543,9 @@ class Deformer:
 
         ``head=False`` leaves out the head rotation (see `head_matrix`).
         """
-        f = np.asarray(faps, dtype=np.float64)
+        f = np.array(faps, dtype=np.float64)  # a copy: the lids' gaze follow adds to it
         if f.shape != (N_FAPS,):
             raise ValueError(f"a FAP vector has {N_FAPS} values, got shape {f.shape}")
-        f = f.copy()
         f[:2] = 0.0
         for key, e in self._eyes.items():  # the lids follow the eye's pitch: added to the lid FAPs
             gaze_follow(f, EYE_ROTATION_FAPS[key][1], LID_FAPS[key][:2], self.unit, e["slide"].surface.front)
@@ -562,6 +558,7 @@ class Deformer:
         au = self.unit  # rotations: the unit of FAPs 23-26 and 48-50 is AU in radians
         if self._lips is not None and self.lip_contact:
             self._lips.apply(pts, self.points0)
+        moves = {}  # the eyes that turned, thrust or had a lid moved: their lids slide (muscles.lids.LidSlides)
         for key, e in self._eyes.items():
             yaw, pitch = (f[n - 1] * au[n - 1] for n in EYE_ROTATION_FAPS[key])
             thrust = f[EYE_THRUST_FAPS[key] - 1] * au[EYE_THRUST_FAPS[key] - 1]
@@ -571,7 +568,10 @@ class Deformer:
                 ids = e["ids"]
                 pts[ids] = pivot + np.einsum("nj,ij->ni", pts[ids] - pivot, rot)
             if rot is not None or thrust or any(f[n - 1] for n in LID_FAPS[key]):
-                e["slide"].apply(pts, pivot, rot)
+                moves[key] = (pivot, rot)
+                if not self._slides.joint:  # lids shared between the eyes: each slides as its eye turns
+                    self._slides.apply(pts, {key: moves.pop(key)})
+        self._slides.apply(pts, moves)
         if self._riders:  # after the lids, before the head
             self._riders.apply(pts, self.points0)
         if self._head is not None and head:

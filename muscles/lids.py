@@ -1,6 +1,6 @@
 """Eyelids over the eyes: the eye's surface by direction, the lids' slide over it, the lids following the gaze.
 
-A lid is moved by its orbicular muscle (a column of M, in the eye's plane); then `LidSlide` pushes each
+A lid is moved by its orbicular muscle (a column of M, in the eye's plane); then `LidSlides` pushes each
 lid vertex that went in closer than its rest clearance back out over the eye's surface: in front of the eye
 by changing its depth only (so a lid's feature point still moves exactly along y), elsewhere (the corners,
 behind the eye's equator) along the ray from the pivot. The eye's surface is looked up by direction
@@ -52,35 +52,59 @@ class EyeSurface:
         self.largest = float(self.grid.max())
         # a sphere about its pivot (the built-in eyes) needs no look-up: the frame budget is a millisecond
         self.constant = self.largest if np.ptp(self.grid) <= 1e-9 * self.largest else None
+        # each cell's four corners in one row, the azimuth wrapped on both sides: a look-up is one gather
+        g = np.concatenate([self.grid[:, -1:], self.grid, self.grid[:, :1]], axis=1)
+        self.corners = np.stack([g[:-1, :-1], g[:-1, 1:], g[1:, :-1], g[1:, 1:]], axis=-1).reshape(-1, 4)
         self.front = float(self.radius(np.array([[0.0, 0.0, 1.0]]))[0])
 
     def radius(self, rel: np.ndarray) -> np.ndarray:
         """Bilinear in the grid (continuous: a lid sliding across cells does not jump)."""
         if self.constant is not None:
             return np.full(len(rel), self.constant)
-        nt, nph = self.grid.shape
-        r = np.maximum(np.linalg.norm(rel, axis=1), 1e-12)
-        t = np.arccos(np.clip(rel[:, 2] / r, -1.0, 1.0)) * (nt / np.pi) - 0.5
-        p = (np.arctan2(rel[:, 1], rel[:, 0]) + np.pi) * (nph / (2 * np.pi)) - 0.5
-        t = np.clip(t, 0.0, nt - 1.0)
-        i0 = np.minimum(t.astype(np.int64), nt - 2)
-        ft = t - i0
-        j0 = np.floor(p).astype(np.int64)
-        fp = p - j0
-        j0 %= nph
-        j1 = (j0 + 1) % nph
-        g = self.grid
-        top = g[i0, j0] * (1 - fp) + g[i0, j1] * fp
-        bottom = g[i0 + 1, j0] * (1 - fp) + g[i0 + 1, j1] * fp
-        return top * (1 - ft) + bottom * ft
+        return _bilinear(self.corners, 0, rel)
+
+
+def _bilinear(corners: np.ndarray, base: "np.ndarray | int", rel: np.ndarray) -> np.ndarray:
+    """`EyeSurface.radius` towards ``rel`` in the cells ``corners`` (several eyes' stacked: ``base`` is each
+    direction's first row). In-place numpy calls: at a few hundred directions their overhead is the cost."""
+    nt, nph = SURFACE_CELLS, 2 * SURFACE_CELLS
+    r = np.sqrt(np.einsum("ij,ij->i", rel, rel))
+    np.maximum(r, 1e-12, out=r)
+    c = np.divide(rel[:, 2], r, out=r)
+    np.minimum(np.maximum(c, -1.0, out=c), 1.0, out=c)
+    t = np.arccos(c, out=c)
+    t *= nt / np.pi
+    t -= 0.5
+    np.minimum(np.maximum(t, 0.0, out=t), nt - 1.0, out=t)
+    i0 = t.astype(np.int64)
+    np.minimum(i0, nt - 2, out=i0)
+    ft = t - i0
+    p = np.arctan2(rel[:, 1], rel[:, 0])
+    p += np.pi
+    p *= nph / (2 * np.pi)
+    p -= 0.5
+    j0 = np.floor(p)
+    fp = p - j0
+    i0 *= nph + 1  # the row of cell (i0, j0) in `corners`, whose azimuth starts at j0 = -1
+    i0 += j0.astype(np.int64)
+    i0 += base + 1
+    g = corners.take(i0, axis=0)
+    gp = 1.0 - fp
+    top = g[:, 0] * gp + g[:, 1] * fp
+    bottom = g[:, 2] * gp + g[:, 3] * fp
+    top *= 1.0 - ft
+    bottom *= ft
+    top += bottom
+    return top
 
 
 class LidSlide:
-    """Keeps one eye's lid vertices at their rest clearance above the eye's surface."""
+    """One eye's lid vertices, their rest clearance above the eye's surface and their edges (see `LidSlides`)."""
 
     def __init__(self, points0: np.ndarray, pivot: np.ndarray, eye_ids: np.ndarray, lid_ids: np.ndarray,
                  triangles: "np.ndarray | None" = None) -> None:  # fmt: skip
         self.pivot = np.asarray(pivot, dtype=np.float64)
+        self.eye_ids = np.asarray(eye_ids, dtype=np.int64)
         self.surface = EyeSurface(points0[eye_ids] - self.pivot)
         self.ids = np.asarray(lid_ids, dtype=np.int64)
         rel0 = points0[self.ids] - self.pivot
@@ -88,58 +112,144 @@ class LidSlide:
         # may come nearer (a cheek pushed up under the lid), only not into the eye
         rest = np.linalg.norm(rel0, axis=1) - self.surface.radius(rel0)
         self.clear = np.minimum(rest, KEEP_OFF * self.surface.front)
-        # the edges between slid vertices: a stretched edge is a chord that dips below its ends by L²/8r, so
-        # its ends keep that much more off the eye (else a closed lid's long triangles cut into the cornea)
-        self.nbr = np.zeros((len(self.ids), 0), dtype=np.int64)  # each slid vertex's slid neighbours, padded
+        # the edges between slid vertices (local ids): a stretched edge is a chord that dips below its ends by
+        # L²/8r, so its ends keep that much more off the eye (else a closed lid's long triangles cut the cornea)
+        self.edges = np.zeros((0, 2), dtype=np.int64)
         if triangles is not None and len(self.ids):
             local = np.full(len(points0), -1, dtype=np.int64)
             local[self.ids] = np.arange(len(self.ids))
             t = local[np.asarray(triangles)]
             e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-            e = np.unique(np.sort(e[(e >= 0).all(axis=1)], axis=1), axis=0)
-            e = np.concatenate([e, e[:, ::-1]])
-            e = e[np.argsort(e[:, 0], kind="stable")]
-            deg = np.bincount(e[:, 0], minlength=len(self.ids))
-            self.nbr = np.tile(np.arange(len(self.ids))[:, None], (1, int(deg.max()) if len(e) else 0))
-            slot = np.arange(len(e)) - np.repeat(np.cumsum(deg) - deg, deg)
-            self.nbr[e[:, 0], slot] = e[:, 1]  # padding points at the vertex itself: a zero-length edge
-            d0 = rel0[:, None, :] - rel0[self.nbr]
-            self.len0_sq = np.einsum("ijk,ijk->ij", d0, d0)
+            self.edges = np.unique(np.sort(e[(e >= 0).all(axis=1)], axis=1), axis=0)
+        d0 = rel0[self.edges[:, 0]] - rel0[self.edges[:, 1]]
+        self.len0_sq = np.einsum("ij,ij->i", d0, d0)
 
-    def apply(self, pts: np.ndarray, pivot: np.ndarray, rot: "np.ndarray | None" = None) -> None:
-        """Push the lids of ``pts`` (in place) back out over the eye at ``pivot`` turned by ``rot`` (eye to
-        world) wherever they went in closer than their rest clearance: in depth only where the eye faces the
-        viewer (within 60° of its front), along the ray from the pivot elsewhere (towards the corners the
-        surface is steep, and a depth change would be large). Lids never get pulled in: a lid that rises
+
+class LidSlides:
+    """Keeps the eyes' lid vertices at their rest clearance above their eyes' surfaces, all eyes in one pass.
+
+    Why one pass: the frame budget is a millisecond, and at a few hundred vertices per eye a numpy call's
+    overhead costs more than its arithmetic; the eyes' lids are apart (``joint``), so sliding them together
+    after turning both eyes is what sliding each after turning it was. Lids shared between eyes (or lying on
+    the other eyeball) are slid one eye at a time, as the deformer then turns them."""
+
+    def __init__(self, slides: "dict[str, LidSlide]") -> None:
+        self.slides = slides
+        lids = [s.ids for s in slides.values()]
+        mine = [np.concatenate([s.ids, s.eye_ids]) for s in slides.values()]
+        self.joint = not any(np.intersect1d(a, b).size for i, a in enumerate(lids)
+                             for j, b in enumerate(mine) if i != j)  # fmt: skip
+        self._passes: dict[tuple, _Pass] = {}
+
+    def apply(self, pts: np.ndarray, moves: "dict[str, tuple[np.ndarray, np.ndarray | None]]") -> None:
+        """Push the lids of the eyes in ``moves`` (key: the eye's pivot now and its rotation eye to world, or
+        None) back out over their eyes, in place (`_Pass.apply`)."""
+        if not moves:
+            return
+        for keys in [tuple(moves)] if self.joint else [(k,) for k in moves]:
+            if keys not in self._passes:
+                self._passes[keys] = _Pass([self.slides[k] for k in keys])
+            self._passes[keys].apply(pts, [moves[k] for k in keys])
+
+
+class _Pass:
+    """Some eyes' `LidSlide` data end to end, so that a frame's slide is one run of numpy calls."""
+
+    def __init__(self, slides: "list[LidSlide]") -> None:
+        sizes = [len(s.ids) for s in slides]
+        self.ends = np.cumsum(sizes)
+        self.eye = np.repeat(np.arange(len(slides)), sizes)
+        self.ids = np.concatenate([s.ids for s in slides])
+        front = np.repeat([s.surface.front for s in slides], sizes)
+        self.clear = np.concatenate([s.clear for s in slides])
+        self.chord = np.minimum(self.clear, CHORD_CLEARANCE * front)
+        self.sag_den = 8 * front
+        self.largest = np.repeat([s.surface.largest for s in slides], sizes)
+        starts = self.ends - sizes
+        edges = np.concatenate([s.edges + o for s, o in zip(slides, starts)])
+        self.a, self.b = edges[:, 0], edges[:, 1]
+        self.len0_sq = np.concatenate([s.len0_sq for s in slides])
+        # each vertex's edges, by vertex, for one maximum.reduceat; a vertex with none points at a spare 0
+        both = np.concatenate([np.arange(len(edges))] * 2)
+        end = np.concatenate([self.a, self.b])
+        lone = np.setdiff1d(np.arange(len(self.ids)), end)
+        end = np.concatenate([end, lone])
+        both = np.concatenate([both, np.full(len(lone), len(edges))])
+        order = np.argsort(end, kind="stable")
+        self.by_vertex = both[order]
+        self.first = np.searchsorted(end[order], np.arange(len(self.ids)))
+        self._stretch = np.zeros(len(edges) + 1)
+        self.constant = None
+        if all(s.surface.constant is not None for s in slides):
+            self.constant = np.repeat([s.surface.constant for s in slides], sizes)
+        rows = [len(s.surface.corners) for s in slides]
+        self.corners = np.concatenate([s.surface.corners for s in slides])
+        self.base = np.repeat(np.cumsum(rows) - rows, sizes)
+
+    def _radius(self, rel: np.ndarray, k: np.ndarray, rots: list) -> np.ndarray:
+        """The eyes' radii towards ``rel`` (world axes, of the vertices ``k``), looked up in each eye's frame."""
+        if self.constant is not None:
+            return self.constant[k]
+        if any(r is not None for r in rots):
+            rel = rel.copy()
+            cut = np.searchsorted(k, self.ends)
+            for i, rot in enumerate(rots):
+                if rot is not None:
+                    a, b = (cut[i - 1] if i else 0), cut[i]
+                    rel[a:b] = rel[a:b] @ rot
+        return _bilinear(self.corners, self.base[k], rel)
+
+    def apply(self, pts: np.ndarray, moves: list) -> None:
+        """Push the lids of ``pts`` (in place) back out over each eye at its pivot turned by its rotation (eye
+        to world, or None) wherever they went in closer than their rest clearance: in depth only where the eye
+        faces the viewer (within 60° of its front), along the ray from the pivot elsewhere (towards the corners
+        the surface is steep, and a depth change would be large). Lids never get pulled in: a lid that rises
         leaves the eye a little, as a real lid folds into its crease, rather than dragging the skin after it."""
         if not len(self.ids):
             return
-        rel = pts[self.ids] - pivot
-        clear = self.clear
-        if self.nbr.shape[1]:
-            d = rel[:, None, :] - rel[self.nbr]
-            sag = np.maximum(np.einsum("ijk,ijk->ij", d, d) - self.len0_sq, 0.0).max(axis=1) / (8 * self.surface.front)
-            # only vertices near the eye need it; none at all while nothing stretches
-            clear = np.maximum(clear, np.minimum(clear, CHORD_CLEARANCE * self.surface.front) + sag)
+        pivot = np.array([p for p, _ in moves])[self.eye]
+        rots = [r for _, r in moves]
+        rel = pts[self.ids]
+        rel -= pivot
+        s = self._stretch
+        if len(s) > 1:  # each vertex's most stretched edge, as the chord's sag (0 where none stretches)
+            d = rel[self.a] - rel[self.b]
+            e = np.einsum("ij,ij->i", d, d, out=s[:-1])
+            e -= self.len0_sq
+            sag = np.maximum.reduceat(s[self.by_vertex], self.first)
+            np.maximum(sag, 0.0, out=sag)
+            sag /= self.sag_den
+            sag += self.chord
+            clear = np.maximum(self.clear, sag, out=sag)
+        else:
+            clear = self.clear
         n = np.sqrt(np.einsum("ij,ij->i", rel, rel))
-        k = np.nonzero(n < self.surface.largest + clear)[0]  # the others cannot be in, whatever the direction
+        k = np.flatnonzero(n < self.largest + clear)  # the others cannot be in, whatever the direction
         if not len(k):
             return
-        local = rel[k] if rot is None else rel[k] @ rot
-        k = k[n[k] < self.surface.radius(local) + clear[k]]  # only these went in; the rest stay as they are
+        radius = self._radius(rel[k], k, rots)
+        m = n[k]
+        c = clear[k]
+        t = radius + c
+        inside = m < t  # only these went in; the rest stay as they are
+        k, r, c, t, m = k[inside], rel[k[inside]], c[inside], t[inside], m[inside]
         if not len(k):
             return
-        r, c = rel[k], clear[k]
-        for _ in range(2):  # the direction changes with the depth; twice is within 0.01 mm on a bulging eye
-            t = self.surface.radius(r if rot is None else r @ rot) + c
-            m = np.sqrt(np.einsum("ij,ij->i", r, r))
-            inside = m < t
+        for step in range(2):  # the direction changes with the depth; twice is within 0.01 mm on a bulging eye
+            if step:
+                t = self._radius(r, k, rots) + c
+                m = np.sqrt(np.einsum("ij,ij->i", r, r))
+                inside = m < t
             rad = t**2 - r[:, 0] ** 2 - r[:, 1] ** 2
-            lift = inside & (r[:, 2] > 0.5 * m) & (rad > 0)
+            lift = (r[:, 2] > 0.5 * m) & (rad > 0)
+            ray = ~lift
+            if step:
+                lift &= inside
+                ray &= inside
             r[lift, 2] = np.sqrt(rad[lift])
-            ray = inside & ~lift
             r[ray] *= (t[ray] / np.maximum(m[ray], 1e-12))[:, None]
-        pts[self.ids[k]] = pivot + r
+        r += pivot[k]
+        pts[self.ids[k]] = r
 
 
 def gaze_follow(f: np.ndarray, pitch_fap: int, lid_faps: tuple[int, int], unit: np.ndarray, radius: float) -> None:
