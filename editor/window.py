@@ -172,7 +172,7 @@ class MainWindow(FileActions, MuscleActions, PointActions, QMainWindow):
         # a photo face brings a texture and per-vertex texture coordinates (optional attributes)
         self.viewport.set_face(scene.face.points, scene.face.triangles, scene.face.colors, focus,
                                texture=getattr(scene.face, "texture", None),
-                               texture_coords=getattr(scene.face, "texture_coords", None))
+                               texture_coords=getattr(scene.face, "texture_coords", None), chin=fps.get("2.1"))
         fapu = scene.fapu
         if fapu is not None:
             units = "  ".join(f"{k} {getattr(fapu, k):.4f}" for k in ("ES", "ENS", "MNS", "MW", "IRISD"))

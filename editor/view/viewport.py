@@ -9,6 +9,9 @@ CPU from the one headlight, recomputed at the start of a render when the points 
 Why: on software GL (llvmpipe) VTK's per-fragment lighting was the largest part of a frame. A textured
 face (a photo) keeps VTK's lighting through a vtkPolyDataNormals filter wired to the mesh.
 
+Faces wound consistently outwards are drawn with back faces culled (`editor.view.culling`: about half
+the triangles, the larger part of a frame on software GL), their open cards (eyelashes) on both sides.
+
 Interaction renders without multisampling (FACE.md: 8x MSAA costs ~5x the frame time on software
 GL); `render_still` turns MSAA on for one frame when a screenshot wants it."""
 
@@ -24,6 +27,7 @@ from vtkmodules.vtkFiltersCore import vtkPolyDataNormals
 from vtkmodules.vtkRenderingAnnotation import vtkScalarBarActor
 from vtkmodules.vtkRenderingCore import vtkActor, vtkCellPicker, vtkLight, vtkPolyDataMapper, vtkTextActor
 
+from editor.view.culling import draw_plan
 from editor.view.native import make_interactor
 from editor.view.shading import Material, VertexNormals, heat_colours, shade, viridis_table
 
@@ -43,6 +47,7 @@ class _Preview:
     mesh: pv.PolyData  # the decimated face
     indices: np.ndarray  # its vertices' indices in the face
     normals: VertexNormals
+    cull: bool  # its triangles are wound consistently outwards
 
 
 class _Picks(QObject):
@@ -127,14 +132,18 @@ class Viewport:
     # -- the mesh ------------------------------------------------------------------------------
     def set_face(self, points: np.ndarray, triangles: np.ndarray, colors: np.ndarray,
                  focus: np.ndarray | None = None, texture: np.ndarray | None = None,
-                 texture_coords: np.ndarray | None = None) -> None:
+                 texture_coords: np.ndarray | None = None, chin: np.ndarray | None = None) -> None:
         """Replace the shown mesh (once per face, not per frame) and frame the camera on `focus` (points
         to keep in view, such as the feature points) or on the whole mesh. With `texture` ((H, W, 3) uint8)
-        and `texture_coords` ((N, 2) in 0..1) the mesh is drawn textured (a photo face) instead of coloured."""
+        and `texture_coords` ((N, 2) in 0..1) the mesh is drawn textured (a photo face) instead of coloured.
+        `chin` (feature point 2.1) lets a closed head be drawn with back faces culled (`draw_plan`)."""
         self._focus = None if focus is None or not len(focus) else np.asarray(focus, dtype=float)
         if self.actor is not None:
             self.plotter.remove_actor(self.actor, render=False)
-        mesh = polydata(points, triangles)
+        # a textured face keeps VTK's lighting, from normals of the triangles drawn: no doubled cards there
+        self._chin = None if texture is not None else chin
+        self._plan = draw_plan(triangles, points, self._chin)
+        mesh = polydata(points, self._plan.triangles)
         # a copy: VTK would otherwise share the face's colour array, and a texture or heat map could write to it
         mesh.point_data["rgb"] = np.array(colors, dtype=np.uint8).reshape(-1, 3)
         mesh.point_data["weights"] = np.zeros(mesh.n_points)
@@ -230,9 +239,10 @@ class Viewport:
                 idx, tri = preview_mesh(self._neutral, self._triangles)
             except ValueError:
                 return False
-            mesh = polydata(self.mesh.points[idx], tri)
+            plan = draw_plan(tri, self._neutral[idx], self._chin)
+            mesh = polydata(self.mesh.points[idx], plan.triangles)
             mesh.point_data["shade"] = np.asarray(self.mesh.point_data["rgb"])[idx].copy()
-            self._preview = _Preview(mesh, idx, VertexNormals(tri, len(idx)))
+            self._preview = _Preview(mesh, idx, VertexNormals(tri, len(idx)), plan.cull)
         if on == self.previewing:
             return on
         self.previewing = on
@@ -240,6 +250,7 @@ class Viewport:
             self._preview.mesh.points[:] = self.mesh.points[self._preview.indices]
             self._preview.mesh.GetPoints().Modified()
         self._mapper.SetInputData(self._preview.mesh if on else self.mesh)
+        self.actor.GetProperty().SetBackfaceCulling(self._preview.cull if on else self._plan.cull)
         self._normals_now, self._shaded_for = None, None
         return on
 
@@ -274,6 +285,8 @@ class Viewport:
         m.SetScalarModeToUsePointFieldData()
         m.ScalarVisibilityOn()
         self._mode = "baked" if self.baked else "lit"
+        self.actor.GetProperty().SetBackfaceCulling(
+            self._mode == "baked" and (self._preview.cull if self.previewing else self._plan.cull))
         if self._mode == "baked":
             m.SetInputData(self._preview.mesh if self.previewing else self.mesh)
             self.actor.GetProperty().LightingOff()

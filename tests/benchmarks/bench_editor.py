@@ -1,4 +1,4 @@
-"""Benchmark: the real editor window under Xvfb, 1280x800, default face.
+"""Benchmark: the real editor window under Xvfb, 1280x800, the built-in face (or ``--face ict-facekit``).
 
 Prints the time from process start to the first rendered frame, and the median and p95 time from a
 slider value change to the rendered frame (the slider's valueChanged runs the whole path: undo
@@ -7,6 +7,9 @@ work is finished before the clock stops). Targets (2 cores, software GL): start 
 median <= 33 ms, p95 <= 50 ms.
 
     xvfb-run -a -s "-screen 0 1920x1080x24" python tests/benchmarks/bench_editor.py [--frames 200]
+        [--face ict-facekit] [--busy]
+
+``--busy`` keeps one core busy with another process meanwhile (users' machines are never idle).
 """
 
 from __future__ import annotations
@@ -17,6 +20,8 @@ T_START = time.perf_counter()
 
 import argparse  # noqa: E402
 import os  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
 import tempfile  # noqa: E402
 from pathlib import Path  # noqa: E402
 
@@ -28,7 +33,19 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=200)
     ap.add_argument("--fap", default="open_jaw", help="the FAP whose slider is moved")
     ap.add_argument("--overlays", action="store_true", help="with feature-point, R and ellipse overlays on")
+    ap.add_argument("--face", default=None, help="a face file or name (ict-facekit); default: the built-in face")
+    ap.add_argument("--busy", action="store_true", help="keep one core busy with another process meanwhile")
     args = ap.parse_args()
+    busy = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if args.busy else None
+    try:
+        run(args)
+    finally:
+        if busy is not None:
+            busy.kill()
+            busy.wait()
+
+
+def run(args: argparse.Namespace) -> None:
 
     from PySide6.QtCore import QSettings
 
@@ -38,7 +55,7 @@ def main() -> None:
 
     t_imports = time.perf_counter() - T_START
     app = application()
-    scene = load_scene()
+    scene = load_scene(args.face)
     t_scene = time.perf_counter() - T_START
     settings = QSettings(str(Path(tempfile.mkdtemp()) / "bench.ini"), QSettings.Format.IniFormat)
     w = MainWindow(scene, settings=settings)
@@ -82,8 +99,8 @@ def main() -> None:
     print(f"load average at the end: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (figures are provisional "
           "when it exceeds the core count)")
     print(f"window {w.width()}x{w.height()}, viewport {size.width()}x{size.height()}, "
-          f"{w.face.n_vertices} vertices, multisamples {rw.GetMultiSamples()}, "
-          f"overlays {'on' if args.overlays else 'off'}")
+          f"face {args.face or 'built-in'}, {w.face.n_vertices} vertices, multisamples {rw.GetMultiSamples()}, "
+          f"overlays {'on' if args.overlays else 'off'}{', one core kept busy' if args.busy else ''}")
     print(f"start to first frame: {t_first:.2f} s (target <= 4 s): imports {t_imports:.2f} s, face+rig+deformer "
           f"{t_scene - t_imports:.2f} s, window {t_window - t_scene:.2f} s, "
           f"show+first render {t_first - t_window:.2f} s")
