@@ -18,14 +18,15 @@ muscles' contributions); the parts that stand alone already live apart (`jaw`, `
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
-from scipy.spatial.transform import Rotation
 
 from codec.faps import DIRECTION, FAPS, N_FAPS, fap
+from muscles import model
 from muscles.jaw import JawRotation, LipContact, jaw_for
 from muscles.lids import LidSlide, LidSlides, gaze_follow, lid_weights
 from muscles.model import ellipse_distance, hat_weights, orbicular_falloff, parallel_falloff, rotation_2d, to_frame
@@ -72,8 +73,10 @@ def _rot_z(t: float) -> np.ndarray:
 
 
 def eye_rotation(yaw: float, pitch: float) -> np.ndarray:
-    """Eyeball rotation: positive yaw turns the gaze to the face's left (+x), positive pitch turns it down."""
-    return _rot_y(yaw) @ _rot_x(pitch)
+    """Eyeball rotation: positive yaw turns the gaze to the face's left (+x), positive pitch turns it down.
+    Spelt out (_rot_y(yaw) @ _rot_x(pitch)) with floats: two per frame, in a millisecond's budget."""
+    c_y, s_y, c_p, s_p = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
+    return np.array([[c_y, s_y * s_p, s_y * c_p], [0.0, c_p, -s_p], [-s_y, c_y * s_p, c_y * c_p]])
 
 
 def head_rotation(pitch: float, yaw: float, roll: float) -> np.ndarray:
@@ -396,7 +399,8 @@ class Deformer:
                     down, _ = cKDTree(rim).query(p[neck])
                     w[neck] = np.sin(np.pi / 2 * down / np.maximum(up + down, 1e-12)) ** 2
             rest = np.nonzero(w < 1.0 - 1e-12)[0]  # the neck: turned by part of the angle, or not at all
-            self._head = {"pivot": h.pivot, "w": w, "rest": rest, "w_rest": w[rest]}
+            self._head = {"pivot": h.pivot, "w": w, "rest": rest, "w_rest": w[rest],
+                          "where": (3 * rest[:, None] + np.arange(3)).ravel()}  # fmt: skip
 
     # ------------------------------------------------------------------------------------------ assembly
     def _assemble(self) -> None:
@@ -551,29 +555,20 @@ class Deformer:
             gaze_follow(f, EYE_ROTATION_FAPS[key][1], LID_FAPS[key][:2], self.unit, e["slide"].surface.front)
         if self._jaw is not None:
             f = np.concatenate([f, self._jaw.coefficients(f[OPEN_JAW - 1] * self.unit[OPEN_JAW - 1])])
-        pts = self.points0 + (self._full @ f).reshape(self.n, 3)
-        if out is not None:
-            out[...] = pts
-            pts = out
+        pts = self.points0 + (self._full @ f).reshape(self.n, 3)  # contiguous: the steps below write through it
         au = self.unit  # rotations: the unit of FAPs 23-26 and 48-50 is AU in radians
         if self._lips is not None and self.lip_contact:
             self._lips.apply(pts, self.points0)
-        moves = {}  # the eyes that turned, thrust or had a lid moved: their lids slide (muscles.lids.LidSlides)
+        moves = {}  # the eyes that turned, thrust or had a lid moved: muscles.lids.LidSlides turns them, slides lids
         for key, e in self._eyes.items():
             yaw, pitch = (f[n - 1] * au[n - 1] for n in EYE_ROTATION_FAPS[key])
             thrust = f[EYE_THRUST_FAPS[key] - 1] * au[EYE_THRUST_FAPS[key] - 1]
             rot = eye_rotation(yaw, pitch) if yaw or pitch else None
-            pivot = e["pivot"] + np.array([0.0, 0.0, thrust])
-            if rot is not None:
-                ids = e["ids"]
-                pts[ids] = pivot + np.einsum("nj,ij->ni", pts[ids] - pivot, rot)
             if rot is not None or thrust or any(f[n - 1] for n in LID_FAPS[key]):
-                moves[key] = (pivot, rot)
-                if not self._slides.joint:  # lids shared between the eyes: each slides as its eye turns
-                    self._slides.apply(pts, {key: moves.pop(key)})
+                moves[key] = (e["pivot"] + np.array([0.0, 0.0, thrust]), rot)
         self._slides.apply(pts, moves)
         if self._riders:  # after the lids, before the head
-            self._riders.apply(pts, self.points0)
+            self._riders.apply(pts)
         if self._head is not None and head:
             pitch, yaw, roll = (f[n - 1] * au[n - 1] for n in HEAD_FAPS)
             if pitch or yaw or roll:
@@ -581,19 +576,20 @@ class Deformer:
                 R = head_rotation(pitch, yaw, roll)
                 c = h["pivot"]
                 rest = h["rest"]
-                before = pts[rest] - c
+                before = pts.take(rest, axis=0) - c
                 # turn everything about c (one (N,3)@(3,3) product plus a translation), then redo the few
                 # neck vertices with their own angle
-                turned = pts @ R.T
-                turned += c - R @ c
-                pts[...] = turned
+                pts = pts @ R.T
+                pts += c - R @ c
                 if len(rest):
-                    rv = Rotation.from_matrix(R).as_rotvec()
-                    angle = float(np.linalg.norm(rv))
-                    k = rv / angle if angle > 0 else np.array([1.0, 0.0, 0.0])
+                    k, angle = model.axis_angle(R)
                     t = h["w_rest"] * angle
                     cos, sin = np.cos(t)[:, None], np.sin(t)[:, None]
-                    pts[rest] = c + before * cos + np.cross(k, before) * sin + np.outer(before @ k, k) * (1 - cos)
+                    cross = before @ np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]]).T
+                    np.put(pts, h["where"], c + before * cos + cross * sin + np.outer(before @ k, k) * (1 - cos))
+        if out is not None:
+            out[...] = pts
+            return out
         return pts
 
     def feature_point_positions(self, pts: np.ndarray) -> dict[str, np.ndarray]:

@@ -61,16 +61,19 @@ class EyeSurface:
         """Bilinear in the grid (continuous: a lid sliding across cells does not jump)."""
         if self.constant is not None:
             return np.full(len(rel), self.constant)
-        return _bilinear(self.corners, 0, rel)
+        return _bilinear(self.corners, 0, rel[:, 0], rel[:, 1], rel[:, 2])
 
 
-def _bilinear(corners: np.ndarray, base: "np.ndarray | int", rel: np.ndarray) -> np.ndarray:
-    """`EyeSurface.radius` towards ``rel`` in the cells ``corners`` (several eyes' stacked: ``base`` is each
-    direction's first row). In-place numpy calls: at a few hundred directions their overhead is the cost."""
+def _bilinear(corners: np.ndarray, base: "np.ndarray | int", x: np.ndarray, y: np.ndarray, z: np.ndarray):
+    """`EyeSurface.radius` towards (``x``, ``y``, ``z``) in the cells ``corners`` (several eyes' stacked:
+    ``base`` is each direction's first row). In-place numpy calls: at a few hundred directions their overhead
+    is the cost."""
     nt, nph = SURFACE_CELLS, 2 * SURFACE_CELLS
-    r = np.sqrt(np.einsum("ij,ij->i", rel, rel))
+    r = x * x + y * y
+    r += z * z
+    np.sqrt(r, out=r)
     np.maximum(r, 1e-12, out=r)
-    c = np.divide(rel[:, 2], r, out=r)
+    c = np.divide(z, r, out=r)
     np.minimum(np.maximum(c, -1.0, out=c), 1.0, out=c)
     t = np.arccos(c, out=c)
     t *= nt / np.pi
@@ -79,7 +82,7 @@ def _bilinear(corners: np.ndarray, base: "np.ndarray | int", rel: np.ndarray) ->
     i0 = t.astype(np.int64)
     np.minimum(i0, nt - 2, out=i0)
     ft = t - i0
-    p = np.arctan2(rel[:, 1], rel[:, 0])
+    p = np.arctan2(y, x)
     p += np.pi
     p *= nph / (2 * np.pi)
     p -= 0.5
@@ -105,6 +108,7 @@ class LidSlide:
                  triangles: "np.ndarray | None" = None) -> None:  # fmt: skip
         self.pivot = np.asarray(pivot, dtype=np.float64)
         self.eye_ids = np.asarray(eye_ids, dtype=np.int64)
+        self.where = 3 * self.eye_ids + np.arange(3)[:, None]  # (3, n): the eye's coordinates in the flat points
         self.surface = EyeSurface(points0[eye_ids] - self.pivot)
         self.ids = np.asarray(lid_ids, dtype=np.int64)
         rel0 = points0[self.ids] - self.pivot
@@ -126,12 +130,13 @@ class LidSlide:
 
 
 class LidSlides:
-    """Keeps the eyes' lid vertices at their rest clearance above their eyes' surfaces, all eyes in one pass.
+    """Turns the eyes and keeps their lid vertices at their rest clearance above their surfaces, all eyes in
+    one pass.
 
     Why one pass: the frame budget is a millisecond, and at a few hundred vertices per eye a numpy call's
     overhead costs more than its arithmetic; the eyes' lids are apart (``joint``), so sliding them together
     after turning both eyes is what sliding each after turning it was. Lids shared between eyes (or lying on
-    the other eyeball) are slid one eye at a time, as the deformer then turns them."""
+    the other eyeball) are slid one eye at a time, each right after its eye turns."""
 
     def __init__(self, slides: "dict[str, LidSlide]") -> None:
         self.slides = slides
@@ -142,62 +147,79 @@ class LidSlides:
         self._passes: dict[tuple, _Pass] = {}
 
     def apply(self, pts: np.ndarray, moves: "dict[str, tuple[np.ndarray, np.ndarray | None]]") -> None:
-        """Push the lids of the eyes in ``moves`` (key: the eye's pivot now and its rotation eye to world, or
-        None) back out over their eyes, in place (`_Pass.apply`)."""
+        """Turn each eye in ``moves`` (key: its pivot now and its rotation eye to world, or None) rigidly about
+        its pivot, and push its lids back out over it (`_Pass.apply`); ``pts`` in place."""
         if not moves:
             return
+        work = pts if pts.flags.c_contiguous else np.ascontiguousarray(pts)  # written through a flat view
+        flat = work.reshape(-1)
         for keys in [tuple(moves)] if self.joint else [(k,) for k in moves]:
+            for key in keys:
+                pivot, rot = moves[key]
+                if rot is not None:  # the eye's rows x, y, z from its pivot, turned
+                    q = flat.take(self.slides[key].where)
+                    q -= pivot[:, None]
+                    q = rot @ q
+                    q += pivot[:, None]
+                    np.put(flat, self.slides[key].where, q)
             if keys not in self._passes:
                 self._passes[keys] = _Pass([self.slides[k] for k in keys])
-            self._passes[keys].apply(pts, [moves[k] for k in keys])
+            self._passes[keys].apply(work, [moves[k] for k in keys])
+        if work is not pts:
+            pts[...] = work
 
 
 class _Pass:
-    """Some eyes' `LidSlide` data end to end, so that a frame's slide is one run of numpy calls."""
+    """Some eyes' `LidSlide` data end to end, so that a frame's slide is one run of numpy calls. The vertices
+    are handled as three rows of coordinates (x, y, z), each contiguous: a gather is then one ``take``, a
+    length one sum of three products (row gathers and einsum over (n, 3) cost several times more)."""
 
     def __init__(self, slides: "list[LidSlide]") -> None:
         sizes = [len(s.ids) for s in slides]
         self.ends = np.cumsum(sizes)
-        self.eye = np.repeat(np.arange(len(slides)), sizes)
+        self.segments = list(zip(self.ends - sizes, self.ends))
         self.ids = np.concatenate([s.ids for s in slides])
+        n = len(self.ids)
+        self.where = 3 * self.ids + np.arange(3)[:, None]  # (3, n): the coordinates' places in the (N, 3) points
         front = np.repeat([s.surface.front for s in slides], sizes)
         self.clear = np.concatenate([s.clear for s in slides])
         self.chord = np.minimum(self.clear, CHORD_CLEARANCE * front)
         self.sag_den = 8 * front
         self.largest = np.repeat([s.surface.largest for s in slides], sizes)
-        starts = self.ends - sizes
-        edges = np.concatenate([s.edges + o for s, o in zip(slides, starts)])
-        self.a, self.b = edges[:, 0], edges[:, 1]
+        edges = np.concatenate([s.edges + a for s, (a, _) in zip(slides, self.segments)])
+        rows = np.arange(3)[:, None] * n
+        self.a, self.b = rows + edges[:, 0], rows + edges[:, 1]  # (3, E): the ends' places in the rows
         self.len0_sq = np.concatenate([s.len0_sq for s in slides])
         # each vertex's edges, by vertex, for one maximum.reduceat; a vertex with none points at a spare 0
         both = np.concatenate([np.arange(len(edges))] * 2)
-        end = np.concatenate([self.a, self.b])
-        lone = np.setdiff1d(np.arange(len(self.ids)), end)
+        end = np.concatenate([edges[:, 0], edges[:, 1]])
+        lone = np.setdiff1d(np.arange(n), end)
         end = np.concatenate([end, lone])
         both = np.concatenate([both, np.full(len(lone), len(edges))])
         order = np.argsort(end, kind="stable")
         self.by_vertex = both[order]
-        self.first = np.searchsorted(end[order], np.arange(len(self.ids)))
+        self.first = np.searchsorted(end[order], np.arange(n))
         self._stretch = np.zeros(len(edges) + 1)
         self.constant = None
         if all(s.surface.constant is not None for s in slides):
             self.constant = np.repeat([s.surface.constant for s in slides], sizes)
-        rows = [len(s.surface.corners) for s in slides]
+        cells = [len(s.surface.corners) for s in slides]
         self.corners = np.concatenate([s.surface.corners for s in slides])
-        self.base = np.repeat(np.cumsum(rows) - rows, sizes)
+        self.base = np.repeat(np.cumsum(cells) - cells, sizes)
 
-    def _radius(self, rel: np.ndarray, k: np.ndarray, rots: list) -> np.ndarray:
-        """The eyes' radii towards ``rel`` (world axes, of the vertices ``k``), looked up in each eye's frame."""
+    def _radius(self, r: np.ndarray, k: np.ndarray, rots: list) -> np.ndarray:
+        """The eyes' radii towards ``r`` (rows x, y, z in world axes, of the vertices ``k``), each looked up
+        in its eye's frame."""
         if self.constant is not None:
-            return self.constant[k]
-        if any(r is not None for r in rots):
-            rel = rel.copy()
+            return self.constant.take(k)
+        if any(rot is not None for rot in rots):
+            r = r.copy()
             cut = np.searchsorted(k, self.ends)
             for i, rot in enumerate(rots):
                 if rot is not None:
                     a, b = (cut[i - 1] if i else 0), cut[i]
-                    rel[a:b] = rel[a:b] @ rot
-        return _bilinear(self.corners, self.base[k], rel)
+                    r[:, a:b] = rot.T @ r[:, a:b]  # a row vector's r @ rot
+        return _bilinear(self.corners, self.base.take(k), r[0], r[1], r[2])
 
     def apply(self, pts: np.ndarray, moves: list) -> None:
         """Push the lids of ``pts`` (in place) back out over each eye at its pivot turned by its rotation (eye
@@ -207,49 +229,69 @@ class _Pass:
         leaves the eye a little, as a real lid folds into its crease, rather than dragging the skin after it."""
         if not len(self.ids):
             return
-        pivot = np.array([p for p, _ in moves])[self.eye]
-        rots = [r for _, r in moves]
-        rel = pts[self.ids]
-        rel -= pivot
+        flat = pts.reshape(-1)
+        rel = flat.take(self.where)
+        for (a, b), (pivot, _) in zip(self.segments, moves):
+            rel[:, a:b] -= pivot[:, None]
+        rots = [rot for _, rot in moves]
         s = self._stretch
         if len(s) > 1:  # each vertex's most stretched edge, as the chord's sag (0 where none stretches)
-            d = rel[self.a] - rel[self.b]
-            e = np.einsum("ij,ij->i", d, d, out=s[:-1])
+            d = rel.take(self.a)
+            d -= rel.take(self.b)
+            d *= d
+            e = np.add(d[0], d[1], out=s[:-1])
+            e += d[2]
             e -= self.len0_sq
-            sag = np.maximum.reduceat(s[self.by_vertex], self.first)
+            sag = np.maximum.reduceat(s.take(self.by_vertex), self.first)
             np.maximum(sag, 0.0, out=sag)
             sag /= self.sag_den
             sag += self.chord
             clear = np.maximum(self.clear, sag, out=sag)
         else:
             clear = self.clear
-        n = np.sqrt(np.einsum("ij,ij->i", rel, rel))
+        sq = rel * rel
+        n = sq[0] + sq[1]
+        n += sq[2]
+        np.sqrt(n, out=n)
         k = np.flatnonzero(n < self.largest + clear)  # the others cannot be in, whatever the direction
         if not len(k):
             return
-        radius = self._radius(rel[k], k, rots)
-        m = n[k]
-        c = clear[k]
-        t = radius + c
-        inside = m < t  # only these went in; the rest stay as they are
-        k, r, c, t, m = k[inside], rel[k[inside]], c[inside], t[inside], m[inside]
-        if not len(k):
+        r = rel.take(k, axis=1)
+        m, c = n.take(k), clear.take(k)
+        t = self._radius(r, k, rots) + c
+        inside = np.flatnonzero(m < t)  # only these went in; the rest stay as they are
+        if not len(inside):
             return
-        for step in range(2):  # the direction changes with the depth; twice is within 0.01 mm on a bulging eye
-            if step:
-                t = self._radius(r, k, rots) + c
-                m = np.sqrt(np.einsum("ij,ij->i", r, r))
-                inside = m < t
-            rad = t**2 - r[:, 0] ** 2 - r[:, 1] ** 2
-            lift = (r[:, 2] > 0.5 * m) & (rad > 0)
-            ray = ~lift
-            if step:
-                lift &= inside
-                ray &= inside
-            r[lift, 2] = np.sqrt(rad[lift])
-            r[ray] *= (t[ray] / np.maximum(m[ray], 1e-12))[:, None]
-        r += pivot[k]
-        pts[self.ids[k]] = r
+        k, r, c, t, m = k.take(inside), r.take(inside, axis=1), c.take(inside), t.take(inside), m.take(inside)
+        x, y, z = r
+        # the direction changes with the depth; twice is within 0.01 mm on a bulging eye. The second time only
+        # the lifted vertices need a new look-up: a push along the ray keeps the direction
+        lift = (z > 0.5 * m) & (t * t - x * x - y * y > 0)
+        self._push(r, t, m, lift)
+        moved = np.flatnonzero(lift)
+        if len(moved):
+            t[moved] = self._radius(r.take(moved, axis=1), k.take(moved), rots) + c.take(moved)
+        sq = r * r
+        m = sq[0] + sq[1]
+        m += sq[2]
+        np.sqrt(m, out=m)
+        inside = m < t
+        lift = inside & (z > 0.5 * m) & (t * t - x * x - y * y > 0)
+        self._push(r, t, m, lift, inside)
+        for (a, b), (pivot, _) in zip(self.segments, moves):
+            i, j = np.searchsorted(k, (a, b))
+            r[:, i:j] += pivot[:, None]
+        np.put(flat, self.where.take(k, axis=1), r)
+
+    @staticmethod
+    def _push(r: np.ndarray, t: np.ndarray, m: np.ndarray, lift: np.ndarray, inside: "np.ndarray | bool" = True):
+        """Where ``lift``: a new depth that puts the vertex at ``t`` from the pivot; elsewhere ``inside``: along
+        the ray to ``t`` (``r``: rows x, y, z from the pivot, ``m`` their length now)."""
+        x, y, z = r
+        rad = t * t - x * x - y * y
+        ray = ~lift & inside
+        np.sqrt(rad, out=z, where=lift)
+        np.multiply(r, t / np.maximum(m, 1e-12), out=r, where=ray)
 
 
 def gaze_follow(f: np.ndarray, pitch_fap: int, lid_faps: tuple[int, int], unit: np.ndarray, radius: float) -> None:

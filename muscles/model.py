@@ -12,7 +12,10 @@ Nothing here knows about faces or FAPs: the rig and the deformer (and the 2-D ph
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 HALF_PI = np.pi / 2.0
 
@@ -72,6 +75,18 @@ def orbicular_displacement(
     w = orbicular_falloff(ellipse_distance(x, y, a, b), R)
     sx, sy = quadrant_signs(x, y)
     return np.stack([sx * dx * w, sy * dy * w], axis=-1)
+
+
+def axis_angle(R: np.ndarray) -> tuple[np.ndarray, float]:
+    """A 3-D rotation's unit axis and angle, from its skew part (scipy's Rotation costs tens of µs, and a
+    frame of the deformer has a millisecond)."""
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    s = math.hypot(*w)
+    if s < 1e-6:  # almost no turn, or almost half a turn, where the skew part says little: scipy's way
+        rv = Rotation.from_matrix(R).as_rotvec()
+        a = float(np.linalg.norm(rv))
+        return (rv / a if a > 0 else np.array([1.0, 0.0, 0.0])), a
+    return w / s, math.atan2(s / 2, (R[0, 0] + R[1, 1] + R[2, 2] - 1) / 2)
 
 
 def rotation_2d(angle: float) -> np.ndarray:

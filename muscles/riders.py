@@ -44,10 +44,20 @@ class Riders:
         rows = np.repeat(np.arange(len(self.riders)), self.anchors.shape[1])
         self._spread = sp.csr_matrix((self.weights.ravel(), (rows, inv.ravel())),
                                      shape=(len(self.riders), len(self._seam)))  # fmt: skip
+        self._rest, self._seam0 = points0[self.riders], points0[self._seam]
+        self._where = (3 * self.riders[:, None] + np.arange(3)).ravel()  # the riders' places in the flat points
 
     def __bool__(self) -> bool:
         return bool(len(self.riders))
 
-    def apply(self, pts: np.ndarray, points0: np.ndarray) -> None:
-        """Move each rider by its anchors' weighted displacement (in place)."""
-        pts[self.riders] = points0[self.riders] + self._spread @ (pts[self._seam] - points0[self._seam])
+    def apply(self, pts: np.ndarray) -> None:
+        """Move each rider by its anchors' weighted displacement from the rest (in place). By ``take`` and
+        ``put``: row indexing costs several times more, and the frame's budget is a millisecond."""
+        seam = pts.take(self._seam, axis=0)
+        seam -= self._seam0
+        moved = self._spread @ seam
+        moved += self._rest
+        if pts.flags.c_contiguous:
+            np.put(pts.reshape(-1), self._where, moved)
+        else:
+            pts[self.riders] = moved

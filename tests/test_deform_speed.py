@@ -1,6 +1,7 @@
-"""The lid slide's fast pass (both eyes in one run of numpy calls, issue 12's 1 ms frame) computes what the
-slide computed before it, one eye at a time: a slow reference of that formulation lives here, not in the
-product, and every frame below must match it within 1e-6 mm on both faces."""
+"""The deformer's fast paths (issue 12's 1 ms frame) compute what their first formulations did: slow
+references of those live here, not in the product, and every frame below must match them within 1e-6 mm on
+both faces. The lid slide (both eyes in one run of numpy calls, was one eye at a time), the eyes' turn, the
+head's turn with its neck (was scipy's Rotation and np.cross)."""
 
 from __future__ import annotations
 
@@ -8,10 +9,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from codec.faps import FAPS, fap
-from muscles.deform import Deformer
+from muscles.deform import HEAD_FAPS, Deformer, head_rotation
 from muscles.lids import CHORD_CLEARANCE, KEEP_OFF, EyeSurface, LidSlide
+from muscles.model import axis_angle
 from muscles.rig_build import load_face_and_rig
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -103,15 +106,19 @@ class _ReferenceSlide:
 
 
 class _ReferenceSlides:
-    """Each eye's reference slide in turn, standing in for the deformer's `LidSlides`."""
+    """Standing in for the deformer's `LidSlides`: each eye in turn, turned, then its lids slid (as the deformer
+    did it)."""
 
     def __init__(self, d: Deformer) -> None:
         self.slides = {k: _ReferenceSlide(d.points0, e["slide"], d.face.triangles) for k, e in d._eyes.items()}
-        self.joint = d._slides.joint
+        self.eyes = {k: e["ids"] for k, e in d._eyes.items()}
         self.calls = 0
 
     def apply(self, pts, moves) -> None:
         for key, (pivot, rot) in moves.items():
+            if rot is not None:
+                ids = self.eyes[key]
+                pts[ids] = pivot + np.einsum("nj,ij->ni", pts[ids] - pivot, rot)
             self.slides[key].apply(pts, pivot, rot)
             self.calls += 1
 
@@ -147,8 +154,8 @@ def _frames() -> list[np.ndarray]:
     return out
 
 
-def test_the_eyes_lids_are_apart_so_sliding_them_together_is_sliding_each(deformer):
-    assert deformer._slides.joint  # else the deformer slides each eye's lids as it turns it
+def test_the_eyes_lids_are_apart_so_both_eyes_slide_in_one_pass(deformer):
+    assert deformer._slides.joint  # else each eye's lids slide right after it turns, one eye at a time
 
 
 @pytest.mark.parametrize("joint", [True, False], ids=["both-eyes-at-once", "one-eye-at-a-time"])
@@ -179,3 +186,46 @@ def test_the_surface_look_up_matches_the_reference_across_cells_and_the_wrap():
     q = rng.normal(size=(5000, 3)) * rng.uniform(0.5, 20.0, size=(5000, 1))
     q = np.vstack([q, [[0, 0, 1.0], [0, 0, -3.0], [-1.0, 0, 0], [-1.0, -1e-17, 0], [-1.0, 1e-17, 0], [0, 0, 0]]])
     assert np.abs(s.radius(q) - _reference_radius(s, q)).max() <= 1e-12
+
+
+def _reference_head(d: Deformer, pts: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """The head's turn as first written: every vertex about 7.1, then the neck by its share of the angle."""
+    R = head_rotation(*(f[n - 1] * d.unit[n - 1] for n in HEAD_FAPS))
+    h = d._head
+    c, rest = h["pivot"], h["rest"]
+    before = pts[rest] - c
+    out = pts @ R.T + (c - R @ c)
+    rv = Rotation.from_matrix(R).as_rotvec()
+    angle = float(np.linalg.norm(rv))
+    k = rv / angle
+    t = h["w_rest"] * angle
+    cos, sin = np.cos(t)[:, None], np.sin(t)[:, None]
+    out[rest] = c + before * cos + np.cross(k, before) * sin + np.outer(before @ k, k) * (1 - cos)
+    return out
+
+
+def test_the_head_turn_matches_the_reference(deformer):
+    d = deformer
+    assert d._head is not None and len(d._head["rest"]) > 100  # a neck that fades
+    for pitch, yaw, roll in ((12000, 0, 0), (0, -30000, 0), (0, 0, 9000), (12000, 12000, 12000), (-40000, 25000, 3),
+                             (2, 0, 0)):  # fmt: skip
+        f = _vec(close_t_l_eyelid=500, yaw_l_eyeball=20000, open_jaw=300)
+        f[[n - 1 for n in HEAD_FAPS]] = pitch, yaw, roll
+        want = _reference_head(d, d.deform(f, head=False), f)
+        got = d.deform(f)
+        assert np.abs(got - want).max() <= TOLERANCE
+        assert np.abs(got - d.deform(f, head=False)).max() > 1e-4  # the head did turn
+        out = np.zeros((d.n, 3), order="F")  # a caller's array, even a strided one, gets the same frame
+        assert d.deform(f, out=out) is out and np.abs(out - got).max() == 0.0
+
+
+def test_axis_angle_matches_scipy_from_no_turn_to_half_a_turn():
+    rng = np.random.default_rng(7)
+    angles = np.concatenate([rng.uniform(0, np.pi, 190), [0, 1e-9, 1e-7, 1e-5, 0.5, np.pi - 1e-7, np.pi, 2, 3]])
+    axes = rng.normal(size=(len(angles), 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    for axis, angle in zip(axes, angles):
+        R = Rotation.from_rotvec(axis * angle).as_matrix()
+        k, a = axis_angle(R)
+        assert np.abs(k * a - Rotation.from_matrix(R).as_rotvec()).max() < 1e-9
+        assert abs(np.linalg.norm(k) - 1.0) < 1e-12
