@@ -23,7 +23,7 @@ from pathlib import Path
 
 from codec.atomic import atomic_write
 from editor.pose import PoseState
-from muscles.versioned import declare
+from muscles.versioned import declare, read_json
 
 PROJECT_FILE = declare("fba-studio-project", 1, title="project")
 FORMAT, VERSION = PROJECT_FILE.name, PROJECT_FILE.version
@@ -77,15 +77,7 @@ class Project:
 def load_project(path: "str | os.PathLike[str]") -> Project:
     """Read and validate a project file; ProjectError names the file and the field at fault."""
     p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as e:
-        raise ProjectError(f"{p}: cannot read: {e.strerror}") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise ProjectError(f"{p}:{e.lineno}:{e.colno}: not valid JSON: {e.msg}") from None
-    return project_from_json(data, p)
+    return project_from_json(read_json(p, ProjectError, "project file"), p)
 
 
 def project_from_json(data: object, path: Path) -> Project:

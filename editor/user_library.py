@@ -18,7 +18,7 @@ from pathlib import Path
 
 from codec.atomic import atomic_write
 from editor.pose import PoseState
-from muscles.versioned import declare
+from muscles.versioned import declare, read_json
 
 POSES_FILE = declare("fba-studio-poses", 1, title="pose library")
 FORMAT, VERSION = POSES_FILE.name, POSES_FILE.version
@@ -62,12 +62,7 @@ class PoseLibrary:
 
 def load_pose_library(path: "str | os.PathLike[str]") -> PoseLibrary:
     p = Path(path)
-    try:
-        data = json.loads(p.read_text())
-    except FileNotFoundError:
-        raise PoseLibraryError(f"{p}: no such pose library") from None
-    except json.JSONDecodeError as e:
-        raise PoseLibraryError(f"{p}:{e.lineno}:{e.colno}: not valid JSON: {e.msg}") from None
+    data = read_json(p, PoseLibraryError, "pose library")
     POSES_FILE.check(data, str(p), PoseLibraryError)
     poses = data.get("poses", {})
     if not isinstance(poses, dict):

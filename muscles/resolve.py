@@ -31,7 +31,7 @@ from codec.errors import FbaError
 from codec.faps import FAPS, N_FAPS, fap, twin
 from codec.highlevel import EXPRESSIONS, MAX_BLEND, N_EXPRESSIONS, N_VISEMES, VISEMES
 from codec.sequence import FapSequence
-from muscles.versioned import declare
+from muscles.versioned import declare, read_json
 
 LIBRARY_FILE = declare("fba-studio-library", 1)
 FORMAT, SCHEMA_VERSION = LIBRARY_FILE.name, LIBRARY_FILE.version
@@ -157,14 +157,7 @@ def parse_library_table(data: Any, kind: str, where: str) -> dict[int, np.ndarra
 def load_library(visemes_path: "str | os.PathLike[str]", expressions_path: "str | os.PathLike[str]") -> Library:
     tables = []
     for path, kind in ((visemes_path, "visemes"), (expressions_path, "expressions")):
-        p = Path(path)
-        try:
-            data = json.loads(p.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise LibraryError(f"{p}: no such library file") from None
-        except json.JSONDecodeError as e:
-            raise LibraryError(f"{p}:{e.lineno}:{e.colno}: not valid JSON ({e.msg})") from None
-        tables.append(parse_library_table(data, kind, str(p)))
+        tables.append(parse_library_table(read_json(path, LibraryError, "library file"), kind, str(path)))
     return Library(*tables)
 
 

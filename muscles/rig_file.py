@@ -28,6 +28,7 @@ from muscles.rig import (
     RigError,
     Rules,
 )
+from muscles.versioned import read_json
 
 
 class _Reader:
@@ -353,16 +354,7 @@ def check_rig(rig: Rig, where: str = "rig") -> None:
 
 def load_rig(path: "str | os.PathLike[str]") -> Rig:
     """Read and validate a rig file; RigError names the file and the field."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise RigError(f"{p}: no such rig file") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise RigError(f"{p}:{e.lineno}:{e.colno}: not valid JSON ({e.msg})") from None
-    return rig_from_dict(data, str(p))
+    return rig_from_dict(read_json(path, RigError, "rig file"), str(path))
 
 
 def save_rig(rig: Rig, path: "str | os.PathLike[str]") -> None:

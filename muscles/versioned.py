@@ -55,22 +55,28 @@ class Format:
         return int(data["version"])
 
     def read(self, path: "str | os.PathLike[str]", error: Callable[[str], Exception] = FbaError) -> dict[str, Any]:
-        """Read a JSON file of this format: errors name the file (and line:column for bad JSON)."""
-        p = Path(path)
-        try:
-            text = p.read_text(encoding="utf-8-sig")
-        except FileNotFoundError:
-            raise error(f"{p}: no such file") from None
-        except OSError as e:
-            raise error(f"{p}: cannot read: {e.strerror}") from None
-        except UnicodeDecodeError as e:
-            raise error(f"{p}: not UTF-8 text (byte {e.start})") from None
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as e:
-            raise error(f"{p}:{e.lineno}:{e.colno}: not valid JSON ({e.msg})") from None
-        self.check(data, str(p), error)
+        """Read a JSON file of this format (`read_json`), its header checked."""
+        data = read_json(path, error)
+        self.check(data, str(path), error)
         return data
+
+
+def read_json(path: "str | os.PathLike[str]", error: Callable[[str], Exception] = FbaError, what: str = "file") -> Any:
+    """The parsed JSON of a file: every reader's errors in one form, naming the file, and line:column for bad
+    JSON (``what`` names the kind of file in "no such rig file")."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise error(f"{p}: no such {what}") from None
+    except OSError as e:
+        raise error(f"{p}: cannot read: {e.strerror or e}") from None
+    except UnicodeDecodeError as e:
+        raise error(f"{p}: not UTF-8 text (byte {e.start})") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        raise error(f"{p}:{e.lineno}:{e.colno}: not valid JSON ({e.msg})") from None
 
 
 def declare(name: str, version: int, oldest: int = 1, title: str = "") -> Format:

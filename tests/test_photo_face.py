@@ -56,7 +56,7 @@ def test_bad_documents_name_the_field(tmp_path, doc, message):
 def test_broken_json_names_the_line(tmp_path):
     p = tmp_path / "broken.json"
     p.write_text('{\n "format": "fba-photo-face",\n "version": 1,\n oops\n}')
-    with pytest.raises(PhotoFaceError, match=r"broken.json:4: not valid JSON"):
+    with pytest.raises(PhotoFaceError, match=r"broken.json:4:\d+: not valid JSON"):
         load_photo_face(p)
 
 

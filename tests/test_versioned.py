@@ -95,6 +95,23 @@ def test_read_names_file_and_line(tmp_path):
         Format("x", 1).read(p)
 
 
+@pytest.mark.parametrize("load, what", [
+    (lambda p: muscles.rig_file.load_rig(p), "no such rig file"),
+    (lambda p: __import__("editor.project", fromlist=["x"]).load_project(p), "no such project file"),
+    (lambda p: __import__("editor.user_library", fromlist=["x"]).load_pose_library(p), "no such pose library"),
+])  # fmt: skip
+def test_every_reader_says_the_same_things_in_the_same_words(tmp_path, load, what):
+    """One reader (`read_json`) behind every JSON file: missing, not UTF-8, bad JSON named by line:column."""
+    with pytest.raises(Exception, match=f"nothing.json: {what}"):
+        load(tmp_path / "nothing.json")
+    (tmp_path / "latin.json").write_bytes(b'{"name": "caf\xe9"}')
+    with pytest.raises(Exception, match=r"latin.json: not UTF-8 text \(byte 13\)"):
+        load(tmp_path / "latin.json")
+    (tmp_path / "bad.json").write_text("{\n  oops}")
+    with pytest.raises(Exception, match=r"bad.json:2:3: not valid JSON"):
+        load(tmp_path / "bad.json")
+
+
 # --- old files: as written by the versions before the one rule ---------------------------------------------
 def test_committed_files_load():
     muscles.rig_file.load_rig(ROOT / "assets" / "rigs" / "default.json")

@@ -131,13 +131,7 @@ class RecoveryStore:
 
     @staticmethod
     def read(path: Path) -> Recovery:
-        try:
-            data = json.loads(path.read_text())
-        except OSError as e:
-            raise RecoveryError(f"{path}: cannot read: {e.strerror}") from None
-        except json.JSONDecodeError as e:
-            raise RecoveryError(f"{path}:{e.lineno}:{e.colno}: not valid JSON: {e.msg}") from None
-        RECOVERY_FILE.check(data, str(path), RecoveryError)
+        data = RECOVERY_FILE.read(path, RecoveryError)
         for key, kind in (("pid", int), ("saved_at", (int, float)), ("project", dict)):
             if not isinstance(data.get(key), kind):
                 raise RecoveryError(f"{path}: field {key!r} is missing or of the wrong type")

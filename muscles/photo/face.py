@@ -26,7 +26,7 @@ from codec.errors import FbaError
 from codec.faps import FAPS, fap, low_level_values
 from codec.fapu import Fapu, FapuError
 from codec.fdp import FEATURE_POINT_IDS, sort_key
-from muscles.versioned import declare
+from muscles.versioned import declare, read_json
 
 PHOTO_FACE_FILE = declare("fba-photo-face", 1)
 FORMAT, VERSION = PHOTO_FACE_FILE.name, PHOTO_FACE_FILE.version
@@ -265,12 +265,4 @@ def from_json(data: object, where: str = "photo face", source: Path | None = Non
 
 def load_photo_face(path: "str | os.PathLike[str]") -> PhotoFace:
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as e:
-        raise PhotoFaceError(f"{path}: cannot read: {e.strerror or e}") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise PhotoFaceError(f"{path}:{e.lineno}: not valid JSON: {e.msg}") from None
-    return from_json(data, where=str(path), source=path)
+    return from_json(read_json(path, PhotoFaceError), where=str(path), source=path)
