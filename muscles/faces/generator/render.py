@@ -20,32 +20,43 @@ DOCS_IMG = Path(__file__).resolve().parents[3] / "docs" / "img"
 VIEWS = {"front": (0.0, 4.0), "three_quarter": (38.0, 6.0), "profile": (90.0, 2.0)}
 
 
-def render_views(face: FaceMesh, outdir: Path, size: tuple[int, int] = (900, 1000), zoom: float = 1.0,
-                 views: dict | None = None, points: np.ndarray | None = None) -> list[Path]:  # fmt: skip
+def view_image(face: FaceMesh, points: "np.ndarray | None", az: float, el: float, focal, distance: float,
+               size: tuple[int, int], view_angle: float = 20.0) -> np.ndarray:
+    """One RGB image of the face (at ``points``, or neutral) seen from azimuth ``az`` / elevation ``el``
+    (degrees) at ``distance`` mm from ``focal``: the docs' figures share this camera and lighting."""
     import pyvista as pv  # noqa: PLC0415
 
     mesh = face.to_polydata()
     if points is not None:
         mesh.points = points
     mesh = mesh.compute_normals(split_vertices=False, consistent_normals=False, auto_orient_normals=False)
+    pl = pv.Plotter(off_screen=True, window_size=list(size))
+    pl.set_background((0.93, 0.93, 0.95))
+    pl.add_mesh(mesh, scalars="rgb", rgb=True, smooth_shading=True, specular=0.15, specular_power=12,
+                ambient=0.18, diffuse=0.85)  # fmt: skip
+    a, e = np.radians(az), np.radians(el)
+    direction = np.array([np.sin(a) * np.cos(e), np.sin(e), np.cos(a) * np.cos(e)])
+    pl.camera.focal_point = tuple(focal)
+    pl.camera.position = tuple(np.asarray(focal, dtype=float) + distance * direction)
+    pl.camera.up = (0.0, 1.0, 0.0)
+    pl.camera.view_angle = view_angle
+    pl.enable_anti_aliasing("msaa", multi_samples=8)
+    img = pl.screenshot(return_img=True)[:, :, :3]
+    pl.close()
+    return img
+
+
+def render_views(face: FaceMesh, outdir: Path, size: tuple[int, int] = (900, 1000), zoom: float = 1.0,
+                 views: dict | None = None, points: np.ndarray | None = None) -> list[Path]:  # fmt: skip
+    """The neutral (or posed, with ``points``) face from each of ``views`` as face_NAME.png in ``outdir``."""
+    from PIL import Image  # noqa: PLC0415
+
     outdir.mkdir(parents=True, exist_ok=True)
     written = []
     centre = np.array([0.0, -20.0, 20.0])
     for name, (az, el) in (views or VIEWS).items():
-        pl = pv.Plotter(off_screen=True, window_size=list(size))
-        pl.set_background((0.93, 0.93, 0.95))
-        pl.add_mesh(mesh, scalars="rgb", rgb=True, smooth_shading=True, specular=0.15, specular_power=12,
-                    ambient=0.18, diffuse=0.85)  # fmt: skip
-        a, e = np.radians(az), np.radians(el)
-        direction = np.array([np.sin(a) * np.cos(e), np.sin(e), np.cos(a) * np.cos(e)])
-        pl.camera.focal_point = centre
-        pl.camera.position = centre + 900.0 * direction
-        pl.camera.up = (0.0, 1.0, 0.0)
-        pl.camera.view_angle = 20.0 / zoom
-        pl.enable_anti_aliasing("msaa", multi_samples=8)
         path = outdir / f"face_{name}.png"
-        pl.screenshot(str(path))
-        pl.close()
+        Image.fromarray(view_image(face, points, az, el, centre, 900.0, size, 20.0 / zoom)).save(path)
         written.append(path)
     return written
 
