@@ -12,7 +12,8 @@ def build_parser() -> argparse.ArgumentParser:
     from muscles.cli.provenance import version  # noqa: PLC0415
 
     p = argparse.ArgumentParser(prog="fba-studio", description="FBA Studio: MPEG-4 facial animation editor")
-    p.add_argument("file", nargs="?", help="a project (.fbaproj) to open; with none, the default face")
+    p.add_argument("file", nargs="?", help="a project (.fbaproj), a .fap or .fba stream, or a photo face (.json) "
+                   "to open; with none, the face of the last session or the built-in one")
     p.add_argument("--version", action="version", version=f"fba-studio {version()}")
     return p
 
