@@ -400,7 +400,7 @@ class Deformer:
                     w[neck] = np.sin(np.pi / 2 * down / np.maximum(up + down, 1e-12)) ** 2
             rest = np.nonzero(w < 1.0 - 1e-12)[0]  # the neck: turned by part of the angle, or not at all
             self._head = {"pivot": h.pivot, "w": w, "rest": rest, "w_rest": w[rest],
-                          "where": (3 * rest[:, None] + np.arange(3)).ravel()}  # fmt: skip
+                          "where": 3 * rest + np.arange(3)[:, None]}  # fmt: skip
 
     # ------------------------------------------------------------------------------------------ assembly
     def _assemble(self) -> None:
@@ -576,17 +576,18 @@ class Deformer:
                 R = head_rotation(pitch, yaw, roll)
                 c = h["pivot"]
                 rest = h["rest"]
-                before = pts.take(rest, axis=0) - c
+                before = pts.take(h["where"]) - c[:, None]  # the neck as rows x, y, z from c
                 # turn everything about c (one (N,3)@(3,3) product plus a translation), then redo the few
                 # neck vertices with their own angle
                 pts = pts @ R.T
-                pts += c - R @ c
+                model.add_to_rows(pts, c - R @ c)
                 if len(rest):
                     k, angle = model.axis_angle(R)
                     t = h["w_rest"] * angle
-                    cos, sin = np.cos(t)[:, None], np.sin(t)[:, None]
-                    cross = before @ np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]]).T
-                    np.put(pts, h["where"], c + before * cos + cross * sin + np.outer(before @ k, k) * (1 - cos))
+                    cos, sin = np.cos(t), np.sin(t)
+                    cross = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]]) @ before
+                    neck = before * cos + cross * sin + np.outer(k, k @ before) * (1 - cos) + c[:, None]
+                    np.put(pts, h["where"], neck)
         if out is not None:
             out[...] = pts
             return out

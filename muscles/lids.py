@@ -15,6 +15,8 @@ saturating so that an extreme gaze stays inside the lids' fold-free span.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -300,7 +302,7 @@ def gaze_follow(f: np.ndarray, pitch_fap: int, lid_faps: tuple[int, int], unit: 
     pitch = f[pitch_fap - 1] * unit[pitch_fap - 1]
     if not pitch:
         return
-    iris = radius * np.sin(pitch)  # how far the front of the eye moves down (mm)
+    iris = radius * math.sin(pitch)  # how far the front of the eye moves down (mm)
     close_t, close_b = lid_faps
     f[close_t - 1] += _saturate(UPPER_FOLLOW * iris) / unit[close_t - 1]  # close_t: + moves the upper lid down
     f[close_b - 1] -= _saturate(LOWER_FOLLOW * iris) / unit[close_b - 1]  # close_b: + moves the lower lid up
@@ -308,7 +310,7 @@ def gaze_follow(f: np.ndarray, pitch_fap: int, lid_faps: tuple[int, int], unit: 
 
 def _saturate(mm: float) -> float:
     cap = FOLLOW_DOWN_MM if mm > 0 else FOLLOW_UP_MM
-    return float(cap * np.tanh(mm / cap))
+    return cap * math.tanh(mm / cap)
 
 
 #: How far past closed (1024 IRISD on a face whose IRISD0 is the eye's height) a lid may be driven before

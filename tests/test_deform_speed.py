@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 from codec.faps import FAPS, fap
 from muscles.deform import HEAD_FAPS, Deformer, head_rotation
 from muscles.lids import CHORD_CLEARANCE, KEEP_OFF, EyeSurface, LidSlide
-from muscles.model import axis_angle
+from muscles.model import add_to_rows, axis_angle
 from muscles.rig_build import load_face_and_rig
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -229,3 +229,15 @@ def test_axis_angle_matches_scipy_from_no_turn_to_half_a_turn():
         k, a = axis_angle(R)
         assert np.abs(k * a - Rotation.from_matrix(R).as_rotvec()).max() < 1e-9
         assert abs(np.linalg.norm(k) - 1.0) < 1e-12
+
+
+@pytest.mark.parametrize("n", [0, 5, 64, 200, 26719])
+def test_add_to_rows_is_a_broadcast_add(n):
+    pts = np.random.default_rng(n).normal(size=(n, 3))
+    v = np.array([1.5, -2.0, 0.25])
+    want = pts + v
+    add_to_rows(pts, v)
+    assert np.array_equal(pts, want)
+    strided = np.asfortranarray(want)
+    add_to_rows(strided, v)
+    assert np.array_equal(strided, want + v)
