@@ -335,9 +335,8 @@ class Deformer:
         out: list[Contribution] = []
         if m.param == "angle" and m.half != "all" and any(m.half_group in e.lid_groups for e in self.rig.eyes.values()):
             ctl = [c for c in m.controls if c.faps]  # a lid over a 3-D eye: by columns (muscles.lids.lid_weights)
-            own = self.mask(m.half_group)[idx] if m.half_group else np.ones(len(idx), dtype=bool)
             knots = np.array([x[self.rig.feature_points[c.point]] for c in ctl])
-            ws = [base * w for w in lid_weights(x[idx], y[idx], dn[idx], m, knots, own)]
+            ws = lid_weights(x[idx], y[idx], dn[idx], m, knots, base, (idx, p, self.face.triangles, self))
             return [Contribution(f, idx[w > 1e-9], w[w > 1e-9]) for c, w in zip(ctl, ws) for f in c.faps]
         for controls, share in ((m.controls, lam * radial), (m.inner, (1.0 - lam) * radial)):
             if not controls or not any(c.faps for c in controls):

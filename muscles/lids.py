@@ -20,6 +20,7 @@ import math
 import numpy as np
 from scipy.spatial import cKDTree
 
+from codec.faps import DIRECTION
 from muscles.model import hat_weights, orbicular_falloff
 
 #: The clearance (fraction of the eye's radius: 0.6 mm on a 12 mm eye) that skin further off the eye keeps.
@@ -27,6 +28,10 @@ KEEP_OFF = 0.05
 #: What the midpoint of a stretched lid edge keeps off the eye, as a fraction of the eye's radius (0.1 mm on
 #: a 12 mm eye), when its ends make room for its sag.
 CHORD_CLEARANCE = 0.008
+#: How much less than a pushed vertex its neighbour is pushed out, per mm between them (and the most rounds
+#: of spreading the push along the lid's edges).
+CARRY_SLOPE = 1.0
+CARRY_ROUNDS = 32
 #: Direction grid of `EyeSurface` (cells per π in polar angle; twice that in azimuth).
 SURFACE_CELLS = 90
 #: How much of the iris's vertical motion each lid follows, and the most it follows (mm), down and up.
@@ -201,6 +206,13 @@ class _Pass:
         order = np.argsort(end, kind="stable")
         self.by_vertex = both[order]
         self.first = np.searchsorted(end[order], np.arange(n))
+        # the same entries as (the edge's other end, its rest length), for `_carry`; a lone vertex: itself, 0
+        other = np.concatenate([edges[:, 1], edges[:, 0], lone])
+        self.other = other[order]
+        self.len0 = np.concatenate([np.sqrt(self.len0_sq)] * 2 + [np.zeros(len(lone))])[order]
+        self.ptr = np.append(self.first, len(self.other))
+        # a vertex pushed less than CARRY_SLOPE × its shortest edge carries nothing
+        self.reach = CARRY_SLOPE * np.minimum.reduceat(np.where(self.len0 > 0, self.len0, np.inf), self.first)
         self._stretch = np.zeros(len(edges) + 1)
         self.constant = None
         if all(s.surface.constant is not None for s in slides):
@@ -280,10 +292,50 @@ class _Pass:
         inside = m < t
         lift = inside & (z > 0.5 * m) & (t * t - x * x - y * y > 0)
         self._push(r, t, m, lift, inside)
+        if len(self._stretch) > 1:  # there are edges to carry the push along
+            k, r = self._carry(rel, k, r)
         for (a, b), (pivot, _) in zip(self.segments, moves):
             i, j = np.searchsorted(k, (a, b))
             r[:, i:j] += pivot[:, None]
         np.put(flat, self.where.take(k, axis=1), r)
+
+    def _carry(self, rel: np.ndarray, k: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A pushed vertex carries its neighbours out with it: each slid vertex is pushed at least as far as
+        any vertex ``CARRY_SLOPE`` × their rest distance away, less that (rows x, y, z from the pivots; the
+        pushed ``k``, sorted, and their new ``r``). Pushed alone, a vertex in a fold of the skin (the ICT lid's
+        crease, two layers half a millimetre apart) passed through the layer in front of it and turned its
+        triangles over."""
+        d = r - rel.take(k, axis=1)
+        d *= d
+        push = np.zeros(rel.shape[1])
+        push[k] = np.sqrt(d[0] + d[1] + d[2])
+        own = push.copy()
+        front = k[push[k] > self.reach[k]]
+        for _ in range(CARRY_ROUNDS):  # from the vertices raised last, to the fixed point
+            if not len(front):
+                break
+            start, count = self.ptr[front], self.ptr[front + 1] - self.ptr[front]
+            ent = np.repeat(start - np.cumsum(count) + count, count) + np.arange(count.sum())
+            to = self.other.take(ent)
+            carried = np.repeat(push[front], count) - CARRY_SLOPE * self.len0.take(ent)
+            up = carried > push.take(to)
+            to, carried = to[up], carried[up]
+            np.maximum.at(push, to, carried)
+            front = np.unique(to)
+            front = front[push[front] > self.reach[front]]
+        more = np.flatnonzero(push > own + 1e-9)
+        if not len(more):
+            return k, r
+        new = rel.copy()
+        new[:, k] = r
+        q = new[:, more]
+        m = np.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2])
+        out = q / np.maximum(m, 1e-12)  # along the ray, or in depth in front (as the push itself)
+        front = q[2] > 0.5 * m
+        out[:, front] = [[0.0], [0.0], [1.0]]
+        new[:, more] = q + (push[more] - own[more]) * out
+        k = np.union1d(k, more)
+        return k, new[:, k]
 
     @staticmethod
     def _push(r: np.ndarray, t: np.ndarray, m: np.ndarray, lift: np.ndarray, inside: "np.ndarray | bool" = True):
@@ -318,9 +370,12 @@ def _saturate(mm: float) -> float:
 LID_OVERSHOOT = 1.2
 
 
-def lid_weights(x: np.ndarray, y: np.ndarray, dn: np.ndarray, m, knots: np.ndarray, own: np.ndarray) -> list:
+def lid_weights(x: np.ndarray, y: np.ndarray, dn: np.ndarray, m, knots: np.ndarray,
+                base: "np.ndarray | float" = 1.0, mesh: "tuple | None" = None) -> list:  # fmt: skip
     """An eyelid muscle's weights (one array per control with FAPs) at vertices with ellipse coordinates x, y
-    and ellipse distance dn; ``own``: the vertex belongs to this lid's group.
+    and ellipse distance dn; ``base``: the muscle's depth
+    falloff and rules. With ``mesh`` = (vertex ids, rest points, triangles, the deformer) the weights are then
+    `untangle`d.
 
     By columns: every vertex above (or below) the margin point at x moves by that point's share of the
     ellipse's own contraction, sqrt(1 − x²/a²) (a lid closed by its full height 2b meets the other lid all
@@ -333,19 +388,103 @@ def lid_weights(x: np.ndarray, y: np.ndarray, dn: np.ndarray, m, knots: np.ndarr
         return np.sqrt(np.clip(1.0 - (u / m.a) ** 2, 0.0, None))
 
     radial = np.where(dn <= 1.0, 1.0, orbicular_falloff(np.minimum(dn, m.outer_ratio), m.outer_ratio))
-    w = np.minimum(col(x) * radial, lid_weight_cap(x, y, m.a, m.b, m.half == "upper", own))
+    w = np.minimum(col(x) * radial, lid_weight_cap(x, y, m.a, m.b, m.half == "upper"))
     hats = hat_weights(np.clip(x / m.a, -1.0, 1.0), knots / m.a) if len(knots) > 1 else np.ones((1, len(x)))
     # each control's own point moves by exactly its FAP (the key invariant), not by sqrt(1 − x²/a²) of it
     at_knots = np.maximum(np.einsum("kn,k->n", hats, col(knots)), 1e-9)
-    return [np.minimum(w / at_knots, 1.0) * h for h in hats]
+    ws = [base * np.minimum(w / at_knots, 1.0) * h for h in hats]
+    if mesh is None:
+        return ws
+    idx, points0, triangles, deformer = mesh
+    f0 = next(c.faps[0] for c in m.controls if c.faps)
+    direction, points = DIRECTION[f0 - 1], [deformer.rig.feature_points[c.point] for c in m.controls]
+    closed = 1024 * deformer.unit[f0 - 1]  # mm: 1024 IRISD closes a lid (IRISD0 is the eye's height)
+    pinned = np.concatenate([idx[np.broadcast_to(base, idx.shape) == 0.0], points])  # held by the rules; the points
+    upper = base * np.minimum(lid_weight_cap(x, y, m.a, m.b, m.half == "upper") / at_knots, 1.0)
+    return untangle(ws, idx, points0, triangles, direction, LID_OVERSHOOT * closed, LID_OPEN[m.half] * closed,
+                    pinned, upper)  # fmt: skip
 
 
-def lid_weight_cap(x: np.ndarray, y: np.ndarray, a: float, b: float, upper: bool, own: np.ndarray) -> np.ndarray:
+def lid_weight_cap(x: np.ndarray, y: np.ndarray, a: float, b: float, upper: bool) -> np.ndarray:
     """The most a lid's weight may be at each vertex so that, closed by the eye's full height 2b, no vertex
-    passes the other lid's margin (a vertex of the lid) or the corners' line (skin beside the lid, which the
-    other half does not move): w·2b ≤ the vertex's distance to that line. On the margin the cap equals the
-    margin's weight, so the lids still meet; beside the corners it leaves room for `LID_OVERSHOOT`."""
-    across = np.where(own, np.sqrt(np.clip(1.0 - (x / a) ** 2, 0.0, None)) * b, 0.0)  # the other margin, |y|
+    passes the other lid's margin (across the eye) or the corners' line (beside the corners, where the other
+    half does not move): w·2b ≤ the vertex's distance to that line. On the margin the cap equals the
+    margin's weight, so the lids still meet; towards and beside the corners it leaves room for
+    `LID_OVERSHOOT`. Every vertex across the eye is capped by the other margin, whatever its group: the ICT
+    lid's back edge is no vertex of its lid group, and capped by the corners' line it held the margin back
+    (through `untangle`) and the iris showed beside the closed lid."""
+    across = np.sqrt(np.clip(1.0 - (x / a) ** 2, 0.0, None)) * b  # the other margin, |y|
     gap = (y + across) if upper else (across - y)
-    room = np.where(own, np.interp(np.abs(x) / a, [0.9, 1.0], [1.0, 1.0 / LID_OVERSHOOT]), 1.0 / LID_OVERSHOOT)
+    room = np.interp(np.abs(x) / a, [0.9, 1.0], [1.0, 1.0 / LID_OVERSHOOT])
     return np.clip(gap, 0.0, None) * room / (2 * b)
+
+
+#: How far an upper and a lower lid are opened (a fraction of the fully closed travel, 1024 IRISD units) while
+#: their weights stay fold-free: the library opens the upper lid by up to 280 (surprise), the lower not at all.
+LID_OPEN = {"upper": 0.35, "lower": 0.15}
+#: The share of its rest normal a triangle keeps at either end of its lid's travel (what `untangle` leaves
+#: for the slide over the eye and for other FAPs acting at once).
+KEEP_NORMAL = 0.3
+UNTANGLE_ROUNDS = 400
+
+
+def untangle(ws: list, idx: np.ndarray, points0: np.ndarray, triangles: np.ndarray, direction: np.ndarray,
+             close_mm: float, open_mm: float, pinned: np.ndarray, upper: np.ndarray) -> list:  # fmt: skip
+    """A lid muscle's weights ``ws`` (on vertices ``idx``) changed as little as needed so that no triangle
+    folds over anywhere along the lid's travel, from ``open_mm`` opened to ``close_mm`` closed.
+
+    A lid moves its vertices along one ``direction``; a triangle's normal is then linear in the weights of its
+    three vertices (``n = n0 + s·(G·w)`` in units of |n0|²), so the fold-free condition is two linear bounds
+    per triangle on the differences of its weights: one vertex may not overtake its neighbour, whatever the
+    triangle's slant (the skin around the outer corner wraps back, where columns side by side in the eye's
+    plane are above one another on the skin). The violated bounds are projected on, all at once and averaged
+    per vertex, until none is left; ``pinned`` vertices (the control points, which move by exactly their
+    FAP, and vertices the rules exclude) keep their weights, the others stay within [0, ``upper``] (the cap).
+    The shares between several controls are kept."""
+    total = np.sum(ws, axis=0)
+    n = len(points0)
+    w = np.zeros(n)
+    w[idx] = total
+    free = np.zeros(n, dtype=bool)
+    free[idx] = True
+    free[pinned] = False
+    hi = np.zeros(n)
+    hi[idx] = upper
+    tri = np.asarray(triangles, dtype=np.int64)
+    tri = tri[free[tri].any(axis=1)]
+    a = points0[tri[:, 0]]
+    e1, e2 = points0[tri[:, 1]] - a, points0[tri[:, 2]] - a
+    n0 = np.cross(e1, e2)
+    nn = np.einsum("ij,ij->i", n0, n0)
+    ok = nn > 1e-12 * max(float(np.median(nn)) if len(nn) else 0.0, 1e-30)
+    tri, e1, e2, n0, nn = tri[ok], e1[ok], e2[ok], n0[ok], nn[ok]
+    gb = np.einsum("ij,ij->i", np.cross(direction, e2), n0) / nn
+    gc = np.einsum("ij,ij->i", np.cross(e1, direction), n0) / nn
+    g = np.column_stack([-(gb + gc), gb, gc])  # n·n0/|n0|² = 1 + s·(g·w) for the travel s (mm, + closes)
+    top, bottom = (1.0 - KEEP_NORMAL) / open_mm, -(1.0 - KEEP_NORMAL) / close_mm  # bounds on g·w
+    for _ in range(UNTANGLE_ROUNDS):
+        wt = w[tri]
+        gw = np.einsum("ij,ij->i", g, wt)
+        bad = (gw > top) | (gw < bottom)
+        if not bad.any():
+            break
+        gb_, wb = g[bad], wt[bad]
+        r = np.where(gw[bad] > top, 0.98 * top, 0.98 * bottom) - gw[bad]
+        up = gb_ * r[:, None] > 0  # which way each vertex would go; one held at a bound cannot
+        tb = tri[bad]
+        m = free[tb] & np.where(up, wb < hi[tb] - 1e-12, wb > 1e-12)
+        den = np.einsum("ij,ij->i", m * gb_, gb_)
+        ok = den > 0
+        step = (r[ok] / den[ok])[:, None] * m[ok] * gb_[ok]
+        acc = np.zeros(n)
+        cnt = np.zeros(n)
+        np.add.at(acc, tb[ok].ravel(), step.ravel())
+        np.add.at(cnt, tb[ok].ravel(), (m[ok] > 0).ravel())
+        moved = cnt > 0
+        if not moved.any():
+            break
+        w[moved] += acc[moved] / cnt[moved]
+        w[free] = np.clip(w[free], 0.0, hi[free])
+    new = w[idx]
+    share = [np.where(total > 1e-12, wk / np.maximum(total, 1e-12), 1.0 / len(ws)) for wk in ws]
+    return [new * s for s in share]

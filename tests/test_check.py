@@ -132,10 +132,10 @@ def test_check_report_and_command(capsys, default):
 
 def test_the_library_and_the_common_motions_are_clean_on_the_built_in_face(default):
     """Issue 13's must-show on the built-in face: every expression and viseme at full intensity, open_jaw 600,
-    corners up 200, inner brows up 250 — no fold, no lid in an eye, no lip through the other. (Closed lids and
-    head turns: tests/test_lids.py and tests/test_neck.py, which say what is left.)"""
+    corners up 200, inner brows up 250, both lids closed — no fold, no lid in an eye, no lip through the other.
+    (Head turns: tests/test_neck.py, which says what is left.)"""
     d, _ = default
     rep = check_face(d, sweep=False)
-    skip = ("eyes closed", "head ")
+    skip = ("head ",)
     bad = {k: p for k, p in rep["poses"].items() if not k.startswith(skip) and not p["ok"]}
     assert not bad  # 928 flipped triangles over 13 of 16 poses before issue 13

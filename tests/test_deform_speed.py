@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from codec.faps import FAPS, fap
 from muscles.deform import HEAD_FAPS, Deformer, head_rotation
-from muscles.lids import CHORD_CLEARANCE, KEEP_OFF, EyeSurface, LidSlide
+from muscles.lids import CARRY_SLOPE, CHORD_CLEARANCE, KEEP_OFF, EyeSurface, LidSlide
 from muscles.model import add_to_rows, axis_angle
 from muscles.rig_build import load_face_and_rig
 
@@ -62,7 +62,8 @@ def _reference_radius(surface: EyeSurface, rel: np.ndarray) -> np.ndarray:
 
 
 class _ReferenceSlide:
-    """One eye's slide as first written: a padded neighbour table for the sag, three look-ups per frame."""
+    """One eye's slide as first written: a padded neighbour table for the sag, three look-ups per frame; then
+    the push carried to the neighbours (issue 13), vertex by vertex."""
 
     def __init__(self, points0, slide: LidSlide, triangles) -> None:
         self.pivot, self.ids, self.surface = slide.pivot, slide.ids, slide.surface
@@ -86,6 +87,7 @@ class _ReferenceSlide:
         sag = np.array([max([0.0, *(np.sum((rel[n] - rel[i]) ** 2, axis=1) - self.len0[i] ** 2)])
                         for i, n in enumerate(self.nbr)])  # fmt: skip
         clear = np.maximum(self.clear, np.minimum(self.clear, CHORD_CLEARANCE * front) + sag / (8 * front))
+        new = rel.copy()
         for i in range(len(self.ids)):
             r, c = rel[i].copy(), clear[i]
             if np.linalg.norm(r) >= self.surface.largest + c:
@@ -102,7 +104,23 @@ class _ReferenceSlide:
                     r[2] = np.sqrt(rad)
                 else:
                     r *= t / max(m, 1e-12)
-            pts[self.ids[i]] = pivot + r
+            new[i] = r
+        # a pushed vertex carries its neighbours: each pushed at least as far as any other less CARRY_SLOPE × their
+        # rest distance (to the fixed point), along its own way out (in depth in front, else along the ray)
+        own = np.linalg.norm(new - rel, axis=1)
+        push = own.copy()
+        changed = True
+        while changed:
+            changed = False
+            for i, (n, lens) in enumerate(zip(self.nbr, self.len0)):
+                for j, length in zip(n, lens):
+                    if push[j] - CARRY_SLOPE * length > push[i]:
+                        push[i], changed = push[j] - CARRY_SLOPE * length, True
+        for i in np.nonzero(push > own + 1e-9)[0]:
+            q = new[i]
+            m = np.linalg.norm(q)
+            new[i] = q + (push[i] - own[i]) * (np.array([0.0, 0.0, 1.0]) if q[2] > 0.5 * m else q / max(m, 1e-12))
+        pts[self.ids] = pivot + new
 
 
 class _ReferenceSlides:

@@ -91,3 +91,87 @@ def test_eye_surface_is_read_by_direction_not_as_a_sphere():
     s = EyeSurface(u * r[:, None])
     assert s.radius(np.array([[0.0, 0.0, 5.0]]))[0] == pytest.approx(14.0, abs=0.15)
     assert s.radius(np.array([[5.0, 0.0, 0.0]]))[0] == pytest.approx(12.0, abs=0.15)
+
+
+def _flips(ck, pts) -> int:
+    return ck.flipped(pts)[0]
+
+
+def test_closed_and_blinking_lids_fold_no_skin(face):
+    """Issue 13: both lids closed folded 6 triangles at the eye corners of the built-in face (the skin around
+    the outer corner wraps back, so columns of the eye's plane lie above one another there) and 62 on the ICT
+    head (its lid's back edge and crease, two layers half a millimetre apart)."""
+    from codec.files import load_sequence
+
+    d, ck = face
+    for t in (512, 1024, 1200):
+        assert _flips(ck, d.deform(_vec(close_t_l_eyelid=t, close_t_r_eyelid=t))) == 0, t
+    assert _flips(ck, d.deform(_vec(close_b_l_eyelid=300, close_b_r_eyelid=300))) == 0
+    seq = load_sequence(SAMPLE)
+    v = np.zeros(68)
+    for i, row in enumerate(seq.values):
+        v[2:] = row[2:]
+        assert _flips(ck, d.deform(v)) == 0, f"frame {i} of {SAMPLE.name}"
+
+
+def test_the_lids_fold_free_range_covers_the_library_and_a_full_closure(face):
+    """Was −297..271 (built-in) and −228..137 (ICT) on close_t: short of the library (−280..260) and of closing."""
+    from muscles.faces.check import _clean_up_to, library_use
+
+    d, ck = face
+    use = library_use()
+    for name in ("close_t_l_eyelid", "close_t_r_eyelid", "close_b_l_eyelid", "close_b_r_eyelid"):
+        f = fap(name)
+        lo, hi = _clean_up_to(d, ck, f.number, f.min_value, 8), _clean_up_to(d, ck, f.number, f.max_value, 8)
+        assert lo <= use[f.number][0] and hi >= use[f.number][1], (name, lo, hi)
+        if name.startswith("close_t"):
+            assert hi >= 1024, (name, hi)
+
+
+def test_untangle_keeps_a_vertex_from_overtaking_its_neighbour():
+    """A column whose top moves 5 mm down and whose foot moves 1 mm: the top passes the foot and the strip
+    folds; untangled, the strip keeps its side at either end of the travel, the pinned vertex its weight."""
+    from muscles.lids import KEEP_NORMAL, untangle
+
+    pts = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 2.0, 0.0],
+                    [1.0, 2.0, 0.0]])  # fmt: skip
+    tris = np.array([[0, 1, 3], [0, 3, 2], [2, 3, 5], [2, 5, 4]])
+    down = np.array([0.0, -1.0, 0.0])
+    w = np.array([0.2, 0.2, 0.3, 0.3, 1.0, 1.0])
+    idx = np.arange(6)
+
+    def worst(weights, s):
+        p = pts + s * weights[:, None] * down
+        n0 = np.cross(pts[tris[:, 1]] - pts[tris[:, 0]], pts[tris[:, 2]] - pts[tris[:, 0]])
+        n = np.cross(p[tris[:, 1]] - p[tris[:, 0]], p[tris[:, 2]] - p[tris[:, 0]])
+        return float((np.einsum("ij,ij->i", n, n0) / np.einsum("ij,ij->i", n0, n0)).min())
+
+    assert worst(w, 5.0) < 0  # folded
+    (out,) = untangle([w], idx, pts, tris, down, 5.0, 2.0, np.array([4]), np.ones(6))
+    assert worst(out, 5.0) >= KEEP_NORMAL - 0.05 and worst(out, -2.0) >= KEEP_NORMAL - 0.05
+    assert out[4] == 1.0 and (out >= 0).all() and (out <= 1).all()
+
+
+def test_a_vertex_pushed_off_the_eye_carries_the_skin_in_front_of_it():
+    """Pushed alone, a vertex in a fold of the lid (the ICT crease: two layers half a millimetre apart) went
+    through the layer in front of it; its neighbour is now pushed as far, less their distance (`CARRY_SLOPE`)."""
+    from muscles.lids import CARRY_SLOPE, LidSlide, LidSlides
+
+    u = np.random.default_rng(5).normal(size=(3000, 3))
+    eye = 10.0 * u / np.linalg.norm(u, axis=1, keepdims=True)
+    lid0 = np.array([[0.0, 0.0, 10.6], [0.0, 0.5, 10.8], [0.0, 5.0, 10.4], [1.0, 0.2, 10.7]])
+    points0 = np.vstack([eye, lid0])
+    ids = np.arange(len(eye), len(points0))
+    a, b, far, side = ids
+    slide = LidSlides({"eye": LidSlide(points0, np.zeros(3), np.arange(len(eye)), ids,
+                                       np.array([[a, b, side], [b, far, side]]))})  # fmt: skip
+    pts = points0.copy()
+    pts[ids] = [[0.0, -3.0, 9.3], [0.0, -2.5, 10.4], [0.0, 2.0, 10.6], [1.0, -2.8, 10.5]]
+    before = pts.copy()
+    slide.apply(pts, {"eye": (np.zeros(3), None)})
+    pushed = pts[a, 2] - before[a, 2]
+    assert np.linalg.norm(pts[a]) == pytest.approx(10.5, abs=1e-6) and pushed > 0.7
+    gap = np.linalg.norm(lid0[1] - lid0[0])
+    assert pts[b, 2] - before[b, 2] >= pushed - CARRY_SLOPE * gap - 1e-9  # was 0: b stood still
+    assert pts[b, 2] > pts[a, 2]  # still in front
+    assert np.allclose(pts[far], before[far])  # 5 mm away: untouched
