@@ -29,8 +29,8 @@ class Material:
 
 class VertexNormals:
     """Area-weighted vertex normals of one triangle mesh, recomputed per frame: coordinates kept as separate
-    float32 arrays (gathers of scalars are several times faster than of rows) and summed onto the corners
-    with one sparse product per axis."""
+    float32 arrays (gathers of scalars are several times faster than of rows; ``take`` and in-place arithmetic
+    save another third) and summed onto the corners with one sparse product per axis."""
 
     def __init__(self, triangles: np.ndarray, n_points: int) -> None:
         tri = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
@@ -42,14 +42,21 @@ class VertexNormals:
 
     def __call__(self, points: np.ndarray) -> np.ndarray:
         """(3, N) float32 unit normals."""
-        x, y, z = np.ascontiguousarray(np.asarray(points, dtype=np.float32).T)
+        x, y, z = np.ascontiguousarray(np.asarray(points).T, dtype=np.float32)
         a, b, c = self.corners
-        ax, ay, az = x[a], y[a], z[a]
-        ux, uy, uz = x[b] - ax, y[b] - ay, z[b] - az
-        vx, vy, vz = x[c] - ax, y[c] - ay, z[c] - az
+        ax, ay, az = x.take(a), y.take(a), z.take(a)
+        ux, uy, uz = x.take(b), y.take(b), z.take(b)
+        vx, vy, vz = x.take(c), y.take(c), z.take(c)
+        for u, v, w in ((ux, vx, ax), (uy, vy, ay), (uz, vz, az)):
+            u -= w
+            v -= w
         inc = self.incidence
         n = np.stack([inc @ (uy * vz - uz * vy), inc @ (uz * vx - ux * vz), inc @ (ux * vy - uy * vx)])
-        n /= np.maximum(np.sqrt((n * n).sum(axis=0)), 1e-12)
+        length = n[0] * n[0]
+        length += n[1] * n[1]
+        length += n[2] * n[2]
+        np.sqrt(length, out=length)
+        n /= np.maximum(length, 1e-12, out=length)
         return n
 
 
@@ -62,12 +69,29 @@ def shade(base: np.ndarray, normals: np.ndarray, camera_position, focal_point,
     to_light = (to_light / max(float(np.linalg.norm(to_light)), 1e-12)).astype(np.float32)
     d = np.abs(to_light @ normals)
     m = material
-    lit = base * (m.ambient + m.diffuse * m.light * d)[:, None]
-    lit += (255.0 * m.specular * m.light * d ** m.specular_power)[:, None]
+    spec = _power(d, m.specular_power)
+    spec *= np.float32(255.0 * m.specular * m.light)
+    # on the flat (3N,) colours: a (N, 3) * (N, 1) broadcast runs numpy's inner loop once per vertex
+    lit = np.asarray(base).reshape(-1) * np.repeat(m.ambient + m.diffuse * m.light * d, 3)
+    lit += np.repeat(spec, 3)
     if out is None:
         out = np.empty(base.shape, np.uint8)
     np.clip(lit, 0, 255, out=lit)
-    out[:] = lit
+    out.reshape(-1)[:] = lit
+    return out
+
+
+def _power(d: np.ndarray, p: float) -> np.ndarray:
+    """d ** p, by repeated squaring when p is a small whole number (float32 pow costs ten products)."""
+    if p != int(p) or not 0 < p <= 64:
+        return d ** np.float32(p)
+    out, sq, e = None, d.copy(), int(p)
+    while e:
+        if e & 1:
+            out = sq.copy() if out is None else out * sq
+        e >>= 1
+        if e:
+            sq *= sq
     return out
 
 

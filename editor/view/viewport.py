@@ -188,6 +188,7 @@ class Viewport:
         prop.SetSpecular(self.material.specular)
         prop.SetSpecularPower(self.material.specular_power)
         self.mesh, self.actor, self._normals, self._mapper = mesh, actor, normals, mapper
+        self._xyz = np.asarray(mesh.points)
         self.textured = texture is not None and texture_coords is not None
         if self.textured:
             mesh.active_texture_coordinates = np.asarray(texture_coords, dtype=np.float64).reshape(-1, 2)
@@ -220,7 +221,7 @@ class Viewport:
 
     def set_points(self, points: np.ndarray) -> None:
         """Write new vertex positions into the existing mesh and render once."""
-        self.mesh.points[:] = points
+        self._xyz[:] = points  # the mesh's own coordinates (pyvista's wrapper costs more than the copy)
         self.mesh.GetPoints().Modified()
         if self.previewing:
             self._preview.mesh.points[:] = self.mesh.points[self._preview.indices]

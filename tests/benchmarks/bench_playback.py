@@ -3,7 +3,9 @@
 Plays the stream with the timeline's own timer and clock (real time, looping) for a few seconds and
 prints the achieved frame rate (frames actually shown per second), the frames dropped to keep time,
 and the median / p95 time per shown frame (pose -> resolve -> deform -> write points -> render,
-GL finished), with the window and view size, the face and the machine's load. Targets (issue 14):
+GL finished), with the window and view size, the face and the machine's load. Also the editor's CPU time
+per shown frame (all its threads: software GL's too; not the X server's), which a loaded machine changes
+far less than the wall-clock figures, so before/after comparisons hold while other work runs. Targets (issue 14):
 >= 24 fps on a quiet 2-core machine, >= 20 fps with another process keeping one core busy
 (`--busy` starts one: `python3 -c "while True: pass"`), on the built-in face and on the ICT head.
 
@@ -87,13 +89,15 @@ def main() -> None:
                 dock.hide()
     rw = w.viewport.plotter.render_window
     times: list[float] = []
+    cpu: list[float] = []
     original_refresh = w.refresh
 
     def timed_refresh() -> None:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         original_refresh()
         rw.WaitForCompletion()
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
 
     w.pose.changed.disconnect(w.refresh)
     w.pose.changed.connect(timed_refresh)
@@ -101,7 +105,9 @@ def main() -> None:
     tl.loop_box.setChecked(True)
     tl.set_playing(True)
     QTimer.singleShot(int(args.seconds * 1000), app.quit)
+    cpu0 = time.process_time()
     app.exec()
+    cpu_all = time.process_time() - cpu0
     clock = tl.clock
     achieved = clock.achieved_fps()
     load = os.getloadavg()
@@ -127,6 +133,8 @@ def main() -> None:
     if clock.shown:
         per = args.seconds * 1000 / clock.shown
         print(f"wall time per shown frame: {per:.1f} ms (the rest is Qt painting the window and the X server)")
+        print(f"editor CPU per shown frame (all threads): {cpu_all * 1000 / clock.shown:.1f} ms, of which the "
+              f"refresh {np.median(cpu[1:] if len(cpu) > 1 else cpu) * 1000:.1f} ms (median)")
     w.close()
 
 
