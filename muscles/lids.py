@@ -207,10 +207,15 @@ class _Pass:
         self.by_vertex = both[order]
         self.first = np.searchsorted(end[order], np.arange(n))
         # the same entries as (the edge's other end, its rest length), for `_carry`; a lone vertex: itself, 0
-        other = np.concatenate([edges[:, 1], edges[:, 0], lone])
-        self.other = other[order]
+        other = np.concatenate([edges[:, 1], edges[:, 0], lone])[order]
         self.len0 = np.concatenate([np.sqrt(self.len0_sq)] * 2 + [np.zeros(len(lone))])[order]
-        self.ptr = np.append(self.first, len(self.other))
+        # ... and as a table, a row per vertex, padded with an infinitely long edge (never carried along)
+        deg = np.diff(np.append(self.first, len(other)))
+        slot = np.arange(len(other)) - np.repeat(self.first, deg)
+        self.nbr = np.zeros((n, int(deg.max(initial=0))), dtype=np.int64)
+        self.nbr_len = np.full(self.nbr.shape, np.inf)
+        self.nbr[np.repeat(np.arange(n), deg), slot] = other
+        self.nbr_len[np.repeat(np.arange(n), deg), slot] = self.len0
         # a vertex pushed less than CARRY_SLOPE × its shortest edge carries nothing
         self.reach = CARRY_SLOPE * np.minimum.reduceat(np.where(self.len0 > 0, self.len0, np.inf), self.first)
         self._stretch = np.zeros(len(edges) + 1)
@@ -314,15 +319,14 @@ class _Pass:
         for _ in range(CARRY_ROUNDS):  # from the vertices raised last, to the fixed point
             if not len(front):
                 break
-            start, count = self.ptr[front], self.ptr[front + 1] - self.ptr[front]
-            ent = np.repeat(start - np.cumsum(count) + count, count) + np.arange(count.sum())
-            to = self.other.take(ent)
-            carried = np.repeat(push[front], count) - CARRY_SLOPE * self.len0.take(ent)
+            to = self.nbr.take(front, axis=0)
+            carried = push.take(front)[:, None] - CARRY_SLOPE * self.nbr_len.take(front, axis=0)
             up = carried > push.take(to)
             to, carried = to[up], carried[up]
             np.maximum.at(push, to, carried)
-            front = np.unique(to)
-            front = front[push[front] > self.reach[front]]
+            reached = np.zeros(len(push), dtype=bool)  # a mask, not np.unique: no sort
+            reached[to] = True
+            front = np.flatnonzero(reached & (push > self.reach))
         more = np.flatnonzero(push > own + 1e-9)
         if not len(more):
             return k, r
@@ -332,10 +336,14 @@ class _Pass:
         m = np.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2])
         out = q / np.maximum(m, 1e-12)  # along the ray, or in depth in front (as the push itself)
         front = q[2] > 0.5 * m
-        out[:, front] = [[0.0], [0.0], [1.0]]
+        out[:2, front] = 0.0
+        out[2, front] = 1.0
         new[:, more] = q + (push[more] - own[more]) * out
-        k = np.union1d(k, more)
-        return k, new[:, k]
+        pushed = np.zeros(len(push), dtype=bool)  # k ∪ more, sorted, without np.union1d's sort
+        pushed[k] = True
+        pushed[more] = True
+        k = np.flatnonzero(pushed)
+        return k, new.take(k, axis=1)
 
     @staticmethod
     def _push(r: np.ndarray, t: np.ndarray, m: np.ndarray, lift: np.ndarray, inside: "np.ndarray | bool" = True):
