@@ -27,8 +27,9 @@ from scipy.spatial import cKDTree
 
 from codec.faps import DIRECTION, FAPS, N_FAPS, fap
 from muscles import model
-from muscles.jaw import JawRotation, LipContact, jaw_for
+from muscles.jaw import JawRotation, jaw_for
 from muscles.lids import LidSlide, LidSlides, gaze_follow, lid_weights
+from muscles.lips import blend_web, lips_for
 from muscles.model import ellipse_distance, hat_weights, orbicular_falloff, parallel_falloff, rotation_2d, to_frame
 from muscles.riders import Riders
 from muscles.rig import OrbicularMuscle, ParallelMuscle, Rig, RigError
@@ -42,10 +43,6 @@ OPEN_JAW = 3
 LID_FAPS = {"eye_l": (19, 21, 41), "eye_r": (20, 22, 42)}  # FAPs that move a lid (41/42 lift the cheek under it)
 #: The FAP that fixes each weight's point of reference: the weight there must be 1 (the key invariant).
 WEIGHT_TOLERANCE = 0.02
-#: How far from its rim (a fraction of MNS0) a pressed lip gives way when it meets the other.
-LIP_GIVE = 0.6
-#: Lips closer than this (a fraction of MNS0) in the neutral face are in contact: their rims.
-LIP_TOUCH = 0.002
 
 
 @dataclass
@@ -103,7 +100,7 @@ def _point_polyline_distance(p: np.ndarray, line: np.ndarray) -> np.ndarray:
 class Deformer:
     """Deforms one face with one rig. ``deform(fap68)`` returns new (N,3) positions; the neutral face is kept."""
 
-    #: pressed lips stop at contact (`muscles.jaw.LipContact`); a flat photo face has its own rule
+    #: pressed lips stop at contact, joined lips shear as one sheet (`muscles.lips`); a photo face has its own rules
     lip_contact = True
 
     def __init__(self, face, rig: Rig) -> None:
@@ -123,16 +120,12 @@ class Deformer:
         self._jaw: JawRotation | None = None  # open_jaw as a rotation (a jaw muscle with a hinge)
         for m in rig.muscles:
             self._contrib[m.name] = []
-        self._lips = None
-        if "upper_lip" in rig.groups and "lower_lip" in rig.groups:
-            depth = LIP_GIVE * 1024.0 * float(rig.fapu.MNS)
-            ends = [rig.feature_points[k] for k in ("2.4", "2.5") if k in rig.feature_points]
-            self._lips = LipContact.build(self.points0, np.asarray(face.triangles), self.mask("upper_lip"),
-                                          self.mask("lower_lip"), depth, LIP_TOUCH * depth / LIP_GIVE,
-                                          self.points0[ends, 0] if len(ends) == 2 else None)  # fmt: skip
+        self._lips = lips_for(self)  # pressed lips stop at contact (muscles.lips)
         self._build_families()
         for m in rig.muscles:
             self._contrib[m.name] = self.muscle_contributions(m)
+        if self.lip_contact:  # the lips' joined corners shear as one sheet (muscles.lips)
+            blend_web(self)
         self._build_rigid()
         self._riders = Riders(rig, self.points0)  # lashes on their lids (rig.attached)
         self._assemble()
@@ -437,6 +430,8 @@ class Deformer:
             self._build_families()
         for nm in names:
             self._contrib[nm] = self.muscle_contributions(self.rig.muscle(nm))
+        if self.lip_contact:
+            blend_web(self, names)
         self._assemble()
         self._check_support()
 
@@ -557,7 +552,7 @@ class Deformer:
         pts = self.points0 + (self._full @ f).reshape(self.n, 3)  # contiguous: the steps below write through it
         au = self.unit  # rotations: the unit of FAPs 23-26 and 48-50 is AU in radians
         if self._lips is not None and self.lip_contact:
-            self._lips.apply(pts, self.points0)
+            self._lips.resolve(pts, self.points0)
         moves = {}  # the eyes that turned, thrust or had a lid moved: muscles.lids.LidSlides turns them, slides lids
         for key, e in self._eyes.items():
             yaw, pitch = (f[n - 1] * au[n - 1] for n in EYE_ROTATION_FAPS[key])

@@ -1,4 +1,4 @@
-"""The jaw as a rotation about its joint axis, blended over the skin, and the lips' contact rule.
+"""The jaw as a rotation about its joint axis, blended over the skin (the lips' contact rule: `muscles.lips`).
 
 Why a rotation: a jaw that drops straight down (a translation) shears the skin where the moving and the still
 parts meet and tears a line under the chin. The mandible turns about the condyles' left–right axis while the
@@ -26,8 +26,6 @@ from scipy.spatial import cKDTree
 #: The articular eminence's slope: the condyles glide forwards and down at this angle below the horizontal
 #: (this project's choice, about the eminence's inclination in adults).
 GLIDE_ANGLE = np.radians(40.0)
-#: Lips apart at rest: their facing edges count where closer than this fraction of the give depth.
-FACING_GAP = 0.5
 #: How far beyond the jaw (a fraction of the jaw muscle's radius, along the mesh) its motion fades out.
 JAW_BAND_OUT = 1.0
 #: How far behind the jaw joint (a fraction of the jaw muscle's radius) the jaw's motion has faded out.
@@ -36,6 +34,9 @@ JAW_BEHIND = 0.5
 INTERIOR_BAND = 0.6
 #: The middle part of the mouth's width that opens fully; beyond it the opening closes as a quarter ellipse.
 MOUTH_STRAIGHT = 0.3
+#: Lips joined by triangles towards the corners (the ICT head's): the opening ends this fraction of the way
+#: to the first triangle that joins them (at the whole way the joined part tore open from open_jaw 790).
+SLIT_END = 0.8
 MOUTH_ROUND = 1.0  # the exponent of the corners' curve: 1 a parabola, which meets the corner at a finite angle
 
 
@@ -197,140 +198,35 @@ class JawRotation:
         return np.array([R[1, 1] - 1.0, R[2, 1], t[1], t[2]])
 
 
-@dataclass
-class LipContact:
-    """Pressed lips stop at contact: where the lower lip's rim would rise above the upper lip's at the same x,
-    each lip pushes the other back by its own share of the overlap (a lip that did not move towards the other
-    just gives way, so one lip's FAP still moves its own point by the full value; two pressing lips meet at
-    the sum of their motions), and each gives way over ``depth`` mm around its rim, so it squashes, not pokes."""
-
-    up_rim: np.ndarray  # rim vertex pairs, sorted by neutral x
-    lo_rim: np.ndarray
-    gap0: np.ndarray  # how far the lower rim lies above the upper one in the neutral face where they overlap (≥ 0)
-    up_ids: np.ndarray
-    up_g: np.ndarray
-    lo_ids: np.ndarray
-    lo_g: np.ndarray
-    x_of: np.ndarray  # neutral x of the pairs (and of the corners, at both ends, when known)
-    touching: bool = True  # the rims are shared vertices in contact (else the lips' facing edges, a gap apart)
-
-    @classmethod
-    def build(cls, points: np.ndarray, triangles: np.ndarray, upper: np.ndarray, lower: np.ndarray,
-              depth: float, contact: float, corners: "np.ndarray | None" = None) -> "LipContact | None":  # fmt: skip
-        """The rims: lower-lip vertices within ``contact`` mm of an upper-lip vertex in the neutral face; for
-        lips that do not touch (a gap at rest), each lip's facing edge: across the mouth, in x bins, the
-        upper lip's lowest and the lower lip's highest vertex, where less than ``depth``/2 apart.
-
-        Each lip gives way over the skin within ``depth`` mm of its rim along the mesh (the other lip left
-        out of the mesh), so the skin beyond the lip's group goes along instead of tearing from it; the give
-        falls to 0 at the mouth corners (``corners``' x), where the lips always meet."""
-        up, lo = np.nonzero(upper)[0], np.nonzero(lower)[0]
-        if not len(up) or not len(lo):
-            return None
-        d, k = cKDTree(points[up]).query(points[lo], distance_upper_bound=contact)
-        ok = np.isfinite(d)
-        touching = ok.sum() >= 3
-        if touching:
-            lo_rim, up_rim = lo[ok], up[k[ok]]
-        elif corners is not None and len(corners) == 2:
-            lo_rim, up_rim = _facing_edges(points, up, lo, min(corners), max(corners), FACING_GAP * depth)
-            if len(lo_rim) < 3:
-                return None
-        else:
-            return None
-        order = np.argsort(points[lo_rim, 0])
-        lo_rim, up_rim = lo_rim[order], up_rim[order]
-        from muscles.model import parallel_falloff  # noqa: PLC0415
-
-        graph = edge_graph(points, triangles)
-
-        def give(rim: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            keep = np.nonzero(~other)[0]
-            sub = graph[keep][:, keep]
-            where = np.full(len(points), -1)
-            where[keep] = np.arange(len(keep))
-            dist = graph_distance(sub, where[rim], depth)
-            g = parallel_falloff(np.minimum(dist, depth), depth)
-            near = g > 1e-6
-            return keep[near], g[near]
-
-        ui, ug = give(up_rim, lower)
-        li, lg = give(lo_rim, upper)
-        x = points[lo_rim, 0]
-        if corners is not None and len(corners) == 2:
-            x = np.concatenate([[min(corners)], x, [max(corners)]])
-        gap0 = np.maximum(0.0, points[lo_rim, 1] - points[up_rim, 1])
-        return cls(up_rim, lo_rim, gap0, ui, ug, li, lg, x, bool(touching))
-
-    def overlap(self, pts: np.ndarray) -> np.ndarray:
-        """How far (mm) each lower rim vertex has risen past the upper rim at the same x, where it is now (the
-        rims slide sideways against each other when the corners move); 0 where apart."""
-        xu, yu = pts[self.up_rim, 0], pts[self.up_rim, 1]
-        order = np.argsort(xu)
-        above = pts[self.lo_rim, 1] - np.interp(pts[self.lo_rim, 0], xu[order], yu[order])
-        return np.maximum(0.0, np.maximum(above, pts[self.lo_rim, 1] - yu) - self.gap0)
-
-    def apply(self, pts: np.ndarray, points0: np.ndarray) -> float:
-        """Resolve the overlap in place; returns the largest overlap found (mm)."""
-        o = self.overlap(pts)
-        worst = float(o.max()) if len(o) else 0.0
-        if worst <= 1e-9:
-            return 0.0
-        rise = np.maximum(0.0, pts[self.lo_rim, 1] - points0[self.lo_rim, 1])  # the lower lip's push upwards
-        fall = np.maximum(0.0, points0[self.up_rim, 1] - pts[self.up_rim, 1])  # the upper lip's push downwards
-        push = np.maximum(rise + fall, 1e-12)
-        down, up = o * fall / push, o * rise / push
-        if len(self.x_of) > len(o):  # the corners, where the give is 0
-            down, up = np.concatenate([[0.0], down, [0.0]]), np.concatenate([[0.0], up, [0.0]])
-        pts[self.lo_ids, 1] -= np.interp(points0[self.lo_ids, 0], self.x_of, down) * self.lo_g
-        pts[self.up_ids, 1] += np.interp(points0[self.up_ids, 0], self.x_of, up) * self.up_g
-        return worst
-
-
-def _facing_edges(points: np.ndarray, up: np.ndarray, lo: np.ndarray, x0: float, x1: float,
-                  gap: float) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
-    """(lower, upper) vertex pairs of lips apart at rest: per 0.5-mm bin between the corners (10% inset), the
-    lower lip's highest and the upper lip's lowest vertex, kept where they lie less than ``gap`` apart."""
-    inset = 0.1 * (x1 - x0)
-    edges = np.arange(x0 + inset, x1 - inset + 0.5, 0.5)
-
-    def extreme(ids: np.ndarray, sign: float) -> dict[int, int]:
-        b = np.digitize(points[ids, 0], edges)
-        order = np.lexsort((sign * points[ids, 1], b))
-        firsts = np.unique(b[order], return_index=True)[1]
-        return {int(b[order][i]): int(ids[order][i]) for i in firsts if 0 < b[order][i] < len(edges)}
-
-    top, bottom = extreme(lo, -1.0), extreme(up, 1.0)
-    pairs = [(top[k], bottom[k]) for k in sorted(top) if k in bottom
-             and abs(points[bottom[k], 1] - points[top[k], 1]) < gap]  # fmt: skip
-    if not pairs:
-        return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    arr = np.array(pairs, dtype=np.int64)
-    return arr[:, 0], arr[:, 1]
-
-
-def rim_shares(points: np.ndarray, lips: LipContact, corners: list[int], ends: Given,
+def rim_shares(points: np.ndarray, lips, corners: list[int], ends: Given,
                sleeves: list[tuple[np.ndarray, bool]]) -> Given:  # fmt: skip
-    """The jaw's share on the lip rims: the upper rim takes (1 − profile)/2 of the jaw's motion, the lower
-    (1 + profile)/2, so the opening is ``profile`` × the jaw's, rounded at the corners, which go half-way
-    (``ends``). A lip's inner sleeve (``sleeves``: ids, upper?) moves as its rim does at the same x."""
-    xc = points[corners, 0]
-    x_rim = points[lips.lo_rim, 0]
-    prof = mouth_profile(x_rim, float(xc.mean()), 0.5 * float(abs(xc[0] - xc[1])))
-    up, lo = 0.5 * (1 - prof), 0.5 * (1 + prof)
+    """The jaw's share on the lip rims (``lips``: a `muscles.lips.LipContact`): the upper rim takes
+    (1 − profile)/2 of the jaw's motion, the lower (1 + profile)/2, so the opening is ``profile`` × the jaw's,
+    rounded at the corners, which go half-way (``ends``). A lip's inner sleeve (``sleeves``: ids, upper?)
+    moves as its rim does at the same x."""
+    # the opening's rounded ends: short of the first triangle that joins the lips, so the joined part moves as one
+    xc = points[corners, 0] if lips.open_x is None else SLIT_END * np.array(lips.open_x)
+
+    def share(rim: np.ndarray, sign: float) -> tuple[np.ndarray, np.ndarray]:
+        x = points[rim, 0]
+        return x, 0.5 * (1 + sign * mouth_profile(x, float(xc.mean()), 0.5 * float(abs(xc[0] - xc[1]))))
+
+    (xu, up), (xl, lo) = share(lips.up_rim, -1.0), share(lips.lo_rim, 1.0)
     ids = [lips.up_rim, lips.lo_rim, ends[0]]
     vals = [up, lo, ends[1]]
     for inner, upper in sleeves:
         ids.append(inner)
-        vals.append(np.interp(points[inner, 0], x_rim, up if upper else lo))
-    return np.concatenate(ids), np.concatenate(vals)
+        vals.append(np.interp(points[inner, 0], *((xu, up) if upper else (xl, lo))))
+    ids, vals = np.concatenate(ids), np.concatenate(vals)
+    first = np.unique(ids, return_index=True)[1]  # a corner on both rims: one value (the same, 1/2)
+    return ids[first], vals[first]
 
 
 def jaw_for(d, m) -> JawRotation:
     """The jaw of deformer ``d`` from its jaw muscle ``m`` (a parallel muscle with a hinge): shares 1 on the
     follow groups, 0 on the excluded ones and behind the joint, harmonic across radius/2 inside and one radius
     outside their border; the lip rims and corners as `rim_shares` gives them."""
-    touching = d._lips is not None and d._lips.touching
+    touching = d._lips is not None and d._lips.rims_known  # each lip's rim known: the jaw gives it its shares
     follow = np.zeros(d.n, dtype=bool)
     for g in m.rules.follow:
         follow |= d.mask(g)
@@ -348,11 +244,11 @@ def jaw_for(d, m) -> JawRotation:
     ends = [fps[k] for k in (("2.4", "2.5") if touching else ()) + ("8.3", "8.4") if k in fps]
     given: Given = (np.array(ends, dtype=np.int64), np.full(len(ends), 0.5))
     corners = [fps.get(k) for k in ("2.4", "2.5")]
-    if d._lips is not None and d._lips.touching and None not in corners:
+    if touching and None not in corners:
         sleeves = []
-        for lip in ("upper_lip", "lower_lip"):
-            if f"{lip}_inner" in d.rig.groups:  # the lip's sleeve (and whatever moves as it: cheek walls)
-                inner = d.mask(f"{lip}_inner")
+        for lip in ("upper_lip", "lower_lip") if d._lips.touching else ():
+            if f"{lip}_inner" in d.rig.groups:  # the lip's sleeve (and whatever moves as it: cheek walls), of
+                inner = d.mask(f"{lip}_inner") & d.mask(lip)  # that lip only (a warped sleeve may cross the slit)
             else:
                 inner = d.mask(lip) & d.mask("mouth_interior")
             sleeves.append((np.nonzero(inner)[0], lip == "upper_lip"))

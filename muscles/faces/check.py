@@ -137,10 +137,17 @@ class FaceChecker:
             corners = [p0[fps[k], 0] for k in ("2.4", "2.5", "8.3", "8.4") if k in fps]
             xs = p0[up | lo, 0]
             x_lo, x_hi = (min(corners), max(corners)) if len(corners) >= 2 else (xs.min(), xs.max())
-            # the bins stop short of the corners, where the two lips meet by construction
+            # the bins stop short of the corners, where the two lips meet by construction, and of the parts
+            # where triangles join the lips (the ICT head's towards its corners): there the lips are one sheet,
+            # which cannot pass through itself without folding (the flip count sees that), and comparing heights
+            # at one x compares the sheet with itself once the corners move sideways
             inset = 0.1 * (x_hi - x_lo)
-            edges = np.arange(x_lo + inset, x_hi - inset + LIP_BIN, LIP_BIN)
-            self._lips = (np.nonzero(up)[0], np.nonzero(lo)[0], edges)
+            x_lo, x_hi = _open_slit(p0, tris, up, lo, x_lo + inset, x_hi - inset)
+            if x_hi - x_lo < 2 * LIP_BIN:
+                self.limits.append("the lips are joined by triangles all along: lip crossing shows as folds")
+            edges = np.arange(x_lo, x_hi + LIP_BIN, LIP_BIN)
+            span = (p0[:, 0] >= x_lo) & (p0[:, 0] <= x_hi)  # compared by where each vertex is at rest
+            self._lips = (np.nonzero(up & span)[0], np.nonzero(lo & span)[0], edges)
             self._lip0 = None
             self._lip0 = self._lip_overlap(p0)
 
@@ -250,6 +257,17 @@ class FaceChecker:
         """Indices (into the skin triangles) of triangles with a vertex that moved in ``pts``."""
         moved = np.any(np.abs(pts - self.deformer.points0) > 1e-9, axis=1)
         return np.nonzero(moved[self.tris].any(axis=1))[0]
+
+
+def _open_slit(p0: np.ndarray, tris: np.ndarray, up: np.ndarray, lo: np.ndarray, x0: float,
+               x1: float) -> tuple[float, float]:  # fmt: skip
+    """The part of [x0, x1] around the mouth's middle where no triangle joins the two lips."""
+    e = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
+    across = (up[e[:, 0]] & lo[e[:, 1]]) | (lo[e[:, 0]] & up[e[:, 1]])
+    xj = p0[np.unique(e[across]), 0]
+    mid = 0.5 * (x0 + x1)
+    left, right = xj[xj < mid], xj[xj >= mid]
+    return (max(x0, float(left.max())) if len(left) else x0), (min(x1, float(right.min())) if len(right) else x1)
 
 
 def _rigid(ball0: np.ndarray, ball: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

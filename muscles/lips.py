@@ -1,0 +1,339 @@
+"""The lips' rims and their contact rule: pressed lips stop at contact instead of passing through each other.
+
+Why rims: both the contact rule and the jaw (`muscles.jaw`, which shares the opening out along the rims so an
+open mouth is rounded at the corners) need each lip's edge, the line of vertices that faces the other lip.
+On a face whose lips touch at rest (the built-in one) the rims are the vertices the two lips share. Where the
+lips are apart (the ICT-FaceKit head: 0.8 mm at the middle, each lip rolling into the mouth), the rims are
+found as paths over each lip's mesh through its inner-contour points (2.5, 2.7, 2.2, 2.6, 2.4 for the upper
+lip, 2.9, 2.3, 2.8 for the lower), each edge costing its length times how far it lies from the other lip: so
+the path runs along the lip's edge, vertex by vertex. Picking per x bin the lowest (highest) vertex of each
+lip, as before, mixed in vertices of the lip's outer face where the bins were sparse: the contact rule then
+pushed single vertices and crumpled the upper lip (PP, anger, FF on the ICT head).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import cKDTree
+
+from muscles.jaw import edge_graph, graph_distance
+from muscles.model import parallel_falloff
+
+#: How far from its rim (a fraction of MNS0) a pressed lip gives way when it meets the other.
+LIP_GIVE = 0.6
+#: Lips closer than this (a fraction of MNS0) in the neutral face are in contact: their rims.
+LIP_TOUCH = 0.002
+#: Lips apart at rest: their facing edges count where closer than this fraction of the give depth.
+FACING_GAP = 0.5
+#: A rim path's edge costs its length × (1 + distance to the other lip / RIM_STIFF mm).
+RIM_STIFF = 0.2
+#: Lips apart at rest meet over an area: vertices this close (mm) to the other lip are compared in (x, z).
+FACE_REACH = 1.5
+#: ... and kept this far (mm) apart, so that no edge of one pokes through the other's triangles between vertices.
+CLEARANCE = 0.15
+UPPER_CONTOUR = ("2.5", "2.7", "2.2", "2.6", "2.4")
+LOWER_CONTOUR = ("2.5", "2.9", "2.3", "2.8", "2.4")
+
+
+@dataclass
+class LipContact:
+    """Pressed lips stop at contact: where the lower lip's rim would rise above the upper lip's at the same x,
+    each lip pushes the other back by its own share of the overlap (a lip that did not move towards the other
+    just gives way, so one lip's FAP still moves its own point by the full value; two pressing lips meet at
+    the sum of their motions), and each gives way over ``depth`` mm around its rim, so it squashes, not pokes."""
+
+    up_rim: np.ndarray  # the upper rim, sorted by neutral x
+    lo_rim: np.ndarray  # the lower rim, sorted by neutral x (the same length as up_rim where the lips touch)
+    gap0: np.ndarray  # how far each lower rim vertex lies above the upper rim in the neutral face (≥ 0)
+    up_ids: np.ndarray
+    up_g: np.ndarray
+    lo_ids: np.ndarray
+    lo_g: np.ndarray
+    x_of: np.ndarray  # neutral x of the lower rim (and of the corners, at both ends, when known)
+    kind: str = "shared"  # "shared": vertices in contact; "paths": each lip's edge (`rim_paths`); "bins": pairs
+    at_corner: "np.ndarray | bool" = False  # per lower rim vertex: one of the mouth corners
+    open_x: "tuple[float, float] | None" = None  # lips apart at rest: the x span where the mouth slit is open
+    faces: "tuple | None" = None  # lips apart at rest: (upper, lower) vertices facing each other, lower's clearance
+
+    @property
+    def touching(self) -> bool:
+        return self.kind == "shared"
+
+    @property
+    def rims_known(self) -> bool:
+        """Each rim is its lip's whole edge (not pairs picked per x bin): the jaw may give it its shares."""
+        return self.kind != "bins"
+
+    @classmethod
+    def build(cls, points: np.ndarray, triangles: np.ndarray, upper: np.ndarray, lower: np.ndarray,
+              depth: float, contact: float, corners: "np.ndarray | None" = None,
+              fps: "dict[str, int] | None" = None) -> "LipContact | None":  # fmt: skip
+        """The rims: lower-lip vertices within ``contact`` mm of an upper-lip vertex in the neutral face; for
+        lips that do not touch (a gap at rest), each lip's edge (`rim_paths`, from the inner-contour feature
+        points ``fps``), else (no such points) per x bin the upper lip's lowest and the lower lip's highest
+        vertex, where less than ``depth``/2 apart.
+
+        Each lip gives way over the skin within ``depth`` mm of its rim along the mesh (the other lip left
+        out of the mesh), so the skin beyond the lip's group goes along instead of tearing from it; the give
+        falls to 0 at the mouth corners (``corners``' x), where the lips always meet."""
+        up, lo = np.nonzero(upper)[0], np.nonzero(lower)[0]
+        if not len(up) or not len(lo):
+            return None
+        d, k = cKDTree(points[up]).query(points[lo], distance_upper_bound=contact)
+        ok = np.isfinite(d)
+        touching = ok.sum() >= 3
+        graph = edge_graph(points, triangles)
+        if touching:
+            kind, lo_rim, up_rim = "shared", lo[ok], up[k[ok]]
+        elif fps is not None and set(UPPER_CONTOUR + LOWER_CONTOUR) <= set(fps):
+            kind, (up_rim, lo_rim) = "paths", rim_paths(points, graph, upper, lower, fps)
+        elif corners is not None and len(corners) == 2:
+            kind, (lo_rim, up_rim) = "bins", _facing_edges(points, up, lo, min(corners), max(corners),
+                                                           FACING_GAP * depth)  # fmt: skip
+            if len(lo_rim) < 3:
+                return None
+        else:
+            return None
+        if kind == "paths":
+            up_rim, lo_rim = up_rim[np.argsort(points[up_rim, 0])], lo_rim[np.argsort(points[lo_rim, 0])]
+        else:
+            order = np.argsort(points[lo_rim, 0])
+            lo_rim, up_rim = lo_rim[order], up_rim[order]
+
+        def give(rim: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            keep = np.nonzero(~other)[0]
+            sub = graph[keep][:, keep]
+            where = np.full(len(points), -1)
+            where[keep] = np.arange(len(keep))
+            dist = graph_distance(sub, where[rim[~other[rim]]], depth)  # (a corner may be the other lip's)
+            g = parallel_falloff(np.minimum(dist, depth), depth)
+            near = g > 1e-6
+            return keep[near], g[near]
+
+        ui, ug = give(up_rim, lower)
+        li, lg = give(lo_rim, upper)
+        x = points[lo_rim, 0]
+        if corners is not None and len(corners) == 2:
+            x = np.concatenate([[min(corners)], x, [max(corners)]])
+        gap0 = np.maximum(0.0, points[lo_rim, 1] - _upper_y(points, points, up_rim, lo_rim))
+        open_x = None
+        if kind == "paths":  # towards the corners the lips may be joined by triangles: the slit ends there
+            g = graph.tocoo()
+            joined = np.zeros(len(points), dtype=bool)
+            across = (upper[g.row] & lower[g.col]) | (lower[g.row] & upper[g.col])
+            joined[g.row[across]] = True
+            xj, mid = points[joined, 0], float(points[fps["2.2"], 0])
+            left, right = xj[xj < mid], xj[xj >= mid]
+            open_x = (float(left.max()) if len(left) else float(points[lo_rim, 0].min()),
+                      float(right.min()) if len(right) else float(points[lo_rim, 0].max()))  # fmt: skip
+        faces = _facing_surfaces(points, up, lo, (x[0], x[-1])) if open_x is not None else None
+        ends = False
+        if kind == "paths" and corners is not None and len(corners) == 2:
+            ends = np.isin(points[lo_rim, 0], corners)
+        return cls(up_rim, lo_rim, gap0, ui, ug, li, lg, x, kind, at_corner=ends, open_x=open_x, faces=faces)
+
+    def overlap(self, pts: np.ndarray) -> np.ndarray:
+        """How far (mm) each lower rim vertex has risen past the upper rim at the same x, where it is now (the
+        rims slide sideways against each other when the corners move); 0 where apart."""
+        above = pts[self.lo_rim, 1] - _upper_y(pts, pts, self.up_rim, self.lo_rim)
+        if self.kind != "paths":  # paired rims: the partner's own height counts too
+            above = np.maximum(above, pts[self.lo_rim, 1] - pts[self.up_rim, 1])
+        o = np.maximum(0.0, above - self.gap0)
+        if self.faces is not None:  # lips that meet over an area: the deepest crossing near each rim vertex's x
+            up, lo, keep = self.faces
+            y_up, has = _surface_y(pts, up, lo)
+            cross = np.where(has, pts[lo, 1] - y_up + keep, 0.0)
+            xr = pts[self.lo_rim, 0]
+            area = np.zeros(len(xr))
+            np.maximum.at(area, _nearest(xr, pts[lo, 0]), cross)
+            o = np.maximum(o, area)
+        o[self.at_corner] = 0.0  # the rims end at the corners, where the lips always meet
+        return o
+
+    def resolve(self, pts: np.ndarray, points0: np.ndarray, passes: int = 3) -> None:
+        """`apply` until the overlap is gone (each pass leaves a few % where the give is < 1)."""
+        for _ in range(passes):
+            if self.apply(pts, points0) <= 0.02:
+                break
+
+    def apply(self, pts: np.ndarray, points0: np.ndarray) -> float:
+        """Resolve the overlap in place; returns the largest overlap found (mm)."""
+        o = self.overlap(pts)
+        worst = float(o.max()) if len(o) else 0.0
+        if worst <= 1e-9:
+            return 0.0
+        rise = np.maximum(0.0, pts[self.lo_rim, 1] - points0[self.lo_rim, 1])  # the lower lip's push upwards
+        # the upper lip's push downwards, at each lower rim vertex's x
+        fall = np.maximum(0.0, points0[self.up_rim, 1] - pts[self.up_rim, 1])
+        if self.kind == "paths":
+            fall = np.interp(points0[self.lo_rim, 0], points0[self.up_rim, 0], fall)
+        push = np.maximum(rise + fall, 1e-12)
+        down, up = o * fall / push, o * rise / push
+        if len(self.x_of) > len(o):  # the corners, where the give is 0
+            down, up = np.concatenate([[0.0], down, [0.0]]), np.concatenate([[0.0], up, [0.0]])
+        pts[self.lo_ids, 1] -= np.interp(points0[self.lo_ids, 0], self.x_of, down) * self.lo_g
+        pts[self.up_ids, 1] += np.interp(points0[self.up_ids, 0], self.x_of, up) * self.up_g
+        return worst
+
+
+def _upper_y(pts: np.ndarray, at: np.ndarray, up_rim: np.ndarray, lo_rim: np.ndarray) -> np.ndarray:
+    """The upper rim's height (in ``pts``) at each lower rim vertex's x (in ``at``)."""
+    xu, yu = pts[up_rim, 0], pts[up_rim, 1]
+    order = np.argsort(xu)
+    return np.interp(at[lo_rim, 0], xu[order], yu[order])
+
+
+def _facing_surfaces(points: np.ndarray, up: np.ndarray, lo: np.ndarray, span: tuple[float, float]) -> tuple:
+    """(upper, lower, keep): each lip's vertices within `FACE_REACH` of the other lip with x in ``span``, and how
+    far each lower one is kept below the upper surface: `CLEARANCE`, or less where it was nearer at rest
+    (negative where it lay above it: the rule only stops what the FAPs add)."""
+
+    def near(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        d, _ = cKDTree(points[b]).query(points[a])
+        inside = (points[a, 0] >= span[0]) & (points[a, 0] <= span[1])
+        return a[(d < FACE_REACH) & inside]
+
+    u, lw = near(up, lo), near(lo, up)
+    if not len(u) or not len(lw):
+        return None
+    y_up, has = _surface_y(points, u, lw)
+    return u, lw, np.where(has, np.minimum(CLEARANCE, y_up - points[lw, 1]), 0.0)
+
+
+def _nearest(knots: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Index of the nearest of the sorted ``knots`` to each of ``x``."""
+    i = np.clip(np.searchsorted(knots, x), 1, len(knots) - 1)
+    return np.where(np.abs(knots[i - 1] - x) <= np.abs(knots[i] - x), i - 1, i)
+
+
+def _surface_y(pts: np.ndarray, up: np.ndarray, lo: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The upper lip's height over each lower vertex (x, z): inverse-distance mean of its three nearest upper
+    vertices in (x, z) within `FACE_REACH`; and whether any was that near."""
+    dist, k = cKDTree(pts[up][:, [0, 2]]).query(pts[lo][:, [0, 2]], k=3, distance_upper_bound=FACE_REACH)
+    w = np.where(np.isfinite(dist), 1.0 / (dist + 0.05), 0.0)
+    total = w.sum(axis=1)
+    y = (w * pts[up][np.minimum(k, len(up) - 1), 1]).sum(axis=1) / np.maximum(total, 1e-12)
+    return y, total > 0
+
+
+def lips_for(d) -> "LipContact | None":
+    """The lip contact rule of deformer ``d`` (None without both lip groups)."""
+    rig = d.rig
+    if "upper_lip" not in rig.groups or "lower_lip" not in rig.groups:
+        return None
+    depth = LIP_GIVE * 1024.0 * float(rig.fapu.MNS)
+    fps = rig.feature_points
+    ends = [fps[k] for k in ("2.4", "2.5") if k in fps]
+    return LipContact.build(d.points0, np.asarray(d.face.triangles), d.mask("upper_lip"), d.mask("lower_lip"),
+                            depth, LIP_TOUCH * depth / LIP_GIVE, d.points0[ends, 0] if len(ends) == 2 else None,
+                            fps)  # fmt: skip
+
+
+def rim_paths(points: np.ndarray, graph: sp.csr_matrix, upper: np.ndarray, lower: np.ndarray,
+              fps: dict[str, int]) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """(upper rim, lower rim) of lips apart at rest: each the cheapest path over its own lip's mesh (the mouth
+    corners 2.4/2.5 allowed to both) through its inner-contour points, an edge costing its length times
+    (1 + its distance to the other lip / `RIM_STIFF`)."""
+
+    def path(own: np.ndarray, other: np.ndarray, via: tuple[str, ...]) -> np.ndarray:
+        keep = own.copy()
+        keep[[fps[k] for k in via]] = True
+        near, _ = cKDTree(points[other]).query(points)
+        g = graph.tocoo()
+        m = keep[g.row] & keep[g.col]
+        r, c = g.row[m], g.col[m]
+        w = sp.csr_matrix((g.data[m] * (1.0 + 0.5 * (near[r] + near[c]) / RIM_STIFF), (r, c)), shape=graph.shape)
+        out = [fps[via[0]]]
+        for a, b in zip(via[:-1], via[1:]):
+            _, pred = dijkstra(w, directed=False, indices=fps[a], return_predecessors=True)
+            seg = [fps[b]]
+            while seg[-1] != fps[a] and seg[-1] >= 0:
+                seg.append(int(pred[seg[-1]]))
+            out += seg[::-1][1:]
+        return np.unique(np.array(out, dtype=np.int64))
+
+    return path(upper, lower, UPPER_CONTOUR), path(lower, upper, LOWER_CONTOUR)
+
+
+def _facing_edges(points: np.ndarray, up: np.ndarray, lo: np.ndarray, x0: float, x1: float,
+                  gap: float) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """(lower, upper) vertex pairs of lips apart at rest: per 0.5-mm bin between the corners (10% inset), the
+    lower lip's highest and the upper lip's lowest vertex, kept where they lie less than ``gap`` apart."""
+    inset = 0.1 * (x1 - x0)
+    edges = np.arange(x0 + inset, x1 - inset + 0.5, 0.5)
+
+    def extreme(ids: np.ndarray, sign: float) -> dict[int, int]:
+        b = np.digitize(points[ids, 0], edges)
+        order = np.lexsort((sign * points[ids, 1], b))
+        firsts = np.unique(b[order], return_index=True)[1]
+        return {int(b[order][i]): int(ids[order][i]) for i in firsts if 0 < b[order][i] < len(edges)}
+
+    top, bottom = extreme(lo, -1.0), extreme(up, 1.0)
+    pairs = [(top[k], bottom[k]) for k in sorted(top) if k in bottom
+             and abs(points[bottom[k], 1] - points[top[k], 1]) < gap]  # fmt: skip
+    if not pairs:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    arr = np.array(pairs, dtype=np.int64)
+    return arr[:, 0], arr[:, 1]
+
+
+#: Rings of vertices around the triangles that join the lips over which each muscle's weights are blended.
+WEB_RINGS = 2
+
+
+def joined_sheet(points: np.ndarray, tris: np.ndarray, up: np.ndarray, lo: np.ndarray) -> np.ndarray:
+    """Lip vertices (N,) of the triangles that join the two lips and of `WEB_RINGS` rings around them."""
+    mixed = up[tris].any(axis=1) & lo[tris].any(axis=1)
+    web = np.zeros(len(points), dtype=bool)
+    if not mixed.any():
+        return web
+    graph = edge_graph(points, tris)
+    web[np.unique(tris[mixed])] = True
+    for _ in range(WEB_RINGS):
+        web |= (graph @ web.astype(float)) > 0
+    return web & (up | lo)
+
+
+def blend_web(d, names: "list[str] | None" = None) -> None:
+    """Where triangles join the two lips (the ICT head's corners, its lips apart in the middle), each muscle's
+    weights are made harmonic over those triangles and `WEB_RINGS` rings around them (feature points kept).
+
+    Why: the lip groups split that joined sheet by height, and the rules of one lip's muscles leave the other
+    lip alone, so a lower-lip FAP (raise_b_lip_lm_o, push_b_lip) moved the sheet's lower vertices and not
+    the upper ones beside them and turned its triangles over (FF). Blended, the sheet shears across its
+    width. A harmonic blend keeps equal FAPs moving it evenly (the columns' sum stays the sum). Edits
+    ``d._contrib`` in place (only the muscles ``names``, if given); a face whose lips no triangle joins is left
+    as it is."""
+    from dataclasses import replace  # noqa: PLC0415
+
+    from scipy.sparse.linalg import splu  # noqa: PLC0415
+
+    tris = np.asarray(d.face.triangles)
+    web = joined_sheet(d.points0, tris, d.mask("upper_lip"), d.mask("lower_lip"))
+    if not web.any():
+        return
+    graph = edge_graph(d.points0, tris)
+    web[list(d.rig.feature_points.values())] = False
+    free = np.nonzero(web)[0]
+    inv = graph.copy()
+    inv.data = 1.0 / np.maximum(inv.data, 1e-9)
+    lap = (sp.diags(np.asarray(inv.sum(axis=1)).ravel()) - inv).tocsr()
+    edge = np.unique(lap[free].indices)
+    bound = edge[~web[edge]]
+    solve = splu(lap[free][:, free].tocsc())
+    coupling = lap[free][:, bound]
+    for name, contribs in d._contrib.items():
+        if names is not None and name not in names:
+            continue
+        for i, c in enumerate(contribs):
+            full = np.zeros(d.n)
+            full[c.idx] = c.w
+            if not full[bound].any() and not full[free].any():
+                continue
+            full[free] = np.clip(solve.solve(-(coupling @ full[bound])), 0.0, 1.0)
+            keep = np.nonzero(full > 1e-9)[0]
+            contribs[i] = replace(c, idx=keep, w=full[keep])

@@ -1,0 +1,153 @@
+"""The mouth on the ICT-FaceKit head (issue 13): its lips are apart at rest, roll into the mouth and are joined
+by triangles towards the corners, so the rims, the jaw's shares and the lip contact are found on its own
+geometry. The kit's files are read from ``../shared/fixtures/ict-facekit``; the tests skip, saying why, where
+that folder is absent."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from codec.faps import fap
+from muscles.cli.face import named_pose
+
+KIT_DIR = Path(__file__).resolve().parents[1].parent / "shared" / "fixtures" / "ict-facekit"
+OBJ = KIT_DIR / "generic_neutral_mesh.obj"
+pytestmark = pytest.mark.skipif(not OBJ.is_file(), reason=f"ICT-FaceKit fixtures not found at {KIT_DIR}")
+
+
+@pytest.fixture(scope="module")
+def ict(tmp_path_factory):
+    from muscles.deform import Deformer
+    from muscles.faces.check import FaceChecker
+    from muscles.rig_build import load_face_and_rig
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("FBA_STUDIO_DATA", str(KIT_DIR))
+        mp.setenv("XDG_CACHE_HOME", str(tmp_path_factory.mktemp("cache")))
+        face, rig = load_face_and_rig("ict-facekit")
+        d = Deformer(face, rig)
+        yield face, rig, d, FaceChecker(d)
+
+
+def vec(**values) -> np.ndarray:
+    v = np.zeros(68)
+    for name, x in values.items():
+        v[fap(name).index] = x
+    return v
+
+
+def test_the_rims_are_each_lips_edge(ict):
+    """Each rim runs along its lip's edge, next to the other lip (binned picks mixed in vertices of the lips'
+    outer faces, 4-9 mm from the other lip, and the contact rule then crumpled the upper lip)."""
+    from scipy.spatial import cKDTree
+
+    face, rig, d, _ = ict
+    lips = d._lips
+    assert lips.kind == "paths"
+    p = face.points
+    for rim, other in ((lips.up_rim, "lower_lip"), (lips.lo_rim, "upper_lip")):
+        dist, _ = cKDTree(p[rig.groups[other]]).query(p[rim])
+        assert dist.max() < 1.6, dist.max()
+        span = p[rim, 0]  # from corner to corner
+        assert span.min() <= p[rig.feature_points["2.5"], 0] + 1e-9
+        assert span.max() >= p[rig.feature_points["2.4"], 0] - 1e-9
+    # the slit is open in the middle and closed (the lips joined by triangles) towards the corners
+    x0, x1 = lips.open_x
+    assert p[rig.feature_points["2.5"], 0] < x0 < 0 < x1 < p[rig.feature_points["2.4"], 0]
+
+
+@pytest.mark.parametrize("name", ["open_jaw 600", "aa", "E", "ih", "TH", "DD", "kk", "nn", "RR", "PP", "FF", "disgust"])
+def test_open_and_pressed_mouths_do_not_fold(ict, name):
+    """Before: the outer corners 8.3/8.4 were held at half the jaw's motion as lone points among skin that hardly
+    moved, which folded the corner in every viseme that opens the jaw; PP's contact crumpled the upper lip."""
+    face, rig, d, ck = ict
+    v = vec(open_jaw=600) if name == "open_jaw 600" else named_pose(name)
+    assert ck.defects(d.deform(v)).flipped == 0
+
+
+def test_the_open_mouth_is_rounded_at_the_corners(ict):
+    """The upper lip's rim goes down with the jaw towards the corners (before, the whole upper lip stayed and the
+    opening was a box with skin walls at the corners); its middle stays, the corners go about half-way."""
+    face, rig, d, _ = ict
+    pts = d.deform(vec(open_jaw=600))
+    fps = rig.feature_points
+    drop = face.points[:, 1] - pts[:, 1]
+    full = drop[fps["2.3"]]
+    assert abs(drop[fps["2.2"]]) < 0.02 * full
+    for corner in ("2.4", "2.5", "8.3", "8.4"):
+        assert 0.3 * full < drop[fps[corner]] < 0.7 * full, corner
+    up = d._lips.up_rim
+    x0, x1 = d._lips.open_x
+    t = np.abs(face.points[up, 0]) / (0.5 * (x1 - x0))
+    side = up[(t > 0.6) & (t < 0.95)]
+    assert len(side) and np.all(drop[side] > 0.1 * full)
+
+
+def _crossings(pts, lower_edges, upper_tris) -> int:
+    """How many lower-lip edges pass through an upper-lip triangle (Möller–Trumbore, shared vertices left out)."""
+    a, b = pts[lower_edges[:, 0]], pts[lower_edges[:, 1]]
+    v0, v1, v2 = (pts[upper_tris[:, i]] for i in range(3))
+    tlo, thi = np.minimum(np.minimum(v0, v1), v2), np.maximum(np.maximum(v0, v1), v2)
+    hits = 0
+    for i in range(len(lower_edges)):
+        c = np.nonzero(np.all(thi >= np.minimum(a[i], b[i]), 1) & np.all(tlo <= np.maximum(a[i], b[i]), 1))[0]
+        c = c[~np.isin(upper_tris[c], lower_edges[i]).any(axis=1)]
+        if not len(c):
+            continue
+        d, e1, e2, s = b[i] - a[i], v1[c] - v0[c], v2[c] - v0[c], a[i] - v0[c]
+        h = np.cross(d, e2)
+        det = np.einsum("ij,ij->i", e1, h)
+        f = 1.0 / np.where(np.abs(det) > 1e-12, det, np.inf)
+        u = f * np.einsum("ij,ij->i", s, h)
+        q = np.cross(s, e1)
+        v, t = f * (q @ d), f * np.einsum("ij,ij->i", e2, q)
+        hits += int(((u >= 0) & (v >= 0) & (u + v <= 1) & (t >= 0) & (t <= 1) & (f != 0)).sum())
+    return hits
+
+
+@pytest.mark.parametrize("name", ["surprise", "oh", "aa", "open_jaw 600"])
+def test_the_lip_check_reads_the_joined_corners_as_one_sheet(ict, name):
+    """Towards its corners the ICT head's lips are joined by triangles: once the corners move sideways, comparing
+    heights at one x there compared the sheet with itself (surprise, oh: 1.0 mm "through" each other) although no
+    edge of one lip passes through the other. The check now leaves that part to the flip count."""
+    from muscles.faces.check import LIP_TOLERANCE
+
+    face, rig, d, ck = ict
+    v = vec(open_jaw=600) if name == "open_jaw 600" else named_pose(name)
+    tris = np.asarray(face.triangles)
+    up, lo = d.mask("upper_lip")[tris].all(axis=1), d.mask("lower_lip")[tris].all(axis=1)
+    e = tris[lo][:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    edges = np.unique(np.sort(e, axis=1), axis=0)
+    pts = d.deform(v, head=False)
+    assert _crossings(pts, edges, tris[up]) == 0
+    assert ck.lip_overlap(pts) <= LIP_TOLERANCE
+
+
+def test_the_crossing_count_sees_lips_through_each_other(ict):
+    face, rig, d, ck = ict
+    tris = np.asarray(face.triangles)
+    up, lo = d.mask("upper_lip")[tris].all(axis=1), d.mask("lower_lip")[tris].all(axis=1)
+    edges = np.unique(np.sort(tris[lo][:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
+    pts = face.points.copy()
+    pts[d.mask("lower_lip"), 1] += 3.0  # the lower lip lifted through the upper one
+    assert _crossings(pts, edges, tris[up]) > 0
+    assert ck.lip_overlap(pts) > 1.0
+
+
+@pytest.mark.parametrize(
+    "fap_name, value", [("push_b_lip", -160), ("raise_b_lip_lm_o", 221), ("raise_b_lip_rm_o", 221)]
+)
+def test_one_lips_faps_shear_the_joined_corners_as_one_sheet(ict, fap_name, value):
+    """Towards the corners triangles join the lips; one lip's FAP moved only that lip's vertices of the joined
+    sheet and turned its triangles over (push_b_lip -160: 2, raise_b_lip_lm_o 221: 6 flipped triangles, at the
+    library's values). Blended over the sheet (`muscles.lips.blend_web`), the lip's feature point still moves
+    by the full value."""
+    face, rig, d, ck = ict
+    v = vec(**{fap_name: value})
+    pts = d.deform(v)
+    assert ck.defects(pts).flipped == 0
+    f = fap(fap_name)
+    assert f.number in d.supported_faps
