@@ -396,7 +396,8 @@ def lid_weights(x: np.ndarray, y: np.ndarray, dn: np.ndarray, m, knots: np.ndarr
         return np.sqrt(np.clip(1.0 - (u / m.a) ** 2, 0.0, None))
 
     radial = np.where(dn <= 1.0, 1.0, orbicular_falloff(np.minimum(dn, m.outer_ratio), m.outer_ratio))
-    w = np.minimum(col(x) * radial, lid_weight_cap(x, y, m.a, m.b, m.half == "upper"))
+    across = col(x) * m.b if mesh is None else np.minimum(col(x) * m.b, _other_margin(m, mesh[3], x, knots))
+    w = np.minimum(col(x) * radial, lid_weight_cap(x, y, m.a, m.b, m.half == "upper", across))
     hats = hat_weights(np.clip(x / m.a, -1.0, 1.0), knots / m.a) if len(knots) > 1 else np.ones((1, len(x)))
     # each control's own point moves by exactly its FAP (the key invariant), not by sqrt(1 − x²/a²) of it
     at_knots = np.maximum(np.einsum("kn,k->n", hats, col(knots)), 1e-9)
@@ -408,12 +409,50 @@ def lid_weights(x: np.ndarray, y: np.ndarray, dn: np.ndarray, m, knots: np.ndarr
     direction, points = DIRECTION[f0 - 1], [deformer.rig.feature_points[c.point] for c in m.controls]
     closed = 1024 * deformer.unit[f0 - 1]  # mm: 1024 IRISD closes a lid (IRISD0 is the eye's height)
     pinned = np.concatenate([idx[np.broadcast_to(base, idx.shape) == 0.0], points])  # held by the rules; the points
-    upper = base * np.minimum(lid_weight_cap(x, y, m.a, m.b, m.half == "upper") / at_knots, 1.0)
+    upper = base * np.minimum(lid_weight_cap(x, y, m.a, m.b, m.half == "upper", across) / at_knots, 1.0)
     return untangle(ws, idx, points0, triangles, direction, LID_OVERSHOOT * closed, LID_OPEN[m.half] * closed,
                     pinned, upper)  # fmt: skip
 
 
-def lid_weight_cap(x: np.ndarray, y: np.ndarray, a: float, b: float, upper: bool) -> np.ndarray:
+def _other_margin(m, deformer, x: np.ndarray, knots: np.ndarray) -> np.ndarray:
+    """How far (|y|, mm) the other lid's margin lies from the ellipse's axis at each x: the other lid group's
+    front vertices (within `OTHER_MARGIN_DEPTH` of its frontmost: not its sleeve back over the eye) nearest
+    this lid, bin by bin along x (where it has none, the ellipse's), shifted to meet the
+    ellipse at the control point (whose weight stays 1). The ellipse's own margin is wrong near the inner
+    corner of the built-in face, where the lower lid rises 2–3 mm above it: the upper lid passed behind it
+    and the two lids' edges crossed in a zigzag."""
+    swap = {"upper": "lower", "lower": "upper"}
+    other = "_".join(swap.get(p, p) for p in m.half_group.split("_")) if m.half_group else None  # eyelid_lower_l
+    xa, ya, za = deformer.orbicular_coordinates(m)
+    ids = np.flatnonzero(deformer.mask(other)) if other in deformer.rig.groups else np.zeros(0, dtype=np.int64)
+    ids = ids[np.hypot(xa[ids] / m.a, ya[ids] / m.b) < OTHER_MARGIN_REACH]
+    edges = np.linspace(-1.0, 1.0, OTHER_MARGIN_BINS + 1)
+    mid = (edges[:-1] + edges[1:]) / 2
+    ell = np.sqrt(np.clip(1.0 - mid**2, 0.0, None)) * m.b
+    prof = ell.copy()
+    if len(ids):
+        b = np.clip(np.digitize(xa[ids] / m.a, edges) - 1, 0, OTHER_MARGIN_BINS - 1)
+        front = np.full(OTHER_MARGIN_BINS, -np.inf)
+        np.maximum.at(front, b, za[ids])
+        keep = za[ids] >= front[b] - OTHER_MARGIN_DEPTH  # the lid's front, not its sleeve back over the eye
+        ids, b = ids[keep], b[keep]
+        near = -ya[ids] if m.half == "upper" else ya[ids]  # |y| of the other margin: its vertices nearest this lid
+        best = np.full(OTHER_MARGIN_BINS, np.inf)
+        np.minimum.at(best, b, near)
+        prof = np.where(np.isfinite(best), best, ell)
+        prof += float(np.interp(knots[0] / m.a, mid, ell) - np.interp(knots[0] / m.a, mid, prof))
+    return np.interp(x / m.a, mid, prof)
+
+
+#: `_other_margin`: bins along the eye's width, how far out (in ellipse distances) the other lid is read, and
+#: how far (mm) behind its front.
+OTHER_MARGIN_BINS = 24
+OTHER_MARGIN_REACH = 1.6
+OTHER_MARGIN_DEPTH = 1.0
+
+
+def lid_weight_cap(x: np.ndarray, y: np.ndarray, a: float, b: float, upper: bool,
+                   across: "np.ndarray | None" = None) -> np.ndarray:  # fmt: skip
     """The most a lid's weight may be at each vertex so that, closed by the eye's full height 2b, no vertex
     passes the other lid's margin (across the eye) or the corners' line (beside the corners, where the other
     half does not move): w·2b ≤ the vertex's distance to that line. On the margin the cap equals the
@@ -421,9 +460,10 @@ def lid_weight_cap(x: np.ndarray, y: np.ndarray, a: float, b: float, upper: bool
     `LID_OVERSHOOT`. Every vertex across the eye is capped by the other margin, whatever its group: the ICT
     lid's back edge is no vertex of its lid group, and capped by the corners' line it held the margin back
     (through `untangle`) and the iris showed beside the closed lid."""
-    across = np.sqrt(np.clip(1.0 - (x / a) ** 2, 0.0, None)) * b  # the other margin, |y|
+    if across is None:  # the other margin's |y|: the ellipse's, or the other lid's own (`_other_margin`)
+        across = np.sqrt(np.clip(1.0 - (x / a) ** 2, 0.0, None)) * b
     gap = (y + across) if upper else (across - y)
-    room = np.interp(np.abs(x) / a, [0.9, 1.0], [1.0, 1.0 / LID_OVERSHOOT])
+    room = np.interp(np.abs(x) / a, [1.0, 1.1], [1.0, 1.0 / LID_OVERSHOOT])
     return np.clip(gap, 0.0, None) * room / (2 * b)
 
 

@@ -366,18 +366,24 @@ def test_fap_directions_are_the_papers_quadrant_signs(setup):
 
 def test_lids_closed_by_their_full_height_meet_across_the_eye(setup):
     """Along the margin a lid moves by Δ·sin θ, like its ellipse contracting: lids that together travel the
-    iris diameter (IRISD0 = 1024 IRISD units) meet all across the eye, not only in the middle."""
+    iris diameter (IRISD0 = 1024 IRISD units) meet all across the eye, not only in the middle (where their
+    margins lie on the ellipse; where not, tests/test_lids.py's inner corner)."""
     face, rig, d = setup
     pts = d.deform(vec(close_t_l_eyelid=700, close_b_l_eyelid=324))
     m = rig.muscle("eyelid_upper_l")
     x, y, _ = d.orbicular_coordinates(m)
     dn = (x / m.a) ** 2 + (y / m.b) ** 2
 
-    def margin(group):
+    def margin(group, sign):
+        # each column's edge nearest the other lid, where it lies on the ellipse (near the built-in face's inner
+        # corner the lower lid lies 2-3 mm above it: the ellipse's vertices there are the skin below the lid)
         ids = face.groups[group]
-        return ids[(np.abs(dn[ids] - 1.0) < 0.2) & (np.abs(x[ids]) < 0.75 * m.a)]
+        ids = ids[(dn[ids] < 2.0) & (np.abs(x[ids]) < 0.75 * m.a)]
+        col = np.round(x[ids] / (0.1 * m.a))
+        edge = [c[np.argmin(sign * y[c])] for c in (ids[col == k] for k in np.unique(col))]
+        return np.array([v for v in edge if abs(dn[v] - 1.0) < 0.2])
 
-    up, low = margin("eyelid_upper_l"), margin("eyelid_lower_l")
+    up, low = margin("eyelid_upper_l", 1.0), margin("eyelid_lower_l", -1.0)
     assert len(up) >= 4 and len(low) >= 4
     frame_y = m.frame[1]
     for v in up:

@@ -175,3 +175,23 @@ def test_a_vertex_pushed_off_the_eye_carries_the_skin_in_front_of_it():
     assert pts[b, 2] - before[b, 2] >= pushed - CARRY_SLOPE * gap - 1e-9  # was 0: b stood still
     assert pts[b, 2] > pts[a, 2]  # still in front
     assert np.allclose(pts[far], before[far])  # 5 mm away: untouched
+
+
+def test_the_closed_upper_lid_meets_the_lower_at_the_inner_corner():
+    """The upper lid closed down to the ellipse's margin, which near the built-in face's inner corner lies 2–3 mm
+    below the real lower lid: it slid 1.4 mm under the lower lid's front and the two edges crossed in a zigzag.
+    Now it stops at the lower lid's own margin (`_other_margin`): neither under it nor short of it by more
+    than 0.8 mm."""
+    f, rig = load_face_and_rig(None)
+    d = Deformer(f, rig)
+    for s, name in (("l", "close_t_l_eyelid"), ("r", "close_t_r_eyelid")):
+        m = rig.muscle(f"eyelid_upper_{s}")
+        x, _, z = d.orbicular_coordinates(m)
+        y = (d.deform(_vec(**{name: 1024})) - m.centre) @ m.frame[1]
+        up, lo = f.groups[f"eyelid_upper_{s}"], f.groups[f"eyelid_lower_{s}"]
+        inner = np.sign(x[rig.feature_points["3.11" if s == "l" else "3.8"]])  # the inner corner's side of x
+        for u in inner * np.array([0.75, 0.65, 0.55, 0.45]):
+            su, sl = up[np.abs(x[up] / m.a - u) < 0.05], lo[np.abs(x[lo] / m.a - u) < 0.05]
+            sl = sl[z[sl] >= z[sl].max() - 1.0]  # the lower lid's front, not its sleeve over the eye
+            under = float(y[sl].max() - y[su].min())  # how far the upper lid's edge passed below the lower's
+            assert -0.8 < under < 0.8, (s, u, under)
