@@ -34,9 +34,6 @@ JAW_BEHIND = 0.5
 INTERIOR_BAND = 0.6
 #: The middle part of the mouth's width that opens fully; beyond it the opening closes as a quarter ellipse.
 MOUTH_STRAIGHT = 0.3
-#: Lips joined by triangles towards the corners (the ICT head's): the opening ends this fraction of the way
-#: to the first triangle that joins them (at the whole way the joined part tore open from open_jaw 790).
-SLIT_END = 0.8
 MOUTH_ROUND = 1.0  # the exponent of the corners' curve: 1 a parabola, which meets the corner at a finite angle
 
 
@@ -204,8 +201,7 @@ def rim_shares(points: np.ndarray, lips, corners: list[int], ends: Given,
     (1 − profile)/2 of the jaw's motion, the lower (1 + profile)/2, so the opening is ``profile`` × the jaw's,
     rounded at the corners, which go half-way (``ends``). A lip's inner sleeve (``sleeves``: ids, upper?)
     moves as its rim does at the same x."""
-    # the opening's rounded ends: short of the first triangle that joins the lips, so the joined part moves as one
-    xc = points[corners, 0] if lips.open_x is None else SLIT_END * np.array(lips.open_x)
+    xc = points[corners, 0] if lips.open_x is None else np.array(lips.open_x)  # the ends of the open slit
 
     def share(rim: np.ndarray, sign: float) -> tuple[np.ndarray, np.ndarray]:
         x = points[rim, 0]
@@ -245,7 +241,7 @@ def jaw_for(d, m) -> JawRotation:
     given: Given = (np.array(ends, dtype=np.int64), np.full(len(ends), 0.5))
     corners = [fps.get(k) for k in ("2.4", "2.5")]
     if touching and None not in corners:
-        sleeves = []
+        sleeves = [] if d._lips.bands is None else [(d._lips.bands[0], True), (d._lips.bands[1], False)]
         for lip in ("upper_lip", "lower_lip") if d._lips.touching else ():
             if f"{lip}_inner" in d.rig.groups:  # the lip's sleeve (and whatever moves as it: cheek walls), of
                 inner = d.mask(f"{lip}_inner") & d.mask(lip)  # that lip only (a warped sleeve may cross the slit)

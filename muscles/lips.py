@@ -35,6 +35,8 @@ RIM_STIFF = 0.2
 FACE_REACH = 1.5
 #: ... and kept this far (mm) apart, so that no edge of one pokes through the other's triangles between vertices.
 CLEARANCE = 0.15
+#: ... and each lip's rim band (a fraction of MNS0, along the mesh), which the jaw moves as the rim itself.
+RIM_BAND = 0.15
 UPPER_CONTOUR = ("2.5", "2.7", "2.2", "2.6", "2.4")
 LOWER_CONTOUR = ("2.5", "2.9", "2.3", "2.8", "2.4")
 
@@ -58,6 +60,7 @@ class LipContact:
     at_corner: "np.ndarray | bool" = False  # per lower rim vertex: one of the mouth corners
     open_x: "tuple[float, float] | None" = None  # lips apart at rest: the x span where the mouth slit is open
     faces: "tuple | None" = None  # lips apart at rest: (upper, lower) vertices facing each other, lower's clearance
+    bands: "tuple | None" = None  # lips apart at rest: each lip's vertices within `RIM_BAND` of its rim
 
     @property
     def touching(self) -> bool:
@@ -131,10 +134,16 @@ class LipContact:
             open_x = (float(left.max()) if len(left) else float(points[lo_rim, 0].min()),
                       float(right.min()) if len(right) else float(points[lo_rim, 0].max()))  # fmt: skip
         faces = _facing_surfaces(points, up, lo, (x[0], x[-1])) if open_x is not None else None
+        bands = None
+        if kind == "paths":  # the jaw moves a band along each rim as the rim (a lone rim line would be a ridge)
+            band = RIM_BAND * depth / LIP_GIVE
+            bands = tuple(keep[dist <= band] for keep, dist in (_within(graph, up_rim, lower, band),
+                                                               _within(graph, lo_rim, upper, band)))  # fmt: skip
         ends = False
         if kind == "paths" and corners is not None and len(corners) == 2:
             ends = np.isin(points[lo_rim, 0], corners)
-        return cls(up_rim, lo_rim, gap0, ui, ug, li, lg, x, kind, at_corner=ends, open_x=open_x, faces=faces)
+        return cls(up_rim, lo_rim, gap0, ui, ug, li, lg, x, kind, at_corner=ends, open_x=open_x, faces=faces,
+                   bands=bands)  # fmt: skip
 
     def overlap(self, pts: np.ndarray) -> np.ndarray:
         """How far (mm) each lower rim vertex has risen past the upper rim at the same x, where it is now (the
@@ -144,9 +153,11 @@ class LipContact:
             above = np.maximum(above, pts[self.lo_rim, 1] - pts[self.up_rim, 1])
         o = np.maximum(0.0, above - self.gap0)
         if self.faces is not None:  # lips that meet over an area: the deepest crossing near each rim vertex's x
-            up, lo, keep = self.faces
+            up, lo, keep, keep_env = self.faces
             y_up, has = _surface_y(pts, up, lo)
             cross = np.where(has, pts[lo, 1] - y_up + keep, 0.0)
+            # and below the upper lip's lowest point at its x, whatever the depth (the lips seen from the front)
+            cross = np.maximum(cross, pts[lo, 1] - _envelope(pts, up, pts[lo, 0]) + keep_env)
             xr = pts[self.lo_rim, 0]
             area = np.zeros(len(xr))
             np.maximum.at(area, _nearest(xr, pts[lo, 0]), cross)
@@ -201,7 +212,34 @@ def _facing_surfaces(points: np.ndarray, up: np.ndarray, lo: np.ndarray, span: t
     if not len(u) or not len(lw):
         return None
     y_up, has = _surface_y(points, u, lw)
-    return u, lw, np.where(has, np.minimum(CLEARANCE, y_up - points[lw, 1]), 0.0)
+    env = _envelope(points, u, points[lw, 0])
+    return (
+        u,
+        lw,
+        np.where(has, np.minimum(CLEARANCE, y_up - points[lw, 1]), 0.0),
+        np.minimum(CLEARANCE, env - points[lw, 1]),
+    )
+
+
+def _envelope(pts: np.ndarray, up: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """The upper vertices' lowest height per 0.5-mm bin of x, joined, at each of ``x``."""
+    b = np.floor(pts[up, 0] / 0.5).astype(np.int64)
+    b -= b.min()
+    low = np.full(b.max() + 1, np.inf)
+    np.minimum.at(low, b, pts[up, 1])
+    xs = (np.arange(len(low)) + 0.5) * 0.5 + np.floor(pts[up, 0].min() / 0.5) * 0.5
+    ok = np.isfinite(low)
+    return np.interp(x, xs[ok], low[ok])
+
+
+def _within(graph: sp.csr_matrix, rim: np.ndarray, other: np.ndarray, limit: float) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices, distance along the mesh) within ``limit`` of ``rim``, the ``other`` lip left out."""
+    keep = np.nonzero(~other)[0]
+    where = np.full(graph.shape[0], -1)
+    where[keep] = np.arange(len(keep))
+    dist = graph_distance(graph[keep][:, keep], where[rim[~other[rim]]], limit)
+    near = np.isfinite(dist)
+    return keep[near], dist[near]
 
 
 def _nearest(knots: np.ndarray, x: np.ndarray) -> np.ndarray:

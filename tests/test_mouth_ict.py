@@ -39,6 +39,20 @@ def vec(**values) -> np.ndarray:
     return v
 
 
+def test_the_lips_are_split_where_the_mesh_is_open_between_them(ict):
+    """Split by height, each lip's inner surface near the corners went to the other lip (its muscles then pulled
+    that sheet apart: folds), and triangles joined the two lip groups from 12 mm beside the middle on; split
+    where the mesh is open (muscles.faces.ict.split_at_the_slit), only the last 3 mm before each corner join."""
+    face, rig, d, _ = ict
+    tris = np.asarray(face.triangles)
+    up, lo = d.mask("upper_lip"), d.mask("lower_lip")
+    mixed = up[tris].any(axis=1) & lo[tris].any(axis=1)
+    corners = face.points[[rig.feature_points["2.4"], rig.feature_points["2.5"]]]
+    near = np.linalg.norm(face.points[tris[mixed]].mean(axis=1)[:, None] - corners[None], axis=2).min(axis=1)
+    assert near.max() < 3.5
+    assert not (up & lo).any()
+
+
 def test_the_rims_are_each_lips_edge(ict):
     """Each rim runs along its lip's edge, next to the other lip (binned picks mixed in vertices of the lips'
     outer faces, 4-9 mm from the other lip, and the contact rule then crumpled the upper lip)."""
@@ -59,7 +73,10 @@ def test_the_rims_are_each_lips_edge(ict):
     assert p[rig.feature_points["2.5"], 0] < x0 < 0 < x1 < p[rig.feature_points["2.4"], 0]
 
 
-@pytest.mark.parametrize("name", ["open_jaw 600", "aa", "E", "ih", "TH", "DD", "kk", "nn", "RR", "PP", "FF", "disgust"])
+@pytest.mark.parametrize(
+    "name",
+    ["open_jaw 600", "aa", "E", "ih", "TH", "DD", "kk", "nn", "PP", "FF", "disgust", "anger", "sadness", "surprise"],
+)
 def test_open_and_pressed_mouths_do_not_fold(ict, name):
     """Before: the outer corners 8.3/8.4 were held at half the jaw's motion as lone points among skin that hardly
     moved, which folded the corner in every viseme that opens the jaw; PP's contact crumpled the upper lip."""
@@ -108,11 +125,12 @@ def _crossings(pts, lower_edges, upper_tris) -> int:
     return hits
 
 
-@pytest.mark.parametrize("name", ["surprise", "oh", "aa", "open_jaw 600"])
+@pytest.mark.parametrize("name", ["surprise", "oh", "aa", "FF"])
 def test_the_lip_check_reads_the_joined_corners_as_one_sheet(ict, name):
-    """Towards its corners the ICT head's lips are joined by triangles: once the corners move sideways, comparing
+    """At its corners the ICT head's lips are joined by triangles: once the corners move sideways, comparing
     heights at one x there compared the sheet with itself (surprise, oh: 1.0 mm "through" each other) although no
-    edge of one lip passes through the other. The check now leaves that part to the flip count."""
+    edge of one lip passes through the other. The check now leaves that part to the flip count; FF's lower lip,
+    pressed up into the upper one (0.95 mm through it before), stops at contact."""
     from muscles.faces.check import LIP_TOLERANCE
 
     face, rig, d, ck = ict

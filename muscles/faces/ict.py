@@ -176,6 +176,37 @@ def lip_groups(points: np.ndarray, skin: np.ndarray, fps: dict[str, int]) -> tup
     return skin[up], skin[lo]
 
 
+def split_at_the_slit(points: np.ndarray, tris: np.ndarray, up: np.ndarray, lo: np.ndarray,
+                      fps: dict[str, int]) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The lips split where the mesh is open between them, not by height: towards the corners each lip's inner
+    surface rises above (or dips below) the mouth line, and split by height it went to the other lip, whose
+    muscles then pulled that sheet apart from its own lip (folds at the corners; the kit's own jawOpen keeps
+    those edges). Around each inner corner (2.4, 2.5) the smallest disc is cut out (1 to 6 mm) that leaves the
+    lips two pieces, one with 2.2 and one with 2.3; each vertex of those takes its piece's lip, the discs keep
+    their split by height."""
+    from scipy.sparse import coo_matrix  # noqa: PLC0415
+    from scipy.sparse.csgraph import connected_components  # noqa: PLC0415
+
+    ids = np.union1d(up, lo)
+    where = np.full(len(points), -1)
+    where[ids] = np.arange(len(ids))
+    e = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
+    corners = points[[fps["2.4"], fps["2.5"]]]
+    for radius in np.arange(1.0, 6.01, 0.5):
+        cut = (np.linalg.norm(points[ids][:, None] - corners[None], axis=2) < radius).any(axis=1)
+        keep = ~cut[where[e[:, 0]]] & ~cut[where[e[:, 1]]] & (where[e[:, 0]] >= 0) & (where[e[:, 1]] >= 0)
+        a, b = where[e[keep, 0]], where[e[keep, 1]]
+        graph = coo_matrix((np.ones(len(a)), (a, b)), shape=(len(ids), len(ids)))
+        _, lab = connected_components(graph, directed=False)
+        top, bottom = lab[where[fps["2.2"]]], lab[where[fps["2.3"]]]
+        if top != bottom:
+            upper = np.isin(ids, up)
+            upper[~cut & (lab == top)] = True
+            upper[~cut & (lab == bottom)] = False
+            return ids[upper], ids[~upper]
+    return up, lo
+
+
 def convert(obj_path: "str | Path") -> FaceMesh:
     """The kit's neutral head as a FaceMesh (groups, colours, pivots, the committed feature points)."""
     from muscles.faces.featurefile import FeaturePoints  # noqa: PLC0415
@@ -197,7 +228,7 @@ def convert(obj_path: "str | Path") -> FaceMesh:
     for g, ids in laid.groups.items():  # skin groups from the warp, on skin vertices only
         groups[g] = ids[is_skin[ids]]
     groups["skin"] = skin
-    groups["upper_lip"], groups["lower_lip"] = lip_groups(points, skin, fps)
+    groups["upper_lip"], groups["lower_lip"] = split_at_the_slit(points, tris, *lip_groups(points, skin, fps), fps)
     # the warp's jaw and chin end at the mouth line: nothing of the upper lip or above it beside the mouth
     above = skin[_above_mouth_line(points[skin], points, fps)]
     for g in ("jaw", "chin"):
