@@ -3,6 +3,8 @@
 Writes docs/img/mouth_aa{SUFFIX}.png (the mouth at viseme aa, close up, from the front and three-quarter)
 and docs/img/jaw_profile{SUFFIX}.png (open_jaw 600 in profile, neutral beside it). Run under Xvfb:
 `xvfb-run -a -s "-screen 0 1920x1080x24" python tools/make_mouth_figures.py _after`.
+With ``--grid NAME``: docs/img/NAME{SUFFIX}.png instead, the mouth close up from the front in the poses people
+look at most (aa, oh, E, surprise, joy, anger, PP, FF), each labelled.
 """
 
 from __future__ import annotations
@@ -31,12 +33,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("suffix", nargs="?", default="")
     ap.add_argument("--face", default=None)
     ap.add_argument("--out", default=str(IMG))
+    ap.add_argument("--grid", default=None, help="write the mouth in eight poses as NAME{SUFFIX}.png")
     a = ap.parse_args(argv)
     import imageio.v3 as iio  # noqa: PLC0415
 
     face, rig = load_face_and_rig(a.face) if a.face else load_face_and_rig()
     d = Deformer(face, rig)
     fps = face.fp_positions()
+    if a.grid:
+        return _grid(face, d, fps, Path(a.out) / f"{a.grid}{a.suffix}.png")
     mouth = (fps["2.2"] + fps["2.3"]) / 2 - np.array([0.0, 8.0, 0.0])
     aa = d.deform(named_pose("aa"))
     size = max(fps["8.3"][0] - fps["8.4"][0], 1e-6)
@@ -53,6 +58,28 @@ def main(argv: list[str] | None = None) -> int:
     tiles = [view_image(face, p, 90.0, 2.0, head_c, hd, size) for p in (face.points, d.deform(jaw))]
     iio.imwrite(out / f"jaw_profile{a.suffix}.png", np.hstack(tiles))
     print(f"wrote {out}/mouth_aa{a.suffix}.png and jaw_profile{a.suffix}.png")
+    return 0
+
+
+GRID = ("aa", "oh", "E", "surprise", "joy", "anger", "PP", "FF")
+
+
+def _grid(face, d, fps, out: Path) -> int:
+    """The mouth from the front, close up, in the `GRID` poses: two rows of four labelled tiles."""
+    import imageio.v3 as iio  # noqa: PLC0415
+    from PIL import Image, ImageDraw  # noqa: PLC0415
+
+    mouth = (fps["2.2"] + fps["2.3"]) / 2 - np.array([0.0, 3.0, 0.0])
+    dist = 2.6 * max(fps["8.3"][0] - fps["8.4"][0], 1e-6)
+    tiles = []
+    for name in GRID:
+        img = Image.fromarray(
+            view_image(face, d.deform(named_pose(name), head=False), 0.0, 3.0, mouth, dist, (500, 400))
+        )
+        ImageDraw.Draw(img).text((10, 8), name, fill=(0, 0, 0))
+        tiles.append(np.asarray(img))
+    iio.imwrite(out, np.vstack([np.hstack(tiles[:4]), np.hstack(tiles[4:])]))
+    print(f"wrote {out}")
     return 0
 
 
