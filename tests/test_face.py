@@ -190,11 +190,15 @@ def test_normals_point_outwards(face):
     for fp, d in expect.items():
         d = np.array(d, float) / np.linalg.norm(d)
         assert n[face.feature_points[fp]] @ d > 0.5, fp
-    # the head's skin faces away from the head's centre (ears and the lips' inner sleeves aside: their
-    # backs and inner surfaces rightly face the head or the mouth)
+    # the head's skin faces away from the head's centre, below the chin from a point 20 mm above on the
+    # neck's axis (the neck's base widens towards the shoulders, so it faces up there; its cut faces down)
+    # (ears and the lips' inner sleeves aside: their backs and inner surfaces rightly face the head or the mouth)
     skin = np.setdiff1d(face.groups["skin"], np.union1d(face.groups["ear_l"], face.groups["ear_r"]))
     skin = skin[np.linalg.norm(face.points[skin] - face.fp_position("2.2"), axis=1) > 12]
-    facing = np.einsum("ij,ij->i", n[skin], face.points[skin]) > 0
+    centre = np.zeros((len(skin), 3))
+    below = face.points[skin, 1] < face.fp_position("2.1")[1]
+    centre[below, 1] = face.points[skin[below], 1] + 20.0
+    facing = np.einsum("ij,ij->i", n[skin], face.points[skin] - centre) > 0
     assert facing.mean() > 0.995
 
 

@@ -16,6 +16,7 @@ import numpy as np
 
 from muscles.faces.generator.grid import Grid, Slit, angles_of, cast_angles, make_angles, nearest_index, taubin
 from muscles.faces.generator.layout import L
+from muscles.faces.generator.neck import even_lower_grid
 from muscles.faces.generator.parts import INTERIOR, Part, ear, eyeball, mouth_bag, teeth, tongue
 from muscles.faces.mesh import DEFAULT_FACE_PATH, FaceMesh, save_face
 
@@ -27,6 +28,9 @@ NOSTRIL = (120, 76, 70)
 N_HALF_COLUMNS = 72
 N_ROWS = 92
 SMOOTHING_ITERATIONS = 8
+NECK_ROWS_CAST = 24  # the fan's lowest rows (under-chin, throat, neck, its flat bottom) ...
+NECK_ROWS = 36  # ... become this many, re-spaced evenly along the columns (muscles.faces.generator.neck)
+NECK_ROWS_EVEN = 28  # fully re-spaced up to this row, blending into the cast rows above
 BAG_RADII = (21.0, 18.0, 20.0)  # the mouth interior's half ellipsoid (mm): 1 mm inside the cheeks at rest
 
 _angles_of = angles_of
@@ -67,6 +71,9 @@ class SkinBuilder:
 
     def __init__(self) -> None:
         az, el = make_angles(N_HALF_COLUMNS, N_ROWS)
+        k = np.linspace(0.0, NECK_ROWS_CAST, NECK_ROWS, endpoint=False)  # more rows below the chin
+        el = np.concatenate([np.interp(k, np.arange(NECK_ROWS_CAST + 1), el[: NECK_ROWS_CAST + 1]),
+                             el[NECK_ROWS_CAST:]])  # fmt: skip
         self.grid = Grid(az, el, [])
         R, C = self.grid.shape
         self.A = np.tile(az, (R, 1))
@@ -137,6 +144,7 @@ class SkinBuilder:
         pts = cast_angles(np.concatenate([a for a, _ in params]), np.concatenate([e for _, e in params]))
         self.top, self.bottom = next_id, next_id + 1
         self.n_grid = next_id + 2
+        pts = even_lower_grid(pts, g, self.bottom, NECK_ROWS, NECK_ROWS_EVEN)
         tris = self._grid_triangles(pts)
         pinned = [self.top, self.bottom]
         for s in g.slits:

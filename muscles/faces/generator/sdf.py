@@ -59,10 +59,22 @@ def jaw_mass(p: np.ndarray) -> np.ndarray:
 
 
 def neck(p: np.ndarray) -> np.ndarray:
-    q = p - np.array(L.neck_c)
-    d2 = np.sqrt((q[..., 0] / L.neck_r[0]) ** 2 + (q[..., 2] / L.neck_r[1]) ** 2)
-    side = (d2 - 1.0) * min(L.neck_r)
-    return np.maximum(np.maximum(side, L.neck_bottom - p[..., 1]), p[..., 1] - L.neck_top)
+    """An elliptic column whose back slopes back below the jaw and whose base widens towards the shoulders
+    (not a straight tube), with the sternocleidomastoids from behind the ears to the sternal notch."""
+    y = p[..., 1]
+    down = np.clip(L.neck_lean_from - y, 0.0, None)
+    s = np.clip((y - L.neck_bottom) / 35.0, 0.0, 1.0)
+    flare = (1.0 - s * s * (3 - 2 * s))
+    rx = L.neck_r[0] + L.neck_flare[0] * flare
+    rz = L.neck_r[1] + 0.5 * L.neck_back_slope * down + L.neck_flare[1] * flare
+    cz = L.neck_c[2] - 0.5 * L.neck_back_slope * down
+    d2 = np.sqrt((p[..., 0] / rx) ** 2 + ((p[..., 2] - cz) / rz) ** 2)
+    side = (d2 - 1.0) * np.minimum(rx, rz)
+    m = _mirror(p)
+    scm = np.minimum(capsule(m, L.scm_a, L.scm_b, L.scm_r, L.scm_r), capsule(m, L.scm_b, L.scm_c, L.scm_r, 7.0))
+    side = smin(side, scm, 9.0)
+    side = -smin(-side, y - L.neck_bottom, 10.0)  # a rounded edge at the bottom cut
+    return np.maximum(side, y - L.neck_top)
 
 
 def nose(p: np.ndarray) -> np.ndarray:
@@ -88,8 +100,8 @@ def head_sdf(p: np.ndarray) -> np.ndarray:
     d = smin(d, ellipsoid(p, L.brow_c, L.brow_r), 12.0)
     d = smin(d, ellipsoid(p, L.muzzle_c, L.muzzle_r), 14.0)
     d = smin(d, capsule(m, L.mandible_a, L.mandible_b, 9.0, 10.0), 18.0)
-    d = smin(d, ellipsoid(p, L.chin_c, L.chin_r), 16.0)
-    d = smin(d, neck(p), 22.0)
+    d = smin(d, capsule(m, L.chin_a, L.chin_b, *L.chin_r), 16.0)
+    d = smin(d, neck(p), L.neck_blend)
     # eye sockets, then the lid shells over the eyeballs
     d = ssub(d, ellipsoid(m, L.socket_c, L.socket_r), 7.0)
     d = smin(d, ellipsoid(m, L.eye_c, (L.lid_radius,) * 3), 2.5)
