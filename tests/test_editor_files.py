@@ -210,3 +210,16 @@ def test_keyboard_undo_and_redo(window, qtbot):
     assert window.pose.values[2] == 0
     qtbot.keyClick(window, Qt.Key.Key_Z, Qt.KeyboardModifier.ControlModifier | Qt.KeyboardModifier.ShiftModifier)
     assert window.pose.values[2] == 222
+
+
+def test_picking_down_the_midline_hits_the_front_of_the_face(window):
+    """In the front view the middle pixel column lies in the face's plane of symmetry; a ray through a pixel's
+    corner ran along the midline's edges and VTK missed both triangles of some (the chin picked the back of
+    the neck, and hovering over 2.10 showed no feature point)."""
+    vp = window.viewport
+    p = window.face.points
+    for fid in ("2.10", "2.1", "9.3", "2.2"):
+        x, y = vp.world_to_display(p[[window.face.feature_points[fid]]])[0]
+        for dy in range(-6, 7):
+            vid = vp.pick_vertex(int(x), int(y) + dy)
+            assert vid >= 0 and p[vid, 2] > 40, (fid, dy, vid)  # the face, not the back of the head or neck

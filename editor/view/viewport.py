@@ -353,10 +353,14 @@ class Viewport:
 
     # -- picking -------------------------------------------------------------------------------
     def pick_vertex(self, x: int, y: int) -> int:
-        """The mesh vertex under display position (x, y) (VTK's origin: bottom left), or -1."""
+        """The mesh vertex under display position (x, y) (VTK's origin: bottom left), or -1.
+
+        The ray goes through the pixel's centre: through its corner, the middle column of a front view lies in
+        the face's plane of symmetry, along the midline's edges, and VTK's test can miss both triangles of an
+        edge there (the pointer on the chin picked the back of the neck)."""
         if self.actor is None:
             return -1
-        if not self._picker.Pick(x, y, 0, self.plotter.renderer):
+        if not self._picker.Pick(x + 0.5, y + 0.5, 0, self.plotter.renderer):
             return -1
         return int(self._picker.GetPointId())
 
