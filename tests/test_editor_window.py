@@ -20,13 +20,13 @@ mesh_points, fp_vertex, _display = support.mesh_points, support.fp_vertex, suppo
 def test_open_jaw_slider_moves_the_chin_down_by_value_times_mns(window):
     neutral = mesh_points(window)
     assert np.allclose(neutral, window.face.points)
-    value = 1000
+    value = 800  # inside the slider's default span (open_jaw's fold-free range, 0..999 on the default face)
     window.fap_panel.rows[3].slider.setValue(value)
     moved = mesh_points(window)
     chin = fp_vertex(window, "2.1")
     expected = value * window.rig.fapu.MNS  # FAP 3 is in MNS, +down; the chin point follows its FAP fully
     assert moved[chin, 1] == pytest.approx(neutral[chin, 1] - expected, rel=1e-6)
-    assert expected > 20  # about 26 mm on the default face: a visible opening
+    assert expected > 20  # about 24 mm on the default face: a visible opening
     brow = fp_vertex(window, "4.1")
     assert np.allclose(moved[brow], neutral[brow])
     assert np.allclose(moved, window.deformer.deform(window.resolved))

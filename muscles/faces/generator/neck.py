@@ -3,7 +3,7 @@
 Why: the ray fan that casts the grid starts 18 mm behind the throat, so its columns crowd the throat's
 midline (0.4 mm apart) while its rows fall 10–26 mm apart there. Such slivers shade as a seam down the
 throat and flip when the head turns. Below the chin, each grid column is re-spaced along its own length
-(the neck's flat bottom counting for less), and each ring of the grid along its own length by a gentle
+(a row on the edge of the neck's flat bottom), and each ring of the grid along its own length by a gentle
 front-to-back density; the points are then put back on the implicit surface. The rows above stay as cast.
 """
 
@@ -14,7 +14,8 @@ import numpy as np
 from muscles.faces.generator.layout import L
 from muscles.faces.generator.sdf import head_sdf
 
-BOTTOM_WEIGHT = 0.25  # how much of its length the neck's flat bottom gets in the columns' row spacing
+RIM_ROW = 4  # the row on the bottom cut's edge (rows 0-3 on the cut)
+RIM_HEIGHT = 4.0  # mm above the cut: the middle of its rounded edge
 RING_FRONT = 0.8  # how much denser the columns are at the front of the neck than at its back
 
 
@@ -51,16 +52,20 @@ def even_lower_grid(points: np.ndarray, grid, bottom: int, r_top: int, r_full: i
     rows = np.arange(r_top + 1)
     w_row = _ramp(rows.astype(float), r_full, r_top)
     # 1. along each column, from the bottom pole up to row r_top
-    flat = L.neck_bottom + 0.5
+    rim = L.neck_bottom + RIM_HEIGHT
     for c in range(C):
         ids = [grid.vid(r, c) for r in rows]
         line = np.vstack([p[bottom], p[ids]])
-        on_bottom = (line[:-1, 1] < flat) & (line[1:, 1] < flat)
-        weight = np.where(on_bottom, BOTTOM_WEIGHT, 1.0)
-        seg = np.linalg.norm(np.diff(line, axis=0), axis=1) * weight
+        weight = np.ones(len(line) - 1)
+        seg = np.linalg.norm(np.diff(line, axis=0), axis=1)
         s = np.concatenate([[0.0], np.cumsum(seg)])
-        s_old = s[1:] / s[-1]
-        s_even = (rows + 1) / (r_top + 1)
+        s /= s[-1]
+        s_old = s[1:]
+        # row RIM_ROW on the bottom cut's rounded edge, so the rows there run along it (across it they crumple)
+        k = int(np.argmax(line[:, 1] > rim))
+        f_rim = s[k - 1] + (s[k] - s[k - 1]) * (rim - line[k - 1, 1]) / (line[k, 1] - line[k - 1, 1])
+        s_even = np.where(rows <= RIM_ROW, f_rim * (rows + 1) / (RIM_ROW + 1),
+                          f_rim + (1 - f_rim) * (rows - RIM_ROW) / (r_top - RIM_ROW))  # fmt: skip
         target = w_row * s_even + (1 - w_row) * s_old
         p[ids[:-1]] = _resample(line, weight, target[:-1])
     p[: r_top * C] = project(p[: r_top * C])

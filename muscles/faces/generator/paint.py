@@ -19,6 +19,13 @@ SKIN = np.array((222, 184, 160), float)
 LIP = np.array((188, 110, 106), float)
 BROW = np.array((96, 68, 50), float)
 NOSTRIL = np.array((110, 66, 62), float)
+HAIR = np.array((70, 52, 42), float)
+HAIR_EDGE = 7.0  # mm: the hairline's soft edge at the front, wider towards the back (there the columns are
+#: up to 10 mm apart, and a sharper edge shows them as stairs)
+#: the hairline's height (y, mm) by azimuth about the vertical axis (0 = front, pi = back): through 11.1 and
+#: 11.2/11.3, above the ears, down behind them to the nape
+HAIRLINE = ((0.0, 63.0), (0.6, 53.0), (1.05, 46.0), (1.35, 36.0), (1.75, 28.0), (2.05, 8.0), (2.35, -30.0),
+            (2.6, -62.0), (np.pi, -70.0))  # fmt: skip
 LIP_EDGE = 3.0  # mm: width of the vermilion border's colour step (the rows above the lip are ~3 mm apart)
 
 
@@ -38,6 +45,17 @@ def upper_border(x: np.ndarray, stom_y: float) -> np.ndarray:
 def lower_border(x: np.ndarray, stom_y: float) -> np.ndarray:
     xc = L.mouth_corner_x + 0.5
     return stom_y - L.vermilion_lower * np.clip(1 - (x / xc) ** 2, 0, 1) ** 0.6
+
+
+def hair_weight(p: np.ndarray) -> np.ndarray:
+    """0 (skin) .. 1 (hair) of a short crop painted on the scalp: the head is not bald, and paint has no
+    thickness (11.5 stays on 11.4)."""
+    phi = np.abs(np.arctan2(p[:, 0], p[:, 2]))
+    a, h = np.array(HAIRLINE).T
+    slope = np.interp(phi, 0.5 * (a[1:] + a[:-1]), np.diff(h) / np.diff(a)) / 75.0  # mm of height per mm round
+    across = (p[:, 1] - np.interp(phi, a, h)) / np.sqrt(1.0 + slope**2)  # the distance across the line, so the
+    width = HAIR_EDGE * (1.0 + 1.8 * (phi / np.pi) ** 2)  # edge is as soft where it runs down behind the ears
+    return _smooth(across / width + 0.5)
 
 
 def brow_curve(side: float) -> np.ndarray:
@@ -111,6 +129,8 @@ def assemble(sb, points, triangles, skin_total, extra_color, sleeve_ids, lid_sle
         wb, _ = brow_weight(P, side)
         wb = np.where(is_grid, wb, 0.0)
         col = col * (1 - 0.9 * wb[:, None]) + BROW * 0.9 * wb[:, None]
+    w_h = np.where(is_grid & (np.arange(N) < n_skin_total), hair_weight(P), 0.0)
+    col = col * (1 - w_h[:, None]) + HAIR * w_h[:, None]
     m = np.abs(P.copy())
     m[:, 1:] = P[:, 1:]
     nd = ellipsoid(m, L.nostril_c, L.nostril_r)
