@@ -7,6 +7,10 @@ moves every vertex). Each subdivision splits every triangle in four (edge midpoi
 grows about fourfold while the feature points keep their vertices; the rig is rebuilt from the new mesh.
 Targets (issue 4): <= 1 ms per frame on the default face, <= 15 ms at 100k vertices, linear growth. The
 ICT-FaceKit head (26,719 vertices, issue 12: <= 1 ms per frame) is timed too when its files are here.
+
+``--shortest`` times single frames instead (``--repeat`` of them per kind, five rounds) and prints the
+shortest: on a machine shared with other work the mean says more about that work than about the frame,
+the shortest frame is the least disturbed one.
 """
 
 from __future__ import annotations
@@ -61,8 +65,15 @@ def frames(d: Deformer) -> dict[str, np.ndarray]:
     return {"muscles": muscles, "+eyes": eyes, "+head": head}
 
 
-def time_frame(d: Deformer, v: np.ndarray, repeat: int) -> float:
+def time_frame(d: Deformer, v: np.ndarray, repeat: int, shortest: bool = False) -> float:
     d.deform(v)
+    if shortest:
+        best = np.inf
+        for _ in range(5 * repeat):
+            t0 = time.perf_counter()
+            d.deform(v)
+            best = min(best, time.perf_counter() - t0)
+        return best * 1e3
     best = np.inf
     for _ in range(3):
         t0 = time.perf_counter()
@@ -87,6 +98,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--levels", type=int, default=2, help="subdivision levels beyond the default face")
     ap.add_argument("--repeat", type=int, default=200)
+    ap.add_argument("--shortest", action="store_true", help="the shortest single frame, not the mean")
     args = ap.parse_args()
     face = load_face()
     rows = []
@@ -96,7 +108,7 @@ def main() -> int:
         d = Deformer(face, build_rig(face))
         build = time.perf_counter() - t0
         rep = max(5, args.repeat // (4**level))
-        times = {k: time_frame(d, v, rep) for k, v in frames(d).items()}
+        times = {k: time_frame(d, v, rep, args.shortest) for k, v in frames(d).items()}
         rows.append((face.n_vertices, times))
         print(f"{face.n_vertices:9d} {d.matrix.nnz:9d} {build:8.2f} " + " ".join(f"{t:11.3f}" for t in times.values()))
         if level < args.levels:
@@ -108,7 +120,7 @@ def main() -> int:
         t0 = time.perf_counter()
         d = Deformer(ict, build_rig(ict))
         build = time.perf_counter() - t0
-        times = {k: time_frame(d, v, args.repeat) for k, v in frames(d).items()}
+        times = {k: time_frame(d, v, args.repeat, args.shortest) for k, v in frames(d).items()}
         print(f"{ict.n_vertices:9d} {d.matrix.nnz:9d} {build:8.2f} " + " ".join(f"{t:11.3f}" for t in times.values())
               + "  (ict-facekit; target <= 1 ms per frame)")  # fmt: skip
     if len(rows) > 1:
