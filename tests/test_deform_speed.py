@@ -5,39 +5,22 @@ head's turn with its neck (was scipy's Rotation and np.cross)."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from codec.faps import FAPS, fap
+from codec.faps import FAPS
 from muscles.deform import HEAD_FAPS, Deformer, head_rotation
 from muscles.lids import CARRY_SLOPE, CHORD_CLEARANCE, KEEP_OFF, EyeSurface, LidSlide
 from muscles.model import add_to_rows, axis_angle
-from muscles.rig_build import load_face_and_rig
+from tests.test_lids import SAMPLE, _faces, _vec, face_deformer
 
-ROOT = Path(__file__).resolve().parents[1]
-KIT = ROOT.parent / "shared" / "fixtures" / "ict-facekit"
-SAMPLE = ROOT / "assets" / "samples" / "blinks_head.fap"
 TOLERANCE = 1e-6  # mm
-
-
-def _faces():
-    yield pytest.param(None, id="built-in")
-    if (KIT / "generic_neutral_mesh.obj").is_file():
-        yield pytest.param("ict-facekit", id="ict-facekit")
-    else:
-        yield pytest.param("ict-facekit", id="ict-facekit", marks=pytest.mark.skip(reason=f"no ICT kit at {KIT}"))
 
 
 @pytest.fixture(scope="module", params=list(_faces()))
 def deformer(request):
-    if request.param:
-        mp = pytest.MonkeyPatch()
-        mp.setenv("FBA_STUDIO_DATA", str(KIT))
-        request.addfinalizer(mp.undo)
-    return Deformer(*load_face_and_rig(request.param))
+    return face_deformer(request)
 
 
 # ------------------------------------------------------------------------------- the reference (slow, old)
@@ -139,13 +122,6 @@ class _ReferenceSlides:
                 pts[ids] = pivot + np.einsum("nj,ij->ni", pts[ids] - pivot, rot)
             self.slides[key].apply(pts, pivot, rot)
             self.calls += 1
-
-
-def _vec(**vals: float) -> np.ndarray:
-    f = np.zeros(68)
-    for k, v in vals.items():
-        f[fap(k).number - 1] = v
-    return f
 
 
 def _frames() -> list[np.ndarray]:

@@ -25,14 +25,19 @@ def _faces():
         yield pytest.param("ict-facekit", id="ict-facekit", marks=pytest.mark.skip(reason=f"no ICT kit at {KIT}"))
 
 
-@pytest.fixture(scope="module", params=list(_faces()))
-def face(request):
+def face_deformer(request) -> Deformer:
+    """The deformer of the face a `_faces` param names (the ICT head read from the kit's fixture folder);
+    tests/test_deform_speed.py shares it."""
     if request.param:
         mp = pytest.MonkeyPatch()
         mp.setenv("FBA_STUDIO_DATA", str(KIT))
         request.addfinalizer(mp.undo)
-    f, rig = load_face_and_rig(request.param)
-    d = Deformer(f, rig)
+    return Deformer(*load_face_and_rig(request.param))
+
+
+@pytest.fixture(scope="module", params=list(_faces()))
+def face(request):
+    d = face_deformer(request)
     return d, FaceChecker(d)
 
 
