@@ -1,7 +1,8 @@
 """FAPs in, vertex positions out: the muscle model as a sparse linear map plus the rigid rotations.
 
 A frame is ``neutral + M @ fap`` with ``M`` a (3N × 68) sparse matrix whose column k holds, for every vertex
-the FAP's muscle reaches, ``weight × FAPU_k × direction_k`` (weights come from the neutral face only), then:
+the FAP's muscle reaches, ``weight × FAPU_k × direction_k`` (weights come from the neutral face only; the lip
+corners' sideways motion also goes round the curved face, `muscles.surface`), then:
 
 * the eyelids keep their distance to the eyeball's centre as they move, so a closing lid slides over the
   eye instead of cutting through it (a z correction on the few lid vertices);
@@ -13,7 +14,8 @@ Changing a muscle's parameters recomputes that muscle's weights only (`update_mu
 cached per-muscle weights is a single sparse construction. See docs/muscles.md for the rules.
 
 Why one module near 600 lines: building M, the support check and the frame share one state (the
-muscles' contributions); the parts that stand alone already live apart (`jaw`, `lids`, `riders`, `model`).
+muscles' contributions); the parts that stand alone already live apart (`jaw`, `lids`, `riders`, `surface`,
+`model`).
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from muscles.lips import blend_web, lips_for
 from muscles.model import ellipse_distance, hat_weights, orbicular_falloff, parallel_falloff, rotation_2d, to_frame
 from muscles.riders import Riders
 from muscles.rig import OrbicularMuscle, ParallelMuscle, Rig, RigError
+from muscles.surface import KEEP_MW, SMOOTH_MW, FaceSlope, skin_mask, slide_columns
 
 EYE_ROTATION_FAPS = {"eye_l": (23, 25), "eye_r": (24, 26)}  # (yaw, pitch)
 EYE_THRUST_FAPS = {"eye_l": 27, "eye_r": 28}
@@ -128,6 +131,7 @@ class Deformer:
             blend_web(self)
         self._build_rigid()
         self._riders = Riders(rig, self.points0)  # lashes on their lids (rig.attached)
+        self._slope = FaceSlope(self.points0, face.triangles, skin_mask(rig), SMOOTH_MW * 1024.0 * float(rig.fapu.MW))
         self._assemble()
         self._check_support()
 
@@ -416,6 +420,8 @@ class Deformer:
         v = np.concatenate(vals) if vals else np.zeros(0)
         self.matrix = sp.csc_matrix((v, (r, c)), shape=(3 * self.n, N_FAPS))
         self.matrix.sum_duplicates()
+        mw0 = 1024.0 * float(self.rig.fapu.MW)  # skin slides over the skull:
+        self.matrix = slide_columns(self.matrix, self._slope, self.points0, self.rig.feature_points, KEEP_MW * mw0)
         # the frame's one product: the FAP columns, then the jaw's four (see JawRotation.columns)
         self._full = self.matrix
         if self._jaw is not None:

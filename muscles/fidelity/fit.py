@@ -24,14 +24,13 @@ from scipy.optimize import least_squares, lsq_linear
 from codec.errors import FbaError
 from codec.faps import FAPS, N_FAPS
 from muscles.deform import EYE_ROTATION_FAPS, HEAD_FAPS
-from muscles.rig import RIGID_GROUPS
+from muscles.surface import skin_mask  # noqa: F401  (the skin a fit is measured on; one rule, in surface)
 
 #: A skin vertex counts as moved by the target when it is displaced by more than this (mm).
 MOVED_MM = 0.01
 #: Tikhonov weight on the column-normalised FAPs: only enough to keep near-collinear columns from trading
 #: large opposite values for a negligible gain (the fit of an exact target stays within 1e-3 relative).
 RIDGE = 1e-5
-_NON_SKIN = (*RIGID_GROUPS, "tongue", "mouth_interior")
 #: Where the fit's range for a FAP is wider than the FAP table's (codec/faps.py, the standard's believed
 #: ranges): the range a real decoder accepts. thrust_jaw: the table has it unidirectional, 0..600 (the Greta
 #: editor's range; the standard's I-range is believed to be that: UNVERIFIED); the visage decoder accepts
@@ -97,20 +96,6 @@ def load_target(path: "str | os.PathLike[str]", face) -> np.ndarray:
         raise FitError(f"{path}: {len(pts)} vertices, but face {face.name!r} has {face.n_vertices} "
                        "(a target must have the face's vertices in the face's order)")  # fmt: skip
     return align_to_face(pts, np.asarray(face.points, dtype=np.float64))[0]
-
-
-def skin_mask(rig) -> np.ndarray:
-    """(N,) bool: the vertices a fit is measured on. The rig's ``skin`` group when it has one, else every
-    vertex outside the rigid parts, tongue and mouth interior."""
-    if "skin" in rig.groups and len(rig.groups["skin"]):
-        m = np.zeros(rig.n_vertices, dtype=bool)
-        m[rig.groups["skin"]] = True
-        return m
-    m = np.ones(rig.n_vertices, dtype=bool)
-    for g in _NON_SKIN:
-        if g in rig.groups:
-            m[rig.groups[g]] = False
-    return m
 
 
 @dataclass

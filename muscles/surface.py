@@ -1,0 +1,121 @@
+"""Skin slides over the skull: a mouth corner moved sideways also goes back (or forward) as the face curves.
+
+Why: each FAP moves its region along one axis, but skin rides on a curved face. A mouth corner pulled out
+(a smile) goes back around the cheek; corners drawn in (a pucker) come forward. ICT-FaceKit's scanned
+shapes show it (the smiling corner: 7 mm out, 9 mm back), and no FAP gives the skin that depth. A vertex
+whose face normal is n keeps to the surface when a motion dx along x comes with dz = −(nx/nz)·dx.
+
+* The normal is the face's, not the mesh's: the skin's normal averaged by area within `SMOOTH_MW` × MW0
+  (`FaceSlope`); a lip corner's own normal points up, along the mouth slit. The slope is clamped to
+  ±`MAX_SLOPE`.
+* The feature point moves exactly along the FAP's axis (the key invariant): around it the point's own slope
+  is taken off, fully at the point, fading out by a cosine over `KEEP_MW` × MW0 (smooth in space, so
+  neighbouring vertices keep together; a share-based fade folded the lips where the inner and outer
+  contours' shares part).
+* Only the lip corners' horizontal FAPs slide (`SLIDING_FAPS`). Vertical motion does not (a raised cheek
+  bunches up instead: sliding it made the scanned smile's fit worse); the brows' and the nose's sideways
+  FAPs are left alone (no fixture shape measures them); the jaw's shift is rigid.
+
+Linear in the FAP value, so `slide_columns` folds it into the FAP matrix when the deformer builds it: no cost
+per frame. Measured in docs/muscles.md ("Fidelity").
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.spatial import cKDTree
+
+#: stretch_l/r_cornerlip, inner and outer
+SLIDING_FAPS = (6, 7, 53, 54)
+#: The radius (a fraction of MW0) over which the face's normal is averaged.
+SMOOTH_MW = 0.25
+#: The steepest slope |dz/dx| a sliding vertex takes (45°).
+MAX_SLOPE = 1.0
+#: How far (a fraction of MW0) around the feature point its own slope is taken off (see `slide_columns`).
+KEEP_MW = 0.25
+
+
+def area_normals(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """Per vertex, the sum of its triangles' normals times twice their areas (N,3): summed over a patch, the
+    patch's mean normal weighted by area, so a dense fold (a lip's rolled rim) counts as little as it covers."""
+    t = np.asarray(triangles)
+    fn = np.cross(points[t[:, 1]] - points[t[:, 0]], points[t[:, 2]] - points[t[:, 0]])
+    n = np.zeros_like(points)
+    for k in range(3):
+        np.add.at(n, t[:, k], fn)
+    return n
+
+
+def skin_mask(rig) -> np.ndarray:
+    """(N,) bool: the skin, what a fit is measured on and what the face's normal is averaged over. The rig's
+    ``skin`` group when it has one, else every vertex outside the rigid parts, tongue and mouth interior."""
+    from muscles.rig import RIGID_GROUPS  # noqa: PLC0415
+
+    if "skin" in rig.groups and len(rig.groups["skin"]):
+        m = np.zeros(rig.n_vertices, dtype=bool)
+        m[rig.groups["skin"]] = True
+        return m
+    m = np.ones(rig.n_vertices, dtype=bool)
+    for g in (*RIGID_GROUPS, "tongue", "mouth_interior"):
+        if g in rig.groups:
+            m[rig.groups[g]] = False
+    return m
+
+
+class FaceSlope:
+    """The face's slope dz/dx at vertices: the skin's normal averaged by area within ``radius`` (mm), clamped
+    to ±`MAX_SLOPE`; each vertex computed once, when first asked for (a deformer rebuilds its matrix on every
+    muscle change while tuning)."""
+
+    def __init__(self, points: np.ndarray, triangles: np.ndarray, skin: np.ndarray, radius: float) -> None:
+        self.points, self.radius = points, radius
+        self.normals = area_normals(points, triangles)
+        self.skin_ids = np.nonzero(skin)[0]
+        self.skin_tree = cKDTree(points[self.skin_ids]) if len(self.skin_ids) else None
+        self.known = np.full(len(points), np.nan)
+
+    def __call__(self, ids: np.ndarray) -> np.ndarray:
+        new = np.unique(ids[np.isnan(self.known[ids])])
+        if len(new):
+            avg = self.normals[new].copy()
+            if self.skin_tree is not None:
+                near = cKDTree(self.points[new]).sparse_distance_matrix(self.skin_tree, self.radius,
+                                                                        output_type="coo_matrix")  # fmt: skip
+                pick = sp.csr_matrix((np.ones(near.nnz), (near.row, near.col)), shape=(len(new), len(self.skin_ids)))
+                summed = pick @ self.normals[self.skin_ids]
+                some = np.linalg.norm(summed, axis=1) > 0
+                avg[some] = summed[some]
+            avg /= np.maximum(np.linalg.norm(avg, axis=1), 1e-12)[:, None]
+            self.known[new] = np.clip(-avg[:, 0] / np.maximum(avg[:, 2], 1e-3), -MAX_SLOPE, MAX_SLOPE)
+        return self.known[ids]
+
+
+def slide_columns(matrix: sp.csc_matrix, slope_of, points: np.ndarray, feature_points: dict[str, int],
+                  keep: float) -> sp.csc_matrix:  # fmt: skip
+    """``matrix`` (3N × 68) with depth rows added to the columns of the `SLIDING_FAPS` whose feature point the
+    face has (``feature_points`` {point: vertex}); ``slope_of(ids)`` gives the face's dz/dx there. Within
+    ``keep`` mm of the feature point the point's own slope is taken off, smoothly (1 at the point, 0 at keep)."""
+    from codec.faps import fap  # noqa: PLC0415
+    from muscles.model import parallel_falloff  # noqa: PLC0415
+
+    m = matrix.tocsc()
+    rows, cols, vals = [], [], []
+    for n in SLIDING_FAPS:
+        v = feature_points.get(fap(n).feature_point)
+        col = m[:, n - 1].tocoo()
+        x = col.row % 3 == 0
+        ids, dx = col.row[x] // 3, col.data[x]
+        if v is None or not len(ids):
+            continue
+        s = slope_of(np.concatenate([ids, [v]]))
+        near = parallel_falloff(np.linalg.norm(points[ids] - points[v], axis=1), keep)
+        rows.append(3 * ids + 2)
+        cols.append(np.full(len(ids), n - 1))
+        vals.append(dx * (s[:-1] - near * s[-1]))
+    if not rows:
+        return m
+    add = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=m.shape)
+    out = (m + add).tocsc()
+    out.sum_duplicates()
+    return out

@@ -1,0 +1,55 @@
+"""Skin slides over the skull (muscles.surface): a mouth corner pulled sideways takes the skin round the face."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from codec.faps import fap
+from muscles.deform import Deformer
+from muscles.model import parallel_falloff
+from muscles.rig_build import load_face_and_rig
+from muscles.surface import KEEP_MW, SLIDING_FAPS
+
+
+@pytest.fixture(scope="module")
+def default():
+    face, rig = load_face_and_rig()
+    return face, rig, Deformer(face, rig)
+
+
+def test_a_corner_pulled_out_takes_the_cheek_back_round_the_face(default):
+    face, rig, d = default
+    f = fap("stretch_l_cornerlip")
+    v = np.zeros(68)
+    v[f.index] = 150
+    disp = d.deform(v) - d.points0
+    fp = rig.feature_points[f.feature_point]
+    assert abs(disp[fp, 2]) < 1e-9 and disp[fp, 0] > 0  # the point itself: along x only (the key invariant)
+    moved = np.nonzero(np.abs(disp[:, 0]) > 0.5)[0]
+    keep = KEEP_MW * 1024.0 * float(rig.fapu.MW)
+    far = moved[np.linalg.norm(d.points0[moved] - d.points0[fp], axis=1) > keep]
+    assert len(far) > 10
+    # beyond the point's own neighbourhood each vertex goes back as the face's surface does there
+    s = d._slope(far)
+    np.testing.assert_allclose(disp[far, 2], disp[far, 0] * s, atol=1e-9)
+    assert disp[far, 2].mean() < -0.5  # the face turns away there: pulled out, the skin goes back
+
+
+def test_the_depth_fades_in_smoothly_from_the_feature_point(default):
+    face, rig, d = default
+    n = SLIDING_FAPS[0]
+    col = d.matrix[:, n - 1].tocoo()
+    xs = {int(r // 3): val for r, val in zip(col.row, col.data) if r % 3 == 0}
+    zs = {int(r // 3): val for r, val in zip(col.row, col.data) if r % 3 == 2}
+    ids = np.array(sorted(xs))
+    fp = rig.feature_points[fap(n).feature_point]
+    keep = KEEP_MW * 1024.0 * float(rig.fapu.MW)
+    near = parallel_falloff(np.linalg.norm(d.points0[ids] - d.points0[fp], axis=1), keep)
+    s, s_fp = d._slope(ids), d._slope(np.array([fp]))[0]
+    want = np.array([xs[i] for i in ids]) * (s - near * s_fp)
+    got = np.array([zs.get(int(i), 0.0) for i in ids])
+    np.testing.assert_allclose(got, want, atol=1e-12)
+    # vertical lip FAPs do not slide
+    up = d.matrix[:, fap("raise_l_cornerlip").index].tocoo()
+    assert not (up.row % 3 == 2).any()
