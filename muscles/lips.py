@@ -145,35 +145,51 @@ class LipContact:
         return cls(up_rim, lo_rim, gap0, ui, ug, li, lg, x, kind, at_corner=ends, open_x=open_x, faces=faces,
                    bands=bands)  # fmt: skip
 
-    def overlap(self, pts: np.ndarray) -> np.ndarray:
+    def overlap(self, pts: np.ndarray, near: "_Near | None" = None) -> np.ndarray:
         """How far (mm) each lower rim vertex has risen past the upper rim at the same x, where it is now (the
-        rims slide sideways against each other when the corners move); 0 where apart."""
-        above = pts[self.lo_rim, 1] - _upper_y(pts, pts, self.up_rim, self.lo_rim)
+        rims slide sideways against each other when the corners move); 0 where apart. ``near``: who faces whom
+        in ``pts`` (`near`), when the caller has it."""
+        near = self.near(pts) if near is None else near
+        yu = pts[self.up_rim, 1][near.up_order]
+        above = pts[self.lo_rim, 1] - np.interp(near.lo_rim_x, near.up_rim_x, yu)
         if self.kind != "paths":  # paired rims: the partner's own height counts too
             above = np.maximum(above, pts[self.lo_rim, 1] - pts[self.up_rim, 1])
         o = np.maximum(0.0, above - self.gap0)
         if self.faces is not None:  # lips that meet over an area: the deepest crossing near each rim vertex's x
             up, lo, keep, keep_env = self.faces
-            y_up, has = _surface_y(pts, up, lo)
-            cross = np.where(has, pts[lo, 1] - y_up + keep, 0.0)
-            # and below the upper lip's lowest point at its x, whatever the depth (the lips seen from the front)
-            cross = np.maximum(cross, pts[lo, 1] - _envelope(pts, up, pts[lo, 0]) + keep_env)
-            xr = pts[self.lo_rim, 0]
-            area = np.zeros(len(xr))
-            np.maximum.at(area, _nearest(xr, pts[lo, 0]), cross)
-            o = np.maximum(o, area)
+            y_lo, y_up = pts[lo, 1], pts[up, 1]
+            if y_lo.max() + max(keep.max(), keep_env.max()) > y_up.min():  # else no lower vertex reaches the upper lip
+                y_surface, has = _heights(y_up, near.facing)
+                cross = np.where(has, y_lo - y_surface + keep, 0.0)
+                # and below the upper lip's lowest point at its x, whatever the depth (the lips seen from the front)
+                cross = np.maximum(cross, y_lo - _lowest(y_up, near.bins, pts[lo, 0]) + keep_env)
+                area = np.zeros(len(o))
+                np.maximum.at(area, near.rim_of_lo, cross)
+                o = np.maximum(o, area)
         o[self.at_corner] = 0.0  # the rims end at the corners, where the lips always meet
         return o
 
+    def near(self, pts: np.ndarray) -> "_Near":
+        """Who faces whom in ``pts``: all the contact rule needs of the lips' x and z, which its passes keep (they
+        move the lips in y only), so a frame looks them up once."""
+        xu = pts[self.up_rim, 0]
+        order = np.argsort(xu)
+        facing = bins = rim_of_lo = None
+        if self.faces is not None:
+            up, lo = self.faces[0], self.faces[1]
+            facing, bins, rim_of_lo = _facing(pts, up, lo), _bins(pts[up, 0]), _nearest(pts[self.lo_rim, 0], pts[lo, 0])
+        return _Near(order, xu[order], pts[self.lo_rim, 0], facing, bins, rim_of_lo)
+
     def resolve(self, pts: np.ndarray, points0: np.ndarray, passes: int = 3) -> None:
         """`apply` until the overlap is gone (each pass leaves a few % where the give is < 1)."""
+        near = self.near(pts)
         for _ in range(passes):
-            if self.apply(pts, points0) <= 0.02:
+            if self.apply(pts, points0, near) <= 0.02:
                 break
 
-    def apply(self, pts: np.ndarray, points0: np.ndarray) -> float:
+    def apply(self, pts: np.ndarray, points0: np.ndarray, near: "_Near | None" = None) -> float:
         """Resolve the overlap in place; returns the largest overlap found (mm)."""
-        o = self.overlap(pts)
+        o = self.overlap(pts, near)
         worst = float(o.max()) if len(o) else 0.0
         if worst <= 1e-9:
             return 0.0
@@ -189,6 +205,20 @@ class LipContact:
         pts[self.lo_ids, 1] -= np.interp(points0[self.lo_ids, 0], self.x_of, down) * self.lo_g
         pts[self.up_ids, 1] += np.interp(points0[self.up_ids, 0], self.x_of, up) * self.up_g
         return worst
+
+
+@dataclass(frozen=True)
+class _Near:
+    """One frame's facing lookup (`LipContact.near`): the upper rim in x order, and for lips that meet over an
+    area each lower vertex's nearest upper ones in (x, z) (`_facing`), the upper vertices' bins of x (`_bins`)
+    and each lower vertex's nearest rim vertex."""
+
+    up_order: np.ndarray
+    up_rim_x: np.ndarray
+    lo_rim_x: np.ndarray
+    facing: "tuple | None"
+    bins: "tuple | None"
+    rim_of_lo: "np.ndarray | None"
 
 
 def _upper_y(pts: np.ndarray, at: np.ndarray, up_rim: np.ndarray, lo_rim: np.ndarray) -> np.ndarray:
@@ -223,13 +253,23 @@ def _facing_surfaces(points: np.ndarray, up: np.ndarray, lo: np.ndarray, span: t
 
 def _envelope(pts: np.ndarray, up: np.ndarray, x: np.ndarray) -> np.ndarray:
     """The upper vertices' lowest height per 0.5-mm bin of x, joined, at each of ``x``."""
-    b = np.floor(pts[up, 0] / 0.5).astype(np.int64)
-    b -= b.min()
-    low = np.full(b.max() + 1, np.inf)
-    np.minimum.at(low, b, pts[up, 1])
-    xs = (np.arange(len(low)) + 0.5) * 0.5 + np.floor(pts[up, 0].min() / 0.5) * 0.5
+    return _lowest(pts[up, 1], _bins(pts[up, 0]), x)
+
+
+def _bins(x_up: np.ndarray) -> tuple:
+    """The upper vertices' 0.5-mm bins of x: (bin of each, number of bins, each bin's middle x)."""
+    b = np.floor(x_up / 0.5).astype(np.int64)
+    n = int(b.max() - b.min()) + 1
+    return b - b.min(), n, (np.arange(n) + 0.5) * 0.5 + np.floor(x_up.min() / 0.5) * 0.5
+
+
+def _lowest(y_up: np.ndarray, bins: tuple, x: np.ndarray) -> np.ndarray:
+    """The lowest of ``y_up`` per bin (`_bins`), joined, at each of ``x``."""
+    b, n, middle = bins
+    low = np.full(n, np.inf)
+    np.minimum.at(low, b, y_up)
     ok = np.isfinite(low)
-    return np.interp(x, xs[ok], low[ok])
+    return np.interp(x, middle[ok], low[ok])
 
 
 def _within(graph: sp.csr_matrix, rim: np.ndarray, other: np.ndarray, limit: float) -> tuple[np.ndarray, np.ndarray]:
@@ -249,13 +289,22 @@ def _nearest(knots: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 
 def _surface_y(pts: np.ndarray, up: np.ndarray, lo: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The upper lip's height over each lower vertex (x, z): inverse-distance mean of its three nearest upper
-    vertices in (x, z) within `FACE_REACH`; and whether any was that near."""
+    """The upper lip's height over each lower vertex (x, z), and whether any upper vertex was near (`_heights`)."""
+    return _heights(pts[up, 1], _facing(pts, up, lo))
+
+
+def _facing(pts: np.ndarray, up: np.ndarray, lo: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each lower vertex's three nearest upper vertices in (x, z) within `FACE_REACH`: (indices into ``up``,
+    inverse-distance weights, their sum; 0 where none was that near)."""
     dist, k = cKDTree(pts[up][:, [0, 2]]).query(pts[lo][:, [0, 2]], k=3, distance_upper_bound=FACE_REACH)
     w = np.where(np.isfinite(dist), 1.0 / (dist + 0.05), 0.0)
-    total = w.sum(axis=1)
-    y = (w * pts[up][np.minimum(k, len(up) - 1), 1]).sum(axis=1) / np.maximum(total, 1e-12)
-    return y, total > 0
+    return np.minimum(k, len(up) - 1), w, w.sum(axis=1)
+
+
+def _heights(y_up: np.ndarray, facing: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """The weighted mean of the facing upper heights over each lower vertex (`_facing`), and where it exists."""
+    k, w, total = facing
+    return (w * y_up[k]).sum(axis=1) / np.maximum(total, 1e-12), total > 0
 
 
 def lips_for(d) -> "LipContact | None":

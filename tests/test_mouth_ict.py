@@ -169,3 +169,25 @@ def test_one_lips_faps_shear_the_joined_corners_as_one_sheet(ict, fap_name, valu
     assert ck.defects(pts).flipped == 0
     f = fap(fap_name)
     assert f.number in d.supported_faps
+
+
+def test_one_facing_lookup_per_frame_gives_what_a_lookup_per_pass_gave(ict, monkeypatch):
+    """The contact passes move the lips in y only, so who faces whom in (x, z) is looked up once a frame
+    (`LipContact.near`: three k-d trees a frame were half of the frame); the result is the same to the bit."""
+    _, _, d, _ = ict
+    lips = d._lips
+    assert lips.faces is not None, "the kit's lips are apart at rest: they meet over an area"
+    seen = []
+    resolve = type(lips).resolve
+    monkeypatch.setattr(type(lips), "resolve", lambda self, pts, p0, passes=3: (seen.append(pts.copy()),
+                                                                               resolve(self, pts, p0, passes)))
+    resolved = d.deform(vec(raise_b_midlip=500, lower_t_midlip=250, raise_b_lip_lm=400, raise_b_lip_rm=400))
+    pressed = seen[-1]
+    assert lips.overlap(pressed).max() > 0.5, "the lips must press into each other for this to say anything"
+    by_pass = pressed.copy()
+    for _ in range(3):  # each pass with its own lookup, as before
+        if lips.apply(by_pass, d.points0) <= 0.02:
+            break
+    lips.resolve(pressed, d.points0)
+    assert np.array_equal(pressed, by_pass)
+    assert np.allclose(resolved[lips.lo_rim], pressed[lips.lo_rim])
