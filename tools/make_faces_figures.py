@@ -112,9 +112,30 @@ def make_user_mesh(work: Path) -> tuple[Path, Path]:
 
 
 def label(png: Path, caption: str, out: Path) -> str:
-    subprocess.run(["convert", str(png), "-gravity", "south", "-background", "#292b30", "-fill", "#e0e0e0",
-                    "-pointsize", "22", "-splice", "0x36", "-annotate", "+0+6", caption, str(out)], check=True)
+    """The image with ``caption`` centred in a 36-pixel strip below it (pillow: no ImageMagick needed)."""
+    from PIL import Image, ImageDraw, ImageFont  # noqa: PLC0415
+
+    img = Image.open(png).convert("RGB")
+    canvas = Image.new("RGB", (img.width, img.height + 36), "#292b30")
+    canvas.paste(img, (0, 0))
+    draw = ImageDraw.Draw(canvas)
+    font = ImageFont.load_default(size=22)
+    draw.text(((img.width - draw.textlength(caption, font=font)) / 2, img.height + 6), caption, fill="#e0e0e0",
+              font=font)  # fmt: skip
+    canvas.save(out)
     return str(out)
+
+
+def side_by_side(pngs: list[str], out: Path) -> None:
+    from PIL import Image  # noqa: PLC0415
+
+    imgs = [Image.open(p).convert("RGB") for p in pngs]
+    canvas = Image.new("RGB", (sum(i.width for i in imgs), max(i.height for i in imgs)), "#292b30")
+    x = 0
+    for i in imgs:
+        canvas.paste(i, (x, 0))
+        x += i.width
+    canvas.save(out)
 
 
 def import_figure(work: Path) -> None:
@@ -153,7 +174,7 @@ def main() -> int:
         captions = {"default": "default face", "wide": "calibrated: wide", "long": "calibrated: long"}
         labels = [label(png, captions[name], work / f"{name}_l.png") for name, png in zip(faces, shots, strict=True)]
         tmp = OUT.with_suffix(".tmp.png")
-        subprocess.run(["convert", *labels, "+append", str(tmp)], check=True)
+        side_by_side(labels, tmp)
         tmp.replace(OUT)
         print(f"wrote {OUT}")
     finally:
