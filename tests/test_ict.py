@@ -146,6 +146,17 @@ def test_parts_are_groups_from_the_kits_ranges(ict):
     assert not np.isin(face.triangles, np.arange(24591, 25351)).any()
 
 
+def test_the_inside_of_the_mouth_darkens_with_depth(ict):
+    """Lit by a headlight alone, the back of an open mouth would be as bright as the lips (a pink wall)."""
+    face, _, _ = ict
+    lum = face.colors.astype(float).sum(axis=1)
+    z = face.points[:, 2]
+    for part in (face.groups["tongue"], np.union1d(face.groups["teeth_upper"], face.groups["teeth_lower"])):
+        front, back = part[z[part] > np.percentile(z[part], 90)], part[z[part] < np.percentile(z[part], 10)]
+        assert lum[back].mean() < 0.6 * lum[front].mean()
+    assert lum[face.groups["tongue"]].min() >= lum[face.groups["mouth_interior"]].min()  # never below the socket
+
+
 def test_all_84_feature_points_and_the_parts_they_sit_on(ict):
     face, rig, _ = ict
     assert set(face.feature_points) | set(face.virtual_points) == set(FEATURE_POINT_IDS)

@@ -311,6 +311,7 @@ def paint(points: np.ndarray, tris: np.ndarray, groups: dict[str, np.ndarray], e
     c[_range("gums_tongue")] = COLORS["gums"]
     c[groups["tongue"]] = COLORS["tongue"]
     c[_range("teeth")] = COLORS["teeth"]
+    _darken_inside_mouth(points, c)
     # lashes: dark at the root, fading towards the skin's colour at the tip (the kit's cards are alpha-textured;
     # drawn opaque, a uniform colour would read as a band)
     lashes = _range("lashes")
@@ -326,6 +327,24 @@ def paint(points: np.ndarray, tris: np.ndarray, groups: dict[str, np.ndarray], e
         c[ids] = col
     c[_range("eye_shells")] = COLORS["sclera"]
     return np.clip(np.rint(c), 0, 255).astype(np.uint8)
+
+
+MOUTH_SHADOW_MM = 45.0  # depth behind the front teeth over which the mouth's inside fades into its shadow
+
+
+def _darken_inside_mouth(points: np.ndarray, c: np.ndarray) -> None:
+    """Fade the gums, tongue and teeth towards the socket's dark colour with depth behind the front teeth.
+
+    Why: the viewport and the renderer light each vertex by a headlight alone, so the back of an open mouth
+    (facing the viewer) is lit as brightly as the lips and reads as a flat pink wall; in a real mouth little
+    light gets past the lips. Depth stands in for that occlusion (baked into the colours, no cost per frame).
+    """
+    teeth = _range("teeth")
+    front = points[teeth, 2].max()
+    for ids, keep in ((_range("gums_tongue"), 0.15), (teeth, 0.45)):
+        t = np.clip((front - points[ids, 2]) / MOUTH_SHADOW_MM, 0.0, 1.0)
+        f = keep + (1.0 - keep) * (1.0 - t * t * (3.0 - 2.0 * t))  # smoothstep: 1 at the front, `keep` deep
+        c[ids] = COLORS["socket"] + (c[ids] - COLORS["socket"]) * f[:, None]
 
 
 def _cache_key() -> str:
