@@ -7,7 +7,7 @@ work is finished before the clock stops). Targets (2 cores, software GL): start 
 median <= 33 ms, p95 <= 50 ms.
 
     xvfb-run -a -s "-screen 0 1920x1080x24" python tests/benchmarks/bench_editor.py [--frames 200]
-        [--face ict-facekit] [--busy]
+        [--face ict-facekit] [--busy] [--profile 30]
 
 ``--busy`` keeps one core busy with another process meanwhile (users' machines are never idle).
 """
@@ -19,7 +19,9 @@ import time
 T_START = time.perf_counter()
 
 import argparse  # noqa: E402
+import cProfile  # noqa: E402
 import os  # noqa: E402
+import pstats  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
@@ -35,6 +37,8 @@ def main() -> None:
     ap.add_argument("--overlays", action="store_true", help="with feature-point, R and ellipse overlays on")
     ap.add_argument("--face", default=None, help="a face file or name (ict-facekit); default: the built-in face")
     ap.add_argument("--busy", action="store_true", help="keep one core busy with another process meanwhile")
+    ap.add_argument("--profile", type=int, default=0, metavar="N",
+                    help="also print the N functions that take the most time inside the slider changes (cProfile)")
     args = ap.parse_args()
     busy = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if args.busy else None
     try:
@@ -79,11 +83,16 @@ def run(args: argparse.Namespace) -> None:
     rw = w.viewport.plotter.render_window
     times = []
     n0 = w.viewport.render_count
+    profiler = cProfile.Profile() if args.profile else None
     slider.sliderPressed.emit()
     for v in values:
         t0 = time.perf_counter()
+        if profiler is not None:
+            profiler.enable()
         slider.setValue(int(v))
         rw.WaitForCompletion()
+        if profiler is not None:
+            profiler.disable()
         times.append(time.perf_counter() - t0)
         app.processEvents()
     slider.sliderReleased.emit()
@@ -109,6 +118,9 @@ def run(args: argparse.Namespace) -> None:
           "(targets: median <= 33 ms, p95 <= 50 ms)")
     print(f"of which GL: rendering the unchanged scene takes median {np.median(still) * 1000:.1f} ms")
     print(f"undo steps for the whole drag: {w.undo_stack.count()}")
+    if profiler is not None:
+        print("(timings above include the profiler's own cost)")
+        pstats.Stats(profiler).sort_stats("tottime").print_stats(args.profile)
     w.close()
 
 
