@@ -146,6 +146,19 @@ class Fap:
         """Smallest value of the standard slider range (0 for unidirectional FAPs)."""
         return 0 if not self.bidirectional and not self.is_high_level else -self.max_value
 
+    @property
+    def accepted_range(self) -> tuple[int, int]:
+        """(lowest, highest) value in FAPU that the program accepts and poses: the standard's range unless
+        `DECODER_RANGES` widens it to what a real decoder accepts."""
+        return DECODER_RANGES.get(self.number, (self.min_value, self.max_value))
+
+
+#: Where a real decoder accepts more than the table's (believed) standard range. thrust_jaw: the table has
+#: it unidirectional, 0..600 (the Greta editor's range; the standard's I-range is believed to be that:
+#: UNVERIFIED); the visage decoder accepts ±600, and a real jaw that opens also goes back (ICT-FaceKit's
+#: jawOpen moves 2.1 28 mm down and 29 mm back). `validate` still flags such values as outside the standard's.
+DECODER_RANGES = {14: (-600, 600)}
+
 
 def _parse(text: str) -> tuple[Fap, ...]:
     rows = []

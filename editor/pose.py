@@ -88,10 +88,10 @@ def mirror_sign(number: int) -> int:
     return -1 if np.allclose(t, -mirrored) and np.any(mirrored) else 1
 
 
-def clamp_range(number: int, value: int) -> int:
-    """Clamp to the standard's slider range for that FAP (the range the FAP panel offers)."""
-    f = fap(number)
-    return int(min(max(value, f.min_value), f.max_value))
+def clamp_range(number: int, value: float) -> int:
+    """Round and clamp to the range the program accepts for that FAP (the FAP panel's full range)."""
+    lo, hi = fap(number).accepted_range
+    return int(round(min(max(value, lo), hi)))
 
 
 class PoseModel:

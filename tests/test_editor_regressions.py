@@ -254,3 +254,23 @@ def test_export_proposes_a_writable_place_the_faces_aspect_and_says_when_done(wi
     dlg.path_edit.setText(str(tmp_path / "done.mp4"))
     dlg.export_button.click()
     assert dlg.result_path is not None and "exported 2 frames" in window.statusBar().currentMessage()
+
+
+def test_a_fitted_negative_jaw_thrust_shows_in_its_row_and_survives_other_edits(window):
+    """The fit poses thrust_jaw down to -600 (what a decoder accepts); the panel once clamped its row to the
+    table's 0..600, so it showed 0 while the face was posed at -400, and typing there lost the value."""
+    from editor.pose import PoseState
+
+    n = fap("thrust_jaw").number
+    state = window.pose.state()
+    values = list(state.values)
+    values[n - 1] = -400
+    window.push_pose(PoseState(tuple(values), state.viseme, state.expression), "fit to jawOpen")
+    row = window.fap_panel.rows[n]
+    assert row.spin.value() == -400
+    window.fap_panel.full_box.setChecked(True)
+    assert row.slider.value() == -400
+    window.edit("fap:3", 200)  # another FAP: the thrust stays
+    assert window.pose.values[n - 1] == -400 and row.spin.value() == -400
+    row.spin.setValue(-450)  # typed in its row
+    assert window.pose.values[n - 1] == -450

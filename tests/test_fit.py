@@ -74,11 +74,10 @@ def test_the_fit_is_bounded_by_the_fap_ranges(rigged):
 
 def test_a_jaw_that_opens_and_goes_back_fits_a_negative_thrust(rigged):
     """thrust_jaw is unidirectional in the FAP table (0..600) but a decoder accepts ±600 and a real jaw goes
-    back as it opens: the fit's range for it is ±600 (`FIT_RANGES`), so a jaw pulled back comes back as such."""
+    back as it opens: the fit's range for it is ±600 (`Fap.accepted_range`), so a jaw pulled back comes back as such."""
     face, rig, d, fitter = rigged
-    from muscles.fidelity.fit import fit_range
-
-    assert fit_range(fap("thrust_jaw")) == (-600, 600) and fit_range(fap("open_jaw")) == (0, fap("open_jaw").max_value)
+    assert fap("thrust_jaw").accepted_range == (-600, 600)
+    assert fap("open_jaw").accepted_range == (0, fap("open_jaw").max_value)
     want = {"open_jaw": 300, "thrust_jaw": -200}
     res = fitter.fit(d.deform(_vector(want)))
     assert res.faps[fap("thrust_jaw").number - 1] == pytest.approx(-200, abs=2)

@@ -41,7 +41,9 @@ def fap_tooltip(f: Fap) -> str:
             fp = ""
         lines.append(f"moves feature point <b>{f.feature_point}</b> {fp}".rstrip())
     kind = "unidirectional" if not f.bidirectional else "bidirectional"
-    lines.append(f"unit {f.unit}, +{f.direction_name}, {kind}, range {f.min_value}..{f.max_value}")
+    lines.append(f"unit {f.unit}, +{f.direction_name}, {kind}, range {f.min_value}..{f.max_value}"
+                 + (" (accepted: {}..{})".format(*f.accepted_range)
+                    if f.accepted_range != (f.min_value, f.max_value) else ""))
     if twin(f.number):
         lines.append(f"left/right twin: FAP {twin(f.number)}")
     if f.notes:
@@ -61,11 +63,11 @@ class FapRow(QWidget):
         lay.setContentsMargins(2, 0, 2, 0)
         lay.setSpacing(4)
         self.label = QLabel(f"{f.number:>2} {f.name}")  # the unit is in the tooltip: the column is narrow
-        self.slider = FapSlider((f.min_value, f.max_value))
+        self.slider = FapSlider(f.accepted_range)
         self.slider.setObjectName(self.key)
         self.slider.setMinimumWidth(60)
         self.spin = QSpinBox()
-        self.spin.setRange(f.min_value, f.max_value)
+        self.spin.setRange(*f.accepted_range)
         self.spin.setKeyboardTracking(False)
         self.spin.setMinimumWidth(56)
         self.spin.setButtonSymbols(QSpinBox.ButtonSymbols.NoButtons)

@@ -137,10 +137,8 @@ class FitDialog(QDialog):
 
     def show_result(self, res) -> None:
         """Pose the face at the fitted FAPs and put the remaining error (mm per vertex) in the heat map."""
-        from muscles.fidelity.fit import fit_range  # noqa: PLC0415
-
         w = self.window_
-        values = [0, 0] + [int(round(min(max(v, fit_range(f)[0]), fit_range(f)[1])))
+        values = [0, 0] + [int(round(min(max(v, f.accepted_range[0]), f.accepted_range[1])))
                            for v, f in zip(res.faps[2:], FAPS[2:])]  # fmt: skip
         state = w.pose.state()
         w.push_pose(PoseState(tuple(values), state.viseme, state.expression), f"fit to {self.name}")

@@ -42,6 +42,7 @@ from PySide6.QtWidgets import (
 )
 
 from codec.faps import FAPS
+from editor.pose import clamp_range
 from editor.sequence.commands import push
 from editor.sequence.model import (
     HIGH_LEVEL_CURVES,
@@ -505,8 +506,7 @@ class TimelineWidget(QWidget):
         if fap_number in HIGH_LEVEL_CURVES:
             self._status("high-level values are edited in the High level panel and recorded as a key")
             return
-        f = FAPS[fap_number - 1]
-        v = int(round(min(max(value, f.min_value), f.max_value)))
+        v = clamp_range(fap_number, value)
         self._push(lambda: SetKeyValue(self.doc, frame, fap_number, v, drag=drag))
 
     # ---------------------------------------------------------------- playback

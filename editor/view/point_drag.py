@@ -45,8 +45,8 @@ def solve_point(deform: Callable[[np.ndarray], np.ndarray], resolved: np.ndarray
     values = np.asarray(values, dtype=np.float64)
     p0 = deform(resolved)[vertex]
     target = plane @ (p0 + np.asarray(delta, dtype=np.float64))
-    lo = np.array([FAPS[n - 1].min_value for n in faps], dtype=np.float64) - values[[n - 1 for n in faps]]
-    hi = np.array([FAPS[n - 1].max_value for n in faps], dtype=np.float64) - values[[n - 1 for n in faps]]
+    lo = np.array([FAPS[n - 1].accepted_range[0] for n in faps], dtype=np.float64) - values[[n - 1 for n in faps]]
+    hi = np.array([FAPS[n - 1].accepted_range[1] for n in faps], dtype=np.float64) - values[[n - 1 for n in faps]]
     x = np.zeros(len(faps))
 
     def moved(step: np.ndarray) -> np.ndarray:

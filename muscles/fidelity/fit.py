@@ -31,18 +31,6 @@ MOVED_MM = 0.01
 #: Tikhonov weight on the column-normalised FAPs: only enough to keep near-collinear columns from trading
 #: large opposite values for a negligible gain (the fit of an exact target stays within 1e-3 relative).
 RIDGE = 1e-5
-#: Where the fit's range for a FAP is wider than the FAP table's (codec/faps.py, the standard's believed
-#: ranges): the range a real decoder accepts. thrust_jaw: the table has it unidirectional, 0..600 (the Greta
-#: editor's range; the standard's I-range is believed to be that: UNVERIFIED); the visage decoder accepts
-#: ±600, and a real jaw that opens also goes back (ICT-FaceKit's jawOpen: 2.1 28 mm down and 29 mm back).
-FIT_RANGES = {14: (-600, 600)}
-
-
-def fit_range(f) -> tuple[int, int]:
-    """(lowest, highest) value in FAPU the fit gives FAP ``f``: the table's range unless `FIT_RANGES` widens it."""
-    return FIT_RANGES.get(f.number, (f.min_value, f.max_value))
-
-
 class FitError(FbaError):
     """A target that cannot be fitted: the message names the file (and line) or says what is wrong."""
 
@@ -169,8 +157,8 @@ class Fitter:
         g[np.diag_indices_from(g)] += self.ridge
         self.chol = cho_factor(g, lower=False)
         self.r = np.triu(self.chol[0])
-        self.lower = np.array([fit_range(FAPS[c])[0] for c in cols], dtype=np.float64) * self.scale
-        self.upper = np.array([fit_range(FAPS[c])[1] for c in cols], dtype=np.float64) * self.scale
+        self.lower = np.array([FAPS[c].accepted_range[0] for c in cols], dtype=np.float64) * self.scale
+        self.upper = np.array([FAPS[c].accepted_range[1] for c in cols], dtype=np.float64) * self.scale
 
     def solve_linear(self, b: np.ndarray, bounded: bool = True) -> np.ndarray:
         """FAP values (len(self.faps),) in FAPU for skin displacement rows ``b`` (3·n_skin,); ``bounded=False``
