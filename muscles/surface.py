@@ -15,6 +15,8 @@ whose face normal is n keeps to the surface when a motion dx along x comes with 
 * Only the lip corners' horizontal FAPs slide (`SLIDING_FAPS`). Vertical motion does not (a raised cheek
   bunches up instead: sliding it made the scanned smile's fit worse); the brows' and the nose's sideways
   FAPs are left alone (no fixture shape measures them); the jaw's shift is rigid.
+* The brows' raising FAPs also draw the scalp above the frontalis forward and down over the skull
+  (`scalp_columns`): the muscle has no bony origin, so both its ends move.
 
 Linear in the FAP value, so `slide_columns` folds it into the FAP matrix when the deformer builds it: no cost
 per frame. Measured in docs/muscles.md ("Fidelity").
@@ -28,6 +30,11 @@ from scipy.spatial import cKDTree
 
 #: stretch_l/r_cornerlip, inner and outer
 SLIDING_FAPS = (6, 7, 53, 54)
+#: raise_l/r_i/m/o_eyebrow: the frontalis's FAPs, which also draw the scalp forward (`scalp_columns`)
+FRONTALIS_FAPS = (31, 32, 33, 34, 35, 36)
+#: The scalp's slide as a share of the brow's rise, and where it begins, peaks and ends (× ES0 from the
+#: brow's point): ICT-FaceKit's browInnerUp_L, 2.6 mm for 5.7 at 0.75 ES0, still from 1.3 ES0 on
+SCALP_SHARE, SCALP_START, SCALP_PEAK, SCALP_END = 0.45, 0.4, 0.75, 1.3
 #: The radius (a fraction of MW0) over which the face's normal is averaged.
 SMOOTH_MW = 0.25
 #: The steepest slope |dz/dx| a sliding vertex takes (45°).
@@ -75,18 +82,22 @@ class FaceSlope:
         self.skin_tree = cKDTree(points[self.skin_ids]) if len(self.skin_ids) else None
         self.known = np.full(len(points), np.nan)
 
+    def normal(self, ids: np.ndarray) -> np.ndarray:
+        """The face's unit normal at vertices ``ids`` (len(ids), 3): the skin's normals within the radius."""
+        avg = self.normals[ids].copy()
+        if self.skin_tree is not None and len(ids):
+            near = cKDTree(self.points[ids]).sparse_distance_matrix(self.skin_tree, self.radius,
+                                                                    output_type="coo_matrix")  # fmt: skip
+            pick = sp.csr_matrix((np.ones(near.nnz), (near.row, near.col)), shape=(len(ids), len(self.skin_ids)))
+            summed = pick @ self.normals[self.skin_ids]
+            some = np.linalg.norm(summed, axis=1) > 0
+            avg[some] = summed[some]
+        return avg / np.maximum(np.linalg.norm(avg, axis=1), 1e-12)[:, None]
+
     def __call__(self, ids: np.ndarray) -> np.ndarray:
         new = np.unique(ids[np.isnan(self.known[ids])])
         if len(new):
-            avg = self.normals[new].copy()
-            if self.skin_tree is not None:
-                near = cKDTree(self.points[new]).sparse_distance_matrix(self.skin_tree, self.radius,
-                                                                        output_type="coo_matrix")  # fmt: skip
-                pick = sp.csr_matrix((np.ones(near.nnz), (near.row, near.col)), shape=(len(new), len(self.skin_ids)))
-                summed = pick @ self.normals[self.skin_ids]
-                some = np.linalg.norm(summed, axis=1) > 0
-                avg[some] = summed[some]
-            avg /= np.maximum(np.linalg.norm(avg, axis=1), 1e-12)[:, None]
+            avg = self.normal(new)
             self.known[new] = np.clip(-avg[:, 0] / np.maximum(avg[:, 2], 1e-3), -MAX_SLOPE, MAX_SLOPE)
         return self.known[ids]
 
@@ -119,3 +130,59 @@ def slide_columns(matrix: sp.csc_matrix, slope_of, points: np.ndarray, feature_p
     out = (m + add).tocsc()
     out.sum_duplicates()
     return out
+
+
+def scalp_columns(deformer) -> sp.csc_matrix:
+    """(3N × 68) depth-and-height rows for the frontalis's FAPs (`FRONTALIS_FAPS`): the scalp drawn forward.
+
+    The frontalis has no bony origin: it runs from the brows' skin up to the galea aponeurotica, which the
+    occipitalis holds from behind; contracting, it raises the brows *and* draws the scalp forward (Gray's
+    Anatomy, "Occipitofrontalis"). ICT-FaceKit's browInnerUp_L shows it: the brow goes up 5.7 mm, the skin
+    from the hairline up slides 2.6 mm down and forward over the skull, and the forehead between bunches. So a
+    brow FAP also moves the skin beyond its muscle's reach down along the face (the direction −y kept in the
+    face's tangent plane) by `SCALP_SHARE` of the FAP's motion, rising by sin² from `SCALP_START` × ES0 from
+    the brow's point to `SCALP_PEAK`, falling by cos² to 0 at `SCALP_END`; only above the brow's point, only
+    on the skin the muscle may move, shared along the brow and across the midline as the brow's own weights
+    are. The feature point and the brows keep their motion (the key invariant); linear in the value.
+    """
+    from muscles.model import hat_weights  # noqa: PLC0415
+    from muscles.rig import ParallelMuscle  # noqa: PLC0415
+
+    rig, p = deformer.rig, deformer.points0
+    es0 = 1024.0 * float(rig.fapu.ES)
+    skin = skin_mask(rig)
+    rows, cols, vals = [], [], []
+    for m in rig.muscles:
+        if not isinstance(m, ParallelMuscle) or m.point not in rig.feature_points:
+            continue
+        for n in (f for f in m.faps if f in FRONTALIS_FAPS):
+            c = rig.fp_position(m.point, p)
+            d = np.linalg.norm(p - c, axis=1)
+            ok = skin & (d > SCALP_START * es0) & (d < SCALP_END * es0) & (p[:, 1] > c[1])
+            for g in m.rules.exclude:
+                ok &= ~deformer.mask(g)
+            ids = np.nonzero(ok)[0]
+            if not len(ids):
+                continue
+            t = np.clip((d[ids] - SCALP_START * es0) / ((SCALP_PEAK - SCALP_START) * es0), 0.0, 1.0)
+            u = np.clip((d[ids] - SCALP_PEAK * es0) / ((SCALP_END - SCALP_PEAK) * es0), 0.0, 1.0)
+            w = np.sin(t * np.pi / 2) ** 2 * np.cos(u * np.pi / 2) ** 2
+            w *= np.clip((p[ids, 1] - c[1]) / (SCALP_START * es0), 0.0, 1.0)  # none level with the brow
+            if m.rules.midline > 0:
+                w *= deformer.midline_share(p[ids, 0], float(c[0]), m.rules.midline)
+            if m.family in deformer._family_axis:
+                mean, axis, knots = deformer._family_axis[m.family]
+                names = list(knots)
+                w *= hat_weights((p[ids] - mean) @ axis, np.array([knots[k] for k in names]))[names.index(m.name)]
+            nrm = deformer._slope.normal(ids)
+            down = np.array([0.0, -1.0, 0.0]) - nrm * (-nrm[:, 1:2])  # −y in the tangent plane
+            down /= np.maximum(np.linalg.norm(down, axis=1), 1e-12)[:, None]
+            vec = (SCALP_SHARE * deformer.unit[n - 1] * w)[:, None] * down
+            for axis in (1, 2):
+                rows.append(3 * ids + axis)
+                cols.append(np.full(len(ids), n - 1))
+                vals.append(vec[:, axis])
+    shape = (3 * len(p), 68)
+    if not rows:
+        return sp.csc_matrix(shape)
+    return sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=shape)

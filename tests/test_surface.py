@@ -9,7 +9,7 @@ from codec.faps import fap
 from muscles.deform import Deformer
 from muscles.model import parallel_falloff
 from muscles.rig_build import load_face_and_rig
-from muscles.surface import KEEP_MW, SLIDING_FAPS
+from muscles.surface import KEEP_MW, SCALP_PEAK, SCALP_SHARE, SLIDING_FAPS
 
 
 @pytest.fixture(scope="module")
@@ -53,3 +53,27 @@ def test_the_depth_fades_in_smoothly_from_the_feature_point(default):
     # vertical lip FAPs do not slide
     up = d.matrix[:, fap("raise_l_cornerlip").index].tocoo()
     assert not (up.row % 3 == 2).any()
+
+
+def test_a_raised_brow_draws_the_scalp_forward_and_keeps_its_point(default):
+    """The frontalis raises the brow and draws the scalp above its reach down and forward over the skull
+    (`scalp_columns`); the brow's point moves along y only, nothing below the brow or behind the head moves."""
+    face, rig, d = default
+    f = fap("raise_l_i_eyebrow")
+    v = np.zeros(68)
+    v[f.index] = 200
+    disp = d.deform(v) - d.points0
+    c = d.points0[rig.feature_points[f.feature_point]]
+    brow_rise = 200 * float(d.unit[f.index])  # ENS
+    assert np.linalg.norm(disp[rig.feature_points[f.feature_point]] - [0, brow_rise, 0]) < 0.02 * brow_rise
+    es0 = 1024.0 * float(rig.fapu.ES)
+    dist = np.linalg.norm(d.points0 - c, axis=1)
+    ring = (dist > 0.9 * SCALP_PEAK * es0) & (dist < 1.1 * SCALP_PEAK * es0)
+    scalp = np.nonzero(ring & (d.points0[:, 1] > c[1] + 0.3 * es0))[0]
+    assert len(scalp) > 5
+    top = scalp[np.argmax(-disp[scalp, 1])]
+    assert -disp[top, 1] > 0.2 * SCALP_SHARE * brow_rise  # down ...
+    assert disp[scalp, 1].max() < 0.05 * brow_rise  # ... all of it (nowhere lifted that far up)
+    assert disp[top, 2] > 0.0  # ... and forward, where the skull curves back
+    below = d.points0[:, 1] < c[1] - 0.5 * es0
+    assert np.abs(disp[below]).max() == 0.0
