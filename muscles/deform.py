@@ -35,7 +35,7 @@ from muscles.lips import blend_web, lips_for
 from muscles.model import ellipse_distance, hat_weights, orbicular_falloff, parallel_falloff, rotation_2d, to_frame
 from muscles.riders import Riders
 from muscles.rig import OrbicularMuscle, ParallelMuscle, Rig, RigError
-from muscles.surface import KEEP_MW, SMOOTH_MW, FaceSlope, scalp_columns, skin_mask, slide_columns
+from muscles.surface import KEEP_MW, SMOOTH_MW, FaceSlope, medial_columns, scalp_columns, skin_mask, slide_columns
 
 EYE_ROTATION_FAPS = {"eye_l": (23, 25), "eye_r": (24, 26)}  # (yaw, pitch)
 EYE_THRUST_FAPS = {"eye_l": 27, "eye_r": 28}
@@ -132,7 +132,7 @@ class Deformer:
         self._build_rigid()
         self._riders = Riders(rig, self.points0)  # lashes on their lids (rig.attached)
         self._slope = FaceSlope(self.points0, face.triangles, skin_mask(rig), SMOOTH_MW * 1024.0 * float(rig.fapu.MW))
-        self._scalp = scalp_columns(self)  # the frontalis draws the scalp forward (muscles.surface)
+        self._scalp = scalp_columns(self) + medial_columns(self)  # scalp forward, lower lid nasally as the eye shuts
         self._assemble()
         self._check_support()
 

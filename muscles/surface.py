@@ -15,6 +15,7 @@ whose face normal is n keeps to the surface when a motion dx along x comes with 
 * Only the lip corners' horizontal FAPs slide (`SLIDING_FAPS`). Vertical motion does not (a raised cheek
   bunches up instead: sliding it made the scanned smile's fit worse); the brows' and the nose's sideways
   FAPs are left alone (no fixture shape measures them); the jaw's shift is rigid.
+* A closing upper lid draws the lower lid and the skin under it towards the nose (`medial_columns`).
 * The brows' raising FAPs also draw the scalp above the frontalis forward and down over the skull
   (`scalp_columns`): the muscle has no bony origin, so both its ends move.
 
@@ -183,6 +184,63 @@ def scalp_columns(deformer) -> sp.csc_matrix:
                 cols.append(np.full(len(ids), n - 1))
                 vals.append(vec[:, axis])
     shape = (3 * len(p), 68)
+    if not rows:
+        return sp.csc_matrix(shape)
+    return sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=shape)
+
+
+#: The lower lid's slide towards the nose as the upper lid closes: its share of the upper lid's motion, and
+#: where along the eye (0 the inner corner, 1 the outer) it begins, peaks and ends (`medial_columns`)
+MEDIAL_SHARE, MEDIAL_FROM, MEDIAL_PEAK, MEDIAL_TO = 0.27, -0.25, 0.35, 0.85
+#: eye: (closing FAP of the upper lid, inner corner, outer corner, upper and lower lid's middle points)
+MEDIAL_EYES = {"eye_l": (19, "3.11", "3.7", "3.1", "3.9"), "eye_r": (20, "3.12", "3.8", "3.2", "3.10")}
+
+
+def medial_columns(deformer) -> sp.csc_matrix:
+    """(3N × 68) rows by which a closing upper lid also draws the lower lid and the skin below it towards the
+    nose.
+
+    One muscle, the orbicularis oculi, closes the eye, and its lid fibres are anchored at the medial palpebral
+    ligament: in a blink the lower lid moves nasally while the upper comes down (Doane 1980, "Interactions of
+    eyelids and tears in corneal wetting and the dynamics of the normal human eyeblink", Am J Ophthalmol 89).
+    ICT-FaceKit's eyeBlink_L shows it: the lower lid and the skin under it 2.7 mm towards the nose, most a
+    third of the way out from the inner corner, none at the outer, for the upper lid's 10 mm. So the upper
+    lid's closing FAP moves the skin from half-way down the eye to 0.9 of the eye's height below the lower
+    lid's point by `MEDIAL_SHARE` of its own motion along the outer-to-inner corner line, a sin²/cos² bump
+    along the eye (`MEDIAL_FROM` … `MEDIAL_TO`); the upper lid and its point keep theirs (the key invariant),
+    the lower lid's point only moves sideways. Linear in the value, built once.
+    """
+    rig, p = deformer.rig, deformer.points0
+    fps = rig.feature_points
+    skin = skin_mask(rig)
+    rows, cols, vals = [], [], []
+    for fap_no, inner, outer, upper, lower in MEDIAL_EYES.values():
+        if not all(k in fps for k in (inner, outer, upper, lower)) or not rig.muscles_for_fap(fap_no):
+            continue
+        a, b = p[fps[inner]], p[fps[outer]]
+        y_up, y_lo = p[fps[upper], 1], p[fps[lower], 1]
+        h = y_up - y_lo
+        if h <= 0:
+            continue
+        span = b[:2] - a[:2]
+        t = ((p[:, :2] - a[:2]) @ span) / float(span @ span)
+        rise = np.clip((t - MEDIAL_FROM) / (MEDIAL_PEAK - MEDIAL_FROM), 0.0, 1.0)
+        fall = np.clip((t - MEDIAL_PEAK) / (MEDIAL_TO - MEDIAL_PEAK), 0.0, 1.0)
+        along = np.sin(rise * np.pi / 2) ** 2 * np.cos(fall * np.pi / 2) ** 2
+        y = p[:, 1]
+        top = np.clip((y_lo + 0.5 * h - y) / (0.3 * h), 0.0, 1.0)  # 0 from half-way up the eye
+        bottom = np.clip((y - (y_lo - 0.9 * h)) / (0.5 * h), 0.0, 1.0)  # 0 from 0.9 h under the lower lid
+        w = along * np.sin(top * np.pi / 2) ** 2 * np.sin(bottom * np.pi / 2) ** 2
+        w[~skin] = 0.0
+        w[p[:, 2] < a[2] - h] = 0.0  # the skin of the face, not the socket behind it
+        ids = np.nonzero(w > 1e-9)[0]
+        toward = np.array([a[0] - b[0], a[1] - b[1], 0.0])
+        toward /= max(float(np.linalg.norm(toward)), 1e-12)
+        for axis in (0, 1):
+            rows.append(3 * ids + axis)
+            cols.append(np.full(len(ids), fap_no - 1))
+            vals.append(MEDIAL_SHARE * deformer.unit[fap_no - 1] * w[ids] * toward[axis])
+    shape = (3 * len(p), len(deformer.unit))
     if not rows:
         return sp.csc_matrix(shape)
     return sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=shape)

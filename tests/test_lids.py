@@ -200,3 +200,19 @@ def test_the_closed_upper_lid_meets_the_lower_at_the_inner_corner():
             sl = sl[z[sl] >= z[sl].max() - 1.0]  # the lower lid's front, not its sleeve over the eye
             under = float(y[sl].max() - y[su].min())  # how far the upper lid's edge passed below the lower's
             assert -0.8 < under < 0.8, (s, u, under)
+
+
+def test_a_closing_upper_lid_draws_the_lower_lid_towards_the_nose(face):
+    """The orbicularis shuts the eye towards its medial anchor (`medial_columns`): closing the upper lid moves
+    the lower lid's middle towards the inner corner; the upper lid's point keeps to y, the outer corner stays."""
+    d, _ = face
+    fps = d.rig.feature_points
+    eyes = (("l", "close_t_l_eyelid", "3.11", "3.7", "3.1", "3.9"),
+            ("r", "close_t_r_eyelid", "3.12", "3.8", "3.2", "3.10"))  # fmt: skip
+    for side, fap_name, inner, outer, upper, lower in eyes:
+        disp = d.deform(_vec(**{fap_name: 1024})) - d.points0
+        nose = np.sign(d.points0[fps[inner], 0] - d.points0[fps[outer], 0])
+        travel = 1024 * float(d.unit[fap(fap_name).index])
+        assert disp[fps[lower], 0] * nose > 0.1 * travel, side
+        assert abs(disp[fps[upper], 0]) <= 0.02 * travel, side
+        assert abs(disp[fps[outer], 0]) < 0.02 * travel, side
