@@ -57,24 +57,9 @@ class Contribution:
     w: np.ndarray
 
 
-def _rot_x(t: float) -> np.ndarray:
-    c, s = np.cos(t), np.sin(t)
-    return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])
-
-
-def _rot_y(t: float) -> np.ndarray:
-    c, s = np.cos(t), np.sin(t)
-    return np.array([[c, 0, s], [0, 1.0, 0], [-s, 0, c]])
-
-
-def _rot_z(t: float) -> np.ndarray:
-    c, s = np.cos(t), np.sin(t)
-    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
-
-
 def eye_rotation(yaw: float, pitch: float) -> np.ndarray:
     """Eyeball rotation: positive yaw turns the gaze to the face's left (+x), positive pitch turns it down.
-    Spelt out (_rot_y(yaw) @ _rot_x(pitch)) with floats: two per frame, in a millisecond's budget."""
+    Spelt out (R_y(yaw) · R_x(pitch)) with floats: two per frame, in a millisecond's budget."""
     c_y, s_y, c_p, s_p = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
     return np.array([[c_y, s_y * s_p, s_y * c_p], [0.0, c_p, -s_p], [-s_y, c_y * s_p, c_y * c_p]])
 
@@ -83,9 +68,14 @@ def head_rotation(pitch: float, yaw: float, roll: float) -> np.ndarray:
     """Head rotation (yaw · pitch · roll): pitch down, yaw to the face's left, roll towards its right shoulder.
 
     The sign conventions follow the FAP table's "+dir" column (codec/faps.py); the order of composition is
-    this project's choice (UNVERIFIED against the standard, which the public sources do not settle).
+    this project's choice (UNVERIFIED against the standard, which the public sources do not settle). Spelt out
+    with floats, as `eye_rotation` (three 3×3 products cost more than the rest of the turn's set-up).
     """
-    return _rot_y(yaw) @ _rot_x(pitch) @ _rot_z(roll)
+    c_y, s_y, c_p, s_p = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
+    c_r, s_r = math.cos(roll), math.sin(roll)
+    a, b = s_y * s_p, c_y * s_p
+    return np.array([[c_y * c_r + a * s_r, a * c_r - c_y * s_r, s_y * c_p], [c_p * s_r, c_p * c_r, -s_p],
+                     [b * s_r - s_y * c_r, s_y * s_r + b * c_r, c_y * c_p]])  # fmt: skip
 
 
 def _point_polyline_distance(p: np.ndarray, line: np.ndarray) -> np.ndarray:
@@ -397,7 +387,7 @@ class Deformer:
                     w[neck] = np.sin(np.pi / 2 * down / np.maximum(up + down, 1e-12)) ** 2
             rest = np.nonzero(w < 1.0 - 1e-12)[0]  # the neck: turned by part of the angle, or not at all
             self._head = {"pivot": h.pivot, "w": w, "rest": rest, "w_rest": w[rest],
-                          "where": 3 * rest + np.arange(3)[:, None]}  # fmt: skip
+                          "where": (3 * rest + np.arange(3)[:, None]).reshape(-1)}  # fmt: skip
 
     # ------------------------------------------------------------------------------------------ assembly
     def _assemble(self) -> None:
@@ -549,14 +539,16 @@ class Deformer:
 
         ``head=False`` leaves out the head rotation (see `head_matrix`).
         """
-        f = np.array(faps, dtype=np.float64)  # a copy: the lids' gaze follow adds to it
-        if f.shape != (N_FAPS,):
-            raise ValueError(f"a FAP vector has {N_FAPS} values, got shape {f.shape}")
+        faps = np.asarray(faps, dtype=np.float64)
+        if faps.shape != (N_FAPS,):
+            raise ValueError(f"a FAP vector has {N_FAPS} values, got shape {faps.shape}")
+        f = np.empty(self._full.shape[1])  # a copy: the lids' gaze follow adds to it; then the jaw's columns
+        f[:N_FAPS] = faps
         f[:2] = 0.0
         for key, e in self._eyes.items():  # the lids follow the eye's pitch: added to the lid FAPs
             gaze_follow(f, EYE_ROTATION_FAPS[key][1], LID_FAPS[key][:2], self.unit, e["slide"].surface.front)
         if self._jaw is not None:
-            f = np.concatenate([f, self._jaw.coefficients(f[OPEN_JAW - 1] * self.unit[OPEN_JAW - 1])])
+            f[N_FAPS:] = self._jaw.coefficients(f[OPEN_JAW - 1] * self.unit[OPEN_JAW - 1])
         pts = self.points0 + (self._full @ f).reshape(self.n, 3)  # contiguous: the steps below write through it
         au = self.unit  # rotations: the unit of FAPs 23-26 and 48-50 is AU in radians
         if self._lips is not None and self.lip_contact:
@@ -578,18 +570,23 @@ class Deformer:
                 R = head_rotation(pitch, yaw, roll)
                 c = h["pivot"]
                 rest = h["rest"]
-                before = pts.take(h["where"]) - c[:, None]  # the neck as rows x, y, z from c
+                flat = pts.reshape(-1)  # the neck as rows x, y, z from c (by 1-D index: np.put costs twice as much)
+                before = flat[h["where"]].reshape(3, -1) - c[:, None]
                 # turn everything about c (one (N,3)@(3,3) product plus a translation), then redo the few
                 # neck vertices with their own angle
                 pts = pts @ R.T
                 model.add_to_rows(pts, c - R @ c)
-                if len(rest):
+                if len(rest):  # Rodrigues: v + sin t·(k × v) + (1 − cos t)·(k × (k × v)), t the vertex's share
                     k, angle = model.axis_angle(R)
-                    t = h["w_rest"] * angle
-                    cos, sin = np.cos(t), np.sin(t)
-                    cross = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]]) @ before
-                    neck = before * cos + cross * sin + np.outer(k, k @ before) * (1 - cos) + c[:, None]
-                    np.put(pts, h["where"], neck)
+                    sv = model.sin_versine(h["w_rest"] * angle, angle)
+                    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+                    turn = np.vstack([K, K @ K]) @ before  # (6, n): k × v, k × (k × v)
+                    turn[:3] *= sv[0]
+                    turn[3:] *= sv[1]
+                    before += turn[:3]
+                    before += turn[3:]
+                    before += c[:, None]
+                    pts.reshape(-1)[h["where"]] = before.reshape(-1)
         if out is not None:
             out[...] = pts
             return out

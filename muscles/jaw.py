@@ -15,6 +15,7 @@ take part of the motion, which rounds the open mouth's corners instead of making
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -191,8 +192,10 @@ class JawRotation:
         y' − y = (c−1)·qy − s·qz + t_y, z' − z = s·qy + (c−1)·qz + t_z."""
         if not drop:
             return np.zeros(4)
-        R, t = self.transform(drop)
-        return np.array([R[1, 1] - 1.0, R[2, 1], t[1], t[2]])
+        a = self.angle(drop)  # `transform` spelt out in floats: its 3×3 products cost more than the rest, per frame
+        c, s = math.cos(a), math.sin(a)
+        ry, rz = float(self.arm[1]), float(self.arm[2])
+        return np.array([c - 1.0, s, -drop - (c * ry - s * rz - ry), -(s * ry + c * rz - rz)])
 
 
 def rim_shares(points: np.ndarray, lips, corners: list[int], ends: Given,

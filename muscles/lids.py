@@ -21,7 +21,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from codec.faps import DIRECTION
-from muscles.model import hat_weights, orbicular_falloff
+from muscles.model import hat_weights, orbicular_falloff, turn_rows
 
 #: The clearance (fraction of the eye's radius: 0.6 mm on a 12 mm eye) that skin further off the eye keeps.
 KEEP_OFF = 0.05
@@ -71,15 +71,19 @@ class EyeSurface:
         return _bilinear(self.corners, 0, rel[:, 0], rel[:, 1], rel[:, 2])
 
 
-def _bilinear(corners: np.ndarray, base: "np.ndarray | int", x: np.ndarray, y: np.ndarray, z: np.ndarray):
+def _bilinear(corners: np.ndarray, base: "np.ndarray | int", x: np.ndarray, y: np.ndarray, z: np.ndarray,
+              length: "np.ndarray | None" = None) -> np.ndarray:  # fmt: skip
     """`EyeSurface.radius` towards (``x``, ``y``, ``z``) in the cells ``corners`` (several eyes' stacked:
-    ``base`` is each direction's first row). In-place numpy calls: at a few hundred directions their overhead
-    is the cost."""
+    ``base`` is each direction's first row; ``length``: the directions' lengths, if known). In-place numpy
+    calls: at a few hundred directions their overhead is the cost."""
     nt, nph = SURFACE_CELLS, 2 * SURFACE_CELLS
-    r = x * x + y * y
-    r += z * z
-    np.sqrt(r, out=r)
-    np.maximum(r, 1e-12, out=r)
+    if length is None:
+        r = x * x + y * y
+        r += z * z
+        np.sqrt(r, out=r)
+        np.maximum(r, 1e-12, out=r)
+    else:
+        r = np.maximum(length, 1e-12)
     c = np.divide(z, r, out=r)
     np.minimum(np.maximum(c, -1.0, out=c), 1.0, out=c)
     t = np.arccos(c, out=c)
@@ -116,6 +120,9 @@ class LidSlide:
         self.pivot = np.asarray(pivot, dtype=np.float64)
         self.eye_ids = np.asarray(eye_ids, dtype=np.int64)
         self.where = 3 * self.eye_ids + np.arange(3)[:, None]  # (3, n): the eye's coordinates in the flat points
+        # an eye whose vertices are one run of ids (both faces' are) turns as a slice: no gather, no scatter
+        ends = (int(self.eye_ids[0]), int(self.eye_ids[-1]) + 1) if len(self.eye_ids) else (0, 0)
+        self.run = slice(*ends) if np.array_equal(self.eye_ids, np.arange(*ends)) else None
         self.surface = EyeSurface(points0[eye_ids] - self.pivot)
         self.ids = np.asarray(lid_ids, dtype=np.int64)
         rel0 = points0[self.ids] - self.pivot
@@ -163,12 +170,15 @@ class LidSlides:
         for keys in [tuple(moves)] if self.joint else [(k,) for k in moves]:
             for key in keys:
                 pivot, rot = moves[key]
-                if rot is not None:  # the eye's rows x, y, z from its pivot, turned
+                run = self.slides[key].run
+                if rot is not None and run is not None:
+                    turn_rows(work[run], rot, pivot)
+                elif rot is not None:  # the eye's rows x, y, z from its pivot, turned
                     q = flat.take(self.slides[key].where)
                     q -= pivot[:, None]
                     q = rot @ q
                     q += pivot[:, None]
-                    np.put(flat, self.slides[key].where, q)
+                    flat[self.slides[key].where.reshape(-1)] = q.reshape(-1)
             if keys not in self._passes:
                 self._passes[keys] = _Pass([self.slides[k] for k in keys])
             self._passes[keys].apply(work, [moves[k] for k in keys])
@@ -219,6 +229,7 @@ class _Pass:
         # a vertex pushed less than CARRY_SLOPE × its shortest edge carries nothing
         self.reach = CARRY_SLOPE * np.minimum.reduceat(np.where(self.len0 > 0, self.len0, np.inf), self.first)
         self._stretch = np.zeros(len(edges) + 1)
+        self._pivot_key, self._pivot = None, None
         self.constant = None
         if all(s.surface.constant is not None for s in slides):
             self.constant = np.repeat([s.surface.constant for s in slides], sizes)
@@ -226,19 +237,28 @@ class _Pass:
         self.corners = np.concatenate([s.surface.corners for s in slides])
         self.base = np.repeat(np.cumsum(cells) - cells, sizes)
 
-    def _radius(self, r: np.ndarray, k: np.ndarray, rots: list) -> np.ndarray:
-        """The eyes' radii towards ``r`` (rows x, y, z in world axes, of the vertices ``k``), each looked up
-        in its eye's frame."""
+    def _radius(self, r: np.ndarray, k: np.ndarray, rots: list, length: "np.ndarray | None" = None) -> np.ndarray:
+        """The eyes' radii towards ``r`` (rows x, y, z in world axes, of the vertices ``k``; ``length`` their
+        lengths, when the caller has them), each looked up in its eye's frame."""
         if self.constant is not None:
             return self.constant.take(k)
         if any(rot is not None for rot in rots):
             r = r.copy()
+            length = None  # turned, the rows' lengths round differently
             cut = np.searchsorted(k, self.ends)
             for i, rot in enumerate(rots):
                 if rot is not None:
                     a, b = (cut[i - 1] if i else 0), cut[i]
                     r[:, a:b] = rot.T @ r[:, a:b]  # a row vector's r @ rot
-        return _bilinear(self.corners, self.base.take(k), r[0], r[1], r[2])
+        return _bilinear(self.corners, self.base.take(k), r[0], r[1], r[2], length)
+
+    def _pivots(self, moves: list) -> np.ndarray:
+        """(3, n): each slid vertex's eye pivot in this frame (kept while the pivots stay: a thrust moves them)."""
+        key = tuple(float(v) for pivot, _ in moves for v in pivot)
+        if key != self._pivot_key:
+            self._pivot_key = key
+            self._pivot = np.repeat(np.reshape(key, (-1, 3)).T, np.diff(self.ends, prepend=0), axis=1)
+        return self._pivot
 
     def apply(self, pts: np.ndarray, moves: list) -> None:
         """Push the lids of ``pts`` (in place) back out over each eye at its pivot turned by its rotation (eye
@@ -249,9 +269,9 @@ class _Pass:
         if not len(self.ids):
             return
         flat = pts.reshape(-1)
+        pivots = self._pivots(moves)
         rel = flat.take(self.where)
-        for (a, b), (pivot, _) in zip(self.segments, moves):
-            rel[:, a:b] -= pivot[:, None]
+        rel -= pivots
         rots = [rot for _, rot in moves]
         s = self._stretch
         if len(s) > 1:  # each vertex's most stretched edge, as the chord's sag (0 where none stretches)
@@ -277,32 +297,39 @@ class _Pass:
             return
         r = rel.take(k, axis=1)
         m, c = n.take(k), clear.take(k)
-        t = self._radius(r, k, rots) + c
+        t = self._radius(r, k, rots, m)
+        t += c
         inside = np.flatnonzero(m < t)  # only these went in; the rest stay as they are
         if not len(inside):
             return
         k, r, c, t, m = k.take(inside), r.take(inside, axis=1), c.take(inside), t.take(inside), m.take(inside)
         x, y, z = r
+        rad = t * t
+        rad -= x * x
+        rad -= y * y
+        lift = (z > 0.5 * m) & (rad > 0)
+        self._push(r, t, m, lift, rad)
         # the direction changes with the depth; twice is within 0.01 mm on a bulging eye. The second time only
-        # the lifted vertices need a new look-up: a push along the ray keeps the direction
-        lift = (z > 0.5 * m) & (t * t - x * x - y * y > 0)
-        self._push(r, t, m, lift)
-        moved = np.flatnonzero(lift)
+        # the lifted vertices need a new look-up: a push along the ray keeps the direction. On a sphere about
+        # the pivot (the built-in eyes) the first push already lands on it: the second would move nothing
+        # (by a rounding at most)
+        moved = np.flatnonzero(lift) if self.constant is None else ()
         if len(moved):
             t[moved] = self._radius(r.take(moved, axis=1), k.take(moved), rots) + c.take(moved)
-        sq = r * r
-        m = sq[0] + sq[1]
-        m += sq[2]
-        np.sqrt(m, out=m)
-        inside = m < t
-        lift = inside & (z > 0.5 * m) & (t * t - x * x - y * y > 0)
-        self._push(r, t, m, lift, inside)
+            sq = r * r
+            m = sq[0] + sq[1]
+            m += sq[2]
+            np.sqrt(m, out=m)
+            inside = m < t
+            rad = t * t
+            rad -= x * x
+            rad -= y * y
+            lift = inside & (z > 0.5 * m) & (rad > 0)
+            self._push(r, t, m, lift, rad, inside)
         if len(self._stretch) > 1:  # there are edges to carry the push along
             k, r = self._carry(rel, k, r)
-        for (a, b), (pivot, _) in zip(self.segments, moves):
-            i, j = np.searchsorted(k, (a, b))
-            r[:, i:j] += pivot[:, None]
-        np.put(flat, self.where.take(k, axis=1), r)
+        r += pivots.take(k, axis=1)
+        flat[self.where.take(k, axis=1).reshape(-1)] = r.reshape(-1)  # a 1-D index: np.put costs twice as much
 
     def _carry(self, rel: np.ndarray, k: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A pushed vertex carries its neighbours out with it: each slid vertex is pushed at least as far as
@@ -346,13 +373,14 @@ class _Pass:
         return k, new.take(k, axis=1)
 
     @staticmethod
-    def _push(r: np.ndarray, t: np.ndarray, m: np.ndarray, lift: np.ndarray, inside: "np.ndarray | bool" = True):
-        """Where ``lift``: a new depth that puts the vertex at ``t`` from the pivot; elsewhere ``inside``: along
-        the ray to ``t`` (``r``: rows x, y, z from the pivot, ``m`` their length now)."""
-        x, y, z = r
-        rad = t * t - x * x - y * y
-        ray = ~lift & inside
-        np.sqrt(rad, out=z, where=lift)
+    def _push(r: np.ndarray, t: np.ndarray, m: np.ndarray, lift: np.ndarray, rad: np.ndarray,
+              inside: "np.ndarray | bool" = True) -> None:  # fmt: skip
+        """Where ``lift``: a new depth that puts the vertex at ``t`` from the pivot (``rad`` = t² − x² − y²);
+        elsewhere ``inside``: along the ray to ``t`` (``r``: rows x, y, z from the pivot, ``m`` their length now)."""
+        ray = ~lift
+        if inside is not True:
+            ray &= inside
+        np.sqrt(rad, out=r[2], where=lift)
         np.multiply(r, t / np.maximum(m, 1e-12), out=r, where=ray)
 
 

@@ -96,9 +96,47 @@ def add_to_rows(points: np.ndarray, v: np.ndarray) -> None:
     if not points.flags.c_contiguous or not n:
         points += v
         return
+    rows = np.empty((64, 3))  # (np.tile costs more than the rest of a small call)
+    rows[...] = v
     block = points[:n].reshape(-1, 192)
-    block += np.tile(v, 64)
+    block += rows.reshape(-1)
     points[n:] += v
+
+
+def turn_rows(points: np.ndarray, rot: np.ndarray, about: np.ndarray) -> None:
+    """``points`` (n, 3) turned in place by ``rot`` about the point ``about``: one (n, 3) @ (3, 3) product and a
+    translation by `add_to_rows` (an (n, 3) − (3,) broadcast runs numpy's loop three numbers at a time)."""
+    q = points @ rot.T
+    add_to_rows(q, about - rot @ about)
+    points[...] = q
+
+
+#: `sin_versine`'s Taylor coefficients (sin h / h, cos h: by powers of h²) and the largest h each count of terms
+#: serves to 1e-17.
+_SIN_COS = np.array([[(-1) ** k / math.factorial(2 * k + 1), (-1) ** k / math.factorial(2 * k)] for k in range(12)])
+_REACH = [(math.factorial(2 * n) * 1e-17) ** (1 / (2 * n)) for n in range(1, 12)]
+
+
+def sin_versine(t: np.ndarray, largest: float) -> np.ndarray:
+    """(2, n): sin t and 1 − cos t for angles ``t`` with |t| <= ``largest`` <= π, by the Taylor series of the half
+    angle h (sin t = 2·sin h·cos h, 1 − cos t = 2·sin² h), both in one Horner run over a (2, n) array, cut where
+    the next term is below 1e-17. Why: numpy's float64 sin and cos run ~10 ns per value on this project's
+    machines (no SIMD for them below AVX-512), a multiply-add ~1 ns; the neck takes both for every vertex each
+    frame the head turns."""
+    x = min(abs(float(largest)), math.pi) / 2
+    terms = next((n for n, r in enumerate(_REACH, 1) if x <= r), len(_SIN_COS))
+    h = np.multiply(t, 0.5)
+    h2 = h * h
+    acc = np.empty((2, len(h)))
+    acc[...] = _SIN_COS[terms - 1][:, None]
+    for c in _SIN_COS[terms - 2 :: -1, :, None] if terms > 1 else ():
+        acc *= h2
+        acc += c
+    acc[0] *= h  # sin h, cos h
+    acc[1] *= acc[0]
+    acc[0] *= acc[0]
+    acc *= 2.0  # 2·sin² h, 2·sin h·cos h
+    return acc[::-1]
 
 
 def rotation_2d(angle: float) -> np.ndarray:

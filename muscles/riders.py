@@ -51,13 +51,14 @@ class Riders:
         return bool(len(self.riders))
 
     def apply(self, pts: np.ndarray) -> None:
-        """Move each rider by its anchors' weighted displacement from the rest (in place). By ``take`` and
-        ``put``: row indexing costs several times more, and the frame's budget is a millisecond."""
+        """Move each rider by its anchors' weighted displacement from the rest (in place). By ``take`` and a 1-D
+        index into the flat points: row indexing (and ``np.put``) cost several times more, and the frame's budget
+        is a millisecond."""
         seam = pts.take(self._seam, axis=0)
         seam -= self._seam0
         moved = self._spread @ seam
         moved += self._rest
         if pts.flags.c_contiguous:
-            np.put(pts.reshape(-1), self._where, moved)
+            pts.reshape(-1)[self._where] = moved.reshape(-1)
         else:
             pts[self.riders] = moved

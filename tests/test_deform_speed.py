@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 from codec.faps import FAPS
 from muscles.deform import HEAD_FAPS, Deformer, head_rotation
 from muscles.lids import CARRY_SLOPE, CHORD_CLEARANCE, KEEP_OFF, EyeSurface, LidSlide
-from muscles.model import add_to_rows, axis_angle
+from muscles.model import add_to_rows, axis_angle, sin_versine, turn_rows
 from tests.test_lids import SAMPLE, _faces, _vec, face_deformer
 
 TOLERANCE = 1e-6  # mm
@@ -235,3 +235,38 @@ def test_add_to_rows_is_a_broadcast_add(n):
     strided = np.asfortranarray(want)
     add_to_rows(strided, v)
     assert np.array_equal(strided, want + v)
+
+
+def test_head_rotation_is_yaw_then_pitch_then_roll():
+    turns = ((0.3, 0, 0), (0, -0.5, 0), (0, 0, 0.2), (0.12, 0.12, 0.12), (-0.4, 0.25, 3e-5), (2.0, -3.0, 1.0))
+    for pitch, yaw, roll in turns:
+        want = Rotation.from_euler("YXZ", [yaw, pitch, roll]).as_matrix()  # intrinsic: R_y · R_x · R_z
+        assert np.abs(head_rotation(pitch, yaw, roll) - want).max() < 1e-15
+
+
+@pytest.mark.parametrize("largest", [0.0, 1e-9, 0.01, 0.12, 0.5, 1.0, 2.0, np.pi])
+def test_sin_versine_matches_numpy_up_to_a_half_turn(largest):
+    t = np.concatenate([np.linspace(-largest, largest, 2001), [largest, -largest, 0.0]])
+    s, v = sin_versine(t, largest)
+    assert np.abs(s - np.sin(t)).max() <= 1e-15
+    assert np.abs(v - (1.0 - np.cos(t))).max() <= 1e-15
+    assert sin_versine(np.zeros(0), largest).shape == (2, 0)
+
+
+def test_turn_rows_turns_about_the_point():
+    rng = np.random.default_rng(4)
+    pts = rng.normal(size=(1000, 3)) * 30
+    rot = Rotation.from_rotvec([0.3, -0.2, 0.1]).as_matrix()
+    about = np.array([3.0, 40.0, -5.0])
+    want = about + (pts - about) @ rot.T
+    turn_rows(pts, rot, about)
+    assert np.abs(pts - want).max() < 1e-12
+
+
+def test_the_jaws_frame_coefficients_are_its_transform(deformer):
+    jaw = deformer._jaw
+    assert jaw is not None
+    for drop in (0.0, 0.3, 4.0, 17.0, -2.0):
+        R, t = jaw.transform(drop)
+        want = np.array([R[1, 1] - 1.0, R[2, 1], t[1], t[2]]) if drop else np.zeros(4)
+        assert np.abs(jaw.coefficients(drop) - want).max() <= 1e-12
