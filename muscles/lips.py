@@ -368,26 +368,48 @@ def _facing_edges(points: np.ndarray, up: np.ndarray, lo: np.ndarray, x0: float,
     return arr[:, 0], arr[:, 1]
 
 
-#: Rings of vertices around the triangles that join the lips over which each muscle's weights are blended.
-WEB_RINGS = 2
+#: How far (mm, along the mesh) around the triangles that join the lips each muscle's weights are blended.
+#: Two rings of vertices, as before, were 0.1 mm at the ICT head's mouth corners (its triangles there are
+#: 0.06-1.3 mm): the blend then bent the weights within a fraction of a millimetre.
+WEB_REACH = 5.0
+#: Within this distance (mm) of a feature point on the joined sheet the muscles' own weights stay, so that
+#: the point still moves by its FAP's value (the key invariant). A lone pinned vertex in the blend was a
+#: spike: the ICT head's inner corner moved 0.3 mm further than vertices 0.06 mm beside it (flips in joy, CH,
+#: RR, oh, ou and corners up 200).
+FP_KEEP = 1.0
 
 
 def joined_sheet(points: np.ndarray, tris: np.ndarray, up: np.ndarray, lo: np.ndarray) -> np.ndarray:
-    """Lip vertices (N,) of the triangles that join the two lips and of `WEB_RINGS` rings around them."""
+    """Lip vertices (N,) within `WEB_REACH` mm along the mesh of the triangles that join the two lips."""
     mixed = up[tris].any(axis=1) & lo[tris].any(axis=1)
-    web = np.zeros(len(points), dtype=bool)
     if not mixed.any():
-        return web
-    graph = edge_graph(points, tris)
-    web[np.unique(tris[mixed])] = True
-    for _ in range(WEB_RINGS):
-        web |= (graph @ web.astype(float)) > 0
-    return web & (up | lo)
+        return np.zeros(len(points), dtype=bool)
+    dist = graph_distance(edge_graph(points, tris), np.unique(tris[mixed]), WEB_REACH)
+    return np.isfinite(dist) & (up | lo)
+
+
+def cotan_laplacian(points: np.ndarray, tris: np.ndarray) -> sp.csr_matrix:
+    """The mesh's cotangent Laplacian (N×N, positive semi-definite). Why cotangents, not 1/length edge weights:
+    harmonic fields under it reproduce a linear field on any triangulation, so a blend does not wobble where the
+    triangles are irregular (1/length weights left 0.81 beside 0.85 at the ICT head's corners: a fold)."""
+    t = np.asarray(tris)
+    rows, cols, vals = [], [], []
+    for k in range(3):
+        i, j, o = t[:, (k + 1) % 3], t[:, (k + 2) % 3], t[:, k]
+        u, v = points[i] - points[o], points[j] - points[o]
+        cot = np.einsum("ij,ij->i", u, v) / np.maximum(np.linalg.norm(np.cross(u, v), axis=1), 1e-12)
+        rows += [i, j]
+        cols += [j, i]
+        vals += [0.5 * cot, 0.5 * cot]
+    n = len(points)
+    w = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)).tocsr()
+    return (sp.diags(np.asarray(w.sum(axis=1)).ravel()) - w).tocsr()
 
 
 def blend_web(d, names: "list[str] | None" = None) -> None:
     """Where triangles join the two lips (the ICT head's corners, its lips apart in the middle), each muscle's
-    weights are made harmonic over those triangles and `WEB_RINGS` rings around them (feature points kept).
+    weights are made harmonic (`cotan_laplacian`) within `WEB_REACH` of those triangles, except within
+    `FP_KEEP` of a feature point, where they stay as the muscle made them.
 
     Why: the lip groups split that joined sheet by height, and the rules of one lip's muscles leave the other
     lip alone, so a lower-lip FAP (raise_b_lip_lm_o, push_b_lip) moved the sheet's lower vertices and not
@@ -400,15 +422,14 @@ def blend_web(d, names: "list[str] | None" = None) -> None:
     from scipy.sparse.linalg import splu  # noqa: PLC0415
 
     tris = np.asarray(d.face.triangles)
-    web = joined_sheet(d.points0, tris, d.mask("upper_lip"), d.mask("lower_lip"))
+    p0 = d.points0
+    web = joined_sheet(p0, tris, d.mask("upper_lip"), d.mask("lower_lip"))
     if not web.any():
         return
-    graph = edge_graph(d.points0, tris)
-    web[list(d.rig.feature_points.values())] = False
+    for v in [v for v in d.rig.feature_points.values() if web[v]]:
+        web &= np.linalg.norm(p0 - p0[v], axis=1) >= FP_KEEP
     free = np.nonzero(web)[0]
-    inv = graph.copy()
-    inv.data = 1.0 / np.maximum(inv.data, 1e-9)
-    lap = (sp.diags(np.asarray(inv.sum(axis=1)).ravel()) - inv).tocsr()
+    lap = cotan_laplacian(p0, tris)
     edge = np.unique(lap[free].indices)
     bound = edge[~web[edge]]
     solve = splu(lap[free][:, free].tocsc())

@@ -75,14 +75,66 @@ def test_the_rims_are_each_lips_edge(ict):
 
 @pytest.mark.parametrize(
     "name",
-    ["open_jaw 600", "aa", "E", "ih", "TH", "DD", "kk", "nn", "PP", "FF", "disgust", "anger", "sadness", "surprise"],
+    ["open_jaw 600", "aa", "E", "ih", "TH", "DD", "kk", "nn", "PP", "FF", "disgust", "anger", "sadness", "surprise",
+     "joy", "RR", "corners up 200"],  # fmt: skip
 )
 def test_open_and_pressed_mouths_do_not_fold(ict, name):
     """Before: the outer corners 8.3/8.4 were held at half the jaw's motion as lone points among skin that hardly
-    moved, which folded the corner in every viseme that opens the jaw; PP's contact crumpled the upper lip."""
+    moved, which folded the corner in every viseme that opens the jaw; PP's contact crumpled the upper lip.
+    joy, RR and corners up 200 folded 2 triangles at the inner corners (the joined sheet's blend, `blend_web`)."""
     face, rig, d, ck = ict
-    v = vec(open_jaw=600) if name == "open_jaw 600" else named_pose(name)
+    corners = dict.fromkeys(["raise_l_cornerlip", "raise_r_cornerlip", "raise_l_cornerlip_o", "raise_r_cornerlip_o"],
+                            200)  # fmt: skip
+    v = {"open_jaw 600": vec(open_jaw=600), "corners up 200": vec(**corners)}.get(name)
+    v = named_pose(name) if v is None else v
     assert ck.defects(d.deform(v)).flipped == 0
+
+
+@pytest.mark.parametrize("name", ["CH", "oh", "ou"])
+def test_drawn_in_corners_fold_less(ict, name):
+    """CH, oh and ou folded 4, 4 and 8 triangles at the inner corners and (ou) below the nose; 2 are left, on the
+    edge of the inner corner's kept disc (`FP_KEEP`), where the muscles' own weights meet the blended ones."""
+    face, rig, d, ck = ict
+    assert ck.defects(d.deform(named_pose(name))).flipped <= 2
+
+
+def test_sadness_keeps_the_lips_apart(ict):
+    """sadness' lower lip reached 0.06 mm into the upper one (the tolerance is 0.05), where neither lip is pushed:
+    the blend's 1/length weights wobbled there; cotangent weights (`cotan_laplacian`) do not."""
+    from muscles.faces.check import LIP_TOLERANCE
+
+    face, rig, d, ck = ict
+    v = named_pose("sadness")
+    assert ck.lip_overlap(d.deform(v, head=False)) <= LIP_TOLERANCE
+
+
+def test_the_inner_corner_moves_as_one_point(ict):
+    """The mouth corner is one point: the vertices a few hundredths of a millimetre from the inner corner 2.4 (the
+    kit's corner is a cluster of them, from both lips) move with it. Pinned alone in the joined sheet's blend, the
+    corner moved 2.5% further than a vertex 0.06 mm beside it and 5% further than those 0.2 mm away (with the
+    corners stretched 190, 0.5 mm over 0.2 mm: joy's flipped triangles)."""
+    face, rig, d, ck = ict
+    fps = rig.feature_points
+    for side, c in (("l", fps["2.4"]), ("r", fps["2.5"])):
+        pts = d.deform(vec(**{f"stretch_{side}_cornerlip": 190, f"stretch_{side}_cornerlip_o": 190}))
+        moved = np.linalg.norm(pts - face.points, axis=1)
+        near = np.nonzero(np.linalg.norm(face.points - face.points[c], axis=1) < 0.25)[0]
+        assert len(near) >= 3
+        assert np.abs(moved[near] / moved[c] - 1.0).max() < 0.02, side
+
+
+def test_pushing_the_lower_lip_leaves_the_skin_above_the_upper_lip(ict):
+    """push_b_lip reached the skin between the upper lip and the nose (12 mm from 2.3, in its radius; the upper lip
+    between them is excluded) and pushed it 4.5 mm forward at ou's 360 while the upper lip stayed: 4 flipped
+    triangles above 8.1. It now moves only the jaw, chin and lower lip."""
+    face, rig, d, ck = ict
+    p = face.points
+    top, nose = p[rig.feature_points["8.1"]], p[rig.feature_points["9.15"]]
+    above = np.nonzero((p[:, 1] > top[1]) & (p[:, 1] < nose[1]) & (np.abs(p[:, 0]) < 15.0) & (p[:, 2] > top[2] - 10))[0]
+    assert len(above) > 20
+    pts = d.deform(vec(push_b_lip=360))
+    assert np.abs(pts[above] - p[above]).max() < 1e-9
+    assert np.abs(pts[rig.feature_points["2.3"]] - p[rig.feature_points["2.3"]]).max() > 1.0
 
 
 def test_the_open_mouth_is_rounded_at_the_corners(ict):
@@ -105,10 +157,15 @@ def test_the_open_mouth_is_rounded_at_the_corners(ict):
 
 def _crossings(pts, lower_edges, upper_tris) -> int:
     """How many lower-lip edges pass through an upper-lip triangle (Möller–Trumbore, shared vertices left out)."""
+    return len(_crossing_pairs(pts, lower_edges, upper_tris))
+
+
+def _crossing_pairs(pts, lower_edges, upper_tris) -> set:
+    """(lower-lip edge, upper-lip triangle) index pairs where the edge passes through the triangle."""
     a, b = pts[lower_edges[:, 0]], pts[lower_edges[:, 1]]
     v0, v1, v2 = (pts[upper_tris[:, i]] for i in range(3))
     tlo, thi = np.minimum(np.minimum(v0, v1), v2), np.maximum(np.maximum(v0, v1), v2)
-    hits = 0
+    hits = set()
     for i in range(len(lower_edges)):
         c = np.nonzero(np.all(thi >= np.minimum(a[i], b[i]), 1) & np.all(tlo <= np.maximum(a[i], b[i]), 1))[0]
         c = c[~np.isin(upper_tris[c], lower_edges[i]).any(axis=1)]
@@ -121,7 +178,7 @@ def _crossings(pts, lower_edges, upper_tris) -> int:
         u = f * np.einsum("ij,ij->i", s, h)
         q = np.cross(s, e1)
         v, t = f * (q @ d), f * np.einsum("ij,ij->i", e2, q)
-        hits += int(((u >= 0) & (v >= 0) & (u + v <= 1) & (t >= 0) & (t <= 1) & (f != 0)).sum())
+        hits |= {(i, int(j)) for j in c[(u >= 0) & (v >= 0) & (u + v <= 1) & (t >= 0) & (t <= 1) & (f != 0)]}
     return hits
 
 
@@ -140,7 +197,13 @@ def test_the_lip_check_reads_the_joined_corners_as_one_sheet(ict, name):
     e = tris[lo][:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
     edges = np.unique(np.sort(e, axis=1), axis=0)
     pts = d.deform(v, head=False)
-    assert _crossings(pts, edges, tris[up]) == 0
+    # the kit's own mesh has 20 lower-lip edges through upper-lip triangles at rest, 3-6 mm from the corners
+    # (where the lips are joined): what counts is a crossing the pose adds, away from those
+    mid = face.points[edges].mean(axis=1)
+    rest = mid[[i for i, _ in _crossing_pairs(face.points, edges, tris[up])]]
+    posed = mid[[i for i, _ in _crossing_pairs(pts, edges, tris[up])]]
+    assert len(rest) > 0
+    assert not len(posed) or np.linalg.norm(posed[:, None] - rest[None], axis=2).min(axis=1).max() < 1.0
     assert ck.lip_overlap(pts) <= LIP_TOLERANCE
 
 
