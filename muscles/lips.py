@@ -193,6 +193,29 @@ class LipContact:
         worst = float(o.max()) if len(o) else 0.0
         if worst <= 1e-9:
             return 0.0
+        g = self._give(points0)
+        if g is None:
+            self.give_by_interp(pts, points0, o)
+            return worst
+        work = pts if pts.flags.c_contiguous else np.ascontiguousarray(pts)  # written through a flat view
+        flat = work.reshape(-1)
+        rise = flat[g.lo_rim_y]  # the lower lip's push upwards
+        rise -= g.lo_rim_y0
+        np.maximum(rise, 0.0, out=rise)
+        fall = g.up_rim_y0 - flat[g.up_rim_y]  # the upper lip's push downwards, at each lower rim vertex's x
+        np.maximum(fall, 0.0, out=fall)
+        if g.fall is not None:
+            fall = g.fall @ fall
+        push = np.maximum(rise + fall, 1e-12)
+        o = o / push
+        flat[g.lo_y] -= g.lo @ (o * fall)  # each lip's give, spread from its rim by x (`_give`)
+        flat[g.up_y] += g.up @ (o * rise)
+        if work is not pts:
+            pts[...] = work
+        return worst
+
+    def give_by_interp(self, pts: np.ndarray, points0: np.ndarray, o: np.ndarray) -> None:
+        """`apply`'s give for the overlap ``o``, spelt out with np.interp (what `_give`'s maps do; tests compare)."""
         rise = np.maximum(0.0, pts[self.lo_rim, 1] - points0[self.lo_rim, 1])  # the lower lip's push upwards
         # the upper lip's push downwards, at each lower rim vertex's x
         fall = np.maximum(0.0, points0[self.up_rim, 1] - pts[self.up_rim, 1])
@@ -204,7 +227,80 @@ class LipContact:
             down, up = np.concatenate([[0.0], down, [0.0]]), np.concatenate([[0.0], up, [0.0]])
         pts[self.lo_ids, 1] -= np.interp(points0[self.lo_ids, 0], self.x_of, down) * self.lo_g
         pts[self.up_ids, 1] += np.interp(points0[self.up_ids, 0], self.x_of, up) * self.up_g
-        return worst
+
+    def _give(self, points0: np.ndarray) -> "_Give | None":
+        """`give_by_interp`'s interpolations by neutral x as linear maps, built once per neutral face (None where
+        np.interp is not linear in its values, as with repeated knots): the frame's budget is a millisecond, and
+        np.interp over a lip's thousand vertices, three passes a frame, was a tenth of it."""
+        cached = self.__dict__.get("_give_of")
+        if cached is not None and cached[0] is points0:
+            return cached[1]
+        pad = len(self.x_of) > len(self.lo_rim)  # the corners, where the give is 0: their columns drop out
+        cols = slice(1, -1) if pad else slice(None)
+        maps = [interp_matrix(points0[ids, 0], self.x_of) for ids in (self.lo_ids, self.up_ids)]
+        fall = interp_matrix(points0[self.lo_rim, 0], points0[self.up_rim, 0]) if self.kind == "paths" else 0
+        give = None
+        if all(m is not None for m in [*maps, fall]):
+            give = _Give(3 * self.lo_rim + 1, 3 * self.up_rim + 1, points0[self.lo_rim, 1], points0[self.up_rim, 1],
+                         _TwoKnots(fall) if self.kind == "paths" else None, 3 * self.lo_ids + 1, 3 * self.up_ids + 1,
+                         _TwoKnots(sp.diags(self.lo_g) @ maps[0][:, cols]),
+                         _TwoKnots(sp.diags(self.up_g) @ maps[1][:, cols]))  # fmt: skip
+        self.__dict__["_give_of"] = (points0, give)
+        return give
+
+
+@dataclass(frozen=True)
+class _Give:
+    """`LipContact.apply`'s constants for one neutral face: the rims' y places in the flat points and their
+    neutral heights, the upper rim's fall read at the lower rim's x (lips apart at rest), and each lip's give
+    (its weight × the rim's push at the vertex's neutral x)."""
+
+    lo_rim_y: np.ndarray
+    up_rim_y: np.ndarray
+    lo_rim_y0: np.ndarray
+    up_rim_y0: np.ndarray
+    fall: "_TwoKnots | None"
+    lo_y: np.ndarray
+    up_y: np.ndarray
+    lo: "_TwoKnots"
+    up: "_TwoKnots"
+
+
+class _TwoKnots:
+    """An np.interp as a map (`interp_matrix`) whose rows read two values each: ``m @ v`` is then two gathers,
+    two products and a sum (a scipy product costs twice that in its own checks, at a lip's thousand rows)."""
+
+    def __init__(self, m: sp.spmatrix) -> None:
+        m = sp.csr_matrix(m)
+        count = np.diff(m.indptr)
+        if count.max(initial=0) > 2:
+            raise ValueError("an interpolation reads two knots per value")
+        j, w = np.zeros((m.shape[0], 2), dtype=np.int64), np.zeros((m.shape[0], 2))
+        rows = np.repeat(np.arange(m.shape[0]), count)
+        slot = np.arange(m.nnz) - np.repeat(m.indptr[:-1], count)
+        j[rows, slot], w[rows, slot] = m.indices, m.data
+        self.j0, self.j1, self.w0, self.w1 = j[:, 0].copy(), j[:, 1].copy(), w[:, 0].copy(), w[:, 1].copy()
+
+    def __matmul__(self, v: np.ndarray) -> np.ndarray:
+        out = v.take(self.j0)
+        out *= self.w0
+        two = v.take(self.j1)
+        two *= self.w1
+        out += two
+        return out
+
+
+def interp_matrix(x: np.ndarray, xp: np.ndarray) -> "sp.csr_matrix | None":
+    """(len(x) × len(xp)) sparse: its product with ``fp`` is ``np.interp(x, xp, fp)``, to rounding, whatever
+    ``xp`` (np.interp is linear in ``fp``: its columns are np.interp of the unit vectors; the lip rims' knots
+    need not increase: where the lower rim runs past the corners they fold back). None where it is not
+    linear (a NaN from repeated knots)."""
+    m = np.column_stack([np.interp(x, xp, e) for e in np.eye(len(xp))]) if len(xp) else np.zeros((len(x), 0))
+    rng = np.random.default_rng(0)
+    fp = rng.normal(size=(2, len(xp)))
+    if not np.isfinite(m).all() or any(np.abs(m @ f - np.interp(x, xp, f)).max(initial=0.0) > 1e-9 for f in fp):
+        return None
+    return sp.csr_matrix(m)
 
 
 @dataclass(frozen=True)

@@ -270,3 +270,28 @@ def test_the_jaws_frame_coefficients_are_its_transform(deformer):
         R, t = jaw.transform(drop)
         want = np.array([R[1, 1] - 1.0, R[2, 1], t[1], t[2]]) if drop else np.zeros(4)
         assert np.abs(jaw.coefficients(drop) - want).max() <= 1e-12
+
+
+def test_the_lips_give_by_maps_matches_np_interp(deformer, monkeypatch):
+    """`LipContact.apply` spreads each lip's give by maps built once per face (`_give`); spelt out with np.interp
+    (`give_by_interp`) it moves every vertex the same, within 1e-9 mm, also where the ICT head's lower rim runs
+    past the corners (its knots fold back)."""
+    d = deformer
+    lips = d._lips
+    assert lips._give(d.points0) is not None
+    monkeypatch.setattr(d, "lip_contact", False)  # the frames as the contact rule gets them
+    pressing = [_vec(raise_b_midlip=500, lower_t_midlip=250, raise_b_lip_lm=400, raise_b_lip_rm=400),
+                _vec(raise_b_midlip=300, stretch_l_cornerlip=200, lower_t_lip_lm=150), *_frames()[-4:]]  # fmt: skip
+    pressed = 0
+    for v in pressing:
+        pts = d.deform(v, head=False)
+        o = lips.overlap(pts)
+        pressed += o.max() > 0.5
+        fast, slow = pts.copy(), pts.copy()
+        lips.apply(fast, d.points0)
+        lips.give_by_interp(slow, d.points0, o)
+        assert np.abs(fast - slow).max() <= 1e-9
+        strided = np.asfortranarray(pts)  # a caller's strided array gets the same
+        lips.apply(strided, d.points0)
+        assert np.abs(strided - fast).max() == 0.0
+    assert pressed >= 2  # the lips did press (else the comparison proves nothing)
