@@ -14,7 +14,6 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from scipy.optimize import lsq_linear
 
 from codec.faps import FAPS, twin
 from editor.panels.fap_filter import faps_of_feature_point
@@ -56,6 +55,8 @@ def solve_point(deform: Callable[[np.ndarray], np.ndarray], resolved: np.ndarray
             if mirror and twin(n) is not None and twin(n) not in faps:
                 v[twin(n) - 1] += mirror_sign(n) * s
         return v
+
+    from scipy.optimize import lsq_linear  # noqa: PLC0415 (scipy.optimize costs start-up time; drags are rare)
 
     for _ in range(ITERATIONS):
         base = deform(moved(x))[vertex]
