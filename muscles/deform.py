@@ -44,6 +44,9 @@ HEAD_FAPS = (48, 49, 50)  # pitch, yaw, roll
 TONGUE_ROLL = 47
 OPEN_JAW = 3
 LID_FAPS = {"eye_l": (19, 21, 41), "eye_r": (20, 22, 42)}  # FAPs that move a lid (41/42 lift the cheek under it)
+#: push_b/t_lip: a pucker pushes the lips forward as a whole, out to and past the corners (ICT-FaceKit's
+#: mouthPucker), so their muscles reach PUSH_WIDTH × as far along x as up and down (1.6 folded CH and ou)
+PUSH_FAPS, PUSH_WIDTH = {16, 17}, 1.3
 #: The FAP that fixes each weight's point of reference: the weight there must be 1 (the key invariant).
 WEIGHT_TOLERANCE = 0.02
 
@@ -218,6 +221,8 @@ class Deformer:
 
     def _parallel_weights(self, m: ParallelMuscle) -> list[Contribution]:
         p = self.points0
+        wide = np.array([1.0 / PUSH_WIDTH, 1.0, 1.0]) if set(m.faps) & PUSH_FAPS else np.ones(3)
+        dist = np.linalg.norm((p - self.rig.fp_position(m.point, p)) * wide, axis=1)
         if m.rules.follow:
             follow = np.zeros(self.n, dtype=bool)
             for g in m.rules.follow:
@@ -240,10 +245,6 @@ class Deformer:
                 d_pt = np.linalg.norm(p - c, axis=1)
                 closer = d_pt < dist
                 dist[closer], scale[closer] = d_pt[closer], 1.0
-            else:
-                dist = np.linalg.norm(p - self.rig.fp_position(m.point, p), axis=1)
-        else:
-            dist = np.linalg.norm(p - self.rig.fp_position(m.point, p), axis=1)
         idx = np.nonzero(dist < m.radius)[0]
         follow_idx = None
         carry_idx = None

@@ -9,6 +9,7 @@ from codec.faps import FAPS, fap
 from muscles.deform import Deformer
 from muscles.faces.mesh import DEFAULT_FACE_PATH
 from muscles.faces.synthetic import synthetic_face
+from muscles.rig import ParallelMuscle
 from muscles.rig_build import build_rig
 
 
@@ -390,3 +391,23 @@ def test_lids_closed_by_their_full_height_meet_across_the_eye(setup):
         nearest = low[np.argmin(np.abs(x[low] - x[v]))]
         gap = (pts[v] - pts[nearest]) @ frame_y
         assert abs(gap) < 0.25 * rig.fapu.IRISD * 1024, (x[v], gap)
+
+
+def test_a_lip_push_reaches_farther_along_the_mouth_than_up_or_down(setup):
+    """A pucker pushes the lips forward as a whole (`PUSH_WIDTH`): push_b_lip moves skin beside its point, along
+    the mouth, more than skin as far below it, and its point by the FAP's value."""
+    face, rig, d = setup
+    f = fap("push_b_lip")
+    c = d.points0[rig.feature_points[f.feature_point]]
+    m = next(m for m in rig.muscles if isinstance(m, ParallelMuscle) and f.number in m.faps)
+    w = d.weights(f.number)
+    rel = d.points0 - c
+    dist = np.linalg.norm(rel, axis=1)
+    ring = (dist > 0.5 * m.radius) & (dist < 0.7 * m.radius) & (rel[:, 2] > -0.3 * m.radius)
+    for g in m.rules.exclude:  # the upper lip, beside the lower lip's corners, never moves
+        ring &= ~d.mask(g)
+    side = ring & (np.abs(rel[:, 0]) > 2 * np.abs(rel[:, 1]))
+    below = ring & (-rel[:, 1] > 2 * np.abs(rel[:, 0]))
+    assert side.sum() > 3 and below.sum() > 3
+    assert w[side].mean() > 1.2 * w[below].mean()
+    assert w[rig.feature_points[f.feature_point]] == pytest.approx(1.0)
