@@ -550,7 +550,8 @@ class Deformer:
             gaze_follow(f, EYE_ROTATION_FAPS[key][1], LID_FAPS[key][:2], self.unit, e["slide"].surface.front)
         if self._jaw is not None:
             f[N_FAPS:] = self._jaw.coefficients(f[OPEN_JAW - 1] * self.unit[OPEN_JAW - 1])
-        pts = self.points0 + (self._full @ f).reshape(self.n, 3)  # contiguous: the steps below write through it
+        pts = (self._full @ f).reshape(self.n, 3)  # contiguous: the steps below write through it
+        pts += self.points0  # in place: a second (N, 3) array costs its allocation and first touch
         au = self.unit  # rotations: the unit of FAPs 23-26 and 48-50 is AU in radians
         if self._lips is not None and self.lip_contact:
             self._lips.resolve(pts, self.points0)

@@ -39,13 +39,17 @@ class Riders:
         self.riders = np.concatenate(riders) if riders else np.zeros(0, dtype=np.int64)
         self.anchors = np.concatenate([a for a, _ in anchors]) if anchors else np.zeros((0, 1), dtype=np.int64)
         self.weights = np.concatenate([w for _, w in anchors]) if anchors else np.zeros((0, 1))
-        # per frame: the few distinct anchors' displacements, spread by one sparse product
+        # per frame: the few distinct anchors' displacements, spread by one sparse product over the flat
+        # coordinates (x, y, z of a rider from the same coordinate of its anchors: one vector, not three)
         self._seam, inv = np.unique(self.anchors, return_inverse=True)
         rows = np.repeat(np.arange(len(self.riders)), self.anchors.shape[1])
-        self._spread = sp.csr_matrix((self.weights.ravel(), (rows, inv.ravel())),
-                                     shape=(len(self.riders), len(self._seam)))  # fmt: skip
-        self._rest, self._seam0 = points0[self.riders], points0[self._seam]
+        spread = sp.csr_matrix((self.weights.ravel(), (rows, inv.ravel())), shape=(len(self.riders), len(self._seam)))
+        self._spread = sp.kron(spread, sp.eye(3), format="csr")
+        self._seam_at = (3 * self._seam[:, None] + np.arange(3)).ravel()
+        self._rest, self._seam0 = points0[self.riders].ravel(), points0[self._seam].ravel()
         self._where = (3 * self.riders[:, None] + np.arange(3)).ravel()  # the riders' places in the flat points
+        ends = (3 * int(self.riders[0]), 3 * int(self.riders[-1]) + 3) if len(self.riders) else (0, 0)
+        self._run = slice(*ends) if np.array_equal(self._where, np.arange(*ends)) else None  # (the ICT lashes')
 
     def __bool__(self) -> bool:
         return bool(len(self.riders))
@@ -54,11 +58,20 @@ class Riders:
         """Move each rider by its anchors' weighted displacement from the rest (in place). By ``take`` and a 1-D
         index into the flat points: row indexing (and ``np.put``) cost several times more, and the frame's budget
         is a millisecond."""
-        seam = pts.take(self._seam, axis=0)
+        if not pts.flags.c_contiguous:
+            pts[self.riders] = self._moved(pts.reshape(-1)).reshape(-1, 3)
+            return
+        flat = pts.reshape(-1)
+        moved = self._moved(flat)
+        if self._run is not None:
+            flat[self._run] = moved
+        else:
+            flat[self._where] = moved
+
+    def _moved(self, flat: np.ndarray) -> np.ndarray:
+        """The riders' new coordinates, flat (x, y, z per rider), from the flat points ``flat``."""
+        seam = flat[self._seam_at]
         seam -= self._seam0
         moved = self._spread @ seam
         moved += self._rest
-        if pts.flags.c_contiguous:
-            pts.reshape(-1)[self._where] = moved.reshape(-1)
-        else:
-            pts[self.riders] = moved
+        return moved

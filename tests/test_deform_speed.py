@@ -295,3 +295,18 @@ def test_the_lips_give_by_maps_matches_np_interp(deformer, monkeypatch):
         lips.apply(strided, d.points0)
         assert np.abs(strided - fast).max() == 0.0
     assert pressed >= 2  # the lips did press (else the comparison proves nothing)
+
+
+def test_riders_follow_their_anchors_as_the_weighted_sum_says(deformer):
+    """A rider (the ICT lashes) moves by the weighted displacement of its seam anchors; the flat product
+    (`Riders.apply`: one vector, the lashes' ids one run) gives that, on a contiguous or a strided array."""
+    r = deformer._riders
+    if not r:
+        pytest.skip("this face has no riders")
+    p0 = deformer.points0
+    pts = p0 + np.random.default_rng(9).normal(size=p0.shape)
+    want = pts.copy()
+    want[r.riders] = p0[r.riders] + np.einsum("nk,nkj->nj", r.weights, pts[r.anchors] - p0[r.anchors])
+    for got in (pts.copy(), np.asfortranarray(pts)):
+        r.apply(got)
+        assert np.abs(got - want).max() <= 1e-12
