@@ -62,7 +62,8 @@ def _eye(side: str, half: str) -> dict:
         "half": half, "half_group": f"eyelid_{half}_{s}", "controls": [corners[0], lid, corners[1]],
         "outer_ratio": 3.0 if half == "upper" else 2.5, "depth": 0.6, "unit": "ES", "param": "angle",
         "fit_mode": "axes",
-        "rules": {"exclude": _SKIN_EXCLUDE + [f"eyelid_{other}_{s}", f"brow_{s}"]},
+        # the socket behind the eyeball stays (the built-in head's: a lid slides over the eye, not the socket)
+        "rules": {"exclude": _SKIN_EXCLUDE + [f"eyelid_{other}_{s}", f"brow_{s}", f"eye_socket_{s}"]},
     }  # fmt: skip
 
 

@@ -44,6 +44,21 @@ def test_an_open_card_beside_a_closed_part_is_drawn_from_both_sides():
     assert {tuple(t) for t in plan.triangles[12:]} == {tuple(t) for t in card} | {tuple(t[::-1]) for t in card}
 
 
+def test_the_built_in_head_is_closed_behind_its_lips_and_lids_and_culled():
+    """The generator closes the skin behind the lips (the mouth's interior) and the lids (the eye sockets):
+    before, the lips' and lids' sleeves ended in free edges and the skull's inside showed at the corners."""
+    from muscles.faces.mesh import load_face
+
+    face = load_face()
+    tri, pts = face.triangles, face.points
+    n = face.n_vertices
+    directed = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+    code = directed[:, 0] * n + directed[:, 1]
+    open_edges = directed[~np.isin(code, directed[:, 1] * n + directed[:, 0])]
+    assert not (pts[open_edges.ravel(), 1] >= face.fp_position("2.1")[1]).any(), "the face is open above the chin"
+    assert draw_plan(tri, pts, face.fp_position("2.1")).cull
+
+
 pytest.importorskip("pyvistaqt")
 
 from tests import test_editor_support as support  # noqa: E402
@@ -72,23 +87,11 @@ POSES = {"aa": {"viseme:select1": 10}, "oh": {"viseme:select1": 13}, "surprise":
                                       "fap:49": 30000, "fap:3": 600}}  # fmt: skip
 
 
-@pytest.mark.gui
-def test_the_built_in_head_open_at_its_lips_and_lids_is_drawn_whole(window):
-    assert not window.viewport.actor.GetProperty().GetBackfaceCulling()
-    assert len(window.viewport.mesh.regular_faces) == len(window.face.triangles)
-
-
-@pytest.mark.gui
-@pytest.mark.skipif(not OBJ.is_file(), reason=f"ICT-FaceKit fixtures not found at {KIT_DIR}")
-def test_culling_the_ict_head_changes_no_pixel_from_any_side(window, monkeypatch):
-    monkeypatch.setenv("FBA_STUDIO_DATA", str(KIT_DIR))
-    assert window.open_face("ict-facekit")
-    lashes = np.concatenate([ids for g, ids in window.face.groups.items() if g.startswith("lashes")])
-    drawn = window.viewport.mesh.regular_faces
-    assert len(drawn) == len(window.face.triangles) + np.isin(window.face.triangles, lashes).all(axis=1).sum()
+def _culling_changes_no_pixel(window, poses: dict) -> None:
+    """Each pose from each of `_views`: the render with back faces culled is the render without (to 20 pixels
+    of anti-aliasing noise)."""
     prop = window.viewport.actor.GetProperty()
-    assert prop.GetBackfaceCulling(), "the kit's head is closed and wound outwards: it should be culled"
-    for name, pose in POSES.items():
+    for name, pose in poses.items():
         window.reset_pose()
         for key, value in pose.items():
             window.edit(key, value)
@@ -99,3 +102,25 @@ def test_culling_the_ict_head_changes_no_pixel_from_any_side(window, monkeypatch
             prop.BackfaceCullingOn()
             differ = int((np.abs(culled - whole).max(axis=2) > 8).sum())
             assert differ <= 20, f"{name}, view {view}: {differ} pixels differ with back faces culled"
+
+
+@pytest.mark.gui
+def test_culling_the_built_in_head_changes_no_pixel_from_any_side(window):
+    assert window.viewport.actor.GetProperty().GetBackfaceCulling(), "the built-in head is closed: culled"
+    assert len(window.viewport.mesh.regular_faces) == len(window.face.triangles)  # no card drawn twice
+    # its pucker within the corners' fold-free range (-45): at -200 the skin beside the corners folds over
+    # (118 flipped triangles, `fba face check`'s measure), and a fold shows its back faces whether culled or not
+    pucker = {**POSES["pucker"], "fap:6": -45, "fap:7": -45}
+    _culling_changes_no_pixel(window, {**POSES, "pucker": pucker, "open_jaw 600": {"fap:3": 600}})
+
+
+@pytest.mark.gui
+@pytest.mark.skipif(not OBJ.is_file(), reason=f"ICT-FaceKit fixtures not found at {KIT_DIR}")
+def test_culling_the_ict_head_changes_no_pixel_from_any_side(window, monkeypatch):
+    monkeypatch.setenv("FBA_STUDIO_DATA", str(KIT_DIR))
+    assert window.open_face("ict-facekit")
+    lashes = np.concatenate([ids for g, ids in window.face.groups.items() if g.startswith("lashes")])
+    drawn = window.viewport.mesh.regular_faces
+    assert len(drawn) == len(window.face.triangles) + np.isin(window.face.triangles, lashes).all(axis=1).sum()
+    assert window.viewport.actor.GetProperty().GetBackfaceCulling(), "the kit's head is closed and wound outwards"
+    _culling_changes_no_pixel(window, POSES)

@@ -195,6 +195,10 @@ def test_normals_point_outwards(face):
     # (ears and the lips' inner sleeves aside: their backs and inner surfaces rightly face the head or the mouth)
     skin = np.setdiff1d(face.groups["skin"], np.union1d(face.groups["ear_l"], face.groups["ear_r"]))
     skin = skin[np.linalg.norm(face.points[skin] - face.fp_position("2.2"), axis=1) > 12]
+    # (and the lid strips' inner edges, where the eye sockets join them: their normals turn to the eye)
+    inside = np.concatenate([face.groups[g] for g in ("eye_socket_l", "eye_socket_r", "mouth_interior")])
+    seam = np.unique(face.triangles[np.isin(face.triangles, inside).any(axis=1)])
+    skin = np.setdiff1d(skin, seam)
     centre = np.zeros((len(skin), 3))
     below = face.points[skin, 1] < face.fp_position("2.1")[1]
     centre[below, 1] = face.points[skin[below], 1] + 20.0

@@ -17,7 +17,17 @@ import numpy as np
 from muscles.faces.generator.grid import Grid, Slit, angles_of, cast_angles, make_angles, nearest_index, taubin
 from muscles.faces.generator.layout import L
 from muscles.faces.generator.neck import even_lower_grid
-from muscles.faces.generator.parts import INTERIOR, Part, ear, eyeball, mouth_bag, teeth, tongue
+from muscles.faces.generator.parts import (
+    INTERIOR,
+    Part,
+    cup,
+    ear,
+    ellipsoid_point,
+    eyeball,
+    teeth,
+    tongue,
+    wound_against,
+)
 from muscles.faces.mesh import DEFAULT_FACE_PATH, FaceMesh, save_face
 
 SKIN = (222, 184, 160)
@@ -32,6 +42,15 @@ NECK_ROWS_CAST = 24  # the fan's lowest rows (under-chin, throat, neck, its flat
 NECK_ROWS = 36  # ... become this many, re-spaced evenly along the columns (muscles.faces.generator.neck)
 NECK_ROWS_EVEN = 28  # fully re-spaced up to this row, blending into the cast rows above
 BAG_RADII = (21.0, 18.0, 20.0)  # the mouth interior's half ellipsoid (mm): 1 mm inside the cheeks at rest
+BAG_RIM = np.radians(104.0)  # its front rim, from its back pole: a little past the half, near the cheeks
+BAG_PHI = np.radians([104.0, 80.0, 56.0, 34.0, 16.0])  # its rings, the first joined to the lips' sleeves
+BAG_CORNER_STRETCH = 1 / 3  # the rim's steps at the corners twice those in the middle
+SOCKET_RADIUS = 12.5  # mm from the eye's pivot: the socket's rim, between the eyeball (12) and the lid shell (13)
+SOCKET_LIFT, SOCKET_BACK = 6.0, 5.0  # its rim: this far up (lower lid: down) and back from the lid's edge
+CORNER_DROP, CORNER_BACK = 25.0, 5.0  # behind the outer corner: its two rims, below and above it, and back
+SOCKET_DEEP = 0.6  # its second ring: this far (in angle) from the rim to the back pole
+CARUNCLE = (200, 128, 126)  # the socket's first ring (what shows in the eye's corners)
+CONJUNCTIVA = (128, 64, 62)
 
 _angles_of = angles_of
 
@@ -246,6 +265,7 @@ def build_face() -> FaceMesh:
     steps = [(0.4, -1.6), (1.4, -3.2), (2.8, -4.7), (4.8, -6.1), (7.3, -7.3), (10.0, -8.2)]
     mirror_at = (rim_xyz[:-1, 0] + rim_xyz[1:, 0]) / 2 < 0
     sleeve_ids = {}
+    sleeve_end = {}
     for upper, rim in ((True, up_rim), (False, lo_rim)):
         rows = []
         for k, (dy, dz) in enumerate(steps):
@@ -259,9 +279,11 @@ def build_face() -> FaceMesh:
                 extra_color[int(i)] = LIP_WET if k < 2 else INTERIOR
         tris.append(np.array(sleeve_triangles(rim, rows, upper, mirror_at), dtype=np.int64))
         sleeve_ids[upper] = [i for r in rows for i in r[1:-1]]
+        sleeve_end[upper] = rows[-1]
 
     # --- eyelid sleeves (the lid margin's thickness, down to the eyeball)
     lid_sleeves = {}
+    lid_end = {}
     for name, side in (("eye_l", 1.0), ("eye_r", -1.0)):
         centre = np.array([side * L.eye_c[0], L.eye_c[1], L.eye_c[2]])
         for upper in (True, False):
@@ -275,6 +297,7 @@ def build_face() -> FaceMesh:
             m_at = (rx[:-1] + rx[1:]) / 2 < 0
             tris.append(np.array(sleeve_triangles(rim, [row], upper, m_at), dtype=np.int64))
             lid_sleeves[(name, upper)] = ids
+            lid_end[(name, upper)] = row
             for i in ids:
                 extra_color[int(i)] = (196, 140, 130)
 
@@ -297,8 +320,73 @@ def build_face() -> FaceMesh:
     add_part("teeth_lower", teeth(edge, z_front - 1.2, False))
     tip = np.array([0.0, edge, z_front - L.teeth_thickness - 1.5])
     add_part("tongue", tongue(tip))
-    # a little wider than before: the mouth's sides behind the corners show less of the cheeks' back faces
-    add_part("mouth_interior", mouth_bag(np.array([0.0, stom[1] - 2.0, stom[2] - 22.0]), np.array(BAG_RADII)))
+    skin_tris = np.vstack(tris)
+
+    def add_cup(key: str, loop: list[int], rings: list[np.ndarray], pole: np.ndarray, colors: np.ndarray,
+                split: "np.ndarray | None" = None) -> None:  # fmt: skip
+        new, t = cup(np.vstack(pts), np.array(loop), rings, pole, n, split)
+        tris.append(wound_against(t, skin_tris))
+        parts[key] = (Part(new, np.zeros((0, 3), np.int64), colors.astype(np.uint8)), add_points(new))
+
+    # --- the mouth's interior: a half ellipsoid behind the teeth, joined to the ends of the lips' sleeves (the
+    # loop: the upper sleeve's end from corner to corner, the lower's back), so the mouth is a closed bag
+    loop = sleeve_end[True] + sleeve_end[False][::-1][1:-1]
+    # round the bag's axis evenly by the rows' vertex counts (by x, the rings bunched at the corners, where
+    # the two lips' muscles pull apart, and folded)
+    # the rim's steps twice as long at the corners as in the middle: there the two lips' halves meet and pull
+    # apart (pressed lips), and 1 mm apart they folded
+    m = len(sleeve_end[True]) - 1
+    t = np.arange(m + 1) / m
+    t = t + BAG_CORNER_STRETCH * np.sin(2 * np.pi * t) / (2 * np.pi)
+    theta = np.concatenate([np.pi * (1 - t), -np.pi * t[1:-1]])
+    bag_c, radii = np.array([0.0, stom[1], stom[2] - 22.0]), np.array(BAG_RADII)  # its axis on the mouth line
+    rings = [ellipsoid_point(bag_c, radii, np.full(len(loop), phi), theta) for phi in BAG_PHI]
+    depth = np.concatenate([np.full(len(loop), phi) for phi in BAG_PHI] + [[0.0]])
+    shade = 0.75 + 0.25 * (1 - np.cos(depth)) / 2  # dark towards the back
+    add_cup("mouth_interior", loop, rings, bag_c - [0, 0, radii[2]], np.array(INTERIOR) * shade[:, None])
+    # the bag's rim belongs to the lips' sleeves, each half to its lip: the lips' muscles split the interior
+    # by their own plane, which leans back, and its rim folded where that plane crossed it (PP, FF)
+    rim = parts["mouth_interior"][1][: len(loop)]
+    k = np.arange(len(loop))
+    sleeve_ids[True] += rim[(k > 0) & (k < m)].tolist()
+    sleeve_ids[False] += rim[k > m].tolist()
+    # --- the eye sockets: each lid's sleeve ends on the eyeball; the two ends (corner to corner) are joined by a
+    # cup round the back of the eyeball, so the eye's corners show the socket (caruncle-pink), not the skull
+    for name, side in (("eye_l", 1.0), ("eye_r", -1.0)):
+        centre = np.array([side * L.eye_c[0], L.eye_c[1], L.eye_c[2]])
+        up_row, lo_row = lid_end[(name, True)], lid_end[(name, False)][::-1]  # both from the last corner on
+        outer_last = abs(skin_pts[up_row[-1], 0]) > abs(skin_pts[up_row[0], 0])
+        # the outer corner twice: its rim straight below it for the upper lid, above it for the lower
+        ups, los = [SOCKET_LIFT] * (len(up_row) - 2), [-SOCKET_LIFT] * (len(lo_row) - 2)
+        if outer_last:
+            loop = up_row + [up_row[-1]] + lo_row[1:-1]
+            lift = np.array([0.0, *ups, -CORNER_DROP, CORNER_DROP, *los])
+        else:
+            loop = up_row + lo_row[1:-1] + [up_row[0]]
+            lift = np.array([-CORNER_DROP, *ups, 0.0, *los, CORNER_DROP])
+        corner = np.isin(loop, [up_row[0], up_row[-1]])
+        rel = np.vstack(pts)[loop] - centre
+        # the rim straight above each upper lid's edge (below each lower's) and back: as a lid closes its edge
+        # moves away from the still socket, and where it flattens towards the corners the triangles between
+        # keep their shape (a rim beside the edge, towards the eye's axis, was squashed: `muscles.lids.untangle`
+        # then held the lid open there). Behind the inner corner straight back; the outer corner comes twice,
+        # its rim well below it on the upper lid's side and above it on the lower's: the lid's last edge
+        # vertex passes the corner's height as the lid closes, and a rim beside it would fold
+        back = np.where(corner & (lift != 0), CORNER_BACK, SOCKET_BACK)
+        v = rel + np.stack([np.zeros(len(loop)), lift, -back], axis=1)
+        r = np.linalg.norm(v, axis=1, keepdims=True)
+        rim = v / r * np.where(corner[:, None], np.maximum(r, SOCKET_RADIUS), SOCKET_RADIUS)
+        u = rim / np.linalg.norm(rim, axis=1, keepdims=True)
+        alpha, beta = np.arccos(np.clip(u[:, 2], -1, 1)), np.arctan2(u[:, 1], u[:, 0])
+        a = alpha + (np.pi - alpha) * SOCKET_DEEP
+        deep = SOCKET_RADIUS * np.stack([np.sin(a) * np.cos(beta), np.sin(a) * np.sin(beta), np.cos(a)], axis=1)
+        # the cells at the outer corner split so that its edges to the lids meet their own rim
+        split = np.full(len(loop), np.nan)
+        first, second = np.flatnonzero(corner & (lift != 0))
+        split[first - 1], split[second] = 1.0, 0.0
+        col = np.array([CARUNCLE] * len(loop) + [CONJUNCTIVA] * (len(loop) + 1))
+        add_cup(f"eye_socket_{name[-1]}", loop, [centre + rim, centre + deep], centre - [0, 0, SOCKET_RADIUS], col,
+                split)
     for name, side in (("l", 1.0), ("r", -1.0)):
         c = np.array([side * L.ear_c[0], L.ear_c[1], L.ear_c[2]])
         add_part(f"ear_{name}", ear(c, side, SKIN))

@@ -143,6 +143,10 @@ def assemble(sb, points, triangles, skin_total, extra_color, sleeve_ids, lid_sle
     # the lip contact line a touch darker, so closed lips read as two lips
     rims = sb.rim("mouth", True)[1:-1] + sb.rim("mouth", False)[1:-1]
     col[rims] *= 0.82
+    # the mouth's corners as dark as the rims beside them: they are the corners of the bag's rim too, and in
+    # skin colour they lit a fan into the open mouth
+    up_rim = sb.rim("mouth", True)
+    col[up_rim[0]], col[up_rim[-1]] = col[up_rim[1]], col[up_rim[-2]]
     colors = np.clip(np.round(col), 0, 255).astype(np.uint8)
 
     # ---------------------------------------------------------------- groups
@@ -213,6 +217,8 @@ def assemble(sb, points, triangles, skin_total, extra_color, sleeve_ids, lid_sle
     groups["teeth_lower"] = part_ids["teeth_lower"].astype(np.int64)
     groups["tongue"] = part_ids["tongue"].astype(np.int64)
     groups["mouth_interior"] = np.union1d(part_ids["mouth_interior"], ids_of(dark_sleeve)).astype(np.int64)
+    groups["eye_socket_l"] = part_ids["eye_socket_l"].astype(np.int64)
+    groups["eye_socket_r"] = part_ids["eye_socket_r"].astype(np.int64)
     forehead = is_grid & (y > L.brow_top[1] + 4) & (y < L.hairline_y + 14) & (np.abs(x) < 55) & (z > 40)
     groups["forehead"] = ids_of(forehead)
     groups = {k: np.unique(v).astype(np.int64) for k, v in groups.items()}

@@ -1,9 +1,10 @@
-"""The separate meshes of the default head: eyeballs, teeth, tongue, mouth interior, ears.
+"""The separate meshes of the default head (eyeballs, teeth, tongue, ears) and the cups that close its skin.
 
 Each builder returns a `Part` (points, triangles, colours and named vertex subsets, local indices), so the
 generator can append them to the skin in a fixed order. Closed parts are oriented by their signed volume,
-so every part ends up with outward normals whatever the parametrisation.
-"""
+so every part ends up with outward normals whatever the parametrisation. A `cup` closes a loop of the skin's
+own vertices (the ends of the lips' sleeves: the mouth's interior; of the lids' strips: the eye sockets), so
+the skin is closed and one never sees into the head."""
 
 from __future__ import annotations
 
@@ -164,16 +165,54 @@ def tongue(tip: np.ndarray) -> Part:
     return Part(pts, orient_outward(pts, tris), col.astype(np.uint8), {"tongue": np.arange(len(pts))})
 
 
-def mouth_bag(center: np.ndarray, radii: np.ndarray) -> Part:
-    """The dark mouth interior: a half ellipsoid open to the front, its normals facing into the cavity."""
-    thetas = np.linspace(0.15, np.radians(104), 16)  # a little past the half: its rim nears the cheeks
-    unit, tris, _ = uv_sphere(thetas, 32, back_pole=False)
-    unit = unit * np.array([-1.0, 1.0, -1.0])  # pole to the back (a rotation: winding still outward)
-    pts = center + unit * radii
-    tris = tris[:, ::-1].copy()  # face the inside of the cavity
-    col = np.tile(np.array(INTERIOR, float), (len(pts), 1))
-    col *= 0.75 + 0.25 * ((unit[:, 2:3] + 1) / 2)
-    return Part(pts, tris, col.astype(np.uint8), {"mouth_interior": np.arange(len(pts))})
+def cup(points: np.ndarray, loop: np.ndarray, rings: list[np.ndarray], pole: np.ndarray, first: int,
+        split: "np.ndarray | None" = None) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """A cup closing the closed ``loop`` of existing vertices (ids into ``points``; one may come twice in a
+    row): ``rings`` of new points (each as long as the loop, vertex j behind loop vertex j) going back to one
+    ``pole``. Returns the new points (numbered from ``first``) and the triangles; each ring-to-ring cell is
+    split along its shorter diagonal, those between the loop and the first ring where ``split`` says (True:
+    loop vertex j to ring vertex j + 1). The winding is the caller's to match (`wound_against`)."""
+    n = len(loop)
+    new = np.vstack([*rings, pole[None]])
+    pts = np.vstack([points, new])
+    ids = [np.asarray(loop, dtype=np.int64)] + [first + k * n + np.arange(n) for k in range(len(rings))]
+    tip = first + len(rings) * n
+    tris = []
+    for k, (a, b) in enumerate(zip(ids[:-1], ids[1:])):
+        a1, b1 = np.roll(a, -1), np.roll(b, -1)
+        short = np.sum((pts[a] - pts[b1]) ** 2, axis=1) <= np.sum((pts[a1] - pts[b]) ** 2, axis=1)
+        if k == 0 and split is not None:
+            short = np.where(np.isnan(split), short, split == 1)
+        for j in range(n):
+            if short[j]:
+                tris += [(a[j], a1[j], b1[j]), (a[j], b1[j], b[j])]
+            else:
+                tris += [(a[j], a1[j], b[j]), (a1[j], b1[j], b[j])]
+    last = ids[-1]
+    tris += [(last[j], last[(j + 1) % n], tip) for j in range(n)]
+    return new, np.array([t for t in tris if len(set(t)) == 3], dtype=np.int64)
+
+
+def wound_against(tris: np.ndarray, existing: np.ndarray) -> np.ndarray:
+    """``tris`` (a consistently wound patch sharing edges with the ``existing`` triangles) wound so that each
+    shared edge is crossed once each way: the joined surface keeps one orientation."""
+    def directed(t: np.ndarray) -> set:
+        return set(map(tuple, np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]).tolist()))
+
+    mine, theirs = directed(tris), directed(existing)
+    same = len(mine & theirs)
+    against = sum((b, a) in theirs for a, b in mine)
+    if not same and not against:
+        raise ValueError("the patch shares no edge with the surface it closes")
+    return tris[:, ::-1].copy() if same > against else tris
+
+
+def ellipsoid_point(centre: np.ndarray, radii: np.ndarray, phi: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """Points of the mouth's half ellipsoid: ``phi`` from its back pole (π/2 at its widest), ``theta`` round
+    its axis (0 towards +x, π/2 up)."""
+    s = np.sin(phi)
+    return centre + np.stack([radii[0] * s * np.cos(theta), radii[1] * s * np.sin(theta),
+                              -radii[2] * np.cos(phi)], axis=-1)  # fmt: skip
 
 
 def ear(center: np.ndarray, side: float, skin: tuple) -> Part:
