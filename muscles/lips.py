@@ -150,19 +150,21 @@ class LipContact:
         rims slide sideways against each other when the corners move); 0 where apart. ``near``: who faces whom
         in ``pts`` (`near`), when the caller has it."""
         near = self.near(pts) if near is None else near
-        yu = pts[self.up_rim, 1][near.up_order]
-        above = pts[self.lo_rim, 1] - np.interp(near.lo_rim_x, near.up_rim_x, yu)
+        flat = pts.reshape(-1) if pts.flags.c_contiguous else np.ascontiguousarray(pts).reshape(-1)
+        at = self._places()  # heights by 1-D index into the flat points: pts[ids, 1] costs five times more
+        y_lo_rim = flat[at.lo_rim_y]
+        above = y_lo_rim - np.interp(near.lo_rim_x, near.up_rim_x, flat[near.up_rim_y])
         if self.kind != "paths":  # paired rims: the partner's own height counts too
-            above = np.maximum(above, pts[self.lo_rim, 1] - pts[self.up_rim, 1])
+            above = np.maximum(above, y_lo_rim - flat[at.up_rim_y])
         o = np.maximum(0.0, above - self.gap0)
         if self.faces is not None:  # lips that meet over an area: the deepest crossing near each rim vertex's x
-            up, lo, keep, keep_env = self.faces
-            y_lo, y_up = pts[lo, 1], pts[up, 1]
-            if y_lo.max() + max(keep.max(), keep_env.max()) > y_up.min():  # else no lower vertex reaches the upper lip
+            keep, keep_env = self.faces[2], self.faces[3]
+            y_lo, y_up = flat[at.lo_y], flat[at.up_y]
+            if y_lo.max() + at.keep > y_up.min():  # else no lower vertex reaches the upper lip
                 y_surface, has = _heights(y_up, near.facing)
                 cross = np.where(has, y_lo - y_surface + keep, 0.0)
                 # and below the upper lip's lowest point at its x, whatever the depth (the lips seen from the front)
-                cross = np.maximum(cross, y_lo - _lowest(y_up, near.bins, pts[lo, 0]) + keep_env)
+                cross = np.maximum(cross, y_lo - _lowest(y_up, near.bins, near.lo_x) + keep_env)
                 area = np.zeros(len(o))
                 np.maximum.at(area, near.rim_of_lo, cross)
                 o = np.maximum(o, area)
@@ -174,11 +176,23 @@ class LipContact:
         move the lips in y only), so a frame looks them up once."""
         xu = pts[self.up_rim, 0]
         order = np.argsort(xu)
-        facing = bins = rim_of_lo = None
+        facing = bins = rim_of_lo = lo_x = None
+        lo_rim_x = pts[self.lo_rim, 0]
         if self.faces is not None:
             up, lo = self.faces[0], self.faces[1]
-            facing, bins, rim_of_lo = _facing(pts, up, lo), _bins(pts[up, 0]), _nearest(pts[self.lo_rim, 0], pts[lo, 0])
-        return _Near(order, xu[order], pts[self.lo_rim, 0], facing, bins, rim_of_lo)
+            lo_x = pts[lo, 0]
+            facing, bins, rim_of_lo = _facing(pts, up, lo), _bins(pts[up, 0]), _nearest(lo_rim_x, lo_x)
+        return _Near(order, xu[order], lo_rim_x, facing, bins, rim_of_lo, self._places().up_rim_y[order], lo_x)
+
+    def _places(self) -> "_Places":
+        """The lips' y places in the flat points (built once)."""
+        at = self.__dict__.get("_places_of")
+        if at is None:
+            keep = 0.0 if self.faces is None else max(self.faces[2].max(), self.faces[3].max())
+            lo, up = (self.faces[1], self.faces[0]) if self.faces is not None else (self.lo_rim[:0], self.up_rim[:0])
+            at = self.__dict__["_places_of"] = _Places(3 * self.lo_rim + 1, 3 * self.up_rim + 1, 3 * lo + 1, 3 * up + 1,
+                                                       float(keep))  # fmt: skip
+        return at
 
     def resolve(self, pts: np.ndarray, points0: np.ndarray, passes: int = 3) -> None:
         """`apply` until the overlap is gone (each pass leaves a few % where the give is < 1)."""
@@ -315,6 +329,20 @@ class _Near:
     facing: "tuple | None"
     bins: "tuple | None"
     rim_of_lo: "np.ndarray | None"
+    up_rim_y: np.ndarray  # the upper rim's y places in the flat points, in x order
+    lo_x: "np.ndarray | None"  # the lower facing vertices' x
+
+
+@dataclass(frozen=True)
+class _Places:
+    """`LipContact.overlap`'s y places (3·id + 1) of the rims and of the facing vertices; how far the facing
+    lower vertices are kept below the upper ones at most."""
+
+    lo_rim_y: np.ndarray
+    up_rim_y: np.ndarray
+    lo_y: np.ndarray
+    up_y: np.ndarray
+    keep: float
 
 
 def _upper_y(pts: np.ndarray, at: np.ndarray, up_rim: np.ndarray, lo_rim: np.ndarray) -> np.ndarray:

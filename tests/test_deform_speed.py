@@ -292,6 +292,7 @@ def test_the_lips_give_by_maps_matches_np_interp(deformer, monkeypatch):
         lips.give_by_interp(slow, d.points0, o)
         assert np.abs(fast - slow).max() <= 1e-9
         strided = np.asfortranarray(pts)  # a caller's strided array gets the same
+        assert np.array_equal(lips.overlap(strided), o)
         lips.apply(strided, d.points0)
         assert np.abs(strided - fast).max() == 0.0
     assert pressed >= 2  # the lips did press (else the comparison proves nothing)
