@@ -96,8 +96,9 @@ def _point_polyline_distance(p: np.ndarray, line: np.ndarray) -> np.ndarray:
 class Deformer:
     """Deforms one face with one rig. ``deform(fap68)`` returns new (N,3) positions; the neutral face is kept."""
 
-    #: pressed lips stop at contact, joined lips shear as one sheet (`muscles.lips`); a photo face has its own rules
-    lip_contact = True
+    #: pressed lips stop at contact, joined lips shear as one sheet (`muscles.lips`); the scalp and the lower lid
+    #: slide as a 3-D head's (`muscles.surface`); a photo face has its own rules for both
+    lip_contact = skin_slides = True
 
     def __init__(self, face, rig: Rig) -> None:
         if rig.n_vertices != face.n_vertices:
@@ -125,7 +126,7 @@ class Deformer:
         self._build_rigid()
         self._riders = Riders(rig, self.points0)  # lashes on their lids (rig.attached)
         self._slope = FaceSlope(self.points0, face.triangles, skin_mask(rig), SMOOTH_MW * 1024.0 * float(rig.fapu.MW))
-        self._scalp = scalp_columns(self) + medial_columns(self)  # scalp forward, lower lid nasally as the eye shuts
+        self._scalp = scalp_columns(self) + medial_columns(self) if self.skin_slides else 0  # scalp; lower lid nasally
         self._assemble()
         self._check_support()
 

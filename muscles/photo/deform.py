@@ -76,6 +76,9 @@ class PhotoDeformer(Deformer):
     """The project's Deformer on a photo face, plus the two rules a flat picture needs (see module doc)."""
 
     lip_contact = False  # a flat mouth has its own rule (_lips_meet)
+    #: none of a head's skin slides: in a picture the scalp's reaches the image's top, and a lower lid drawn
+    #: sideways as the upper one shuts would drag the eye's edge with it (a picture's lids: _lids_over_eyes)
+    skin_slides = False
 
     def __init__(self, face: FaceMesh, rig: Rig) -> None:
         super().__init__(face, rig)
