@@ -47,7 +47,6 @@ BAG_PHI = np.radians([104.0, 80.0, 56.0, 34.0, 16.0])  # its rings, the first jo
 BAG_CORNER_STRETCH = 1 / 3  # the rim's steps at the corners twice those in the middle
 SOCKET_RADIUS = 12.5  # mm from the eye's pivot: the socket's rim, between the eyeball (12) and the lid shell (13)
 SOCKET_LIFT, SOCKET_BACK = 6.0, 5.0  # its rim: this far up (lower lid: down) and back from the lid's edge
-CORNER_DROP, CORNER_BACK = 25.0, 5.0  # behind the outer corner: its two rims, below and above it, and back
 SOCKET_DEEP = 0.6  # its second ring: this far (in angle) from the rim to the back pole
 CARUNCLE = (200, 128, 126)  # the socket's first ring (what shows in the eye's corners)
 CONJUNCTIVA = (128, 64, 62)
@@ -322,9 +321,8 @@ def build_face() -> FaceMesh:
     add_part("tongue", tongue(tip))
     skin_tris = np.vstack(tris)
 
-    def add_cup(key: str, loop: list[int], rings: list[np.ndarray], pole: np.ndarray, colors: np.ndarray,
-                split: "np.ndarray | None" = None) -> None:  # fmt: skip
-        new, t = cup(np.vstack(pts), np.array(loop), rings, pole, n, split)
+    def add_cup(key: str, loop: list[int], rings: list[np.ndarray], pole: np.ndarray, colors: np.ndarray) -> None:
+        new, t = cup(np.vstack(pts), np.array(loop), rings, pole, n)
         tris.append(wound_against(t, skin_tris))
         parts[key] = (Part(new, np.zeros((0, 3), np.int64), colors.astype(np.uint8)), add_points(new))
 
@@ -354,39 +352,30 @@ def build_face() -> FaceMesh:
     # cup round the back of the eyeball, so the eye's corners show the socket (caruncle-pink), not the skull
     for name, side in (("eye_l", 1.0), ("eye_r", -1.0)):
         centre = np.array([side * L.eye_c[0], L.eye_c[1], L.eye_c[2]])
-        up_row, lo_row = lid_end[(name, True)], lid_end[(name, False)][::-1]  # both from the last corner on
-        outer_last = abs(skin_pts[up_row[-1], 0]) > abs(skin_pts[up_row[0], 0])
-        # the outer corner twice: its rim straight below it for the upper lid, above it for the lower
-        ups, los = [SOCKET_LIFT] * (len(up_row) - 2), [-SOCKET_LIFT] * (len(lo_row) - 2)
-        if outer_last:
-            loop = up_row + [up_row[-1]] + lo_row[1:-1]
-            lift = np.array([0.0, *ups, -CORNER_DROP, CORNER_DROP, *los])
-        else:
-            loop = up_row + lo_row[1:-1] + [up_row[0]]
-            lift = np.array([-CORNER_DROP, *ups, 0.0, *los, CORNER_DROP])
-        corner = np.isin(loop, [up_row[0], up_row[-1]])
+        up_row = lid_end[(name, True)]
+        loop = up_row + lid_end[(name, False)][::-1][1:-1]
+        k = np.arange(len(loop))
+        corner = (k == 0) | (k == len(up_row) - 1)
+        lift = np.where(corner, 0.0, np.where(k < len(up_row), SOCKET_LIFT, -SOCKET_LIFT))
         rel = np.vstack(pts)[loop] - centre
         # the rim straight above each upper lid's edge (below each lower's) and back: as a lid closes its edge
         # moves away from the still socket, and where it flattens towards the corners the triangles between
         # keep their shape (a rim beside the edge, towards the eye's axis, was squashed: `muscles.lids.untangle`
-        # then held the lid open there). Behind the inner corner straight back; the outer corner comes twice,
-        # its rim well below it on the upper lid's side and above it on the lower's: the lid's last edge
-        # vertex passes the corner's height as the lid closes, and a rim beside it would fold
-        back = np.where(corner & (lift != 0), CORNER_BACK, SOCKET_BACK)
-        v = rel + np.stack([np.zeros(len(loop)), lift, -back], axis=1)
+        # then held the lid open there). Behind the corners straight back: the upper lid's last edge vertex at
+        # the outer corner passes the corner's height as it closes, and untangle keeps its weight at 0.15 (0.32
+        # with open strips); rims far below and above that corner, which spared it, stuck out of the skin, and
+        # so did one straight behind it at its own distance from the eye (the temple curves back there)
+        v = rel + np.stack([np.zeros(len(loop)), lift, np.full(len(loop), -SOCKET_BACK)], axis=1)
         r = np.linalg.norm(v, axis=1, keepdims=True)
-        rim = v / r * np.where(corner[:, None], np.maximum(r, SOCKET_RADIUS), SOCKET_RADIUS)
+        x = np.abs(np.vstack(pts)[loop, 0])
+        inner = corner & (x < x[corner].max())  # the inner corner (nearer the midline) keeps its depth
+        rim = v / r * np.where(inner[:, None], np.maximum(r, SOCKET_RADIUS), SOCKET_RADIUS)
         u = rim / np.linalg.norm(rim, axis=1, keepdims=True)
         alpha, beta = np.arccos(np.clip(u[:, 2], -1, 1)), np.arctan2(u[:, 1], u[:, 0])
         a = alpha + (np.pi - alpha) * SOCKET_DEEP
         deep = SOCKET_RADIUS * np.stack([np.sin(a) * np.cos(beta), np.sin(a) * np.sin(beta), np.cos(a)], axis=1)
-        # the cells at the outer corner split so that its edges to the lids meet their own rim
-        split = np.full(len(loop), np.nan)
-        first, second = np.flatnonzero(corner & (lift != 0))
-        split[first - 1], split[second] = 1.0, 0.0
         col = np.array([CARUNCLE] * len(loop) + [CONJUNCTIVA] * (len(loop) + 1))
-        add_cup(f"eye_socket_{name[-1]}", loop, [centre + rim, centre + deep], centre - [0, 0, SOCKET_RADIUS], col,
-                split)
+        add_cup(f"eye_socket_{name[-1]}", loop, [centre + rim, centre + deep], centre - [0, 0, SOCKET_RADIUS], col)
     for name, side in (("l", 1.0), ("r", -1.0)):
         c = np.array([side * L.ear_c[0], L.ear_c[1], L.ear_c[2]])
         add_part(f"ear_{name}", ear(c, side, SKIN))

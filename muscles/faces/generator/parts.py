@@ -165,24 +165,21 @@ def tongue(tip: np.ndarray) -> Part:
     return Part(pts, orient_outward(pts, tris), col.astype(np.uint8), {"tongue": np.arange(len(pts))})
 
 
-def cup(points: np.ndarray, loop: np.ndarray, rings: list[np.ndarray], pole: np.ndarray, first: int,
-        split: "np.ndarray | None" = None) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
-    """A cup closing the closed ``loop`` of existing vertices (ids into ``points``; one may come twice in a
-    row): ``rings`` of new points (each as long as the loop, vertex j behind loop vertex j) going back to one
-    ``pole``. Returns the new points (numbered from ``first``) and the triangles; each ring-to-ring cell is
-    split along its shorter diagonal, those between the loop and the first ring where ``split`` says (True:
-    loop vertex j to ring vertex j + 1). The winding is the caller's to match (`wound_against`)."""
+def cup(points: np.ndarray, loop: np.ndarray, rings: list[np.ndarray], pole: np.ndarray,
+        first: int) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """A cup closing the closed ``loop`` of existing vertices (ids into ``points``): ``rings`` of new points
+    (each as long as the loop, vertex j behind loop vertex j) going back to one ``pole``. Returns the new
+    points (numbered from ``first``) and the triangles; each ring-to-ring cell is split along its shorter
+    diagonal. The winding is the caller's to match (`wound_against`)."""
     n = len(loop)
     new = np.vstack([*rings, pole[None]])
     pts = np.vstack([points, new])
     ids = [np.asarray(loop, dtype=np.int64)] + [first + k * n + np.arange(n) for k in range(len(rings))]
     tip = first + len(rings) * n
     tris = []
-    for k, (a, b) in enumerate(zip(ids[:-1], ids[1:])):
+    for a, b in zip(ids[:-1], ids[1:]):
         a1, b1 = np.roll(a, -1), np.roll(b, -1)
         short = np.sum((pts[a] - pts[b1]) ** 2, axis=1) <= np.sum((pts[a1] - pts[b]) ** 2, axis=1)
-        if k == 0 and split is not None:
-            short = np.where(np.isnan(split), short, split == 1)
         for j in range(n):
             if short[j]:
                 tris += [(a[j], a1[j], b1[j]), (a[j], b1[j], b[j])]
@@ -190,7 +187,7 @@ def cup(points: np.ndarray, loop: np.ndarray, rings: list[np.ndarray], pole: np.
                 tris += [(a[j], a1[j], b[j]), (a1[j], b1[j], b[j])]
     last = ids[-1]
     tris += [(last[j], last[(j + 1) % n], tip) for j in range(n)]
-    return new, np.array([t for t in tris if len(set(t)) == 3], dtype=np.int64)
+    return new, np.array(tris, dtype=np.int64)
 
 
 def wound_against(tris: np.ndarray, existing: np.ndarray) -> np.ndarray:
