@@ -192,8 +192,9 @@ def scalp_columns(deformer) -> sp.csc_matrix:
 #: The lower lid's slide towards the nose as the upper lid closes: its share of the upper lid's motion, and
 #: where along the eye (0 the inner corner, 1 the outer) it begins, peaks and ends (`medial_columns`)
 MEDIAL_SHARE, MEDIAL_FROM, MEDIAL_PEAK, MEDIAL_TO = 0.27, -0.25, 0.35, 0.85
-#: eye: (closing FAP of the upper lid, inner corner, outer corner, upper and lower lid's middle points)
-MEDIAL_EYES = {"eye_l": (19, "3.11", "3.7", "3.1", "3.9"), "eye_r": (20, "3.12", "3.8", "3.2", "3.10")}
+#: eye: (closing FAP of the upper lid, inner corner, outer corner, upper and lower lid's middle points); the
+#: standard names corners by the face's side: 3.11 the left eye's right (inner) one, 3.8 the right eye's left
+MEDIAL_EYES = {"eye_l": (19, "3.11", "3.7", "3.1", "3.9"), "eye_r": (20, "3.8", "3.12", "3.2", "3.10")}
 
 
 def medial_columns(deformer) -> sp.csc_matrix:

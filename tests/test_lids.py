@@ -207,11 +207,10 @@ def test_a_closing_upper_lid_draws_the_lower_lid_towards_the_nose(face):
     the lower lid's middle towards the inner corner; the upper lid's point keeps to y, the outer corner stays."""
     d, _ = face
     fps = d.rig.feature_points
-    eyes = (("l", "close_t_l_eyelid", "3.11", "3.7", "3.1", "3.9"),
-            ("r", "close_t_r_eyelid", "3.12", "3.8", "3.2", "3.10"))  # fmt: skip
-    for side, fap_name, inner, outer, upper, lower in eyes:
+    eyes = (("l", "close_t_l_eyelid", "3.7", "3.1", "3.9"), ("r", "close_t_r_eyelid", "3.12", "3.2", "3.10"))
+    for side, fap_name, outer, upper, lower in eyes:  # 3.7, 3.12: the eyes' outer corners (the standard's names)
         disp = d.deform(_vec(**{fap_name: 1024})) - d.points0
-        nose = np.sign(d.points0[fps[inner], 0] - d.points0[fps[outer], 0])
+        nose = -np.sign(d.points0[fps[lower], 0])  # towards the midline
         travel = 1024 * float(d.unit[fap(fap_name).index])
         assert disp[fps[lower], 0] * nose > 0.1 * travel, side
         assert abs(disp[fps[upper], 0]) <= 0.02 * travel, side
