@@ -9,8 +9,9 @@ lining seen from outside). Culling them changes nothing on screen only where
   surface one sees is its front, and
 * one cannot look into the head: its skin (the largest connected part) is open only below the chin (the
   neck's cut, seen only from underneath), its mouth and eyes closed off behind by a socket joined to the
-  lips and lids. A head whose lips or lids end in a free edge (the built-in head: a separate mouth
-  interior, eyeballs in open lids) shows the inside of its skull through any gap there, and is drawn whole.
+  lips and lids (both faces that come with FBA Studio are). A head whose lips or lids end in a free edge
+  (an imported mesh with a separate mouth interior or eyeballs in open lids) shows the inside of its skull
+  through any gap there, and is drawn whole.
 
 Open cards — eyelashes: strips seen from either side — are drawn twice, the second time reversed, so they
 stay visible from behind.
