@@ -274,3 +274,23 @@ def test_a_fitted_negative_jaw_thrust_shows_in_its_row_and_survives_other_edits(
     assert window.pose.values[n - 1] == -400 and row.spin.value() == -400
     row.spin.setValue(-450)  # typed in its row
     assert window.pose.values[n - 1] == -450
+
+
+def test_changing_the_slider_spans_keeps_each_rows_value_contribution_and_mark(window):
+    """Rows skip a redraw when nothing they show changed; a new span (the "full" box) must still redraw
+    them: it can clamp a slider and changes what lies beyond the fold-free range. It once also cleared the
+    orange viseme/expression contribution beside each row."""
+    panel = window.fap_panel
+    n = fap("stretch_l_cornerlip").number
+    row = panel.rows[n]
+    values, contributions = np.zeros(68, np.int64), np.zeros(68, np.int64)
+    values[n - 1], contributions[n - 1] = 1000, 190
+    panel.full_box.setChecked(True)
+    panel.show_pose(values, contributions)
+    assert row.slider.value() == 1000 and row.contribution.text() == "+190"
+    panel.set_spans({n: (-45, 31)})  # the fold-free span: the slider clamps, the value stays and is marked
+    assert row.spin.value() == 1000 and row.contribution.text() == "+190"
+    panel.full_box.setChecked(False)
+    assert row.spin.property("beyond") and row.slider.value() == 31
+    panel.full_box.setChecked(True)
+    assert row.slider.value() == 1000 and row.contribution.text() == "+190"

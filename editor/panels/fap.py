@@ -62,6 +62,7 @@ class FapRow(QWidget):
         lay = QHBoxLayout(self)
         lay.setContentsMargins(2, 0, 2, 0)
         lay.setSpacing(4)
+        self._shown: tuple[int, int] | None = None  # (value, contribution) last shown
         self.label = QLabel(f"{f.number:>2} {f.name}")  # the unit is in the tooltip: the column is narrow
         self.slider = FapSlider(f.accepted_range)
         self.slider.setObjectName(self.key)
@@ -93,6 +94,9 @@ class FapRow(QWidget):
         self.label.mousePressEvent = lambda _e: panel.selected.emit(f.number)  # the heat map shows this FAP
 
     def show_value(self, value: int, contribution: int = 0) -> None:
+        if (value, contribution) == self._shown:  # every frame shows all 66 rows: most are unchanged
+            return
+        self._shown = (value, contribution)
         for w in (self.slider, self.spin):
             if w.value() != value:
                 w.blockSignals(True)
@@ -200,7 +204,9 @@ class FapPanel(QWidget):
         self.fold_free = dict(fold_free or {})
         for n, row in self.rows.items():
             row.slider.set_span(self.fold_free.get(n), self.full_box.isChecked())
-            row.show_value(row.spin.value())
+            contribution = row._shown[1] if row._shown else 0
+            row._shown = None  # the new span may have clamped the slider and changes what is beyond it
+            row.show_value(row.spin.value(), contribution)
 
     def visible_faps(self) -> list[int]:
         return [n for n, r in self.rows.items() if not r.isHidden() and not self.sections[r.fap.group].isHidden()]
