@@ -278,6 +278,14 @@ def twin(number: int) -> int | None:
     return None
 
 
+def fap_vector(values: "dict[str, float]") -> np.ndarray:
+    """A 68-FAP vector (float, FAPU) with the named FAPs set and every other one 0."""
+    v = np.zeros(N_FAPS)
+    for name, x in values.items():
+        v[fap(name).index] = x
+    return v
+
+
 def low_level_values(mapping: object, where: str) -> dict[int, int]:
     """A pose as files store it, {FAP name or number: integer value} for FAPs 3..68, as {FAP number: value}.
 

@@ -9,10 +9,8 @@ it (docs/img/contact_sheet.png) against its textual definition. Regenerate the J
 
 from __future__ import annotations
 
-import numpy as np
-
-from codec.faps import fap
-from muscles.resolve import LIBRARY_DIR, N_FAPS, Library
+from codec.faps import fap_vector
+from muscles.resolve import LIBRARY_DIR, Library
 
 
 def _mouth(
@@ -140,15 +138,8 @@ EXPRESSIONS: dict[int, dict[str, float]] = {
 }
 
 
-def _vector(values: dict[str, float]) -> np.ndarray:
-    v = np.zeros(N_FAPS)
-    for name, x in values.items():
-        v[fap(name).index] = x
-    return v
-
-
 def build_library() -> Library:
-    return Library({k: _vector(v) for k, v in VISEMES.items()}, {k: _vector(v) for k, v in EXPRESSIONS.items()})
+    return Library({k: fap_vector(v) for k, v in VISEMES.items()}, {k: fap_vector(v) for k, v in EXPRESSIONS.items()})
 
 
 def main() -> int:

@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from codec.faps import fap  # noqa: E402
+from codec.faps import fap_vector  # noqa: E402
 from muscles.cli.face import named_pose  # noqa: E402
 from muscles.deform import Deformer  # noqa: E402
 from muscles.faces.generator.render import view_image  # noqa: E402
@@ -40,15 +40,12 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     from PIL import Image, ImageDraw  # noqa: PLC0415
 
-    face, rig = load_face_and_rig(a.face) if a.face else load_face_and_rig()
+    face, rig = load_face_and_rig(a.face)
     d = Deformer(face, rig)
     fps = face.fp_positions()
 
     def faps(**vals: float) -> np.ndarray:
-        f = np.zeros(68)
-        for k, v in vals.items():
-            f[fap(k).index] = v
-        return f
+        return fap_vector(vals)
 
     def tile(points: np.ndarray, az: float, el: float, focal: np.ndarray, dist: float, label: str) -> np.ndarray:
         img = Image.fromarray(view_image(face, points, az, el, focal, dist, SIZE))

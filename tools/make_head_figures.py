@@ -18,10 +18,10 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from codec.faps import fap  # noqa: E402
+from codec.faps import fap_vector  # noqa: E402
 from muscles.deform import Deformer  # noqa: E402
+from muscles.faces.generator.render import view_image  # noqa: E402
 from muscles.rig_build import load_face_and_rig  # noqa: E402
-from tools.make_mouth_figures import _view  # noqa: E402
 
 IMG = ROOT / "docs" / "img"
 SIZE = (480, 520)
@@ -35,15 +35,12 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     import imageio.v3 as iio  # noqa: PLC0415
 
-    face, rig = load_face_and_rig(a.face) if a.face else load_face_and_rig()
+    face, rig = load_face_and_rig(a.face)
     d = Deformer(face, rig)
     fps = face.fp_positions()
 
     def pose(**vals: float) -> np.ndarray:
-        f = np.zeros(68)
-        for k, v in vals.items():
-            f[fap(k).index] = v
-        return d.deform(f)
+        return d.deform(fap_vector(vals))
 
     p0 = face.points
     head = np.array([0.0, fps["2.1"][1] + 80.0, 10.0])
@@ -51,11 +48,11 @@ def main(argv: list[str] | None = None) -> int:
     far, near = 900.0, 420.0
     deg30 = 30 * np.pi / 180 / 1e-5  # head_yaw is in AU (1e-5 rad)
     rows = [
-        [_view(face, p0, 0, 4, head, far, SIZE), _view(face, p0, 38, 6, head, far, SIZE),
-         _view(face, p0, 90, 2, head, far, SIZE), _view(face, p0, 160, 5, head, far, SIZE)],
-        [_view(face, p0, 0, -45, chin, near, SIZE), _view(face, p0, 40, -20, chin, near, SIZE),
-         _view(face, pose(open_jaw=600), 75, -10, chin, near, SIZE),
-         _view(face, pose(head_yaw=deg30), 20, -30, chin, near * 1.2, SIZE)],
+        [view_image(face, p0, 0, 4, head, far, SIZE), view_image(face, p0, 38, 6, head, far, SIZE),
+         view_image(face, p0, 90, 2, head, far, SIZE), view_image(face, p0, 160, 5, head, far, SIZE)],
+        [view_image(face, p0, 0, -45, chin, near, SIZE), view_image(face, p0, 40, -20, chin, near, SIZE),
+         view_image(face, pose(open_jaw=600), 75, -10, chin, near, SIZE),
+         view_image(face, pose(head_yaw=deg30), 20, -30, chin, near * 1.2, SIZE)],
     ]  # fmt: skip
     out = Path(a.out) / f"head_neck{a.suffix}.png"
     iio.imwrite(out, np.vstack([np.hstack(r) for r in rows]))

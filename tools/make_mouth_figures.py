@@ -40,7 +40,7 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     import imageio.v3 as iio  # noqa: PLC0415
 
-    face, rig = load_face_and_rig(a.face) if a.face else load_face_and_rig()
+    face, rig = load_face_and_rig(a.face)
     d = Deformer(face, rig)
     fps = face.fp_positions()
     if a.grid:
