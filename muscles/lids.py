@@ -207,7 +207,7 @@ class _Pass:
         rows = np.arange(3)[:, None] * n
         self.a, self.b = rows + edges[:, 0], rows + edges[:, 1]  # (3, E): the ends' places in the rows
         self.len0_sq = np.concatenate([s.len0_sq for s in slides])
-        # each vertex's edges, by vertex, for one maximum.reduceat; a vertex with none points at a spare 0
+        # each vertex's edges, by vertex; a vertex with none points at a spare 0
         both = np.concatenate([np.arange(len(edges))] * 2)
         end = np.concatenate([edges[:, 0], edges[:, 1]])
         lone = np.setdiff1d(np.arange(n), end)
@@ -226,6 +226,10 @@ class _Pass:
         self.nbr_len = np.full(self.nbr.shape, np.inf)
         self.nbr[np.repeat(np.arange(n), deg), slot] = other
         self.nbr_len[np.repeat(np.arange(n), deg), slot] = self.len0
+        # each vertex's edges as a column of a (most edges a vertex has, n) table padded with the spare 0, for the
+        # sag: a max down its columns costs a third of maximum.reduceat's (at 2,600 vertices of 1-9 edges)
+        self.edge_of = np.full((self.nbr.shape[1], n), len(edges), dtype=np.int64)
+        self.edge_of[slot, np.repeat(np.arange(n), deg)] = self.by_vertex
         # a vertex pushed less than CARRY_SLOPE × its shortest edge carries nothing
         self.reach = CARRY_SLOPE * np.minimum.reduceat(np.where(self.len0 > 0, self.len0, np.inf), self.first)
         self._stretch = np.zeros(len(edges) + 1)
@@ -281,7 +285,7 @@ class _Pass:
             e = np.add(d[0], d[1], out=s[:-1])
             e += d[2]
             e -= self.len0_sq
-            sag = np.maximum.reduceat(s.take(self.by_vertex), self.first)
+            sag = s.take(self.edge_of).max(axis=0)
             np.maximum(sag, 0.0, out=sag)
             sag /= self.sag_den
             sag += self.chord

@@ -343,3 +343,29 @@ def test_an_r_that_folds_the_face_is_flagged(window, qtbot):
     assert "raise_l_i_eyebrow" in window.muscle_panel.fold_label.text()
     window.undo_stack.undo()
     qtbot.waitUntil(lambda: window.muscle_panel.fold_label.text() == "", timeout=10000)
+
+
+def test_a_slider_relights_only_what_moved_and_the_colours_are_those_lit_afresh(window):
+    """The viewport's normals and baked colours are redone only where a slider moved the face (a brow: 2% of
+    it); what is drawn must be what lighting the whole face anew gives, after every step, and after a turn of
+    the camera (which lights everything again)."""
+    from editor.view.shading import VertexNormals, shade  # noqa: PLC0415
+
+    vp = window.viewport
+    mesh = vp.mesh
+
+    def afresh() -> np.ndarray:
+        cam = vp.plotter.renderer.GetActiveCamera()
+        n = VertexNormals(vp._triangles, mesh.n_points)(np.asarray(mesh.points))
+        return shade(np.asarray(mesh.point_data["rgb"]), n, cam.GetPosition(), cam.GetFocalPoint(), vp.material)
+
+    partial = 0
+    for name, value in (("raise_l_i_eyebrow", 200), ("raise_l_i_eyebrow", 260), ("close_t_l_eyelid", 400),
+                        ("open_jaw", 300)):  # fmt: skip
+        window.fap_panel.rows[fap(name).number].slider.setValue(value)
+        partial += vp._vertex_normals.changed is not None
+        assert np.array_equal(np.asarray(mesh.point_data["shade"]), afresh())
+    assert partial >= 2  # the brow's and the lid's steps went the partial way
+    vp.plotter.camera.azimuth = 20.0
+    vp.render()
+    assert np.array_equal(np.asarray(mesh.point_data["shade"]), afresh())

@@ -56,3 +56,29 @@ def test_shading_matches_the_headlight_formula(face, power):
     want = _reference_shade(base, normals, (30.0, 50.0, 400.0), (0.0, 10.0, 0.0), m)
     assert np.abs(out.astype(int) - want).max() <= 1  # float32 against float64: a rounding apart at most
     assert (out != want).mean() < 0.01
+
+
+def test_normals_after_a_partial_motion_are_those_computed_afresh(face):
+    """The second call redoes only the triangles that moved: the result must be the whole computation's, to
+    the bit, whether a region moved, nothing did, a single vertex did, or most of the face (the full path)."""
+    tri = np.asarray(face.triangles)
+    rng = np.random.default_rng(3)
+    p0 = face.points + rng.normal(scale=0.3, size=face.points.shape)
+    nose = np.linalg.norm(face.points - face.points[np.argmax(face.points[:, 2])], axis=1)
+    near_nose = nose <= np.sort(nose)[800]  # the 800 vertices nearest the nose's tip (4% of the face)
+    frames, moves = [p0.copy()], [None]
+    for move in (near_nose, np.zeros(len(p0), bool), np.arange(len(p0)) == int(np.flatnonzero(near_nose)[0]),
+                 np.ones(len(p0), bool), near_nose):  # fmt: skip
+        q = frames[-1].copy()
+        q[move] += rng.normal(scale=0.5, size=(int(move.sum()), 3))
+        frames.append(q)
+        moves.append(move)
+    normals = VertexNormals(tri, len(p0))
+    partial = 0
+    for q, move in zip(frames, moves):
+        got = normals(q)
+        if normals.changed is not None:  # the corners of the triangles that moved, no more
+            partial += 1
+            assert np.array_equal(normals.changed, np.unique(tri[move[tri].any(axis=1)]))
+        assert np.array_equal(got, VertexNormals(tri, len(p0))(q))
+    assert partial == 4  # the region (twice), nothing, the one vertex; the whole face moved goes the full way

@@ -30,7 +30,17 @@ class Material:
 class VertexNormals:
     """Area-weighted vertex normals of one triangle mesh, recomputed per frame: coordinates kept as separate
     float32 arrays (gathers of scalars are several times faster than of rows; ``take`` and in-place arithmetic
-    save another third) and summed onto the corners with one sparse product per axis."""
+    save another third) and summed onto the corners with one sparse product per axis.
+
+    A call after another redoes only what moved: the triangles with a corner whose (float32) coordinates
+    changed, and the normals of those triangles' corners, each summed over all its triangles as the whole
+    computation sums it, so the result is the same to the bit. Why: a slider moves a part of the face (a brow
+    500 of the ICT head's 26,719 vertices, open_jaw 7,000), and the normals were a twentieth of its frame.
+    ``changed`` says which vertices' normals the last call recomputed (None: all)."""
+
+    #: above this share of the vertices moved, the whole computation costs less than the bookkeeping (measured
+    #: on the ICT head: open_jaw moves 27% and its partial path cost 1.4× the whole one; a brow's 2% cost a third)
+    PARTIAL_SHARE = 0.1
 
     def __init__(self, triangles: np.ndarray, n_points: int) -> None:
         tri = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
@@ -39,25 +49,82 @@ class VertexNormals:
         # vertex x triangle incidence: a triangle's (area-scaled) normal is added to its three corners
         self.incidence = sp.csr_matrix(
             (np.ones(3 * m, np.float32), (tri.T.ravel(), np.tile(np.arange(m), 3))), shape=(int(n_points), m))
+        self.changed: np.ndarray | None = None
+        self._xyz: np.ndarray | None = None  # (3, N) float32: the coordinates of the last call
+        self._faces: np.ndarray | None = None  # (3, M) float32: the triangles' area-scaled normals then
+        self._normals: np.ndarray | None = None  # (3, N): the result then
 
     def __call__(self, points: np.ndarray) -> np.ndarray:
         """(3, N) float32 unit normals."""
-        x, y, z = np.ascontiguousarray(np.asarray(points).T, dtype=np.float32)
-        a, b, c = self.corners
-        ax, ay, az = x.take(a), y.take(a), z.take(a)
-        ux, uy, uz = x.take(b), y.take(b), z.take(b)
-        vx, vy, vz = x.take(c), y.take(c), z.take(c)
-        for u, v, w in ((ux, vx, ax), (uy, vy, ay), (uz, vz, az)):
-            u -= w
-            v -= w
+        xyz = np.ascontiguousarray(np.asarray(points).T, dtype=np.float32)
+        last = self._xyz
+        if last is None or last.shape != xyz.shape:
+            return self._all(xyz)
+        moved = xyz[0] != last[0]
+        moved |= xyz[1] != last[1]
+        moved |= xyz[2] != last[2]
+        mv = np.flatnonzero(moved)
+        if len(mv) > self.PARTIAL_SHARE * len(moved):
+            return self._all(xyz)
+        self._xyz = xyz
         inc = self.incidence
-        n = np.stack([inc @ (uy * vz - uz * vy), inc @ (uz * vx - ux * vz), inc @ (ux * vy - uy * vx)])
-        length = n[0] * n[0]
-        length += n[1] * n[1]
-        length += n[2] * n[2]
-        np.sqrt(length, out=length)
-        n /= np.maximum(length, 1e-12, out=length)
-        return n
+        mark = np.zeros(inc.shape[1], dtype=bool)  # the triangles with a moved corner
+        mark[_rows(inc, mv)[0]] = True
+        t = np.flatnonzero(mark)
+        a, b, c = (k.take(t) for k in self.corners)
+        self._faces[:, t] = _face_normals(xyz, a, b, c)
+        corner = np.zeros(len(moved), dtype=bool)
+        corner[a] = True
+        corner[b] = True
+        corner[c] = True
+        v = np.flatnonzero(corner)
+        cols, count = _rows(inc, v)  # their rows of the incidence, in its order: the sums come out the same
+        sub = sp.csr_matrix((np.ones(len(cols), np.float32), cols, np.concatenate([[0], np.cumsum(count)])),
+                            shape=(len(v), inc.shape[1]))  # fmt: skip
+        self._normals[:, v] = _unit(self._sum(sub))
+        self.changed = v
+        return self._normals.copy()
+
+    def _all(self, xyz: np.ndarray) -> np.ndarray:
+        self._xyz, self.changed = xyz, None
+        self._faces = _face_normals(xyz, *self.corners)
+        self._normals = _unit(self._sum(self.incidence))
+        return self._normals.copy()
+
+    def _sum(self, inc: sp.csr_matrix) -> np.ndarray:
+        f = self._faces
+        return np.stack([inc @ f[0], inc @ f[1], inc @ f[2]])
+
+
+def _rows(m: sp.csr_matrix, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The column indices of some rows of ``m`` end to end, and each row's count (scipy's row indexing costs
+    several times more at a few hundred rows)."""
+    start = m.indptr.take(rows)
+    count = m.indptr.take(rows + 1) - start
+    at = np.repeat(start - np.cumsum(count) + count, count) + np.arange(int(count.sum()))
+    return m.indices.take(at), count
+
+
+def _face_normals(xyz: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """(3, len(a)) float32: the triangles' (a, b, c) normals scaled by twice their area."""
+    x, y, z = xyz
+    ax, ay, az = x.take(a), y.take(a), z.take(a)
+    ux, uy, uz = x.take(b), y.take(b), z.take(b)
+    vx, vy, vz = x.take(c), y.take(c), z.take(c)
+    for u, v, w in ((ux, vx, ax), (uy, vy, ay), (uz, vz, az)):
+        u -= w
+        v -= w
+    return np.stack([uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx])
+
+
+def _unit(n: np.ndarray) -> np.ndarray:
+    """(3, n) scaled to unit length in place (0 stays 0)."""
+    length = n[0] * n[0]
+    length += n[1] * n[1]
+    length += n[2] * n[2]
+    np.sqrt(length, out=length)
+    n /= np.maximum(length, 1e-12, out=length)
+    return n
 
 
 def shade(base: np.ndarray, normals: np.ndarray, camera_position, focal_point,

@@ -324,15 +324,25 @@ class Viewport:
         drawn, normals, idx = self.mesh, self._vertex_normals, slice(None)
         if self.previewing:
             drawn, normals, idx = self._preview.mesh, self._preview.normals, self._preview.indices
+        only = None  # the vertices to shade again: all of them, or (same camera and colouring) where normals changed
         if self._normals_now is None:
             self._normals_now = normals(np.asarray(drawn.points))
+            if key == self._shaded_for and normals.changed is not None:
+                only = normals.changed
+        src = idx  # the face's vertices whose colours are lit
+        if only is not None:
+            src = self._preview.indices[only] if self.previewing else only
         if self.heat_map:
-            base = heat_colours(np.asarray(self.mesh.point_data["weights"])[idx], self._heat_table)
+            base = heat_colours(np.asarray(self.mesh.point_data["weights"])[src], self._heat_table)
         else:
-            base = np.asarray(self.mesh.point_data["rgb"])[idx]
+            base = np.asarray(self.mesh.point_data["rgb"])[src]
         out = drawn.point_data["shade"]
-        shade(base, self._normals_now, key[0], key[1], self.material, out=out)
-        drawn.GetPointData().GetArray("shade").Modified()
+        if only is None:
+            shade(base, self._normals_now, key[0], key[1], self.material, out=out)
+        elif len(only):
+            out[only] = shade(base, self._normals_now[:, only], key[0], key[1], self.material)
+        if only is None or len(only):
+            drawn.GetPointData().GetArray("shade").Modified()
         self._shaded_for = key
 
     def render(self) -> None:
