@@ -33,6 +33,7 @@ from muscles.jaw import JawRotation, jaw_for
 from muscles.lids import LidSlide, LidSlides, gaze_follow, lid_weights
 from muscles.lips import blend_web, lips_for
 from muscles.model import ellipse_distance, hat_weights, orbicular_falloff, parallel_falloff, rotation_2d, to_frame
+from muscles.resolve import couple_lips, lip_counterpart
 from muscles.riders import Riders
 from muscles.rig import OrbicularMuscle, ParallelMuscle, Rig, RigError
 from muscles.surface import KEEP_MW, SMOOTH_MW, FaceSlope, medial_columns, scalp_columns, skin_mask, slide_columns
@@ -79,18 +80,6 @@ def head_rotation(pitch: float, yaw: float, roll: float) -> np.ndarray:
     a, b = s_y * s_p, c_y * s_p
     return np.array([[c_y * c_r + a * s_r, a * c_r - c_y * s_r, s_y * c_p], [c_p * s_r, c_p * c_r, -s_p],
                      [b * s_r - s_y * c_r, s_y * s_r + b * c_r, c_y * c_p]])  # fmt: skip
-
-
-def _point_polyline_distance(p: np.ndarray, line: np.ndarray) -> np.ndarray:
-    """Distance (N,) from points to a 3-D polyline (K,3)."""
-    if len(line) == 1:
-        return np.linalg.norm(p - line[0], axis=1)
-    best = np.full(len(p), np.inf)
-    for a, b in zip(line[:-1], line[1:]):
-        ab = b - a
-        t = np.clip(((p - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
-        best = np.minimum(best, np.linalg.norm(p - (a + t[:, None] * ab), axis=1))
-    return best
 
 
 class Deformer:
@@ -309,18 +298,17 @@ class Deformer:
                 line_in = np.array([self.rig.fp_position(m.inner[i].point, p) for i in order_in])
                 line_out = np.array([self.rig.fp_position(m.controls[i].point, p) for i in order_out])
                 q = p[idx[b_idx]]
-                d_in = _point_polyline_distance(q, line_in)
-                d_out = _point_polyline_distance(q, line_out)
+                d_in = model.polyline_distance(q, line_in)
+                d_out = model.polyline_distance(q, line_out)
                 lam[b_idx] = d_in / np.maximum(d_in + d_out, 1e-12)
                 # a lip vertex beyond the outer ellipse belongs to the outer contour, as the skin beside it does
                 lam[b_idx[dn[idx[b_idx]] >= 1.0]] = 1.0
-        paper = orbicular_falloff(np.minimum(dn[idx], m.outer_ratio), m.outer_ratio)
         if m.inner:
-            # two contours: inside the outer ellipse the inner/outer split λ takes the place of the paper's
-            # sin(dn·π/2); outside it, lip and skin alike follow the paper's cos profile, so a lip vertex that
-            # lies beyond the outer contour moves as the skin beside it does
-            radial = np.where(dn[idx] <= 1.0, 1.0, paper)
+            # the mouth: inside the outer ellipse the inner/outer split λ takes the place of sin(dn·π/2); outside
+            # it lip and skin alike follow the cos profile, so a lip beyond the outer contour moves as skin does
+            radial = np.where(dn[idx] <= 1.0, 1.0, orbicular_falloff(np.minimum(dn[idx], m.outer_ratio), m.outer_ratio))
         else:
+            paper = orbicular_falloff(np.minimum(dn[idx], m.outer_ratio), m.outer_ratio)
             radial = np.where(inner_grp[idx], 1.0, paper)
         out: list[Contribution] = []
         if m.param == "angle" and m.half != "all" and any(m.half_group in e.lid_groups for e in self.rig.eyes.values()):
@@ -502,9 +490,11 @@ class Deformer:
         self.unsupported_faps: dict[int, str] = why
 
     def point_share(self, number: int) -> float:
-        """How much of FAP ``number``'s motion its feature point gets from the muscles (1.0 = all of it). A hook:
-        the photo deformer counts a lip FAP's twin too, since it moves the two together."""
-        return self.share_at_point((number,), fap(number).feature_point)
+        """How much of FAP ``number``'s motion its feature point gets from the muscles (1.0 = all of it); a lip
+        FAP's inner/outer counterpart counts too where the FAP alone falls short (`couple_lips` moves both)."""
+        fp, pair = fap(number).feature_point, lip_counterpart(number)
+        own = self.share_at_point((number,), fp)
+        return own if pair is None or abs(own - 1.0) <= WEIGHT_TOLERANCE else self.share_at_point((number, pair), fp)
 
     def share_at_point(self, faps: "tuple[int, ...]", fp_id: str) -> float:
         """The summed weight of these FAPs' muscle columns at the feature point's vertex."""
@@ -536,16 +526,17 @@ class Deformer:
         m[:3, 3] = c - R @ c
         return m
 
-    def deform(self, faps: np.ndarray, out: np.ndarray | None = None, head: bool = True) -> np.ndarray:
+    def deform(self, faps: np.ndarray, out: np.ndarray | None = None, head: bool = True,
+               couple: bool = True) -> np.ndarray:
         """Vertex positions (N,3) float64 for a length-68 FAP vector in FAPU (indices 0, 1 are ignored).
 
-        ``head=False`` leaves out the head rotation (see `head_matrix`).
-        """
+        ``head=False`` leaves out the head rotation (`head_matrix`); ``couple=False`` the inner/outer lip fill-in
+        (`muscles.resolve.couple_lips`), for a fit that needs each FAP's own motion."""
         faps = np.asarray(faps, dtype=np.float64)
         if faps.shape != (N_FAPS,):
             raise ValueError(f"a FAP vector has {N_FAPS} values, got shape {faps.shape}")
         f = np.empty(self._full.shape[1])  # a copy: the lids' gaze follow adds to it; then the jaw's columns
-        f[:N_FAPS] = faps
+        f[:N_FAPS] = couple_lips(faps) if couple else faps
         f[:2] = 0.0
         for key, e in self._eyes.items():  # the lids follow the eye's pitch: added to the lid FAPs
             gaze_follow(f, EYE_ROTATION_FAPS[key][1], LID_FAPS[key][:2], self.unit, e["slide"].surface.front)
@@ -575,8 +566,7 @@ class Deformer:
                 rest = h["rest"]
                 flat = pts.reshape(-1)  # the neck as rows x, y, z from c (by 1-D index: np.put costs twice as much)
                 before = flat[h["where"]].reshape(3, -1) - c[:, None]
-                # turn everything about c (one (N,3)@(3,3) product plus a translation), then redo the few
-                # neck vertices with their own angle
+                # turn all about c (one (N,3)@(3,3) product and a shift), then redo the neck's few by their angle
                 pts = pts @ R.T
                 model.add_to_rows(pts, c - R @ c)
                 if len(rest):  # Rodrigues: v + sin t·(k × v) + (1 − cos t)·(k × (k × v)), t the vertex's share
@@ -592,8 +582,7 @@ class Deformer:
                     pts.reshape(-1)[h["where"]] = before.reshape(-1)
         if out is not None:
             out[...] = pts
-            return out
-        return pts
+        return pts if out is None else out
 
     def feature_point_positions(self, pts: np.ndarray) -> dict[str, np.ndarray]:
         return {k: pts[v] for k, v in self.rig.feature_points.items()}

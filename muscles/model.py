@@ -224,6 +224,18 @@ def ellipse_curve(
     return np.asarray(centre, dtype=np.float64) + local[:, :1] * f[0] + local[:, 1:2] * f[1]
 
 
+def polyline_distance(p: np.ndarray, line: np.ndarray) -> np.ndarray:
+    """Distance (N,) from points to a 3-D polyline (K,3)."""
+    if len(line) == 1:
+        return np.linalg.norm(p - line[0], axis=1)
+    best = np.full(len(p), np.inf)
+    for a, b in zip(line[:-1], line[1:]):
+        ab = b - a
+        t = np.clip(((p - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+        best = np.minimum(best, np.linalg.norm(p - (a + t[:, None] * ab), axis=1))
+    return best
+
+
 def hat_weights(s: np.ndarray, knots: np.ndarray) -> np.ndarray:
     """Smooth partition of unity (len(knots), N) over a 1-D parameter ``s``: weight 1 at its own knot.
 

@@ -37,7 +37,8 @@ LIBRARY_FILE = declare("fba-studio-library", 1)
 FORMAT, SCHEMA_VERSION = LIBRARY_FILE.name, LIBRARY_FILE.version
 LIBRARY_DIR = Path(__file__).resolve().parents[1] / "assets" / "library"
 
-#: Inner lip FAPs (group 2) and their outer counterparts (group 8), for the mask-type-2 default rule.
+#: Inner lip FAPs (group 2) and their outer counterparts (group 8), for the mask-type-2 default rule and
+#: `couple_lips`. Each pair shares its unit and its sign convention.
 INNER_OUTER = {4: 51, 5: 52, 6: 53, 7: 54, 8: 55, 9: 56, 10: 57, 11: 58, 12: 59, 13: 60}
 _COUNTERPART = {**INNER_OUTER, **{o: i for i, o in INNER_OUTER.items()}}
 #: The FAPs a viseme_def captures: jaw, lips and tongue (groups 2, 6, 8).
@@ -49,18 +50,41 @@ class LibraryError(FbaError):
     """A viseme/expression library file that cannot be used; the message names the file and the field."""
 
 
+def lip_counterpart(number: int) -> "int | None":
+    """The inner lip FAP's outer counterpart, or the outer one's inner (None for FAPs of other groups)."""
+    return _COUNTERPART.get(number)
+
+
 def interpolation_sources(number: int) -> list[int]:
     """FAPs whose values fill an unsent FAP under mask type 2, in order of preference (may be empty)."""
     out = []
     t = twin(number)
     if t is not None:
         out.append(t)
-    c = _COUNTERPART.get(number)
+    c = lip_counterpart(number)
     if c is not None:
         out.append(c)
         tc = twin(c)
         if tc is not None:
             out.append(tc)
+    return out
+
+
+def couple_lips(f: np.ndarray) -> np.ndarray:
+    """A zero inner lip FAP takes its outer counterpart's value, and the other way round (a copy).
+
+    Why: the two contours are a lip's thickness apart at most and 1-3 mm at the corners, so moving one
+    without the other folds the lip between them within a few tens of units (a corner's stretch at ±45 on
+    both bundled heads), while the libraries and most streams move the two together. Xface's decoder
+    applies the same fill-in (spec §1, non-normative); every deformer does (`Deformer.deform`). A FAP's own
+    feature point still moves by value × FAPU: its counterpart's weight there is 0.
+    """
+    out = np.array(f, dtype=np.float64)
+    for a, b in INNER_OUTER.items():
+        if out[a - 1] == 0:
+            out[a - 1] = f[b - 1]
+        elif out[b - 1] == 0:
+            out[b - 1] = f[a - 1]
     return out
 
 

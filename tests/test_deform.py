@@ -9,6 +9,7 @@ from codec.faps import FAPS, fap
 from muscles.deform import Deformer
 from muscles.faces.mesh import DEFAULT_FACE_PATH
 from muscles.faces.synthetic import synthetic_face
+from muscles.resolve import INNER_OUTER
 from muscles.rig import ParallelMuscle
 from muscles.rig_build import build_rig
 
@@ -87,6 +88,35 @@ def test_key_invariant_for_every_supported_translation_fap(setup):
                 assert np.linalg.norm(disp - want) <= 0.02 * np.linalg.norm(want), (f.name, disp, want)
             checked += 1
     assert checked >= 40
+
+
+def test_a_lip_fap_sent_alone_moves_its_inner_or_outer_counterpart_with_it(setup):
+    """A zero inner/outer lip FAP takes its counterpart's value (Xface's fill-in): both contours' points move
+    by value × FAPU; a counterpart that is sent keeps its own value; ``couple=False`` moves the FAP alone."""
+    face, rig, d = setup
+    checked = 0
+    for a, b in INNER_OUTER.items():
+        fa, fb = fap(a), fap(b)
+        if not {a, b} <= d.supported_faps:
+            continue
+        val = 0.1 * fa.max_value
+        for alone, other in ((fa, fb), (fb, fa)):
+            v = np.zeros(68)
+            v[alone.index] = val
+            both = v.copy()
+            both[other.index] = val
+            np.testing.assert_array_equal(d.deform(v), d.deform(both))
+            vid = rig.feature_points[other.feature_point]
+            want = val * rig.fapu[other.unit] * other.direction
+            assert np.linalg.norm(d.deform(v)[vid] - face.points[vid] - want) <= 0.02 * np.linalg.norm(want), other.name
+            apart = d.deform(v, couple=False)[vid] - face.points[vid]
+            assert np.linalg.norm(apart - want) > 0.1 * np.linalg.norm(want), other.name  # not moved as its own
+            sent = v.copy()
+            sent[other.index] = -0.5 * val
+            got = d.deform(sent)[vid] - face.points[vid]
+            assert np.linalg.norm(got + 0.5 * want) <= 0.02 * np.linalg.norm(want), other.name
+            checked += 1
+    assert checked >= 16
 
 
 def test_eyeball_rotations_turn_the_gaze_by_the_fap_angle(setup):

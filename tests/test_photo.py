@@ -12,16 +12,15 @@ from codec.faps import FAPS, fap
 from muscles.photo.face import PhotoFaceError, load_photo_face
 from muscles.photo.mesh import signed_areas
 from muscles.photo.scene import (
-    LIP_TWINS,
     PhotoClampWarning,
     PhotoDeformer,
     PhotoScene,
-    couple_lips,
     photo_face_mesh,
     photo_rig,
     pose_vector,
     to_image,
 )
+from muscles.resolve import INNER_OUTER, couple_lips
 
 DEMO = Path(__file__).resolve().parents[1] / "assets" / "photo" / "astronaut.json"
 
@@ -204,7 +203,7 @@ def test_lip_twins_fill_in_only_zeros():
     v[52] = -20  # both set: kept as they are
     out = couple_lips(v)
     assert out[58] == 300 and out[5] == 10 and out[52] == -20
-    assert all(fap(a).unit == fap(b).unit for a, b in LIP_TWINS.items())
+    assert all(fap(a).unit == fap(b).unit for a, b in INNER_OUTER.items())
 
 
 def test_groups_name_the_rules_regions(scene):

@@ -23,7 +23,7 @@ def test_a_corner_pulled_out_takes_the_cheek_back_round_the_face(default):
     f = fap("stretch_l_cornerlip")
     v = np.zeros(68)
     v[f.index] = 150
-    disp = d.deform(v) - d.points0
+    disp = d.deform(v, couple=False) - d.points0  # the FAP's own column, without its outer twin's fill-in
     fp = rig.feature_points[f.feature_point]
     assert abs(disp[fp, 2]) < 1e-9 and disp[fp, 0] > 0  # the point itself: along x only (the key invariant)
     moved = np.nonzero(np.abs(disp[:, 0]) > 0.5)[0]

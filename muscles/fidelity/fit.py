@@ -5,6 +5,8 @@ and head rotations). The fit solves the bounded linear least-squares problem on 
 (through the normal equations: a problem with one row per FAP, so a tuner can refit in milliseconds), then,
 where the corrections touch the skin, refines the values on the full deformation (`scipy.optimize.least_squares`).
 Eye and head rotations are not fitted: they move no skin (the eyes) or no expression shape (the head).
+Each FAP is fitted by its own motion (``deform(..., couple=False)``): the lip corners' zero-fill
+(`muscles.resolve.couple_lips`) only acts on a FAP that is exactly zero, which a fitted corner never is.
 
 Residuals: ``rms_mm`` over the skin vertices the target moves (more than `MOVED_MM`), and ``relative`` =
 ‖fit − target‖ / ‖target − neutral‖ over the whole skin (0: perfect, 1: no better than the neutral face).
@@ -125,7 +127,7 @@ class Fitter:
                 continue
             v = np.zeros(N_FAPS)
             v[f.index] = 0.3 * f.max_value
-            full = d.deform(v)[self.skin_ids] - self.neutral[self.skin_ids]
+            full = d.deform(v, couple=False)[self.skin_ids] - self.neutral[self.skin_ids]
             linear = d.displacement(v)[self.skin_ids]
             if np.abs(full).max() > 1e-9 or np.abs(linear).max() > 1e-9:
                 faps.append(f.number)
@@ -138,7 +140,8 @@ class Fitter:
         f = FAPS[n - 1]
         v = np.zeros(N_FAPS)
         v[f.index] = 0.3 * f.max_value
-        return ((self.deformer.deform(v)[self.skin_ids] - self.neutral[self.skin_ids]) / v[f.index]).ravel()
+        moved = self.deformer.deform(v, couple=False)[self.skin_ids] - self.neutral[self.skin_ids]
+        return (moved / v[f.index]).ravel()
 
     def refresh(self) -> None:
         """Recompute the skin block of the FAP→vertex map, its normal matrix and its Cholesky factor."""
@@ -187,11 +190,11 @@ class Fitter:
         if norm0 == 0.0:
             raise FitError("the target does not move the skin: there is nothing to fit")
         x = self.solve_linear(delta.ravel())
-        pts = self.deformer.deform(self._vector(x))
+        pts = self.deformer.deform(self._vector(x), couple=False)
         linear = self.neutral[self.skin_ids] + (self.a @ x).reshape(-1, 3)
         if self.refine and np.abs(pts[self.skin_ids] - linear).max() > 1e-6:
             x = self._refine(x, target)
-            pts = self.deformer.deform(self._vector(x))
+            pts = self.deformer.deform(self._vector(x), couple=False)
         return self.result(x, pts, target)
 
     def _refine(self, x: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -206,7 +209,7 @@ class Fitter:
         def resid(y: np.ndarray) -> np.ndarray:
             v = x.copy()
             v[active] = y / s
-            return self.deformer.deform(self._vector(v))[self.skin_ids].ravel() - goal
+            return self.deformer.deform(self._vector(v), couple=False)[self.skin_ids].ravel() - goal
 
         lin = (self.a[:, active] / s).toarray()  # the Jacobian: M's columns, the non-linear FAPs' by differences
         lid_cols = [k for k, i in enumerate(active) if self.faps[i] in self.nonlinear]

@@ -14,12 +14,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from codec.faps import N_FAPS, fap, fap_name
-from muscles.deform import WEIGHT_TOLERANCE, Contribution, Deformer
+from codec.faps import N_FAPS, fap_name
+from muscles.deform import Contribution, Deformer
 from muscles.faces.mesh import FaceMesh
 from muscles.photo.mesh import CAVITY_DEPTH, EYEBALL_DEPTH, PhotoMesh, to_image
 from muscles.photo.plane import polyline_distance
-from muscles.photo.rigging import CORNERS, INNER_CONTOUR, JAW_TAPER, LIP_TWINS, OUTER_CONTOUR, SIDES, couple_lips
+from muscles.photo.rigging import CORNERS, INNER_CONTOUR, JAW_TAPER, OUTER_CONTOUR, SIDES
+from muscles.resolve import couple_lips
 from muscles.rig import Rig
 
 #: A triangle may shrink to this fraction of its neutral area before a frame is scaled back.
@@ -131,15 +132,6 @@ class PhotoDeformer(Deformer):
         out += [Contribution(f, idx, w * lam) for f in outer]
         return out
 
-    def point_share(self, number: int) -> float:
-        """As the Deformer's, but where a lip FAP alone falls short, its twin's share counts too: `couple_lips`
-        moves the two together."""
-        own = super().point_share(number)
-        twins = {**LIP_TWINS, **{b: a for a, b in LIP_TWINS.items()}}
-        if number not in twins or abs(own - 1.0) <= WEIGHT_TOLERANCE:
-            return own
-        return self.share_at_point((number, twins[number]), fap(number).feature_point)
-
     def _corner_taper(self) -> np.ndarray:
         """The jaw opens the mouth from its middle: 0 at the lip corners, 1 from JAW_TAPER × MW0 away."""
         from muscles.model import parallel_falloff  # noqa: PLC0415
@@ -171,12 +163,12 @@ class PhotoDeformer(Deformer):
             lam[inside] = d_in / np.maximum(d_in + d_out, 1e-12)
         return lam
 
-    def deform(self, faps: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    def deform(self, faps: np.ndarray, out: np.ndarray | None = None, couple: bool = True) -> np.ndarray:
         f = np.asarray(faps, dtype=np.float64)
         if f.shape != (N_FAPS,):
             raise ValueError(f"a FAP vector has {N_FAPS} values, got shape {f.shape}")
         f, limited = self._limit_faps(f)
-        pts = super().deform(couple_lips(f))
+        pts = super().deform(f, couple=couple)
         pts[:, 2] = 0.0  # a photograph stays flat (depth FAPs have no picture to show)
         met = self._lips_meet(pts)
         self._lids_over_eyes(pts)

@@ -3,7 +3,6 @@
 `photo_rig` builds the default layout (`muscles.rig_build.build_rig`) for the photo's FaceMesh, then changes
 what a photograph needs: parallel muscles at the mouth corners, lip ellipses that enclose their control
 points, mouth halves that take their side from the wireframe, and the user's tweaks from the photo file.
-`couple_lips` is the inner/outer lip fill-in the photo deformer applies to every frame.
 """
 
 from __future__ import annotations
@@ -25,27 +24,6 @@ CORNERS = {
 CORNER_FAPS = frozenset(f for _, inner, outer in CORNERS.values() for f in inner + outer)
 #: Corner radius as a fraction of MW0: the smile's pull reaches the cheek, not the ear.
 CORNER_SIZE = 0.45
-#: Inner and outer lip FAPs that are one visible contour on a photograph (4..13 with 51..60).
-LIP_TWINS = {4: 51, 5: 52, 6: 53, 7: 54, 8: 55, 9: 56, 10: 57, 11: 58, 12: 59, 13: 60}
-
-
-def couple_lips(f: np.ndarray) -> np.ndarray:
-    """A zero inner lip FAP takes its outer twin's value, and the other way round.
-
-    Why: on a photograph the inner and outer lip contours are a pixel or two apart at the corners, so
-    moving one without the other folds the picture within a few units; Xface applies the same fill-in
-    (spec §1, non-normative). A FAP's own feature point still moves by exactly value × FAPU: its twin's
-    share there is 0.
-    """
-    out = f.copy()
-    for a, b in LIP_TWINS.items():
-        if out[a - 1] == 0:
-            out[a - 1] = f[b - 1]
-        elif out[b - 1] == 0:
-            out[b - 1] = f[a - 1]
-    return out
-
-
 #: Muscles that act on one side of the lip line only. A photograph's side is the wireframe's `lowerness`
 #: (0 above the lip line, 1 below, blended beside the corners), so the jaw never drags the cheeks above
 #: the mouth and the band beside each corner stretches smoothly instead of shearing.

@@ -26,11 +26,11 @@ from muscles.photo.deform import Clamp, PhotoClampWarning, PhotoDeformer
 from muscles.photo.face import HIDDEN_POINTS, PhotoFace, PhotoFaceError, load_photo_face
 from muscles.photo.groups import build_groups
 from muscles.photo.mesh import CAVITY_DEPTH, EYEBALL_DEPTH, PhotoMesh, build_mesh, to_image, to_model
-from muscles.photo.rigging import LIP_TWINS, couple_lips, photo_rig, rig_tweaks
+from muscles.photo.rigging import photo_rig, rig_tweaks
 from muscles.rig import Rig
 
 __all__ = [
-    "Clamp", "LIP_TWINS", "PhotoClampWarning", "PhotoDeformer", "PhotoScene", "PhotoTexture", "couple_lips",
+    "Clamp", "PhotoClampWarning", "PhotoDeformer", "PhotoScene", "PhotoTexture",
     "photo_face_mesh", "photo_rig", "photo_scene", "pose_vector", "rig_tweaks", "to_image",
     "to_model",
 ]  # fmt: skip
