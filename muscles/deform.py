@@ -305,8 +305,8 @@ class Deformer:
                 lam[b_idx[dn[idx[b_idx]] >= 1.0]] = 1.0
         if m.inner:
             # the mouth: inside the outer ellipse the inner/outer split λ takes the place of sin(dn·π/2); outside
-            # it lip and skin alike follow the cos profile, so a lip beyond the outer contour moves as skin does
-            radial = np.where(dn[idx] <= 1.0, 1.0, orbicular_falloff(np.minimum(dn[idx], m.outer_ratio), m.outer_ratio))
+            # it lip and skin alike follow `radius_falloff`, so a lip beyond the outer contour moves as skin does
+            radial = np.where(dn[idx] <= 1.0, 1.0, model.radius_falloff(dn[idx], m.outer_ratio))
         else:
             paper = orbicular_falloff(np.minimum(dn[idx], m.outer_ratio), m.outer_ratio)
             radial = np.where(inner_grp[idx], 1.0, paper)

@@ -7,6 +7,9 @@ Yu Lu (2001), as summarised in ../shared/design/ARCHITECTURE.md:
   ``D = Δ·sin(dn·π/2)`` inside (``dn <= 1``), ``D = Δ·cos((dn−1)/(R−1)·π/2)`` for ``1 < dn <= R``, 0 beyond;
   the formulas hold in the first quadrant, the other quadrants take the signs their position implies.
 
+One departure, for the mouth only (`radius_falloff`): outside its ellipse the cos runs over the normalised
+radius √dn instead of dn, which the paper's profile takes steepest at its end (see docs/muscles.md).
+
 Nothing here knows about faces or FAPs: the rig and the deformer (and the 2-D photo renderer) build on these.
 """
 
@@ -43,6 +46,24 @@ def orbicular_falloff(dn: "np.ndarray | float", R: float) -> np.ndarray:
     t = np.clip((dn - 1.0) / (R - 1.0), 0.0, 1.0)
     outside = np.where(dn <= R, np.cos(t * HALF_PI), 0.0)
     return np.where(dn <= 1.0, inside, outside)
+
+
+def radius_falloff(dn: "np.ndarray | float", R: float) -> np.ndarray:
+    """The mouth's outer falloff: cos((√dn − 1)/(√R − 1)·π/2) for 1 < dn ≤ R (1 inside, 0 beyond R).
+
+    Why not the paper's cos((dn−1)/(R−1)·π/2): dn grows with the square of the distance, so that profile
+    drops fastest at its very end (π/2·2√R/(R−1) per unit of normalised radius, 1.8 at R = 4.8, against
+    π/2/(√R−1) = 1.3 here), where the mesh is coarsest; a raised mouth corner there lifted one row of the
+    cheek past the next (the built-in head folded at raise_cornerlip 247, the library's joy sends 260).
+    Same reach (0 from dn = R), same 1 on the ellipse, slope 0 there as the paper's.
+    """
+    if not R > 1:
+        raise ValueError(f"orbicular muscle outer ratio R must be > 1, got {R}")
+    dn = np.asarray(dn, dtype=np.float64)
+    if np.any(dn < 0):
+        raise ValueError("normalised ellipse distance dn must be >= 0")
+    t = np.clip((np.sqrt(dn) - 1.0) / (math.sqrt(R) - 1.0), 0.0, 1.0)
+    return np.where(dn <= R, np.cos(t * HALF_PI), 0.0)
 
 
 def ellipse_distance(x: np.ndarray, y: np.ndarray, a: float, b: float) -> np.ndarray:

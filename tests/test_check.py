@@ -10,7 +10,7 @@ import pytest
 from codec.faps import fap
 from muscles.cli.main import main
 from muscles.deform import Deformer
-from muscles.faces.check import LID_MARGIN, FaceChecker, check_face, fold_free_ranges
+from muscles.faces.check import LID_MARGIN, FaceChecker, check_face, fold_free_ranges, library_use
 from muscles.rig import DEFAULT_RIG_PATH, RigError
 from muscles.rig_build import load_face_and_rig
 from muscles.rig_file import load_rig, rig_from_dict, save_rig
@@ -91,6 +91,17 @@ def test_committed_rig_holds_the_fold_free_ranges_of_todays_deformation(default)
     for n, (lo, hi) in got.items():
         tol = 1 + fap(n).max_value / 500  # the bisection's resolution, with room for another CPU's rounding
         assert abs(lo - d.rig.fold_free[n][0]) <= tol and abs(hi - d.rig.fold_free[n][1]) <= tol, (fap(n).name, stale)
+
+
+@pytest.mark.skipif(not DEFAULT_RIG_PATH.exists(), reason="default rig not generated yet")
+def test_each_faps_fold_free_range_covers_what_the_libraries_use_of_it(default):
+    """Issue 13: on the built-in head every FAP swept alone stays fold-free over the values the libraries send
+    (the committed ranges are today's: the test above checks them against the deformation)."""
+    d, _ = default
+    outside = [f"{fap(n).name}: library {lo:g}..{hi:g}, fold-free {d.rig.fold_free[n][0]}..{d.rig.fold_free[n][1]}"
+               for n, (lo, hi) in library_use().items()
+               if n in d.rig.fold_free and not d.rig.fold_free[n][0] <= lo <= hi <= d.rig.fold_free[n][1]]  # fmt: skip
+    assert not outside, outside
 
 
 def test_fold_free_field_round_trips_and_is_validated(tmp_path, default):

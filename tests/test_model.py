@@ -15,6 +15,7 @@ from muscles.model import (
     parallel_falloff,
     plane_frame,
     quadrant_signs,
+    radius_falloff,
     to_frame,
 )
 
@@ -52,6 +53,25 @@ def test_orbicular_is_continuous_at_the_ellipse():
     eps = 1e-7
     below, at, above = orbicular_falloff(np.array([1 - eps, 1.0, 1 + eps]), R)
     assert abs(below - at) < 1e-6 and abs(above - at) < 1e-6
+
+
+def test_the_mouths_radius_falloff_keeps_the_reach_and_drops_less_steeply_at_its_end():
+    R = 4.8
+    dn = np.linspace(1.0, R, 2001)
+    w = radius_falloff(dn, R)
+    assert w[0] == pytest.approx(1.0) and w[-1] == pytest.approx(0.0, abs=1e-12)
+    assert np.all(np.diff(w) <= 1e-15)
+    assert np.all(radius_falloff(np.linspace(R + 1e-6, 40, 20), R) == 0.0)
+    assert np.all(radius_falloff(np.array([0.0, 0.5, 1.0]), R) == 1.0)
+    # per unit of normalised radius √dn the paper's profile is steepest at its end; this one is flatter there
+    s = np.sqrt(dn)
+    paper = orbicular_falloff(dn, R)
+    steep = lambda f: float(np.max(-np.diff(f) / np.diff(s)))  # noqa: E731
+    assert steep(w) == pytest.approx(np.pi / 2 / (np.sqrt(R) - 1), rel=1e-3)
+    assert steep(paper) == pytest.approx(np.pi / 2 * 2 * np.sqrt(R) / (R - 1), rel=1e-3)
+    assert steep(w) < 0.75 * steep(paper)
+    with pytest.raises(ValueError, match="R must be > 1"):
+        radius_falloff(np.array([0.5]), 1.0)
 
 
 def test_orbicular_zero_beyond_R_and_rejects_ratio_at_most_one():
