@@ -63,9 +63,9 @@ class VertexNormals:
         moved = xyz[0] != last[0]
         moved |= xyz[1] != last[1]
         moved |= xyz[2] != last[2]
-        mv = np.flatnonzero(moved)
-        if len(mv) > self.PARTIAL_SHARE * len(moved):
+        if np.count_nonzero(moved) > self.PARTIAL_SHARE * len(moved):
             return self._all(xyz)
+        mv = np.flatnonzero(moved)
         self._xyz = xyz
         inc = self.incidence
         mark = np.zeros(inc.shape[1], dtype=bool)  # the triangles with a moved corner
