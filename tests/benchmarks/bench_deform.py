@@ -8,9 +8,10 @@ grows about fourfold while the feature points keep their vertices; the rig is re
 Targets (issue 4): <= 1 ms per frame on the default face, <= 15 ms at 100k vertices, linear growth. The
 ICT-FaceKit head (26,719 vertices, issue 12: <= 1 ms per frame) is timed too when its files are here.
 
-``--shortest`` times single frames instead (``--repeat`` of them per kind, five rounds) and prints the
-shortest: on a machine shared with other work the mean says more about that work than about the frame,
-the shortest frame is the least disturbed one.
+``--face ict-facekit`` times the ICT head alone, ``--face built-in`` the default face and its subdivisions
+alone (default: both). ``--shortest`` times single frames instead (``--repeat`` of them per kind, five
+rounds) and prints the shortest: on a machine shared with other work the mean says more about that work
+than about the frame, the shortest frame is the least disturbed one.
 """
 
 from __future__ import annotations
@@ -99,11 +100,12 @@ def main() -> int:
     ap.add_argument("--levels", type=int, default=2, help="subdivision levels beyond the default face")
     ap.add_argument("--repeat", type=int, default=200)
     ap.add_argument("--shortest", action="store_true", help="the shortest single frame, not the mean")
+    ap.add_argument("--face", choices=("both", "built-in", "ict-facekit"), default="both", help="which faces to time")
     args = ap.parse_args()
     face = load_face()
     rows = []
     print(f"{'vertices':>9s} {'nnz':>9s} {'build s':>8s} " + " ".join(f"{k + ' ms':>11s}" for k in FRAME_KINDS))
-    for level in range(args.levels + 1):
+    for level in range(args.levels + 1 if args.face != "ict-facekit" else 0):
         t0 = time.perf_counter()
         d = Deformer(face, build_rig(face))
         build = time.perf_counter() - t0
@@ -113,8 +115,10 @@ def main() -> int:
         print(f"{face.n_vertices:9d} {d.matrix.nnz:9d} {build:8.2f} " + " ".join(f"{t:11.3f}" for t in times.values()))
         if level < args.levels:
             face = subdivide(face)
-    ict = ict_face()
-    if ict is None:
+    ict = ict_face() if args.face != "built-in" else False
+    if ict is False:
+        pass
+    elif ict is None:
         print("ict-facekit: not here (fba face get ict-facekit, or FBA_STUDIO_DATA=../shared/fixtures/ict-facekit)")
     else:
         t0 = time.perf_counter()
