@@ -36,7 +36,7 @@ from muscles.model import ellipse_distance, hat_weights, orbicular_falloff, para
 from muscles.resolve import couple_lips, lip_counterpart
 from muscles.riders import Riders
 from muscles.rig import OrbicularMuscle, ParallelMuscle, Rig, RigError
-from muscles.surface import KEEP_MW, SMOOTH_MW, FaceSlope, medial_columns, scalp_columns, skin_mask, slide_columns
+from muscles.surface import KEEP_MW, SMOOTH_MW, FaceSlope, skin_mask, skin_slide_rows, slide_columns
 
 EYE_ROTATION_FAPS = {"eye_l": (23, 25), "eye_r": (24, 26)}  # (yaw, pitch)
 EYE_THRUST_FAPS = {"eye_l": 27, "eye_r": 28}
@@ -115,7 +115,7 @@ class Deformer:
         self._build_rigid()
         self._riders = Riders(rig, self.points0)  # lashes on their lids (rig.attached)
         self._slope = FaceSlope(self.points0, face.triangles, skin_mask(rig), SMOOTH_MW * 1024.0 * float(rig.fapu.MW))
-        self._scalp = scalp_columns(self) + medial_columns(self) if self.skin_slides else 0  # scalp; lower lid nasally
+        self._scalp = skin_slide_rows(self) if self.skin_slides else 0  # the scalp, lower lid and nose (surface.py)
         self._assemble()
         self._check_support()
 

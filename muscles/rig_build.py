@@ -68,10 +68,13 @@ def _eye(side: str, half: str) -> dict:
 
 
 #: Brows share the midline with their twins over ±0.13·ES0 (8 mm on the default face, whose brows start
-#: 7 mm from it) and fade out towards the nose over 0.25·ES0, so the glabella and the nose bridge move less
-#: than the brows (docs/muscles.md, "Brows").
+#: 7 mm from it) and fade out towards the nose over 0.18·ES0, so the glabella and the nose bridge move less
+#: than the brows (docs/muscles.md, "Brows"), and towards the upper lid over `BROW_LID_FADE`. Both were
+#: 0.25 and 0.18: ICT-FaceKit's browInnerUp_L lifts the skin down to the lid crease and the glabella with
+#: the brow (fit 0.543 → 0.513); shorter, lowered brows (anger) fold against the still lid and nose.
 BROW_MIDLINE = 0.20
-BROW_NOSE_FADE = 0.25
+BROW_NOSE_FADE = 0.18
+BROW_LID_FADE = 0.13
 
 #: The default muscle layout. Sizes are fractions of the FAPU distance named by ``unit`` (ES0, MW0, ...);
 #: for orbicular muscles ``depth`` is a fraction of the fitted semi-axis a. Points, FAPs and rules are the
@@ -95,7 +98,7 @@ LAYOUT: tuple[dict, ...] = (
     *(
         _p(f"brow_{s}_{part}", pt, 0.40, "ES", faps, family=f"brow_{s}",
            exclude=_SKIN_EXCLUDE + [f"eyelid_upper_{s}", f"eyelid_lower_{s}"],
-           fade={f"eyelid_upper_{s}": 0.18, "nose": BROW_NOSE_FADE}, midline=BROW_MIDLINE)
+           fade={f"eyelid_upper_{s}": BROW_LID_FADE, "nose": BROW_NOSE_FADE}, midline=BROW_MIDLINE)
         for s, pts in (("l", ("4.1", "4.3", "4.5")), ("r", ("4.2", "4.4", "4.6")))
         for part, pt, faps in zip(("inner", "middle", "outer"), pts,
                                   ([31, 37], [33], [35]) if s == "l" else ([32, 38], [34], [36]))

@@ -245,3 +245,66 @@ def medial_columns(deformer) -> sp.csc_matrix:
     if not rows:
         return sp.csc_matrix(shape)
     return sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=shape)
+
+
+#: raise_l/r_i_eyebrow: the inner brows, whose rise also draws the skin of the nose up (`nasal_columns`)
+INNER_BROW_FAPS = (31, 32)
+#: The nose's share of its inner brow's rise, and the part of the nose's height (from its bottom) over which
+#: the share falls to 0: ICT-FaceKit's browInnerUp_L, the nose's side 0.23…0.14 of the brow's 5.7 mm from
+#: its top down to the tip's height, 0.05 at the nostrils
+NASAL_SHARE, NASAL_RAMP = 0.18, 0.4
+
+
+def nasal_columns(deformer) -> sp.csc_matrix:
+    """(3N × 68) height rows for the inner brows' raising FAPs (`INNER_BROW_FAPS`): the nose's skin drawn up.
+
+    The inner brow is lifted by the frontalis's medial fibres, which blend into the procerus over the nasal
+    bones; the skin of the nose moves with it, less than the brow (the brows fade out towards the nose group,
+    see "Brows" in docs/muscles.md, so they do not drag the nose bridge as far as themselves). ICT-FaceKit's
+    browInnerUp_L: the glabella 1.9–2.5 mm and the nose's side 0.8–1.3 mm for the brow's 5.7. So the skin of
+    the nose group moves up by `NASAL_SHARE` of the FAP's motion, fading to 0 over the lowest `NASAL_RAMP`
+    of the nose's height; the skin in the brow's fade zone around the nose blends from it to the brow's own
+    weight (so nothing jumps at the group's edge); shared across the midline and excluded as the brow is.
+    The brows' points keep their motion (they lie outside the fade zone). Linear in the value.
+    """
+    rig, p = deformer.rig, deformer.points0
+    nose = deformer.mask("nose") & skin_mask(rig)
+    shape = (3 * len(p), len(deformer.unit))
+    if not nose.any():
+        return sp.csc_matrix(shape)
+    from muscles.model import parallel_falloff  # noqa: PLC0415
+    from muscles.rig import ParallelMuscle  # noqa: PLC0415
+
+    tree = cKDTree(p[nose])
+    bottom, top = float(p[nose, 1].min()), float(p[nose, 1].max())
+    ramp = np.clip((p[:, 1] - bottom) / max(NASAL_RAMP * (top - bottom), 1e-9), 0.0, 1.0)
+    skin = skin_mask(rig)
+    rows, cols, vals = [], [], []
+    for m in rig.muscles:
+        faps = [f for f in m.faps if f in INNER_BROW_FAPS] if isinstance(m, ParallelMuscle) else []
+        if not faps or m.point not in rig.feature_points or "nose" not in m.rules.fade:
+            continue
+        c = rig.fp_position(m.point, p)
+        reach = min(float(m.rules.fade["nose"]), 0.9 * float(tree.query(c)[0]))  # as `Deformer.apply_rules`
+        d, _ = tree.query(p, distance_upper_bound=reach)
+        ok = skin & (d < reach) & (p[:, 1] < c[1])
+        for g in m.rules.exclude:
+            ok &= ~deformer.mask(g)
+        ids = np.nonzero(ok)[0]
+        w = NASAL_SHARE * ramp[ids] * parallel_falloff(np.minimum(d[ids], reach), reach)
+        if m.rules.midline > 0:
+            w *= deformer.midline_share(p[ids, 0], float(c[0]), m.rules.midline)
+        for n in faps:
+            rows.append(3 * ids + 1)
+            cols.append(np.full(len(ids), n - 1))
+            vals.append(deformer.unit[n - 1] * w)
+    if not rows:
+        return sp.csc_matrix(shape)
+    return sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=shape)
+
+
+def skin_slide_rows(deformer) -> sp.csc_matrix:
+    """The skin's slides beyond the muscles' reach, added to the FAP matrix once: the scalp with the brows
+    (`scalp_columns`), the lower lid towards the nose (`medial_columns`), the nose with the inner brows
+    (`nasal_columns`)."""
+    return scalp_columns(deformer) + medial_columns(deformer) + nasal_columns(deformer)

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from codec.faps import fap
 from muscles.deform import Deformer
 from muscles.model import parallel_falloff
 from muscles.rig_build import load_face_and_rig
-from muscles.surface import KEEP_MW, SCALP_PEAK, SCALP_SHARE, SLIDING_FAPS
+from muscles.surface import KEEP_MW, NASAL_SHARE, SCALP_PEAK, SCALP_SHARE, SLIDING_FAPS
 
 
 @pytest.fixture(scope="module")
@@ -76,4 +77,29 @@ def test_a_raised_brow_draws_the_scalp_forward_and_keeps_its_point(default):
     assert disp[scalp, 1].max() < 0.05 * brow_rise  # ... all of it (nowhere lifted that far up)
     assert disp[top, 2] > 0.0  # ... and forward, where the skull curves back
     below = d.points0[:, 1] < c[1] - 0.5 * es0
-    assert np.abs(disp[below]).max() == 0.0
+    # but the nose and the brow's fade zone round it come up with the inner brow (`nasal_columns`, next test)
+    nose = cKDTree(d.points0[rig.groups["nose"]]).query(d.points0)[0] < rig.muscle("brow_l_inner").rules.fade["nose"]
+    assert np.abs(disp[below & ~nose]).max() == 0.0
+
+
+def test_a_raised_inner_brow_draws_the_nose_up_less_than_itself(default):
+    """The inner brow's rise lifts the skin of the nose by `NASAL_SHARE` of it, only upwards, fading out to
+    nothing at the nose's bottom; the other FAPs of the brow (its middle) leave the nose still. Before
+    `nasal_columns`, the brows faded out towards the nose and the nose did not move at all."""
+    face, rig, d = default
+    f = fap("raise_l_i_eyebrow")
+    v = np.zeros(68)
+    v[f.index] = 200
+    disp = d.deform(v) - d.points0
+    rise = 200 * float(d.unit[f.index])
+    p, nose = d.points0, np.asarray(rig.groups["nose"])
+    side = nose[(p[nose, 0] > 2.0) & (p[nose, 1] > np.percentile(p[nose, 1], 60))]  # its upper left side
+    assert len(side) > 5
+    assert disp[side, 1].max() > 0.5 * NASAL_SHARE * rise
+    assert disp[nose, 1].max() <= NASAL_SHARE * rise * 1.001 + 1e-9
+    assert np.abs(disp[nose][:, [0, 2]]).max() < 1e-9
+    bottom = nose[p[nose, 1] < p[nose, 1].min() + 0.5]
+    assert np.abs(disp[bottom]).max() < 0.05 * NASAL_SHARE * rise
+    v[:] = 0
+    v[fap("raise_l_m_eyebrow").index] = 200
+    assert np.abs((d.deform(v) - d.points0)[nose[p[nose, 1] < p[nose, 1].max() - 5.0]]).max() < 1e-9
