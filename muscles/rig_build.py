@@ -60,7 +60,7 @@ def _eye(side: str, half: str) -> dict:
         "type": "orbicular", "name": f"eyelid_{half}_{s}",
         "fit": list(corners) + [{"l": "3.1", "r": "3.2"}[s], {"l": "3.3", "r": "3.4"}[s]],
         "half": half, "half_group": f"eyelid_{half}_{s}", "controls": [corners[0], lid, corners[1]],
-        "outer_ratio": 3.0 if half == "upper" else 2.5, "depth": 0.6, "unit": "ES", "param": "angle",
+        "outer_ratio": 3.2 if half == "upper" else 2.5, "depth": 0.6, "unit": "ES", "param": "angle",
         "fit_mode": "axes",
         # the socket behind the eyeball stays (the built-in head's: a lid slides over the eye, not the socket)
         "rules": {"exclude": _SKIN_EXCLUDE + [f"eyelid_{other}_{s}", f"brow_{s}", f"eye_socket_{s}"]},

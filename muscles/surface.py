@@ -191,7 +191,10 @@ def scalp_columns(deformer) -> sp.csc_matrix:
 
 #: The lower lid's slide towards the nose as the upper lid closes: its share of the upper lid's motion, and
 #: where along the eye (0 the inner corner, 1 the outer) it begins, peaks and ends (`medial_columns`)
-MEDIAL_SHARE, MEDIAL_FROM, MEDIAL_PEAK, MEDIAL_TO = 0.27, -0.25, 0.35, 0.85
+MEDIAL_SHARE, MEDIAL_FROM, MEDIAL_PEAK, MEDIAL_TO = 0.27, -0.25, 0.45, 1.0
+#: The upper lid's own slide towards the nose: its share, and where along the eye it peaks (it ends at the
+#: lid's point): ICT-FaceKit's eyeBlink_L, 2 mm for the lid's 10 a third of the way out, none at 3.1
+UPPER_MEDIAL_SHARE, UPPER_MEDIAL_PEAK = 0.08, 0.3
 #: eye: (closing FAP of the upper lid, inner corner, outer corner, upper and lower lid's middle points); the
 #: standard names corners by the face's side: 3.11 the left eye's right (inner) one, 3.8 the right eye's left
 MEDIAL_EYES = {"eye_l": (19, "3.11", "3.7", "3.1", "3.9"), "eye_r": (20, "3.8", "3.12", "3.2", "3.10")}
@@ -231,16 +234,27 @@ def medial_columns(deformer) -> sp.csc_matrix:
         y = p[:, 1]
         top = np.clip((y_lo + 0.5 * h - y) / (0.3 * h), 0.0, 1.0)  # 0 from half-way up the eye
         bottom = np.clip((y - (y_lo - 0.9 * h)) / (0.5 * h), 0.0, 1.0)  # 0 from 0.9 h under the lower lid
-        w = along * np.sin(top * np.pi / 2) ** 2 * np.sin(bottom * np.pi / 2) ** 2
+        w = MEDIAL_SHARE * along * np.sin(top * np.pi / 2) ** 2 * np.sin(bottom * np.pi / 2) ** 2
+        # the upper lid: from half-way up the eye to its point's height, out to 0.7 h above it; along the eye
+        # it peaks at UPPER_MEDIAL_PEAK and is 0 from its point on (which moves along y only: the invariant)
+        t_up = float(((p[fps[upper], :2] - a[:2]) @ span) / float(span @ span))
+        rise = np.clip((t - MEDIAL_FROM) / (UPPER_MEDIAL_PEAK - MEDIAL_FROM), 0.0, 1.0)
+        fall = np.clip((t - UPPER_MEDIAL_PEAK) / max(t_up - UPPER_MEDIAL_PEAK, 1e-9), 0.0, 1.0)
+        up = np.clip((y - (y_lo + 0.5 * h)) / (0.5 * h), 0.0, 1.0)
+        over = np.clip((y - y_up) / (0.7 * h), 0.0, 1.0)
+        w += (UPPER_MEDIAL_SHARE * np.sin(rise * np.pi / 2) ** 2 * np.cos(fall * np.pi / 2) ** 2
+              * np.sin(up * np.pi / 2) ** 2 * np.cos(over * np.pi / 2) ** 2)  # fmt: skip
         w[~skin] = 0.0
         w[p[:, 2] < a[2] - h] = 0.0  # the skin of the face, not the socket behind it
+        for g in ("brow_l", "brow_r"):  # a closing eye leaves the brows alone, as its lid muscle does
+            w[deformer.mask(g)] = 0.0
         ids = np.nonzero(w > 1e-9)[0]
         toward = np.array([a[0] - b[0], a[1] - b[1], 0.0])
         toward /= max(float(np.linalg.norm(toward)), 1e-12)
         for axis in (0, 1):
             rows.append(3 * ids + axis)
             cols.append(np.full(len(ids), fap_no - 1))
-            vals.append(MEDIAL_SHARE * deformer.unit[fap_no - 1] * w[ids] * toward[axis])
+            vals.append(deformer.unit[fap_no - 1] * w[ids] * toward[axis])
     shape = (3 * len(p), len(deformer.unit))
     if not rows:
         return sp.csc_matrix(shape)
