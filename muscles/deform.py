@@ -316,10 +316,14 @@ class Deformer:
             knots = np.array([x[self.rig.feature_points[c.point]] for c in ctl])
             ws = lid_weights(x[idx], y[idx], dn[idx], m, knots, base, (idx, p, self.face.triangles, self))
             return [Contribution(f, idx[w > 1e-9], w[w > 1e-9]) for c, w in zip(ctl, ws) for f in c.faps]
-        for controls, share in ((m.controls, lam * radial), (m.inner, (1.0 - lam) * radial)):
+        s_out = s  # where a lip vertex lies along the outer contour (`model.between_contours`)
+        if m.inner and len(m.inner) == len(m.controls):
+            s_out = model.between_contours(s, lam, s_of([c.point for c in m.inner]),
+                                           s_of([c.point for c in m.controls]))  # fmt: skip
+        for controls, share, sc in ((m.controls, lam * radial, s_out), (m.inner, (1.0 - lam) * radial, s)):
             if not controls or not any(c.faps for c in controls):
                 continue
-            hats = hat_weights(s, s_of([c.point for c in controls]))
+            hats = hat_weights(sc, s_of([c.point for c in controls]))
             if m.param == "angle":  # a lid with no 3-D eye under it (a photo's): along the ellipse by angle
                 hats = np.sqrt(hats)
             for c, h in zip(controls, hats):

@@ -499,8 +499,9 @@ WEB_REACH = 5.0
 #: Within this distance (mm) of a feature point on the joined sheet the muscles' own weights stay, so that
 #: the point still moves by its FAP's value (the key invariant). A lone pinned vertex in the blend was a
 #: spike: the ICT head's inner corner moved 0.3 mm further than vertices 0.06 mm beside it (flips in joy, CH,
-#: RR, oh, ou and corners up 200).
-FP_KEEP = 1.0
+#: RR, oh, ou and corners up 200). 1 mm cut through the ICT corner's cluster of tiny triangles (0.9 mm kept
+#: beside 1.1 mm blended: folds in CH and ou); 1.25-1.5 mm still folded, 2 mm lost stretch's −120.
+FP_KEEP = 1.75
 
 
 def joined_sheet(points: np.ndarray, tris: np.ndarray, up: np.ndarray, lo: np.ndarray) -> np.ndarray:

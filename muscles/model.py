@@ -257,6 +257,24 @@ def polyline_distance(p: np.ndarray, line: np.ndarray) -> np.ndarray:
     return best
 
 
+def between_contours(s: np.ndarray, lam: np.ndarray, knots_in: np.ndarray, knots_out: np.ndarray) -> np.ndarray:
+    """Where a lip vertex lies along the outer contour, for the outer contour's hats: its own place ``s`` where
+    it lies on that contour (``lam`` = 1), its place carried over from the inner contour knot to knot
+    (``knots_in[k]`` ↔ ``knots_out[k]``, e.g. 2.4 ↔ 8.3) where it lies on the inner one (``lam`` = 0), blended
+    between; the inner contour's hats keep ``s``.
+
+    Why: taken at the vertex's own place, an outer corner 3 mm wider than the inner one (the ICT head's) gave
+    a vertex 1 mm inside the inner corner 93% of a corner pair's motion and the corner itself 100%: its tiny
+    triangles folded in CH, oh and ou. Carried over, corresponding FAPs with equal values move the lip evenly.
+    """
+    ki, ko = np.asarray(knots_in, dtype=np.float64), np.asarray(knots_out, dtype=np.float64)
+    order = np.argsort(ki)
+    ki, ko = ki[order], ko[order]
+    if np.any(np.diff(ko) <= 0):  # the contours' points are not in the same order: no correspondence
+        return s
+    return (1.0 - lam) * np.interp(s, ki, ko) + lam * s
+
+
 def hat_weights(s: np.ndarray, knots: np.ndarray) -> np.ndarray:
     """Smooth partition of unity (len(knots), N) over a 1-D parameter ``s``: weight 1 at its own knot.
 

@@ -67,6 +67,25 @@ def test_lower_lip_raised_through_the_upper_lip_is_measured(default):
     assert ck.lip_overlap(pts) > 2.0
 
 
+def test_a_lower_lip_tucked_behind_the_upper_lip_is_not_a_crossing(default):
+    """Seen from the front, a lower-lip vertex that rises behind the upper lip (into the mouth) is above the upper
+    lip's lowest point; it has not passed through the upper lip's surface, which is what the check counts."""
+    d, ck = default
+    p0, tris = d.points0, np.asarray(d.face.triangles)
+    mid = ck._lips[1][np.argmin(np.abs(p0[ck._lips[1], 0]))]  # the lower lip's middle
+    sleeve = d.rig.groups["upper_lip_inner"]  # the upper lip's inside, facing the mouth
+    u = sleeve[np.argmin(np.abs(p0[sleeve, 0]) + np.abs(p0[sleeve, 1] - (p0[mid, 1] + 3.0)))]
+    around = tris[(tris == u).any(axis=1)]
+    n = np.cross(p0[around[:, 1]] - p0[around[:, 0]], p0[around[:, 2]] - p0[around[:, 0]]).sum(axis=0)
+    pts = p0.copy()
+    pts[mid] = p0[u] + 0.5 * n / np.linalg.norm(n)  # half a millimetre into the mouth behind the upper lip
+    assert pts[mid, 1] > p0[mid, 1] + 2.0
+    assert ck._lip_overlap(pts)[np.nonzero(ck._lips[1] == mid)[0]] > 2.0  # the front view sees it above
+    assert ck.lip_overlap(pts) == 0.0
+    pts[mid] = p0[mid] + [0.0, 3.0, 0.0]  # straight up it is inside the upper lip: counted
+    assert ck.lip_overlap(pts) > 2.0
+
+
 def test_fold_free_limit_is_where_the_first_defect_appears(default):
     """At the found limit the FAP is clean, a little beyond it it is not (the limit is not just a guess)."""
     d, ck = default

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from muscles.model import (
+    between_contours,
     ellipse_curve,
     ellipse_distance,
     fit_ellipse,
@@ -72,6 +73,17 @@ def test_the_mouths_radius_falloff_keeps_the_reach_and_drops_less_steeply_at_its
     assert steep(w) < 0.75 * steep(paper)
     with pytest.raises(ValueError, match="R must be > 1"):
         radius_falloff(np.array([0.5]), 1.0)
+
+
+def test_between_contours_carries_the_inner_place_to_the_outer_contour_knot_to_knot():
+    ki, ko = np.array([-0.77, -0.35, 0.0, 0.35, 0.77]), np.array([-0.88, -0.53, 0.0, 0.53, 0.88])
+    s = np.linspace(-1.0, 1.0, 41)
+    np.testing.assert_array_equal(between_contours(s, np.ones_like(s), ki, ko), s)  # on the outer contour: itself
+    np.testing.assert_allclose(between_contours(ki, np.zeros(5), ki, ko), ko)  # the inner knots land on the outer
+    half = between_contours(np.array([0.77]), np.array([0.5]), ki, ko)
+    assert half[0] == pytest.approx(0.5 * 0.88 + 0.5 * 0.77)
+    assert np.all(np.diff(between_contours(s, np.full_like(s, 0.3), ki, ko)) >= 0)  # keeps the order along the lip
+    np.testing.assert_array_equal(between_contours(s, np.zeros_like(s), ki, ko[::-1]), s)  # no correspondence
 
 
 def test_orbicular_zero_beyond_R_and_rejects_ratio_at_most_one():

@@ -76,26 +76,20 @@ def test_the_rims_are_each_lips_edge(ict):
 @pytest.mark.parametrize(
     "name",
     ["open_jaw 600", "aa", "E", "ih", "TH", "DD", "kk", "nn", "PP", "FF", "disgust", "anger", "sadness", "surprise",
-     "joy", "RR", "corners up 200"],  # fmt: skip
+     "joy", "RR", "corners up 200", "CH", "oh", "ou"],  # fmt: skip
 )
 def test_open_and_pressed_mouths_do_not_fold(ict, name):
     """Before: the outer corners 8.3/8.4 were held at half the jaw's motion as lone points among skin that hardly
     moved, which folded the corner in every viseme that opens the jaw; PP's contact crumpled the upper lip.
-    joy, RR and corners up 200 folded 2 triangles at the inner corners (the joined sheet's blend, `blend_web`)."""
+    joy, RR and corners up 200 folded 2 triangles at the inner corners (the joined sheet's blend, `blend_web`).
+    CH, oh and ou folded 2 there: the outer corner's share was taken at each vertex's own x (`between_contours`),
+    and the kept disc around the inner corner cut through the kit's cluster of tiny triangles (`FP_KEEP`)."""
     face, rig, d, ck = ict
     corners = dict.fromkeys(["raise_l_cornerlip", "raise_r_cornerlip", "raise_l_cornerlip_o", "raise_r_cornerlip_o"],
                             200)  # fmt: skip
     v = {"open_jaw 600": vec(open_jaw=600), "corners up 200": vec(**corners)}.get(name)
     v = named_pose(name) if v is None else v
     assert ck.defects(d.deform(v)).flipped == 0
-
-
-@pytest.mark.parametrize("name", ["CH", "oh", "ou"])
-def test_drawn_in_corners_fold_less(ict, name):
-    """CH, oh and ou folded 4, 4 and 8 triangles at the inner corners and (ou) below the nose; 2 are left, on the
-    edge of the inner corner's kept disc (`FP_KEEP`), where the muscles' own weights meet the blended ones."""
-    face, rig, d, ck = ict
-    assert ck.defects(d.deform(named_pose(name))).flipped <= 2
 
 
 def test_sadness_keeps_the_lips_apart(ict):
@@ -182,12 +176,14 @@ def _crossing_pairs(pts, lower_edges, upper_tris) -> set:
     return hits
 
 
-@pytest.mark.parametrize("name", ["surprise", "oh", "aa", "FF"])
+@pytest.mark.parametrize("name", ["surprise", "oh", "aa", "FF", "anger"])
 def test_the_lip_check_reads_the_joined_corners_as_one_sheet(ict, name):
     """At its corners the ICT head's lips are joined by triangles: once the corners move sideways, comparing
     heights at one x there compared the sheet with itself (surprise, oh: 1.0 mm "through" each other) although no
     edge of one lip passes through the other. The check now leaves that part to the flip count; FF's lower lip,
-    pressed up into the upper one (0.95 mm through it before), stops at contact."""
+    pressed up into the upper one (0.95 mm through it before), stops at contact. Beside the corners the upper lip
+    hangs in front of the lower one: anger's lower lip rose 0.16 mm above the upper lip's lowest point there,
+    behind it and 0.05 mm clear of its surface; the check counts only a vertex that passes through that surface."""
     from muscles.faces.check import LIP_TOLERANCE
 
     face, rig, d, ck = ict

@@ -10,7 +10,9 @@ rig's, and is reported apart):
   head), so an eye that is no sphere (a cornea's bulge, an off-centre pivot) is measured as it is;
 * **lip interpenetration**: across the mouth, how far a lower-lip vertex lies above the upper lip's lower
   envelope at its x (the lowest upper-lip vertex of each 0.5 mm bin, joined), beyond what the neutral face
-  has, in mm.
+  has, in mm — counted only for a vertex that has passed from outside the upper lip's surface to inside it
+  (seen from the front, a lower lip behind an upper lip that hangs over it, as the ICT head's does beside
+  its corners, rises above the envelope without touching the upper lip).
 
 `fold_free_ranges` sweeps each FAP alone from 0 to each end of the standard's range and finds where the first
 defect appears (bisected to a few units). `python -m muscles.rig_build` stores the result with the rig
@@ -150,6 +152,10 @@ class FaceChecker:
             self._lips = (np.nonzero(up & span)[0], np.nonzero(lo & span)[0], edges)
             self._lip0 = None
             self._lip0 = self._lip_overlap(p0)
+            # each lower-lip vertex's side of the upper lip's surface at rest (≥ 0: outside or on it), see `lip_overlap`
+            self._up_tris = tris[up[tris].all(axis=1)]
+            lo_ids = self._lips[1]
+            self._side0 = self._side_of_upper(p0, lo_ids) if len(self._up_tris) else np.full(len(lo_ids), -1.0)
 
     # ------------------------------------------------------------------------------------------ measures
     @staticmethod
@@ -237,13 +243,37 @@ class FaceChecker:
         return out
 
     def lip_overlap(self, pts: np.ndarray) -> float:
-        """How far (mm) the lower lip reaches above the upper lip at the same x, beyond the neutral face's."""
+        """How far (mm) the lower lip reaches above the upper lip at the same x, beyond the neutral face's, where
+        it has passed through the upper lip's surface."""
         if self._lips is None:
             return 0.0
         over = self._lip_overlap(pts)
         extra = over - np.maximum(self._lip0, 0.0)
+        cand = np.nonzero(np.isfinite(extra) & (extra > 0.0) & (self._side0 >= -1e-9))[0]
+        if len(cand):  # above the envelope but still outside the upper lip's surface: behind it, not through it
+            extra[cand[self._side_of_upper(pts, self._lips[1][cand]) >= -1e-9]] = 0.0
         extra = extra[np.isfinite(extra)]
         return float(max(0.0, extra.max())) if len(extra) else 0.0
+
+    def _side_of_upper(self, pts: np.ndarray, ids: np.ndarray, k: int = 12) -> np.ndarray:
+        """Signed distance (mm) of vertices ``ids`` from the upper lip's surface in ``pts``: along the normal of
+        the nearest upper-lip triangle (of the ``k`` with the nearest centres, not one of the vertex's own), > 0
+        outside the lip."""
+        from scipy.spatial import cKDTree  # noqa: PLC0415
+
+        t = self._up_tris
+        a, b, c = pts[t[:, 0]], pts[t[:, 1]], pts[t[:, 2]]
+        _, near = cKDTree((a + b + c) / 3.0).query(pts[ids], k=min(k, len(t)))
+        near = near.reshape(len(ids), -1)
+        p = pts[ids][:, None, :]
+        q = closest_on_triangles(p, a[near], b[near], c[near])
+        d = np.linalg.norm(p - q, axis=2)
+        d[(t[near] == np.asarray(ids)[:, None, None]).any(axis=2)] = np.inf  # not the vertex's own triangles
+        best = np.argmin(d, axis=1)
+        rows = np.arange(len(ids))
+        n = np.cross(b[near] - a[near], c[near] - a[near])[rows, best]
+        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+        return np.einsum("ij,ij->i", p[:, 0] - q[rows, best], n)
 
     def defects(self, pts: np.ndarray, subset: np.ndarray | None = None,
                 unturned: np.ndarray | None = None) -> Defects:  # fmt: skip
@@ -257,6 +287,30 @@ class FaceChecker:
         """Indices (into the skin triangles) of triangles with a vertex that moved in ``pts``."""
         moved = np.any(np.abs(pts - self.deformer.points0) > 1e-9, axis=1)
         return np.nonzero(moved[self.tris].any(axis=1))[0]
+
+
+def closest_on_triangles(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """The closest point to ``p`` on each triangle (a, b, c) (arrays broadcast over leading axes, last axis 3):
+    the point's projection where it falls inside, else the closest point of the nearest edge."""
+    ab, ac = b - a, c - a
+    n = np.cross(ab, ac)
+    nn = np.maximum(np.einsum("...i,...i", n, n), 1e-30)
+    ap = p - a
+    # barycentric coordinates of the projection
+    v = np.einsum("...i,...i", np.cross(ap, ac), n) / nn
+    w = np.einsum("...i,...i", np.cross(ab, ap), n) / nn
+    inside = (v >= 0) & (w >= 0) & (v + w <= 1)
+    best = a + v[..., None] * ab + w[..., None] * ac
+    dist = np.where(inside, np.linalg.norm(p - best, axis=-1), np.inf)
+    for s, e in ((a, b), (b, c), (c, a)):
+        se = e - s
+        t = np.clip(np.einsum("...i,...i", p - s, se) / np.maximum(np.einsum("...i,...i", se, se), 1e-30), 0, 1)
+        q = s + t[..., None] * se
+        dq = np.linalg.norm(p - q, axis=-1)
+        closer = dq < dist
+        best = np.where(closer[..., None], q, best)
+        dist = np.where(closer, dq, dist)
+    return best
 
 
 def _open_slit(p0: np.ndarray, tris: np.ndarray, up: np.ndarray, lo: np.ndarray, x0: float,
