@@ -32,11 +32,17 @@ class Layout:
     brow_r: tuple = (50.0, 9.0, 12.0)
     muzzle_c: tuple = (0.0, -61.0, 74.0)
     muzzle_r: tuple = (38.0, 24.0, 24.0)
-    mandible_a: tuple = (7.0, -108.0, 75.0)  # along the jaw line, chin to angle (mirrored)
+    # the jaw line, chin to angle (mirrored), bent at mandible_m: seen from below the mandible is a U, and a
+    # straight bar from chin to angle cut its front corners so deep that the chin stood out as a pad
+    mandible_a: tuple = (7.0, -108.0, 75.0)
+    mandible_m: tuple = (25.0, -104.0, 58.0)
     mandible_b: tuple = (44.0, -87.0, 8.0)
+    mandible_r: tuple = (8.0, 9.5)  # radius at the chin end, at the angle
+    mandible_blend: float = 20.0
     chin_a: tuple = (0.0, -104.0, 77.0)  # the chin's front: a short bar across (mirrored), not a ball
     chin_b: tuple = (11.0, -105.0, 74.0)
     chin_r: tuple = (12.0, 11.0)
+    chin_blend: float = 26.0
     neck_c: tuple = (0.0, 0.0, -9.0)
     neck_r: tuple = (45.0, 53.0)
     neck_bottom: float = -215.0

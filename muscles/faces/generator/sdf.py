@@ -99,8 +99,11 @@ def head_sdf(p: np.ndarray) -> np.ndarray:
     d = smin(d, ellipsoid(m, L.cheek_c, L.cheek_r), 22.0)
     d = smin(d, ellipsoid(p, L.brow_c, L.brow_r), 12.0)
     d = smin(d, ellipsoid(p, L.muzzle_c, L.muzzle_r), 14.0)
-    d = smin(d, capsule(m, L.mandible_a, L.mandible_b, 9.0, 10.0), 18.0)
-    d = smin(d, capsule(m, L.chin_a, L.chin_b, *L.chin_r), 16.0)
+    r_mid = 0.5 * (L.mandible_r[0] + L.mandible_r[1])
+    jaw_line = np.minimum(capsule(m, L.mandible_a, L.mandible_m, L.mandible_r[0], r_mid),
+                          capsule(m, L.mandible_m, L.mandible_b, r_mid, L.mandible_r[1]))
+    d = smin(d, jaw_line, L.mandible_blend)
+    d = smin(d, capsule(m, L.chin_a, L.chin_b, *L.chin_r), L.chin_blend)
     d = smin(d, neck(p), L.neck_blend)
     # eye sockets, then the lid shells over the eyeballs
     d = ssub(d, ellipsoid(m, L.socket_c, L.socket_r), 7.0)
