@@ -43,6 +43,7 @@ from editor.view.viewport import Viewport
 from editor.window_files import APP_NAME, FileActions
 from editor.window_muscles import MuscleActions, RadiusDrag
 from editor.window_points import PointActions
+from muscles.resolve import couple_lips
 
 ORG_NAME = "fba-studio"
 #: the saved dock layout's version: a layout saved by an older window (panels on both sides) is not restored
@@ -279,13 +280,16 @@ class MainWindow(FileActions, MuscleActions, PointActions, QMainWindow):
         """Resolve the pose, deform, write points into the mesh, render once, update the panels."""
         state = self.pose.state()
         self.resolved = self.scene.resolve(state)
-        self.contributions = np.rint(self.resolved - np.asarray(state.values, dtype=np.float64)).astype(np.int64)
+        values = np.asarray(state.values, dtype=np.float64)
+        self.contributions = np.rint(self.resolved - values).astype(np.int64)
         points = self.scene.deform(self.resolved)
         self.before_render(points)
         self.viewport.set_points(points)
         if self.playing:
             return  # only the face moves while playing (editor.view.playmode); the panels follow on stop
-        self.fap_panel.show_pose(state.values, self.contributions)
+        # a lip FAP left at 0 moves with its inner/outer counterpart (couple_lips): its row says by how much
+        moved = np.rint(couple_lips(self.resolved) - values).astype(np.int64)
+        self.fap_panel.show_pose(state.values, moved)
         self.highlevel_panel.show_pose(state.viseme, state.expression, self.contributions)
 
     @property

@@ -225,6 +225,20 @@ def test_expression_joy_at_63_gives_the_librarys_joy_pose(window):
     assert fap(n).name in hl.summary.text()
 
 
+def test_a_lip_fap_set_alone_shows_its_counterpart_moving_with_it(window):
+    """A lip FAP sent alone moves its inner/outer counterpart too (`couple_lips`): the counterpart's row says so
+    in its contribution column, and the face is the pose with both set."""
+    inner, outer = fap("stretch_l_cornerlip"), fap("stretch_l_cornerlip_o")
+    window.fap_panel.rows[inner.number].slider.setValue(100)
+    assert window.fap_panel.rows[outer.number].contribution.text() == "+100"
+    assert window.fap_panel.rows[inner.number].contribution.text() == ""
+    both = np.zeros(68)
+    both[inner.index] = both[outer.index] = 100
+    assert np.allclose(mesh_points(window), window.deformer.deform(both), atol=1e-9)
+    window.fap_panel.rows[outer.number].slider.setValue(-40)  # sent: it keeps its own value
+    assert window.fap_panel.rows[outer.number].contribution.text() == ""
+
+
 def test_muscle_slider_drag_is_one_undo_step_and_rules_edit_undoes(window):
     window.select_muscle("brow_r_inner")
     m = window.rig.muscle("brow_r_inner")

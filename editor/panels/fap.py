@@ -114,7 +114,8 @@ class FapRow(QWidget):
         if self.contribution.text() != text:
             self.contribution.setText(text)
             self.contribution.setToolTip(
-                f"the viseme/expression add {contribution:+d} to {self.fap.name}" if contribution else ""
+                f"the viseme/expression, or for a lip FAP at 0 its inner/outer counterpart, add {contribution:+d} to "
+                f"{self.fap.name}" if contribution else ""
             )
 
 
