@@ -8,7 +8,7 @@ Yu Lu (2001), as summarised in ../shared/design/ARCHITECTURE.md:
   the formulas hold in the first quadrant, the other quadrants take the signs their position implies.
 
 One departure, for the mouth only (`radius_falloff`): outside its ellipse the cos runs over the normalised
-radius √dn instead of dn, which the paper's profile takes steepest at its end (see docs/muscles.md).
+radius √dn instead of dn, since over dn the profile drops fastest at its very end (see docs/muscles.md).
 
 Nothing here knows about faces or FAPs: the rig and the deformer (and the 2-D photo renderer) build on these.
 """
