@@ -246,7 +246,7 @@ def ellipse_curve(
 
 
 def polyline_distance(p: np.ndarray, line: np.ndarray) -> np.ndarray:
-    """Distance (N,) from points to a 3-D polyline (K,3)."""
+    """Distance (N,) from points (N, D) to a polyline (K, D), in any dimension (the 3-D lips, a photo's plane)."""
     if len(line) == 1:
         return np.linalg.norm(p - line[0], axis=1)
     best = np.full(len(p), np.inf)

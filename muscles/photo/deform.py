@@ -17,8 +17,8 @@ import numpy as np
 from codec.faps import N_FAPS, fap_name
 from muscles.deform import Contribution, Deformer
 from muscles.faces.mesh import FaceMesh
+from muscles.model import polyline_distance
 from muscles.photo.mesh import CAVITY_DEPTH, EYEBALL_DEPTH, PhotoMesh, to_image
-from muscles.photo.plane import polyline_distance
 from muscles.photo.rigging import CORNERS, INNER_CONTOUR, JAW_TAPER, OUTER_CONTOUR, SIDES
 from muscles.resolve import couple_lips
 from muscles.rig import Rig

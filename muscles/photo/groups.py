@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from muscles.model import polyline_distance
 from muscles.photo.mesh import PhotoMesh
-from muscles.photo.plane import inside_polygon, polyline_distance
+from muscles.photo.plane import inside_polygon
 
 UPPER_OUTER = ("8.4", "8.6", "8.9", "8.1", "8.10", "8.5", "8.3")
 LOWER_OUTER = ("8.4", "8.8", "8.2", "8.7", "8.3")
