@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from scipy.spatial import cKDTree
 
 from codec.faps import DIRECTION
@@ -68,48 +69,34 @@ class EyeSurface:
         """Bilinear in the grid (continuous: a lid sliding across cells does not jump)."""
         if self.constant is not None:
             return np.full(len(rel), self.constant)
-        return _bilinear(self.corners, 0, rel[:, 0], rel[:, 1], rel[:, 2])
+        return _radii(self.corners, np.ascontiguousarray(rel, dtype=np.float64).reshape(-1, 3))
 
 
-def _bilinear(corners: np.ndarray, base: "np.ndarray | int", x: np.ndarray, y: np.ndarray, z: np.ndarray,
-              length: "np.ndarray | None" = None) -> np.ndarray:  # fmt: skip
-    """`EyeSurface.radius` towards (``x``, ``y``, ``z``) in the cells ``corners`` (several eyes' stacked:
-    ``base`` is each direction's first row; ``length``: the directions' lengths, if known). In-place numpy
-    calls: at a few hundred directions their overhead is the cost."""
+@njit(cache=True)
+def _bilinear(corners: np.ndarray, base: int, x: float, y: float, z: float) -> float:
+    """`EyeSurface.radius` towards (``x``, ``y``, ``z``) in the cells ``corners`` (several eyes' stacked: ``base``
+    is this eye's first row). Compiled (numba), as `_slide` that calls it: per direction, not per array."""
     nt, nph = SURFACE_CELLS, 2 * SURFACE_CELLS
-    if length is None:
-        r = x * x + y * y
-        r += z * z
-        np.sqrt(r, out=r)
-        np.maximum(r, 1e-12, out=r)
-    else:
-        r = np.maximum(length, 1e-12)
-    c = np.divide(z, r, out=r)
-    np.minimum(np.maximum(c, -1.0, out=c), 1.0, out=c)
-    t = np.arccos(c, out=c)
-    t *= nt / np.pi
-    t -= 0.5
-    np.minimum(np.maximum(t, 0.0, out=t), nt - 1.0, out=t)
-    i0 = t.astype(np.int64)
-    np.minimum(i0, nt - 2, out=i0)
+    c = min(max(z / max(math.sqrt((x * x + y * y) + z * z), 1e-12), -1.0), 1.0)
+    t = min(max(math.acos(c) * (nt / np.pi) - 0.5, 0.0), nt - 1.0)
+    i0 = min(int(t), nt - 2)
     ft = t - i0
-    p = np.arctan2(y, x)
-    p += np.pi
-    p *= nph / (2 * np.pi)
-    p -= 0.5
-    j0 = np.floor(p)
+    p = (math.atan2(y, x) + np.pi) * (nph / (2 * np.pi)) - 0.5
+    j0 = math.floor(p)
     fp = p - j0
-    i0 *= nph + 1  # the row of cell (i0, j0) in `corners`, whose azimuth starts at j0 = -1
-    i0 += j0.astype(np.int64)
-    i0 += base + 1
-    g = corners.take(i0, axis=0)
+    row = base + i0 * (nph + 1) + int(j0) + 1  # the row of cell (i0, j0) in `corners`, whose azimuth starts at -1
     gp = 1.0 - fp
-    top = g[:, 0] * gp + g[:, 1] * fp
-    bottom = g[:, 2] * gp + g[:, 3] * fp
-    top *= 1.0 - ft
-    bottom *= ft
-    top += bottom
-    return top
+    top = corners[row, 0] * gp + corners[row, 1] * fp
+    bottom = corners[row, 2] * gp + corners[row, 3] * fp
+    return top * (1.0 - ft) + bottom * ft
+
+
+@njit(cache=True)
+def _radii(corners: np.ndarray, rel: np.ndarray) -> np.ndarray:
+    out = np.empty(len(rel))
+    for i in range(len(rel)):
+        out[i] = _bilinear(corners, 0, rel[i, 0], rel[i, 1], rel[i, 2])
+    return out
 
 
 class LidSlide:
@@ -145,12 +132,11 @@ class LidSlide:
 
 class LidSlides:
     """Turns the eyes and keeps their lid vertices at their rest clearance above their surfaces, all eyes in
-    one pass.
+    one pass (`_slide`).
 
-    Why one pass: the frame budget is a millisecond, and at a few hundred vertices per eye a numpy call's
-    overhead costs more than its arithmetic; the eyes' lids are apart (``joint``), so sliding them together
-    after turning both eyes is what sliding each after turning it was. Lids shared between eyes (or lying on
-    the other eyeball) are slid one eye at a time, each right after its eye turns."""
+    Why one pass: the eyes' lids are apart (``joint``), so sliding them together after turning both eyes is
+    what sliding each after turning it was. Lids shared between eyes (or lying on the other eyeball) are slid
+    one eye at a time, each right after its eye turns."""
 
     def __init__(self, slides: "dict[str, LidSlide]") -> None:
         self.slides = slides
@@ -187,205 +173,176 @@ class LidSlides:
 
 
 class _Pass:
-    """Some eyes' `LidSlide` data end to end, so that a frame's slide is one run of numpy calls. The vertices
-    are handled as three rows of coordinates (x, y, z), each contiguous: a gather is then one ``take``, a
-    length one sum of three products (row gathers and einsum over (n, 3) cost several times more)."""
+    """Some eyes' `LidSlide` data end to end, for one `_slide` call a frame: each vertex's eye, its clearances,
+    its edges (with their rest lengths) and its neighbours."""
 
     def __init__(self, slides: "list[LidSlide]") -> None:
         sizes = [len(s.ids) for s in slides]
-        self.ends = np.cumsum(sizes)
-        self.segments = list(zip(self.ends - sizes, self.ends))
+        ends = np.cumsum(sizes)
         self.ids = np.concatenate([s.ids for s in slides])
         n = len(self.ids)
-        self.where = 3 * self.ids + np.arange(3)[:, None]  # (3, n): the coordinates' places in the (N, 3) points
-        front = np.repeat([s.surface.front for s in slides], sizes)
+        self.eye = np.repeat(np.arange(len(slides)), sizes)
+        self.where = 3 * self.ids + np.arange(3)[:, None]  # (3, n): the coordinates' places in the flat points
+        front = np.array([s.surface.front for s in slides])[self.eye]
         self.clear = np.concatenate([s.clear for s in slides])
         self.chord = np.minimum(self.clear, CHORD_CLEARANCE * front)
         self.sag_den = 8 * front
-        self.largest = np.repeat([s.surface.largest for s in slides], sizes)
-        edges = np.concatenate([s.edges + a for s, (a, _) in zip(slides, self.segments)])
-        rows = np.arange(3)[:, None] * n
-        self.a, self.b = rows + edges[:, 0], rows + edges[:, 1]  # (3, E): the ends' places in the rows
+        self.largest = np.array([s.surface.largest for s in slides])[self.eye]
+        self.edges = np.concatenate([s.edges + a for s, a in zip(slides, ends - sizes)]).reshape(-1, 2)
         self.len0_sq = np.concatenate([s.len0_sq for s in slides])
-        # each vertex's edges, by vertex; a vertex with none points at a spare 0
-        both = np.concatenate([np.arange(len(edges))] * 2)
-        end = np.concatenate([edges[:, 0], edges[:, 1]])
-        lone = np.setdiff1d(np.arange(n), end)
-        end = np.concatenate([end, lone])
-        both = np.concatenate([both, np.full(len(lone), len(edges))])
+        # each vertex's neighbours as a table, a row per vertex, padded with an infinitely long edge (never
+        # carried along); a vertex pushed less than CARRY_SLOPE × its shortest edge carries nothing
+        end, other = np.concatenate([self.edges[:, 0], self.edges[:, 1]]), np.concatenate(self.edges[:, ::-1].T)
         order = np.argsort(end, kind="stable")
-        self.by_vertex = both[order]
-        self.first = np.searchsorted(end[order], np.arange(n))
-        # the same entries as (the edge's other end, its rest length), for `_carry`; a lone vertex: itself, 0
-        other = np.concatenate([edges[:, 1], edges[:, 0], lone])[order]
-        self.len0 = np.concatenate([np.sqrt(self.len0_sq)] * 2 + [np.zeros(len(lone))])[order]
-        # ... and as a table, a row per vertex, padded with an infinitely long edge (never carried along)
-        deg = np.diff(np.append(self.first, len(other)))
-        slot = np.arange(len(other)) - np.repeat(self.first, deg)
+        end, other, len0 = end[order], other[order], np.sqrt(np.concatenate([self.len0_sq] * 2))[order]
+        deg = np.bincount(end, minlength=n)
+        slot = np.arange(len(end)) - np.repeat(np.cumsum(deg) - deg, deg)
         self.nbr = np.zeros((n, int(deg.max(initial=0))), dtype=np.int64)
         self.nbr_len = np.full(self.nbr.shape, np.inf)
-        self.nbr[np.repeat(np.arange(n), deg), slot] = other
-        self.nbr_len[np.repeat(np.arange(n), deg), slot] = self.len0
-        # each vertex's edges as a column of a (most edges a vertex has, n) table padded with the spare 0, for the
-        # sag: a max down its columns costs a third of maximum.reduceat's (at 2,600 vertices of 1-9 edges)
-        self.edge_of = np.full((self.nbr.shape[1], n), len(edges), dtype=np.int64)
-        self.edge_of[slot, np.repeat(np.arange(n), deg)] = self.by_vertex
-        # a vertex pushed less than CARRY_SLOPE × its shortest edge carries nothing
-        self.reach = CARRY_SLOPE * np.minimum.reduceat(np.where(self.len0 > 0, self.len0, np.inf), self.first)
-        self._stretch = np.zeros(len(edges) + 1)
-        self._pivot_key, self._pivot = None, None
+        self.nbr[end, slot], self.nbr_len[end, slot] = other, len0
+        self.reach = CARRY_SLOPE * np.where(self.nbr_len > 0, self.nbr_len, np.inf).min(axis=1, initial=np.inf)
         self.constant = None
         if all(s.surface.constant is not None for s in slides):
-            self.constant = np.repeat([s.surface.constant for s in slides], sizes)
+            self.constant = np.array([s.surface.constant for s in slides])[self.eye]
         cells = [len(s.surface.corners) for s in slides]
         self.corners = np.concatenate([s.surface.corners for s in slides])
-        self.base = np.repeat(np.cumsum(cells) - cells, sizes)
-
-    def _radius(self, r: np.ndarray, k: np.ndarray, rots: list, length: "np.ndarray | None" = None) -> np.ndarray:
-        """The eyes' radii towards ``r`` (rows x, y, z in world axes, of the vertices ``k``; ``length`` their
-        lengths, when the caller has them), each looked up in its eye's frame."""
-        if self.constant is not None:
-            return self.constant.take(k)
-        if any(rot is not None for rot in rots):
-            r = r.copy()
-            length = None  # turned, the rows' lengths round differently
-            cut = np.searchsorted(k, self.ends)
-            for i, rot in enumerate(rots):
-                if rot is not None:
-                    a, b = (cut[i - 1] if i else 0), cut[i]
-                    r[:, a:b] = rot.T @ r[:, a:b]  # a row vector's r @ rot
-        return _bilinear(self.corners, self.base.take(k), r[0], r[1], r[2], length)
-
-    def _pivots(self, moves: list) -> np.ndarray:
-        """(3, n): each slid vertex's eye pivot in this frame (kept while the pivots stay: a thrust moves them)."""
-        key = tuple(float(v) for pivot, _ in moves for v in pivot)
-        if key != self._pivot_key:
-            self._pivot_key = key
-            self._pivot = np.repeat(np.reshape(key, (-1, 3)).T, np.diff(self.ends, prepend=0), axis=1)
-        return self._pivot
+        self.base = (np.cumsum(cells) - cells)[self.eye]
 
     def apply(self, pts: np.ndarray, moves: list) -> None:
-        """Push the lids of ``pts`` (in place) back out over each eye at its pivot turned by its rotation (eye
-        to world, or None) wherever they went in closer than their rest clearance: in depth only where the eye
-        faces the viewer (within 60° of its front), along the ray from the pivot elsewhere (towards the corners
-        the surface is steep, and a depth change would be large). Lids never get pulled in: a lid that rises
-        leaves the eye a little, as a real lid folds into its crease, rather than dragging the skin after it."""
+        """Push the lids of ``pts`` (in place, C-contiguous) back out over each eye at its pivot turned by its
+        rotation (eye to world, or None) wherever they went in closer than their rest clearance (`_slide`)."""
         if not len(self.ids):
             return
-        flat = pts.reshape(-1)
-        pivots = self._pivots(moves)
-        rel = flat.take(self.where)
-        rel -= pivots
-        rots = [rot for _, rot in moves]
-        s = self._stretch
-        if len(s) > 1:  # each vertex's most stretched edge, as the chord's sag (0 where none stretches)
-            d = rel.take(self.a)
-            d -= rel.take(self.b)
-            d *= d
-            e = np.add(d[0], d[1], out=s[:-1])
-            e += d[2]
-            e -= self.len0_sq
-            sag = s.take(self.edge_of).max(axis=0)
-            np.maximum(sag, 0.0, out=sag)
-            sag /= self.sag_den
-            sag += self.chord
-            clear = np.maximum(self.clear, sag, out=sag)
-        else:
-            clear = self.clear
-        sq = rel * rel
-        n = sq[0] + sq[1]
-        n += sq[2]
-        np.sqrt(n, out=n)
-        k = np.flatnonzero(n < self.largest + clear)  # the others cannot be in, whatever the direction
-        if not len(k):
-            return
-        r = rel.take(k, axis=1)
-        m, c = n.take(k), clear.take(k)
-        t = self._radius(r, k, rots, m)
-        t += c
-        inside = np.flatnonzero(m < t)  # only these went in; the rest stay as they are
-        if not len(inside):
-            return
-        k, r, c, t, m = k.take(inside), r.take(inside, axis=1), c.take(inside), t.take(inside), m.take(inside)
-        x, y, z = r
-        rad = t * t
-        rad -= x * x
-        rad -= y * y
-        lift = (z > 0.5 * m) & (rad > 0)
-        self._push(r, t, m, lift, rad)
-        # the direction changes with the depth; twice is within 0.01 mm on a bulging eye. The second time only
-        # the lifted vertices need a new look-up: a push along the ray keeps the direction. On a sphere about
-        # the pivot (the built-in eyes) the first push already lands on it: the second would move nothing
-        # (by a rounding at most)
-        moved = np.flatnonzero(lift) if self.constant is None else ()
-        if len(moved):
-            t[moved] = self._radius(r.take(moved, axis=1), k.take(moved), rots) + c.take(moved)
-            sq = r * r
-            m = sq[0] + sq[1]
-            m += sq[2]
-            np.sqrt(m, out=m)
-            inside = m < t
-            rad = t * t
-            rad -= x * x
-            rad -= y * y
-            lift = inside & (z > 0.5 * m) & (rad > 0)
-            self._push(r, t, m, lift, rad, inside)
-        if len(self._stretch) > 1:  # there are edges to carry the push along
-            k, r = self._carry(rel, k, r)
-        r += pivots.take(k, axis=1)
-        flat[self.where.take(k, axis=1).reshape(-1)] = r.reshape(-1)  # a 1-D index: np.put costs twice as much
+        pivots = np.array([pivot for pivot, _ in moves], dtype=np.float64)
+        rots = np.array([np.eye(3) if rot is None else rot for _, rot in moves], dtype=np.float64)
+        turned = np.array([rot is not None for _, rot in moves])
+        constant = self.constant is not None
+        _slide(pts.reshape(-1), self.where, self.eye, pivots, rots, turned, self.clear, self.chord, self.sag_den,
+               self.largest, self.constant if constant else self.largest, constant, self.corners, self.base,
+               self.edges, self.len0_sq, self.nbr, self.nbr_len, self.reach)  # fmt: skip
 
-    def _carry(self, rel: np.ndarray, k: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """A pushed vertex carries its neighbours out with it: each slid vertex is pushed at least as far as
-        any vertex ``CARRY_SLOPE`` × their rest distance away, less that (rows x, y, z from the pivots; the
-        pushed ``k``, sorted, and their new ``r``). Pushed alone, a vertex in a fold of the skin (the ICT lid's
-        crease, two layers half a millimetre apart) passed through the layer in front of it and turned its
-        triangles over."""
-        d = r - rel.take(k, axis=1)
-        d *= d
-        push = np.zeros(rel.shape[1])
-        push[k] = np.sqrt(d[0] + d[1] + d[2])
-        own = push.copy()
-        front = k[push[k] > self.reach[k]]
-        for _ in range(CARRY_ROUNDS):  # from the vertices raised last, to the fixed point
-            if not len(front):
-                break
-            to = self.nbr.take(front, axis=0)
-            carried = push.take(front)[:, None] - CARRY_SLOPE * self.nbr_len.take(front, axis=0)
-            up = carried > push.take(to)
-            to, carried = to[up], carried[up]
-            np.maximum.at(push, to, carried)
-            reached = np.zeros(len(push), dtype=bool)  # a mask, not np.unique: no sort
-            reached[to] = True
-            front = np.flatnonzero(reached & (push > self.reach))
-        more = np.flatnonzero(push > own + 1e-9)
-        if not len(more):
-            return k, r
-        new = rel.copy()
-        new[:, k] = r
-        q = new[:, more]
-        m = np.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2])
-        out = q / np.maximum(m, 1e-12)  # along the ray, or in depth in front (as the push itself)
-        front = q[2] > 0.5 * m
-        out[:2, front] = 0.0
-        out[2, front] = 1.0
-        new[:, more] = q + (push[more] - own[more]) * out
-        pushed = np.zeros(len(push), dtype=bool)  # k ∪ more, sorted, without np.union1d's sort
-        pushed[k] = True
-        pushed[more] = True
-        k = np.flatnonzero(pushed)
-        return k, new.take(k, axis=1)
 
-    @staticmethod
-    def _push(r: np.ndarray, t: np.ndarray, m: np.ndarray, lift: np.ndarray, rad: np.ndarray,
-              inside: "np.ndarray | bool" = True) -> None:  # fmt: skip
-        """Where ``lift``: a new depth that puts the vertex at ``t`` from the pivot (``rad`` = t² − x² − y²);
-        elsewhere ``inside``: along the ray to ``t`` (``r``: rows x, y, z from the pivot, ``m`` their length now)."""
-        ray = ~lift
-        if inside is not True:
-            ray &= inside
-        np.sqrt(rad, out=r[2], where=lift)
-        np.multiply(r, t / np.maximum(m, 1e-12), out=r, where=ray)
+@njit(cache=True)
+def _radius_at(i, x, y, z, eye, rots, turned, corners, base, constant, has_constant) -> float:
+    """The surface radius of vertex ``i``'s eye towards (x, y, z) (world axes, from the pivot)."""
+    if has_constant:
+        return constant[i]
+    e = eye[i]
+    if turned[e]:  # looked up in the eye's frame: r @ rot
+        R = rots[e]
+        x, y, z = (R[0, 0] * x + R[1, 0] * y + R[2, 0] * z, R[0, 1] * x + R[1, 1] * y + R[2, 1] * z,
+                   R[0, 2] * x + R[1, 2] * y + R[2, 2] * z)  # fmt: skip
+    return _bilinear(corners, base[i], x, y, z)
+
+
+@njit(cache=True)
+def _slide(flat, where, eye, pivots, rots, turned, clear0, chord, sag_den, largest, constant, has_constant,
+           corners, base, edges, len0_sq, nbr, nbr_len, reach) -> None:  # fmt: skip
+    """The lid slide (`LidSlides`), compiled (numba): at a few thousand vertices a numpy call's overhead cost
+    more than its arithmetic (~90 calls, 0.5-0.7 ms a frame on the ICT head). In depth only where the eye
+    faces the viewer (within 60° of its front), along the ray from the pivot elsewhere (towards the corners the
+    surface is steep, and a depth change would be large). Lids never get pulled in: a lid that rises leaves the
+    eye a little, as a real lid folds into its crease, rather than dragging the skin after it.
+
+    Each vertex keeps its clearance, raised where its edges stretch (a stretched edge is a chord that dips below
+    its ends by L²/8r); the push's direction changes with the depth, so a lifted vertex is pushed twice (within
+    0.01 mm on a bulging eye; on a sphere about the pivot the first push lands on it). Then a pushed vertex
+    carries its neighbours out (`CARRY_SLOPE`): pushed alone, a vertex in a fold of the skin (the ICT lid's
+    crease, two layers half a millimetre apart) passed through the layer in front of it and turned its
+    triangles over."""
+    n = len(eye)
+    rel = np.empty((n, 3))  # from each vertex's pivot
+    for i in range(n):
+        for a in range(3):
+            rel[i, a] = flat[where[a, i]] - pivots[eye[i], a]
+    sag = np.zeros(n)  # each vertex's most stretched edge
+    for e in range(len(edges)):
+        i, j = edges[e, 0], edges[e, 1]
+        d0, d1, d2 = rel[i, 0] - rel[j, 0], rel[i, 1] - rel[j, 1], rel[i, 2] - rel[j, 2]
+        s = (d0 * d0 + d1 * d1) + d2 * d2 - len0_sq[e]
+        sag[i], sag[j] = max(sag[i], s), max(sag[j], s)
+    new = rel.copy()
+    pushed = np.zeros(n, dtype=np.bool_)
+    lift = np.zeros(n, dtype=np.bool_)
+    tt = np.empty(n)
+    for i in range(n):  # the first push
+        c = max(clear0[i], sag[i] / sag_den[i] + chord[i])
+        sag[i] = c  # now the clearance
+        x, y, z = rel[i, 0], rel[i, 1], rel[i, 2]
+        m = math.sqrt((x * x + y * y) + z * z)
+        if not m < largest[i] + c:  # cannot be in, whatever the direction
+            continue
+        t = _radius_at(i, x, y, z, eye, rots, turned, corners, base, constant, has_constant) + c
+        if m < t:
+            pushed[i], lift[i], tt[i] = True, _push(new, i, t, m), t
+    if lift.any() and not has_constant:  # the second push: a lifted vertex's direction changed, look it up again
+        for i in np.flatnonzero(pushed):
+            x, y, z = new[i, 0], new[i, 1], new[i, 2]
+            t = tt[i]
+            if lift[i]:
+                t = _radius_at(i, x, y, z, eye, rots, turned, corners, base, constant, has_constant) + sag[i]
+            m = math.sqrt((x * x + y * y) + z * z)
+            if m < t:
+                _push(new, i, t, m)
+    if nbr.shape[1]:
+        _carry(rel, new, pushed, nbr, nbr_len, reach)
+    for i in range(n):
+        if pushed[i]:
+            for a in range(3):
+                flat[where[a, i]] = new[i, a] + pivots[eye[i], a]
+
+
+@njit(cache=True)
+def _push(r, i, t, m) -> bool:
+    """Put row ``i`` of ``r`` at ``t`` from the pivot (``m``: its length now): by a new depth in front, else
+    along the ray. True where by depth."""
+    x, y, z = r[i, 0], r[i, 1], r[i, 2]
+    rad = t * t - x * x - y * y
+    if z > 0.5 * m and rad > 0:
+        r[i, 2] = math.sqrt(rad)
+        return True
+    s = t / max(m, 1e-12)
+    r[i, 0], r[i, 1], r[i, 2] = x * s, y * s, z * s
+    return False
+
+
+@njit(cache=True)
+def _carry(rel, new, pushed, nbr, nbr_len, reach) -> None:
+    """A pushed vertex carries its neighbours out with it: each slid vertex is pushed at least as far as any
+    vertex ``CARRY_SLOPE`` × their rest distance away, less that, along its own way out (``new`` and ``pushed``
+    in place). Rounds from the vertices raised last, each reading the pushes the round began with."""
+    n = len(rel)
+    push = np.zeros(n)
+    for i in range(n):
+        if pushed[i]:
+            d0, d1, d2 = new[i, 0] - rel[i, 0], new[i, 1] - rel[i, 1], new[i, 2] - rel[i, 2]
+            push[i] = math.sqrt((d0 * d0 + d1 * d1) + d2 * d2)
+    own = push.copy()
+    front = np.flatnonzero(push > reach)
+    for _ in range(CARRY_ROUNDS):
+        if not len(front):
+            break
+        was = push.copy()
+        reached = np.zeros(n, dtype=np.bool_)
+        for i in front:
+            for s in range(nbr.shape[1]):
+                j = nbr[i, s]
+                carried = was[i] - CARRY_SLOPE * nbr_len[i, s]
+                if carried > was[j]:
+                    push[j] = max(push[j], carried)
+                    reached[j] = True
+        front = np.flatnonzero(reached & (push > reach))
+    for i in range(n):
+        if push[i] > own[i] + 1e-9:
+            x, y, z = new[i, 0], new[i, 1], new[i, 2]
+            m = math.sqrt(x * x + y * y + z * z)
+            more = push[i] - own[i]
+            if z > 0.5 * m:  # in depth in front, as the push itself; else along the ray
+                new[i, 2] = z + more
+            else:
+                m = max(m, 1e-12)
+                new[i, 0], new[i, 1], new[i, 2] = x + more * (x / m), y + more * (y / m), z + more * (z / m)
+            pushed[i] = True
 
 
 def gaze_follow(f: np.ndarray, pitch_fap: int, lid_faps: tuple[int, int], unit: np.ndarray, radius: float) -> None:
