@@ -13,10 +13,12 @@ pushed single vertices and crumpled the upper lip (PP, anger, FF on the ICT head
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
@@ -145,85 +147,53 @@ class LipContact:
         return cls(up_rim, lo_rim, gap0, ui, ug, li, lg, x, kind, at_corner=ends, open_x=open_x, faces=faces,
                    bands=bands)  # fmt: skip
 
-    def overlap(self, pts: np.ndarray, near: "_Near | None" = None) -> np.ndarray:
+    def overlap(self, pts: np.ndarray) -> np.ndarray:
         """How far (mm) each lower rim vertex has risen past the upper rim at the same x, where it is now (the
-        rims slide sideways against each other when the corners move); 0 where apart. ``near``: who faces whom
-        in ``pts`` (`near`), when the caller has it."""
-        near = self.near(pts) if near is None else near
-        flat = pts.reshape(-1) if pts.flags.c_contiguous else np.ascontiguousarray(pts).reshape(-1)
-        at = self._places()  # heights by 1-D index into the flat points: pts[ids, 1] costs five times more
-        y_lo_rim = flat[at.lo_rim_y]
-        above = y_lo_rim - np.interp(near.lo_rim_x, near.up_rim_x, flat[near.up_rim_y])
-        if self.kind != "paths":  # paired rims: the partner's own height counts too
-            above = np.maximum(above, y_lo_rim - flat[at.up_rim_y])
-        o = np.maximum(0.0, above - self.gap0)
-        if self.faces is not None:  # lips that meet over an area: the deepest crossing near each rim vertex's x
-            keep, keep_env = self.faces[2], self.faces[3]
-            y_lo, y_up = flat[at.lo_y], flat[at.up_y]
-            if y_lo.max() + at.keep > y_up.min():  # else no lower vertex reaches the upper lip
-                y_surface, has = _heights(y_up, near.facing)
-                cross = np.where(has, y_lo - y_surface + keep, 0.0)
-                # and below the upper lip's lowest point at its x, whatever the depth (the lips seen from the front)
-                cross = np.maximum(cross, y_lo - _lowest(y_up, near.bins, near.lo_x) + keep_env)
-                area = np.zeros(len(o))
-                np.maximum.at(area, near.rim_of_lo, cross)
-                o = np.maximum(o, area)
-        o[self.at_corner] = 0.0  # the rims end at the corners, where the lips always meet
-        return o
+        rims slide sideways against each other when the corners move); 0 where apart (`_overlap`)."""
+        flat = np.ascontiguousarray(pts, dtype=np.float64).reshape(-1)
+        rims, faces = self._arrays()
+        return _overlap(flat, rims, faces, _near(flat, rims, faces))
 
-    def near(self, pts: np.ndarray) -> "_Near":
-        """Who faces whom in ``pts``: all the contact rule needs of the lips' x and z, which its passes keep (they
-        move the lips in y only), so a frame looks them up once."""
-        xu = pts[self.up_rim, 0]
-        order = np.argsort(xu)
-        facing = bins = rim_of_lo = lo_x = None
-        lo_rim_x = pts[self.lo_rim, 0]
-        if self.faces is not None:
-            up, lo = self.faces[0], self.faces[1]
-            lo_x = pts[lo, 0]
-            facing, bins, rim_of_lo = _facing(pts, up, lo), _bins(pts[up, 0]), _nearest(lo_rim_x, lo_x)
-        return _Near(order, xu[order], lo_rim_x, facing, bins, rim_of_lo, self._places().up_rim_y[order], lo_x)
-
-    def _places(self) -> "_Places":
-        """The lips' y places in the flat points (built once)."""
-        at = self.__dict__.get("_places_of")
+    def _arrays(self) -> tuple:
+        """The kernels' constants (built once): the rims, their rest gap, the corners; the facing vertices and
+        how far each lower one is kept below the upper surface and envelope (empty for lips that touch)."""
+        at = self.__dict__.get("_arrays_of")
         if at is None:
-            keep = 0.0 if self.faces is None else max(self.faces[2].max(), self.faces[3].max())
-            lo, up = (self.faces[1], self.faces[0]) if self.faces is not None else (self.lo_rim[:0], self.up_rim[:0])
-            at = self.__dict__["_places_of"] = _Places(3 * self.lo_rim + 1, 3 * self.up_rim + 1, 3 * lo + 1, 3 * up + 1,
-                                                       float(keep))  # fmt: skip
+            corner = np.broadcast_to(np.asarray(self.at_corner, dtype=np.bool_), self.lo_rim.shape).copy()
+            rims = (self.up_rim, self.lo_rim, self.gap0, corner, self.kind != "paths")
+            none, zero = np.zeros(0, dtype=np.int64), np.zeros(0)
+            faces = (none, none, zero, zero, 0.0) if self.faces is None else (
+                *self.faces, float(max(self.faces[2].max(), self.faces[3].max())))  # fmt: skip
+            at = self.__dict__["_arrays_of"] = (rims, faces)
         return at
 
     def resolve(self, pts: np.ndarray, points0: np.ndarray, passes: int = 3) -> None:
-        """`apply` until the overlap is gone (each pass leaves a few % where the give is < 1)."""
-        near = self.near(pts)
-        for _ in range(passes):
-            if self.apply(pts, points0, near) <= 0.02:
-                break
-
-    def apply(self, pts: np.ndarray, points0: np.ndarray, near: "_Near | None" = None) -> float:
-        """Resolve the overlap in place; returns the largest overlap found (mm)."""
-        o = self.overlap(pts, near)
-        worst = float(o.max()) if len(o) else 0.0
-        if worst <= 1e-9:
-            return 0.0
+        """`apply` until the overlap is gone (each pass leaves a few % where the give is < 1), in place: one
+        compiled call (`_resolve`), who faces whom looked up once (the passes move the lips in y only)."""
         g = self._give(points0)
         if g is None:
-            self.give_by_interp(pts, points0, o)
-            return worst
+            for _ in range(passes):
+                if self.apply(pts, points0) <= 0.02:
+                    break
+            return
         work = pts if pts.flags.c_contiguous else np.ascontiguousarray(pts)  # written through a flat view
+        _resolve(work.reshape(-1), passes, *self._arrays(), g)
+        if work is not pts:
+            pts[...] = work
+
+    def apply(self, pts: np.ndarray, points0: np.ndarray) -> float:
+        """Resolve the overlap in place (one pass); returns the largest overlap found (mm)."""
+        g = self._give(points0)
+        if g is None:
+            o = self.overlap(pts)
+            worst = float(o.max()) if len(o) else 0.0
+            if worst > 1e-9:
+                self.give_by_interp(pts, points0, o)
+            return worst if worst > 1e-9 else 0.0
+        work = pts if pts.flags.c_contiguous else np.ascontiguousarray(pts)
         flat = work.reshape(-1)
-        rise = flat[g.lo_rim_y]  # the lower lip's push upwards
-        rise -= g.lo_rim_y0
-        np.maximum(rise, 0.0, out=rise)
-        fall = g.up_rim_y0 - flat[g.up_rim_y]  # the upper lip's push downwards, at each lower rim vertex's x
-        np.maximum(fall, 0.0, out=fall)
-        if g.fall is not None:
-            fall = g.fall @ fall
-        push = np.maximum(rise + fall, 1e-12)
-        o = o / push
-        flat[g.lo_y] -= g.lo @ (o * fall)  # each lip's give, spread from its rim by x (`_give`)
-        flat[g.up_y] += g.up @ (o * rise)
+        rims, faces = self._arrays()
+        worst = _pass(flat, rims, faces, _near(flat, rims, faces), g)
         if work is not pts:
             pts[...] = work
         return worst
@@ -242,7 +212,7 @@ class LipContact:
         pts[self.lo_ids, 1] -= np.interp(points0[self.lo_ids, 0], self.x_of, down) * self.lo_g
         pts[self.up_ids, 1] += np.interp(points0[self.up_ids, 0], self.x_of, up) * self.up_g
 
-    def _give(self, points0: np.ndarray) -> "_Give | None":
+    def _give(self, points0: np.ndarray) -> "tuple | None":
         """`give_by_interp`'s interpolations by neutral x as linear maps, built once per neutral face (None where
         np.interp is not linear in its values, as with repeated knots): the frame's budget is a millisecond, and
         np.interp over a lip's thousand vertices, three passes a frame, was a tenth of it."""
@@ -255,53 +225,26 @@ class LipContact:
         fall = interp_matrix(points0[self.lo_rim, 0], points0[self.up_rim, 0]) if self.kind == "paths" else 0
         give = None
         if all(m is not None for m in [*maps, fall]):
-            give = _Give(3 * self.lo_rim + 1, 3 * self.up_rim + 1, points0[self.lo_rim, 1], points0[self.up_rim, 1],
-                         _TwoKnots(fall) if self.kind == "paths" else None, 3 * self.lo_ids + 1, 3 * self.up_ids + 1,
-                         _TwoKnots(sp.diags(self.lo_g) @ maps[0][:, cols]),
-                         _TwoKnots(sp.diags(self.up_g) @ maps[1][:, cols]))  # fmt: skip
+            lo, up = (sp.diags(g) @ m[:, cols] for g, m in ((self.lo_g, maps[0]), (self.up_g, maps[1])))
+            knots = [_two_knots(m) for m in (fall if self.kind == "paths" else sp.csr_matrix((0, 0)), lo, up)]
+            give = (points0[self.lo_rim, 1], points0[self.up_rim, 1], self.kind == "paths", self.lo_ids, self.up_ids,
+                    *knots)  # fmt: skip
         self.__dict__["_give_of"] = (points0, give)
         return give
 
 
-@dataclass(frozen=True)
-class _Give:
-    """`LipContact.apply`'s constants for one neutral face: the rims' y places in the flat points and their
-    neutral heights, the upper rim's fall read at the lower rim's x (lips apart at rest), and each lip's give
-    (its weight × the rim's push at the vertex's neutral x)."""
-
-    lo_rim_y: np.ndarray
-    up_rim_y: np.ndarray
-    lo_rim_y0: np.ndarray
-    up_rim_y0: np.ndarray
-    fall: "_TwoKnots | None"
-    lo_y: np.ndarray
-    up_y: np.ndarray
-    lo: "_TwoKnots"
-    up: "_TwoKnots"
-
-
-class _TwoKnots:
-    """An np.interp as a map (`interp_matrix`) whose rows read two values each: ``m @ v`` is then two gathers,
-    two products and a sum (a scipy product costs twice that in its own checks, at a lip's thousand rows)."""
-
-    def __init__(self, m: sp.spmatrix) -> None:
-        m = sp.csr_matrix(m)
-        count = np.diff(m.indptr)
-        if count.max(initial=0) > 2:
-            raise ValueError("an interpolation reads two knots per value")
-        j, w = np.zeros((m.shape[0], 2), dtype=np.int64), np.zeros((m.shape[0], 2))
-        rows = np.repeat(np.arange(m.shape[0]), count)
-        slot = np.arange(m.nnz) - np.repeat(m.indptr[:-1], count)
-        j[rows, slot], w[rows, slot] = m.indices, m.data
-        self.j0, self.j1, self.w0, self.w1 = j[:, 0].copy(), j[:, 1].copy(), w[:, 0].copy(), w[:, 1].copy()
-
-    def __matmul__(self, v: np.ndarray) -> np.ndarray:
-        out = v.take(self.j0)
-        out *= self.w0
-        two = v.take(self.j1)
-        two *= self.w1
-        out += two
-        return out
+def _two_knots(m: sp.spmatrix) -> tuple:
+    """An np.interp as a map (`interp_matrix`) whose rows read two values each, as (j0, j1, w0, w1): ``m @ v`` is
+    v[j0]·w0 + v[j1]·w1."""
+    m = sp.csr_matrix(m)
+    count = np.diff(m.indptr)
+    if count.max(initial=0) > 2:
+        raise ValueError("an interpolation reads two knots per value")
+    j, w = np.zeros((m.shape[0], 2), dtype=np.int64), np.zeros((m.shape[0], 2))
+    rows = np.repeat(np.arange(m.shape[0]), count)
+    slot = np.arange(m.nnz) - np.repeat(m.indptr[:-1], count)
+    j[rows, slot], w[rows, slot] = m.indices, m.data
+    return j[:, 0].copy(), j[:, 1].copy(), w[:, 0].copy(), w[:, 1].copy()
 
 
 def interp_matrix(x: np.ndarray, xp: np.ndarray) -> "sp.csr_matrix | None":
@@ -315,34 +258,6 @@ def interp_matrix(x: np.ndarray, xp: np.ndarray) -> "sp.csr_matrix | None":
     if not np.isfinite(m).all() or any(np.abs(m @ f - np.interp(x, xp, f)).max(initial=0.0) > 1e-9 for f in fp):
         return None
     return sp.csr_matrix(m)
-
-
-@dataclass(frozen=True)
-class _Near:
-    """One frame's facing lookup (`LipContact.near`): the upper rim in x order, and for lips that meet over an
-    area each lower vertex's nearest upper ones in (x, z) (`_facing`), the upper vertices' bins of x (`_bins`)
-    and each lower vertex's nearest rim vertex."""
-
-    up_order: np.ndarray
-    up_rim_x: np.ndarray
-    lo_rim_x: np.ndarray
-    facing: "tuple | None"
-    bins: "tuple | None"
-    rim_of_lo: "np.ndarray | None"
-    up_rim_y: np.ndarray  # the upper rim's y places in the flat points, in x order
-    lo_x: "np.ndarray | None"  # the lower facing vertices' x
-
-
-@dataclass(frozen=True)
-class _Places:
-    """`LipContact.overlap`'s y places (3·id + 1) of the rims and of the facing vertices; how far the facing
-    lower vertices are kept below the upper ones at most."""
-
-    lo_rim_y: np.ndarray
-    up_rim_y: np.ndarray
-    lo_y: np.ndarray
-    up_y: np.ndarray
-    keep: float
 
 
 def _upper_y(pts: np.ndarray, at: np.ndarray, up_rim: np.ndarray, lo_rim: np.ndarray) -> np.ndarray:
@@ -365,35 +280,15 @@ def _facing_surfaces(points: np.ndarray, up: np.ndarray, lo: np.ndarray, span: t
     u, lw = near(up, lo), near(lo, up)
     if not len(u) or not len(lw):
         return None
-    y_up, has = _surface_y(points, u, lw)
-    env = _envelope(points, u, points[lw, 0])
+    k, w, total = _facing(points[u, 0], points[u, 2], points[lw, 0], points[lw, 2])
+    y_up, has = _heights(points[u, 1], k, w, total), total > 0
+    env = _lowest(points[u, 0], points[u, 1], points[lw, 0])
     return (
         u,
         lw,
         np.where(has, np.minimum(CLEARANCE, y_up - points[lw, 1]), 0.0),
         np.minimum(CLEARANCE, env - points[lw, 1]),
     )
-
-
-def _envelope(pts: np.ndarray, up: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """The upper vertices' lowest height per 0.5-mm bin of x, joined, at each of ``x``."""
-    return _lowest(pts[up, 1], _bins(pts[up, 0]), x)
-
-
-def _bins(x_up: np.ndarray) -> tuple:
-    """The upper vertices' 0.5-mm bins of x: (bin of each, number of bins, each bin's middle x)."""
-    b = np.floor(x_up / 0.5).astype(np.int64)
-    n = int(b.max() - b.min()) + 1
-    return b - b.min(), n, (np.arange(n) + 0.5) * 0.5 + np.floor(x_up.min() / 0.5) * 0.5
-
-
-def _lowest(y_up: np.ndarray, bins: tuple, x: np.ndarray) -> np.ndarray:
-    """The lowest of ``y_up`` per bin (`_bins`), joined, at each of ``x``."""
-    b, n, middle = bins
-    low = np.full(n, np.inf)
-    np.minimum.at(low, b, y_up)
-    ok = np.isfinite(low)
-    return np.interp(x, middle[ok], low[ok])
 
 
 def _within(graph: sp.csr_matrix, rim: np.ndarray, other: np.ndarray, limit: float) -> tuple[np.ndarray, np.ndarray]:
@@ -404,31 +299,6 @@ def _within(graph: sp.csr_matrix, rim: np.ndarray, other: np.ndarray, limit: flo
     dist = graph_distance(graph[keep][:, keep], where[rim[~other[rim]]], limit)
     near = np.isfinite(dist)
     return keep[near], dist[near]
-
-
-def _nearest(knots: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Index of the nearest of the sorted ``knots`` to each of ``x``."""
-    i = np.clip(np.searchsorted(knots, x), 1, len(knots) - 1)
-    return np.where(np.abs(knots[i - 1] - x) <= np.abs(knots[i] - x), i - 1, i)
-
-
-def _surface_y(pts: np.ndarray, up: np.ndarray, lo: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The upper lip's height over each lower vertex (x, z), and whether any upper vertex was near (`_heights`)."""
-    return _heights(pts[up, 1], _facing(pts, up, lo))
-
-
-def _facing(pts: np.ndarray, up: np.ndarray, lo: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Each lower vertex's three nearest upper vertices in (x, z) within `FACE_REACH`: (indices into ``up``,
-    inverse-distance weights, their sum; 0 where none was that near)."""
-    dist, k = cKDTree(pts[up][:, [0, 2]]).query(pts[lo][:, [0, 2]], k=3, distance_upper_bound=FACE_REACH)
-    w = np.where(np.isfinite(dist), 1.0 / (dist + 0.05), 0.0)
-    return np.minimum(k, len(up) - 1), w, w.sum(axis=1)
-
-
-def _heights(y_up: np.ndarray, facing: tuple) -> tuple[np.ndarray, np.ndarray]:
-    """The weighted mean of the facing upper heights over each lower vertex (`_facing`), and where it exists."""
-    k, w, total = facing
-    return (w * y_up[k]).sum(axis=1) / np.maximum(total, 1e-12), total > 0
 
 
 def lips_for(d) -> "LipContact | None":
@@ -570,3 +440,159 @@ def blend_web(d, names: "list[str] | None" = None) -> None:
             full[free] = np.clip(solve.solve(-(coupling @ full[bound])), 0.0, 1.0)
             keep = np.nonzero(full > 1e-9)[0]
             contribs[i] = replace(c, idx=keep, w=full[keep])
+
+
+# The frame's kernels, compiled (numba): the contact rule is a few hundred vertices a frame, where ~40 numpy calls
+# and a k-d tree built on the moved lips cost 0.5 ms of a 1 ms frame in their overheads alone.
+
+
+@njit(cache=True)
+def _facing(xu: np.ndarray, zu: np.ndarray, xl: np.ndarray, zl: np.ndarray) -> tuple:
+    """Each lower vertex's three nearest upper vertices in (x, z) within `FACE_REACH`, nearest first: (indices
+    into the upper ones, inverse-distance weights, their sum; 0 where none was that near). By a window of the
+    upper vertices sorted by x."""
+    nu = len(xu)
+    order = np.argsort(xu)
+    xs = xu[order]
+    k = np.full((len(xl), 3), max(nu - 1, 0))
+    w = np.zeros((len(xl), 3))
+    total = np.zeros(len(xl))
+    for i in range(len(xl)):
+        s = np.searchsorted(xs, xl[i] - FACE_REACH)
+        while s < nu and xs[s] <= xl[i] + FACE_REACH:
+            j = order[s]
+            dx, dz = xu[j] - xl[i], zu[j] - zl[i]
+            d = math.sqrt(dx * dx + dz * dz)
+            s += 1
+            if not d < FACE_REACH:
+                continue
+            wd = 1.0 / (d + 0.05)
+            slot = 3
+            while slot > 0 and (w[i, slot - 1] == 0.0 or wd > w[i, slot - 1]):  # nearer: larger weight
+                slot -= 1
+            if slot < 3:
+                for t in range(2, slot, -1):
+                    k[i, t], w[i, t] = k[i, t - 1], w[i, t - 1]
+                k[i, slot], w[i, slot] = j, wd
+        total[i] = w[i, 0] + w[i, 1] + w[i, 2]
+    return k, w, total
+
+
+@njit(cache=True)
+def _heights(y_up: np.ndarray, k: np.ndarray, w: np.ndarray, total: np.ndarray) -> np.ndarray:
+    """The weighted mean of the facing upper heights over each lower vertex (`_facing`)."""
+    out = np.empty(len(k))
+    for i in range(len(k)):
+        out[i] = (w[i, 0] * y_up[k[i, 0]] + w[i, 1] * y_up[k[i, 1]] + w[i, 2] * y_up[k[i, 2]]) / max(total[i], 1e-12)
+    return out
+
+
+@njit(cache=True)
+def _lowest(x_up: np.ndarray, y_up: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """The upper vertices' lowest height per 0.5-mm bin of their x, joined (np.interp over the bins' middles),
+    at each of ``x``."""
+    first = math.floor(x_up.min() / 0.5)
+    n = int(math.floor(x_up.max() / 0.5) - first) + 1
+    low = np.full(n, np.inf)
+    for i in range(len(x_up)):
+        b = int(math.floor(x_up[i] / 0.5) - first)
+        low[b] = min(low[b], y_up[i])
+    ok = np.isfinite(low)
+    middle = ((np.arange(n) + 0.5) * 0.5 + first * 0.5)[ok]
+    low = low[ok]
+    return np.interp(x, middle, low)
+
+
+@njit(cache=True)
+def _near(flat: np.ndarray, rims: tuple, faces: tuple) -> tuple:
+    """Who faces whom in the flat points: the upper rim in x order, and for lips that meet over an area each
+    lower facing vertex's nearest upper ones (`_facing`) and nearest lower rim vertex by x. All the rule needs
+    of x and z, which its passes keep (they move the lips in y only), so a frame looks them up once."""
+    up_rim, lo_rim = rims[0], rims[1]
+    xu = flat[3 * up_rim]
+    order = np.argsort(xu)
+    lo_rim_x = flat[3 * lo_rim]
+    up, lo = faces[0], faces[1]
+    x_up, x_lo = flat[3 * up], flat[3 * lo]
+    k, w, total = _facing(x_up, flat[3 * up + 2], x_lo, flat[3 * lo + 2])
+    # the nearest of the lower rim (sorted by x at rest) to each lower facing vertex, as numpy finds it (its
+    # search guesses from the previous key: where the rim folds, the answer depends on it)
+    rim_of_lo = np.minimum(np.maximum(np.searchsorted(lo_rim_x, x_lo), 1), len(lo_rim_x) - 1)
+    for i in range(len(lo)):
+        j = rim_of_lo[i]
+        rim_of_lo[i] = j - 1 if abs(lo_rim_x[j - 1] - x_lo[i]) <= abs(lo_rim_x[j] - x_lo[i]) else j
+    return 3 * up_rim[order] + 1, xu[order], lo_rim_x, k, w, total, rim_of_lo, x_up, x_lo
+
+
+@njit(cache=True)
+def _overlap(flat: np.ndarray, rims: tuple, faces: tuple, near: tuple) -> np.ndarray:
+    """`LipContact.overlap` in the flat points, with `_near`'s look-up."""
+    up_rim, lo_rim, gap0, at_corner, paired = rims
+    up, lo, keep, keep_env, keep_most = faces
+    up_y_at, up_x, lo_rim_x, k, w, total, rim_of_lo, x_up, x_lo = near
+    y_up_rim = flat[up_y_at]
+    o = np.empty(len(lo_rim))
+    for i in range(len(lo_rim)):
+        y = flat[3 * lo_rim[i] + 1]
+        above = y - np.interp(lo_rim_x[i], up_x, y_up_rim)
+        if paired:  # paired rims: the partner's own height counts too
+            above = max(above, y - flat[3 * up_rim[i] + 1])
+        o[i] = max(0.0, above - gap0[i])
+    if len(lo):  # lips that meet over an area: the deepest crossing near each rim vertex's x
+        y_lo, y_up = flat[3 * lo + 1], flat[3 * up + 1]
+        if y_lo.max() + keep_most > y_up.min():  # else no lower vertex reaches the upper lip
+            y_surface = _heights(y_up, k, w, total)
+            # and below the upper lip's lowest point at its x, whatever the depth (the lips seen from the front)
+            lowest = _lowest(x_up, y_up, x_lo)
+            area = np.zeros(len(o))
+            for i in range(len(lo)):
+                cross = y_lo[i] - y_surface[i] + keep[i] if total[i] > 0 else 0.0
+                cross = max(cross, y_lo[i] - lowest[i] + keep_env[i])
+                area[rim_of_lo[i]] = max(area[rim_of_lo[i]], cross)
+            o = np.maximum(o, area)
+    o[at_corner] = 0.0  # the rims end at the corners, where the lips always meet
+    return o
+
+
+@njit(cache=True)
+def _pass(flat: np.ndarray, rims: tuple, faces: tuple, near: tuple, give: tuple) -> float:
+    """One pass of `LipContact.apply` in the flat points (in place): each lip pushes the other back by its own
+    share of the overlap, spread from its rim by the neutral x (`LipContact._give`'s maps). The largest
+    overlap found (mm)."""
+    o = _overlap(flat, rims, faces, near)
+    worst = o.max() if len(o) else 0.0
+    if worst <= 1e-9:
+        return 0.0
+    up_rim, lo_rim = rims[0], rims[1]
+    lo_rim_y0, up_rim_y0, has_fall, lo_ids, up_ids, fall_map, lo_map, up_map = give
+    rise = np.maximum(flat[3 * lo_rim + 1] - lo_rim_y0, 0.0)  # the lower lip's push upwards
+    fall = np.maximum(up_rim_y0 - flat[3 * up_rim + 1], 0.0)  # the upper lip's, at each lower rim vertex's x
+    if has_fall:
+        fall = _two(fall_map, fall)
+    push = np.maximum(rise + fall, 1e-12)
+    o = o / push
+    down, up = _two(lo_map, o * fall), _two(up_map, o * rise)
+    for i in range(len(lo_ids)):
+        flat[3 * lo_ids[i] + 1] -= down[i]
+    for i in range(len(up_ids)):
+        flat[3 * up_ids[i] + 1] += up[i]
+    return worst
+
+
+@njit(cache=True)
+def _two(m: tuple, v: np.ndarray) -> np.ndarray:
+    """A `_two_knots` map times ``v``."""
+    j0, j1, w0, w1 = m
+    out = np.empty(len(j0))
+    for i in range(len(j0)):
+        out[i] = v[j0[i]] * w0[i] + v[j1[i]] * w1[i]
+    return out
+
+
+@njit(cache=True)
+def _resolve(flat: np.ndarray, passes: int, rims: tuple, faces: tuple, give: tuple) -> None:
+    """`LipContact.resolve` in the flat points."""
+    near = _near(flat, rims, faces)
+    for _ in range(passes):
+        if _pass(flat, rims, faces, near, give) <= 0.02:
+            break
