@@ -380,8 +380,7 @@ class Deformer:
                     down, _ = cKDTree(rim).query(p[neck])
                     w[neck] = np.sin(np.pi / 2 * down / np.maximum(up + down, 1e-12)) ** 2
             rest = np.nonzero(w < 1.0 - 1e-12)[0]  # the neck: turned by part of the angle, or not at all
-            self._head = {"pivot": h.pivot, "w": w, "rest": rest, "w_rest": w[rest],
-                          "where": (3 * rest + np.arange(3)[:, None]).reshape(-1)}  # fmt: skip
+            self._head = {"pivot": h.pivot, "w": w, "rest": rest, "w_rest": w[rest]}
 
     # ------------------------------------------------------------------------------------------ assembly
     def _assemble(self) -> None:
@@ -564,26 +563,10 @@ class Deformer:
         if self._head is not None and head:
             pitch, yaw, roll = (f[n - 1] * au[n - 1] for n in HEAD_FAPS)
             if pitch or yaw or roll:
-                h = self._head
-                R = head_rotation(pitch, yaw, roll)
-                c = h["pivot"]
-                rest = h["rest"]
-                flat = pts.reshape(-1)  # the neck as rows x, y, z from c (by 1-D index: np.put costs twice as much)
-                before = flat[h["where"]].reshape(3, -1) - c[:, None]
-                # turn all about c (one (N,3)@(3,3) product and a shift), then redo the neck's few by their angle
-                pts = pts @ R.T
-                model.add_to_rows(pts, c - R @ c)
-                if len(rest):  # Rodrigues: v + sin t·(k × v) + (1 − cos t)·(k × (k × v)), t the vertex's share
-                    k, angle = model.axis_angle(R)
-                    sv = model.sin_versine(h["w_rest"] * angle, angle)
-                    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-                    turn = np.vstack([K, K @ K]) @ before  # (6, n): k × v, k × (k × v)
-                    turn[:3] *= sv[0]
-                    turn[3:] *= sv[1]
-                    before += turn[:3]
-                    before += turn[3:]
-                    before += c[:, None]
-                    pts.reshape(-1)[h["where"]] = before.reshape(-1)
+                h, R = self._head, head_rotation(pitch, yaw, roll)
+                # all about c, the neck's vertices by their share of the angle
+                fade = (h["rest"], h["w_rest"], *model.axis_angle(R)) if len(h["rest"]) else None
+                model.turn_rows(pts, R, h["pivot"], fade)
         if out is not None:
             out[...] = pts
         return pts if out is None else out

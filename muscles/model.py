@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from scipy.spatial.transform import Rotation
 
 HALF_PI = np.pi / 2.0
@@ -110,54 +111,62 @@ def axis_angle(R: np.ndarray) -> tuple[np.ndarray, float]:
     return w / s, math.atan2(s / 2, (R[0, 0] + R[1, 1] + R[2, 2] - 1) / 2)
 
 
-def add_to_rows(points: np.ndarray, v: np.ndarray) -> None:
-    """``points`` (N, 3) += ``v`` (3,), in place, by blocks of 64 rows: a plain broadcast runs numpy's inner loop
-    once per row, on three numbers, and costs ten times more on a face's 27k vertices."""
-    n = len(points) - len(points) % 64
-    if not points.flags.c_contiguous or not n:
-        points += v
-        return
-    rows = np.empty((64, 3))  # (np.tile costs more than the rest of a small call)
-    rows[...] = v
-    block = points[:n].reshape(-1, 192)
-    block += rows.reshape(-1)
-    points[n:] += v
+def turn_rows(points: np.ndarray, rot: np.ndarray, about: np.ndarray, fade: "tuple | None" = None) -> None:
+    """``points`` (n, 3) turned in place by ``rot`` about the point ``about``; ``fade`` = (ids, shares, axis,
+    angle): the rows ``ids`` (sorted) turn by only their share of the turn (``rot`` is ``angle`` about ``axis``:
+    the neck under a turning head). Compiled (`_turn`): on 27k rows numpy's product, its broadcast shift and the
+    neck's own turn cost 0.3-0.4 ms, the loop a tenth of that."""
+    ids, share, axis, angle = fade if fade is not None else (_NO_IDS, _NO_SHARES, np.zeros(3), 0.0)
+    x = min(abs(float(angle)), math.pi) / 2
+    terms = next((n for n, r in enumerate(_REACH, 1) if x <= r), len(_SIN_COS))
+    work = points if points.flags.c_contiguous and points.dtype == np.float64 else np.ascontiguousarray(points, float)
+    _turn(work, np.ascontiguousarray(rot, float), np.asarray(about, float), ids, share, np.asarray(axis, float),
+          float(angle), terms)  # fmt: skip
+    if work is not points:
+        points[...] = work
 
 
-def turn_rows(points: np.ndarray, rot: np.ndarray, about: np.ndarray) -> None:
-    """``points`` (n, 3) turned in place by ``rot`` about the point ``about``: one (n, 3) @ (3, 3) product and a
-    translation by `add_to_rows` (an (n, 3) − (3,) broadcast runs numpy's loop three numbers at a time)."""
-    q = points @ rot.T
-    add_to_rows(q, about - rot @ about)
-    points[...] = q
-
-
+_NO_IDS, _NO_SHARES = np.zeros(0, dtype=np.int64), np.zeros(0)
 #: `sin_versine`'s Taylor coefficients (sin h / h, cos h: by powers of h²) and the largest h each count of terms
 #: serves to 1e-17.
 _SIN_COS = np.array([[(-1) ** k / math.factorial(2 * k + 1), (-1) ** k / math.factorial(2 * k)] for k in range(12)])
 _REACH = [(math.factorial(2 * n) * 1e-17) ** (1 / (2 * n)) for n in range(1, 12)]
 
 
-def sin_versine(t: np.ndarray, largest: float) -> np.ndarray:
-    """(2, n): sin t and 1 − cos t for angles ``t`` with |t| <= ``largest`` <= π, by the Taylor series of the half
-    angle h (sin t = 2·sin h·cos h, 1 − cos t = 2·sin² h), both in one Horner run over a (2, n) array, cut where
-    the next term is below 1e-17. Why: numpy's float64 sin and cos run ~10 ns per value on this project's
-    machines (no SIMD for them below AVX-512), a multiply-add ~1 ns; the neck takes both for every vertex each
-    frame the head turns."""
-    x = min(abs(float(largest)), math.pi) / 2
-    terms = next((n for n, r in enumerate(_REACH, 1) if x <= r), len(_SIN_COS))
-    h = np.multiply(t, 0.5)
+@njit(cache=True)
+def sin_versine(t: float, terms: int) -> tuple:
+    """sin t and 1 − cos t by the Taylor series of the half angle h (sin t = 2·sin h·cos h, 1 − cos t = 2·sin² h)
+    to ``terms`` terms (`_REACH`: enough for 1e-17 up to a bound on |t|). Why: a multiply-add is ~1 ns, libm's
+    sin or cos ~10-20; the neck takes both for each of its vertices each frame the head turns."""
+    h = 0.5 * t
     h2 = h * h
-    acc = np.empty((2, len(h)))
-    acc[...] = _SIN_COS[terms - 1][:, None]
-    for c in _SIN_COS[terms - 2 :: -1, :, None] if terms > 1 else ():
-        acc *= h2
-        acc += c
-    acc[0] *= h  # sin h, cos h
-    acc[1] *= acc[0]
-    acc[0] *= acc[0]
-    acc *= 2.0  # 2·sin² h, 2·sin h·cos h
-    return acc[::-1]
+    s, c = _SIN_COS[terms - 1, 0], _SIN_COS[terms - 1, 1]
+    for j in range(terms - 2, -1, -1):
+        s = s * h2 + _SIN_COS[j, 0]
+        c = c * h2 + _SIN_COS[j, 1]
+    s *= h
+    return 2.0 * s * c, 2.0 * s * s
+
+
+@njit(cache=True)
+def _turn(p, R, c, ids, share, k, angle, terms) -> None:
+    """`turn_rows`' loop: each row is R·(p − c) + c, a faded row v + sin t·(k × v) + (1 − cos t)·(k × (k × v))
+    with v = p − c and t its share of the angle (Rodrigues' formula)."""
+    r = 0
+    for i in range(len(p)):
+        x, y, z = p[i, 0] - c[0], p[i, 1] - c[1], p[i, 2] - c[2]
+        if r < len(ids) and ids[r] == i:
+            s, v = sin_versine(share[r] * angle, terms)
+            r += 1
+            ax, ay, az = k[1] * z - k[2] * y, k[2] * x - k[0] * z, k[0] * y - k[1] * x  # k × v
+            bx, by, bz = k[1] * az - k[2] * ay, k[2] * ax - k[0] * az, k[0] * ay - k[1] * ax  # k × (k × v)
+            p[i, 0] = x + s * ax + v * bx + c[0]
+            p[i, 1] = y + s * ay + v * by + c[1]
+            p[i, 2] = z + s * az + v * bz + c[2]
+        else:
+            p[i, 0] = R[0, 0] * x + R[0, 1] * y + R[0, 2] * z + c[0]
+            p[i, 1] = R[1, 0] * x + R[1, 1] * y + R[1, 2] * z + c[1]
+            p[i, 2] = R[2, 0] * x + R[2, 1] * y + R[2, 2] * z + c[2]
 
 
 def rotation_2d(angle: float) -> np.ndarray:

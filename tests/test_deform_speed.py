@@ -1,7 +1,7 @@
 """The deformer's fast paths (issue 12's 1 ms frame) compute what their first formulations did: slow
 references of those live here, not in the product, and every frame below must match them within 1e-6 mm on
-both faces. The lid slide (both eyes in one run of numpy calls, was one eye at a time), the eyes' turn, the
-head's turn with its neck (was scipy's Rotation and np.cross)."""
+both faces. The lid slide (both eyes in one compiled pass, was one eye at a time in numpy), the eyes' turn, the
+head's turn with its neck (was scipy's Rotation and np.cross), the lips' contact (was a k-d tree and np.interp)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 from codec.faps import FAPS
 from muscles.deform import HEAD_FAPS, Deformer, head_rotation
 from muscles.lids import CARRY_SLOPE, CHORD_CLEARANCE, KEEP_OFF, EyeSurface, LidSlide
-from muscles.model import add_to_rows, axis_angle, sin_versine, turn_rows
+from muscles.model import _REACH, _SIN_COS, axis_angle, sin_versine, turn_rows
 from tests.test_lids import SAMPLE, _faces, _vec, face_deformer
 
 TOLERANCE = 1e-6  # mm
@@ -225,18 +225,6 @@ def test_axis_angle_matches_scipy_from_no_turn_to_half_a_turn():
         assert abs(np.linalg.norm(k) - 1.0) < 1e-12
 
 
-@pytest.mark.parametrize("n", [0, 5, 64, 200, 26719])
-def test_add_to_rows_is_a_broadcast_add(n):
-    pts = np.random.default_rng(n).normal(size=(n, 3))
-    v = np.array([1.5, -2.0, 0.25])
-    want = pts + v
-    add_to_rows(pts, v)
-    assert np.array_equal(pts, want)
-    strided = np.asfortranarray(want)
-    add_to_rows(strided, v)
-    assert np.array_equal(strided, want + v)
-
-
 def test_head_rotation_is_yaw_then_pitch_then_roll():
     turns = ((0.3, 0, 0), (0, -0.5, 0), (0, 0, 0.2), (0.12, 0.12, 0.12), (-0.4, 0.25, 3e-5), (2.0, -3.0, 1.0))
     for pitch, yaw, roll in turns:
@@ -246,11 +234,11 @@ def test_head_rotation_is_yaw_then_pitch_then_roll():
 
 @pytest.mark.parametrize("largest", [0.0, 1e-9, 0.01, 0.12, 0.5, 1.0, 2.0, np.pi])
 def test_sin_versine_matches_numpy_up_to_a_half_turn(largest):
+    terms = next((n for n, r in enumerate(_REACH, 1) if largest / 2 <= r), len(_SIN_COS))  # as turn_rows picks
     t = np.concatenate([np.linspace(-largest, largest, 2001), [largest, -largest, 0.0]])
-    s, v = sin_versine(t, largest)
+    s, v = np.array([sin_versine(x, terms) for x in t]).T
     assert np.abs(s - np.sin(t)).max() <= 1e-15
     assert np.abs(v - (1.0 - np.cos(t))).max() <= 1e-15
-    assert sin_versine(np.zeros(0), largest).shape == (2, 0)
 
 
 def test_turn_rows_turns_about_the_point():
@@ -259,8 +247,26 @@ def test_turn_rows_turns_about_the_point():
     rot = Rotation.from_rotvec([0.3, -0.2, 0.1]).as_matrix()
     about = np.array([3.0, 40.0, -5.0])
     want = about + (pts - about) @ rot.T
-    turn_rows(pts, rot, about)
-    assert np.abs(pts - want).max() < 1e-12
+    for got, ref in ((pts.copy(), want), (np.asfortranarray(pts), want), (pts.copy()[::2], want[::2])):
+        turn_rows(got, rot, about)  # in place, also on a strided array
+        assert np.abs(got - ref).max() < 1e-12
+
+
+def test_turn_rows_fades_the_rows_it_is_told_by_their_share():
+    """The neck's rows turn by their share of the angle about the same axis; share 1 is the whole turn, 0 none."""
+    rng = np.random.default_rng(8)
+    pts = rng.normal(size=(500, 3)) * 30
+    rv = np.array([0.4, -0.3, 0.2])
+    rot, about = Rotation.from_rotvec(rv).as_matrix(), np.array([1.0, -60.0, 4.0])
+    ids = np.sort(rng.choice(500, size=120, replace=False))
+    share = rng.uniform(0, 1, size=120)
+    share[:3] = 0.0, 1.0, 0.5
+    got = pts.copy()
+    turn_rows(got, rot, about, (ids, share, *axis_angle(rot)))
+    want = about + (pts - about) @ rot.T
+    want[ids] = [about + Rotation.from_rotvec(rv * w).apply(p - about) for p, w in zip(pts[ids], share)]
+    assert np.abs(got - want).max() < 1e-12
+    assert np.array_equal(got[ids[0]], pts[ids[0]])  # share 0: untouched
 
 
 def test_the_jaws_frame_coefficients_are_its_transform(deformer):
