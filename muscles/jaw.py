@@ -39,8 +39,12 @@ MOUTH_ROUND = 1.0  # the exponent of the corners' curve: 1 a parabola, which mee
 
 
 def _edges(triangles: np.ndarray) -> np.ndarray:
-    e = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])
-    return np.unique(np.sort(e, axis=1), axis=0)
+    """Each edge once, (a, b) with a < b, in lexicographic order: by one int64 key per edge (np.unique over rows
+    sorts them as structured values: 0.2 s a call on the ICT head, four calls a start)."""
+    e = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]]), axis=1)
+    n = int(e.max(initial=0)) + 1
+    key = np.unique(e[:, 0].astype(np.int64) * n + e[:, 1])
+    return np.column_stack([key // n, key % n]).astype(e.dtype)
 
 
 def edge_graph(points: np.ndarray, triangles: np.ndarray) -> sp.csr_matrix:

@@ -23,7 +23,7 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from muscles.jaw import edge_graph, graph_distance
-from muscles.model import parallel_falloff
+from muscles.model import arg_sort, interp1, interp_matrix, parallel_falloff, search_sorted, two_knots, two_knots_times
 
 #: How far from its rim (a fraction of MNS0) a pressed lip gives way when it meets the other.
 LIP_GIVE = 0.6
@@ -226,38 +226,11 @@ class LipContact:
         give = None
         if all(m is not None for m in [*maps, fall]):
             lo, up = (sp.diags(g) @ m[:, cols] for g, m in ((self.lo_g, maps[0]), (self.up_g, maps[1])))
-            knots = [_two_knots(m) for m in (fall if self.kind == "paths" else sp.csr_matrix((0, 0)), lo, up)]
+            knots = [two_knots(m) for m in (fall if self.kind == "paths" else sp.csr_matrix((0, 0)), lo, up)]
             give = (points0[self.lo_rim, 1], points0[self.up_rim, 1], self.kind == "paths", self.lo_ids, self.up_ids,
                     *knots)  # fmt: skip
         self.__dict__["_give_of"] = (points0, give)
         return give
-
-
-def _two_knots(m: sp.spmatrix) -> tuple:
-    """An np.interp as a map (`interp_matrix`) whose rows read two values each, as (j0, j1, w0, w1): ``m @ v`` is
-    v[j0]·w0 + v[j1]·w1."""
-    m = sp.csr_matrix(m)
-    count = np.diff(m.indptr)
-    if count.max(initial=0) > 2:
-        raise ValueError("an interpolation reads two knots per value")
-    j, w = np.zeros((m.shape[0], 2), dtype=np.int64), np.zeros((m.shape[0], 2))
-    rows = np.repeat(np.arange(m.shape[0]), count)
-    slot = np.arange(m.nnz) - np.repeat(m.indptr[:-1], count)
-    j[rows, slot], w[rows, slot] = m.indices, m.data
-    return j[:, 0].copy(), j[:, 1].copy(), w[:, 0].copy(), w[:, 1].copy()
-
-
-def interp_matrix(x: np.ndarray, xp: np.ndarray) -> "sp.csr_matrix | None":
-    """(len(x) × len(xp)) sparse: its product with ``fp`` is ``np.interp(x, xp, fp)``, to rounding, whatever
-    ``xp`` (np.interp is linear in ``fp``: its columns are np.interp of the unit vectors; the lip rims' knots
-    need not increase: where the lower rim runs past the corners they fold back). None where it is not
-    linear (a NaN from repeated knots)."""
-    m = np.column_stack([np.interp(x, xp, e) for e in np.eye(len(xp))]) if len(xp) else np.zeros((len(x), 0))
-    rng = np.random.default_rng(0)
-    fp = rng.normal(size=(2, len(xp)))
-    if not np.isfinite(m).all() or any(np.abs(m @ f - np.interp(x, xp, f)).max(initial=0.0) > 1e-9 for f in fp):
-        return None
-    return sp.csr_matrix(m)
 
 
 def _upper_y(pts: np.ndarray, at: np.ndarray, up_rim: np.ndarray, lo_rim: np.ndarray) -> np.ndarray:
@@ -452,27 +425,31 @@ def _facing(xu: np.ndarray, zu: np.ndarray, xl: np.ndarray, zl: np.ndarray) -> t
     into the upper ones, inverse-distance weights, their sum; 0 where none was that near). By a window of the
     upper vertices sorted by x."""
     nu = len(xu)
-    order = np.argsort(xu)
-    xs = xu[order]
+    order = arg_sort(xu)
     k = np.full((len(xl), 3), max(nu - 1, 0))
     w = np.zeros((len(xl), 3))
     total = np.zeros(len(xl))
+    s = 0
     for i in range(len(xl)):
-        s = np.searchsorted(xs, xl[i] - FACE_REACH)
-        while s < nu and xs[s] <= xl[i] + FACE_REACH:
-            j = order[s]
+        while s > 0 and xu[order[s - 1]] >= xl[i] - FACE_REACH:
+            s -= 1
+        while s < nu and xu[order[s]] < xl[i] - FACE_REACH:
+            s += 1
+        for t in range(s, nu):
+            j = order[t]
+            if xu[j] > xl[i] + FACE_REACH:
+                break
             dx, dz = xu[j] - xl[i], zu[j] - zl[i]
             d = math.sqrt(dx * dx + dz * dz)
-            s += 1
             if not d < FACE_REACH:
                 continue
             wd = 1.0 / (d + 0.05)
             slot = 3
             while slot > 0 and (w[i, slot - 1] == 0.0 or wd > w[i, slot - 1]):  # nearer: larger weight
                 slot -= 1
+            for m in range(2, slot, -1):
+                k[i, m], w[i, m] = k[i, m - 1], w[i, m - 1]
             if slot < 3:
-                for t in range(2, slot, -1):
-                    k[i, t], w[i, t] = k[i, t - 1], w[i, t - 1]
                 k[i, slot], w[i, slot] = j, wd
         total[i] = w[i, 0] + w[i, 1] + w[i, 2]
     return k, w, total
@@ -491,16 +468,22 @@ def _heights(y_up: np.ndarray, k: np.ndarray, w: np.ndarray, total: np.ndarray) 
 def _lowest(x_up: np.ndarray, y_up: np.ndarray, x: np.ndarray) -> np.ndarray:
     """The upper vertices' lowest height per 0.5-mm bin of their x, joined (np.interp over the bins' middles),
     at each of ``x``."""
-    first = math.floor(x_up.min() / 0.5)
-    n = int(math.floor(x_up.max() / 0.5) - first) + 1
-    low = np.full(n, np.inf)
+    first, last = math.floor(x_up[0] / 0.5), math.floor(x_up[0] / 0.5)
+    for v in x_up:
+        first, last = min(first, math.floor(v / 0.5)), max(last, math.floor(v / 0.5))
+    low = np.full(int(last - first) + 1, np.inf)
     for i in range(len(x_up)):
         b = int(math.floor(x_up[i] / 0.5) - first)
         low[b] = min(low[b], y_up[i])
-    ok = np.isfinite(low)
-    middle = ((np.arange(n) + 0.5) * 0.5 + first * 0.5)[ok]
-    low = low[ok]
-    return np.interp(x, middle, low)
+    middle, n = np.empty(len(low)), 0
+    for b in range(len(low)):  # the bins that hold a vertex
+        if low[b] < np.inf:
+            middle[n], low[n] = (b + 0.5) * 0.5 + first * 0.5, low[b]
+            n += 1
+    out = np.empty(len(x))
+    for i in range(len(x)):
+        out[i] = interp1(x[i], middle[:n], low[:n])
+    return out
 
 
 @njit(cache=True)
@@ -508,20 +491,26 @@ def _near(flat: np.ndarray, rims: tuple, faces: tuple) -> tuple:
     """Who faces whom in the flat points: the upper rim in x order, and for lips that meet over an area each
     lower facing vertex's nearest upper ones (`_facing`) and nearest lower rim vertex by x. All the rule needs
     of x and z, which its passes keep (they move the lips in y only), so a frame looks them up once."""
-    up_rim, lo_rim = rims[0], rims[1]
-    xu = flat[3 * up_rim]
-    order = np.argsort(xu)
-    lo_rim_x = flat[3 * lo_rim]
-    up, lo = faces[0], faces[1]
-    x_up, x_lo = flat[3 * up], flat[3 * lo]
-    k, w, total = _facing(x_up, flat[3 * up + 2], x_lo, flat[3 * lo + 2])
+    up_rim, lo_rim, up, lo = rims[0], rims[1], faces[0], faces[1]
+    xu, lo_rim_x = np.empty(len(up_rim)), np.empty(len(lo_rim))
+    x_up, z_up, x_lo, z_lo = np.empty(len(up)), np.empty(len(up)), np.empty(len(lo)), np.empty(len(lo))
+    for i in range(len(up_rim)):
+        xu[i] = flat[3 * up_rim[i]]
+    for i in range(len(lo_rim)):
+        lo_rim_x[i] = flat[3 * lo_rim[i]]
+    for i in range(len(up)):
+        x_up[i], z_up[i] = flat[3 * up[i]], flat[3 * up[i] + 2]
+    for i in range(len(lo)):
+        x_lo[i], z_lo[i] = flat[3 * lo[i]], flat[3 * lo[i] + 2]
+    order = arg_sort(xu)
+    k, w, total = _facing(x_up, z_up, x_lo, z_lo)
     # the nearest of the lower rim (sorted by x at rest) to each lower facing vertex, as numpy finds it (its
     # search guesses from the previous key: where the rim folds, the answer depends on it)
-    rim_of_lo = np.minimum(np.maximum(np.searchsorted(lo_rim_x, x_lo), 1), len(lo_rim_x) - 1)
+    rim_of_lo = search_sorted(lo_rim_x, x_lo)
     for i in range(len(lo)):
-        j = rim_of_lo[i]
+        j = min(max(rim_of_lo[i], 1), len(lo_rim_x) - 1)
         rim_of_lo[i] = j - 1 if abs(lo_rim_x[j - 1] - x_lo[i]) <= abs(lo_rim_x[j] - x_lo[i]) else j
-    return 3 * up_rim[order] + 1, xu[order], lo_rim_x, k, w, total, rim_of_lo, x_up, x_lo
+    return up_rim[order], xu[order], lo_rim_x, k, w, total, rim_of_lo, x_up, x_lo
 
 
 @njit(cache=True)
@@ -529,28 +518,32 @@ def _overlap(flat: np.ndarray, rims: tuple, faces: tuple, near: tuple) -> np.nda
     """`LipContact.overlap` in the flat points, with `_near`'s look-up."""
     up_rim, lo_rim, gap0, at_corner, paired = rims
     up, lo, keep, keep_env, keep_most = faces
-    up_y_at, up_x, lo_rim_x, k, w, total, rim_of_lo, x_up, x_lo = near
-    y_up_rim = flat[up_y_at]
-    o = np.empty(len(lo_rim))
+    up_sorted, up_x, lo_rim_x, k, w, total, rim_of_lo, x_up, x_lo = near
+    y_up_rim = np.empty(len(up_sorted))
+    for i in range(len(up_sorted)):
+        y_up_rim[i] = flat[3 * up_sorted[i] + 1]
+    o = np.zeros(len(lo_rim))
     for i in range(len(lo_rim)):
         y = flat[3 * lo_rim[i] + 1]
-        above = y - np.interp(lo_rim_x[i], up_x, y_up_rim)
+        above = y - interp1(lo_rim_x[i], up_x, y_up_rim)
         if paired:  # paired rims: the partner's own height counts too
             above = max(above, y - flat[3 * up_rim[i] + 1])
-        o[i] = max(0.0, above - gap0[i])
-    if len(lo):  # lips that meet over an area: the deepest crossing near each rim vertex's x
-        y_lo, y_up = flat[3 * lo + 1], flat[3 * up + 1]
-        if y_lo.max() + keep_most > y_up.min():  # else no lower vertex reaches the upper lip
-            y_surface = _heights(y_up, k, w, total)
-            # and below the upper lip's lowest point at its x, whatever the depth (the lips seen from the front)
-            lowest = _lowest(x_up, y_up, x_lo)
-            area = np.zeros(len(o))
-            for i in range(len(lo)):
-                cross = y_lo[i] - y_surface[i] + keep[i] if total[i] > 0 else 0.0
-                cross = max(cross, y_lo[i] - lowest[i] + keep_env[i])
-                area[rim_of_lo[i]] = max(area[rim_of_lo[i]], cross)
-            o = np.maximum(o, area)
-    o[at_corner] = 0.0  # the rims end at the corners, where the lips always meet
+        if not at_corner[i]:  # the rims end at the corners, where the lips always meet
+            o[i] = max(0.0, above - gap0[i])
+    y_lo, y_up = np.empty(len(lo)), np.empty(len(up))
+    for i in range(len(lo)):
+        y_lo[i] = flat[3 * lo[i] + 1]
+    for i in range(len(up)):
+        y_up[i] = flat[3 * up[i] + 1]
+    # lips that meet over an area: the deepest crossing near each rim vertex's x (unless no lower vertex reaches
+    # the upper lip); and below the upper lip's lowest point at its x, whatever the depth (seen from the front)
+    if len(lo) and y_lo.max() + keep_most > y_up.min():
+        y_surface, lowest = _heights(y_up, k, w, total), _lowest(x_up, y_up, x_lo)
+        for i in range(len(lo)):
+            cross = y_lo[i] - y_surface[i] + keep[i] if total[i] > 0 else 0.0
+            cross = max(cross, y_lo[i] - lowest[i] + keep_env[i])
+            if not at_corner[rim_of_lo[i]]:
+                o[rim_of_lo[i]] = max(o[rim_of_lo[i]], cross)
     return o
 
 
@@ -565,28 +558,23 @@ def _pass(flat: np.ndarray, rims: tuple, faces: tuple, near: tuple, give: tuple)
         return 0.0
     up_rim, lo_rim = rims[0], rims[1]
     lo_rim_y0, up_rim_y0, has_fall, lo_ids, up_ids, fall_map, lo_map, up_map = give
-    rise = np.maximum(flat[3 * lo_rim + 1] - lo_rim_y0, 0.0)  # the lower lip's push upwards
-    fall = np.maximum(up_rim_y0 - flat[3 * up_rim + 1], 0.0)  # the upper lip's, at each lower rim vertex's x
+    rise, fall = np.empty(len(lo_rim)), np.empty(len(up_rim))
+    for i in range(len(lo_rim)):  # the lower lip's push upwards
+        rise[i] = max(flat[3 * lo_rim[i] + 1] - lo_rim_y0[i], 0.0)
+    for i in range(len(up_rim)):  # the upper lip's, at each lower rim vertex's x
+        fall[i] = max(up_rim_y0[i] - flat[3 * up_rim[i] + 1], 0.0)
     if has_fall:
-        fall = _two(fall_map, fall)
-    push = np.maximum(rise + fall, 1e-12)
-    o = o / push
-    down, up = _two(lo_map, o * fall), _two(up_map, o * rise)
+        fall = two_knots_times(fall_map, fall)
+    down, up = np.empty(len(o)), np.empty(len(o))
+    for i in range(len(o)):
+        share = o[i] / max(rise[i] + fall[i], 1e-12)
+        down[i], up[i] = share * fall[i], share * rise[i]
+    down, up = two_knots_times(lo_map, down), two_knots_times(up_map, up)
     for i in range(len(lo_ids)):
         flat[3 * lo_ids[i] + 1] -= down[i]
     for i in range(len(up_ids)):
         flat[3 * up_ids[i] + 1] += up[i]
     return worst
-
-
-@njit(cache=True)
-def _two(m: tuple, v: np.ndarray) -> np.ndarray:
-    """A `_two_knots` map times ``v``."""
-    j0, j1, w0, w1 = m
-    out = np.empty(len(j0))
-    for i in range(len(j0)):
-        out[i] = v[j0[i]] * w0[i] + v[j1[i]] * w1[i]
-    return out
 
 
 @njit(cache=True)

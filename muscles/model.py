@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import scipy.sparse as sp
 from numba import njit
 from scipy.spatial.transform import Rotation
 
@@ -309,3 +310,104 @@ def hat_weights(s: np.ndarray, knots: np.ndarray) -> np.ndarray:
     sorted_out[j + 1, cols] += 1.0 - lo
     out[order] = sorted_out
     return out.reshape((len(k),) + s.shape)
+
+
+# Compiled helpers of the frame's kernels (numba): numpy's own sort, search and interp compile for tens of seconds
+# inside a kernel; these plain loops in a second.
+
+
+@njit(cache=True)
+def interp1(x: float, xp: np.ndarray, fp: np.ndarray) -> float:
+    """np.interp at one ``x`` (``xp`` increasing), with its arithmetic."""
+    n = len(xp)
+    if x < xp[0]:
+        return fp[0]
+    if x > xp[n - 1]:
+        return fp[n - 1]
+    j, hi = 0, n  # the last j with xp[j] <= x
+    while hi - j > 1:
+        mid = (j + hi) // 2
+        if xp[mid] <= x:
+            j = mid
+        else:
+            hi = mid
+    if j == n - 1 or xp[j] == x:
+        return fp[j]
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    r = slope * (x - xp[j]) + fp[j]
+    if math.isnan(r):
+        r = slope * (x - xp[j + 1]) + fp[j + 1]
+        if math.isnan(r) and fp[j] == fp[j + 1]:
+            r = fp[j]
+    return r
+
+
+@njit(cache=True)
+def search_sorted(a: np.ndarray, keys: np.ndarray) -> np.ndarray:
+    """np.searchsorted(a, keys) (side left), as numpy finds it: each search starts from the previous key's
+    bounds, so where ``a`` is not sorted (a lip rim folded by extreme FAPs) the answer is numpy's too."""
+    out = np.empty(len(keys), dtype=np.int64)
+    lo, hi, n = 0, len(a), len(a)
+    for i in range(len(keys)):
+        if i and keys[i - 1] < keys[i]:
+            hi = n
+        else:
+            lo, hi = 0, min(hi + 1, n)
+        while lo < hi:
+            mid = lo + ((hi - lo) >> 1)
+            if a[mid] < keys[i]:
+                lo = mid + 1
+            else:
+                hi = mid
+        out[i] = lo
+    return out
+
+
+@njit(cache=True)
+def arg_sort(x: np.ndarray) -> np.ndarray:
+    """Indices sorting ``x`` (stable; an insertion sort: the lips' few hundred x stay almost in order)."""
+    order = np.arange(len(x))
+    for i in range(1, len(x)):
+        j, o = i, order[i]
+        while j > 0 and x[order[j - 1]] > x[o]:
+            order[j] = order[j - 1]
+            j -= 1
+        order[j] = o
+    return order
+
+
+def two_knots(m: sp.spmatrix) -> tuple:
+    """An np.interp as a map (`interp_matrix`) whose rows read two values each, as (j0, j1, w0, w1): ``m @ v`` is
+    v[j0]·w0 + v[j1]·w1."""
+    m = sp.csr_matrix(m)
+    count = np.diff(m.indptr)
+    if count.max(initial=0) > 2:
+        raise ValueError("an interpolation reads two knots per value")
+    j, w = np.zeros((m.shape[0], 2), dtype=np.int64), np.zeros((m.shape[0], 2))
+    rows = np.repeat(np.arange(m.shape[0]), count)
+    slot = np.arange(m.nnz) - np.repeat(m.indptr[:-1], count)
+    j[rows, slot], w[rows, slot] = m.indices, m.data
+    return j[:, 0].copy(), j[:, 1].copy(), w[:, 0].copy(), w[:, 1].copy()
+
+
+def interp_matrix(x: np.ndarray, xp: np.ndarray) -> "sp.csr_matrix | None":
+    """(len(x) × len(xp)) sparse: its product with ``fp`` is ``np.interp(x, xp, fp)``, to rounding, whatever
+    ``xp`` (np.interp is linear in ``fp``: its columns are np.interp of the unit vectors; the lip rims' knots
+    need not increase: where the lower rim runs past the corners they fold back). None where it is not
+    linear (a NaN from repeated knots)."""
+    m = np.column_stack([np.interp(x, xp, e) for e in np.eye(len(xp))]) if len(xp) else np.zeros((len(x), 0))
+    rng = np.random.default_rng(0)
+    fp = rng.normal(size=(2, len(xp)))
+    if not np.isfinite(m).all() or any(np.abs(m @ f - np.interp(x, xp, f)).max(initial=0.0) > 1e-9 for f in fp):
+        return None
+    return sp.csr_matrix(m)
+
+
+@njit(cache=True)
+def two_knots_times(m: tuple, v: np.ndarray) -> np.ndarray:
+    """A `two_knots` map times ``v``."""
+    j0, j1, w0, w1 = m
+    out = np.empty(len(j0))
+    for i in range(len(j0)):
+        out[i] = v[j0[i]] * w0[i] + v[j1[i]] * w1[i]
+    return out
