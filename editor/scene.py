@@ -66,6 +66,7 @@ class Scene:
 
         # a photo face carries its own deformer class (the flat picture's extra rules)
         self.deformer = getattr(self.face, "deformer_class", Deformer)(self.face, self.rig)
+        self.deformer.warm_up()  # the compiled steps now, not on the first slider move
 
 
 def load_scene(face_path: "str | os.PathLike[str] | None" = None, rig_path: "str | os.PathLike[str] | None" = None,

@@ -571,5 +571,15 @@ class Deformer:
             out[...] = pts
         return pts if out is None else out
 
+    def warm_up(self) -> None:
+        """Deform one frame that runs every compiled step (lips pressed, lids slid over turned eyes, the head
+        turned): numba then compiles the kernels (a cold cache: seconds, once) or loads them from its cache now,
+        not on the first frame a user waits for."""
+        f = np.zeros(N_FAPS)
+        for name, value in (("raise_b_midlip", 500), ("lower_t_midlip", 250), ("close_t_l_eyelid", 500),
+                            ("yaw_l_eyeball", 20000), ("pitch_r_eyeball", 10000), ("head_pitch", 5000)):  # fmt: skip
+            f[fap(name).index] = value
+        self.deform(f)
+
     def feature_point_positions(self, pts: np.ndarray) -> dict[str, np.ndarray]:
         return {k: pts[v] for k, v in self.rig.feature_points.items()}

@@ -63,6 +63,17 @@ def graph_distance(graph: sp.csr_matrix, sources: np.ndarray, limit: float) -> n
     return dijkstra(graph, directed=False, indices=sources, min_only=True, limit=limit)
 
 
+def graph_within(graph: sp.csr_matrix, rim: np.ndarray, other: np.ndarray, limit: float) -> tuple:
+    """(vertices, distance along the mesh) within ``limit`` of ``rim``, the vertices of the mask ``other`` (the
+    other lip) left out of the mesh."""
+    keep = np.nonzero(~other)[0]
+    where = np.full(graph.shape[0], -1)
+    where[keep] = np.arange(len(keep))
+    dist = graph_distance(graph[keep][:, keep], where[rim[~other[rim]]], limit)
+    near = np.isfinite(dist)
+    return keep[near], dist[near]
+
+
 Given = "tuple[np.ndarray, np.ndarray] | None"  # (vertex ids, their shares)
 
 

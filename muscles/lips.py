@@ -22,8 +22,9 @@ from numba import njit
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-from muscles.jaw import edge_graph, graph_distance
-from muscles.model import arg_sort, interp1, interp_matrix, parallel_falloff, search_sorted, two_knots, two_knots_times
+from muscles import model
+from muscles.jaw import edge_graph, graph_distance, graph_within
+from muscles.model import interp_matrix, parallel_falloff, two_knots
 
 #: How far from its rim (a fraction of MNS0) a pressed lip gives way when it meets the other.
 LIP_GIVE = 0.6
@@ -124,7 +125,8 @@ class LipContact:
         x = points[lo_rim, 0]
         if corners is not None and len(corners) == 2:
             x = np.concatenate([[min(corners)], x, [max(corners)]])
-        gap0 = np.maximum(0.0, points[lo_rim, 1] - _upper_y(points, points, up_rim, lo_rim))
+        order = np.argsort(points[up_rim, 0])  # the upper rim's height at each lower rim vertex's x, at rest
+        gap0 = np.maximum(0.0, points[lo_rim, 1] - np.interp(points[lo_rim, 0], *points[up_rim[order], :2].T))
         open_x = None
         if kind == "paths":  # towards the corners the lips may be joined by triangles: the slit ends there
             g = graph.tocoo()
@@ -139,8 +141,8 @@ class LipContact:
         bands = None
         if kind == "paths":  # the jaw moves a band along each rim as the rim (a lone rim line would be a ridge)
             band = RIM_BAND * depth / LIP_GIVE
-            bands = tuple(keep[dist <= band] for keep, dist in (_within(graph, up_rim, lower, band),
-                                                               _within(graph, lo_rim, upper, band)))  # fmt: skip
+            bands = tuple(keep[dist <= band] for keep, dist in (graph_within(graph, up_rim, lower, band),
+                                                               graph_within(graph, lo_rim, upper, band)))  # fmt: skip
         ends = False
         if kind == "paths" and corners is not None and len(corners) == 2:
             ends = np.isin(points[lo_rim, 0], corners)
@@ -168,32 +170,24 @@ class LipContact:
         return at
 
     def resolve(self, pts: np.ndarray, points0: np.ndarray, passes: int = 3) -> None:
-        """`apply` until the overlap is gone (each pass leaves a few % where the give is < 1), in place: one
-        compiled call (`_resolve`), who faces whom looked up once (the passes move the lips in y only)."""
-        g = self._give(points0)
-        if g is None:
-            for _ in range(passes):
-                if self.apply(pts, points0) <= 0.02:
-                    break
-            return
-        work = pts if pts.flags.c_contiguous else np.ascontiguousarray(pts)  # written through a flat view
-        _resolve(work.reshape(-1), passes, *self._arrays(), g)
-        if work is not pts:
-            pts[...] = work
+        """`apply` until the overlap is gone (each pass leaves a few % where the give is < 1)."""
+        self.apply(pts, points0, passes)
 
-    def apply(self, pts: np.ndarray, points0: np.ndarray) -> float:
-        """Resolve the overlap in place (one pass); returns the largest overlap found (mm)."""
+    def apply(self, pts: np.ndarray, points0: np.ndarray, passes: int = 1) -> float:
+        """Resolve the overlap in place, by up to ``passes`` passes while one finds over 0.02 mm: one compiled call
+        (`_resolve`; who faces whom is looked up once, the passes move the lips in y only). Returns the largest
+        overlap the first pass found (mm)."""
         g = self._give(points0)
-        if g is None:
-            o = self.overlap(pts)
-            worst = float(o.max()) if len(o) else 0.0
-            if worst > 1e-9:
-                self.give_by_interp(pts, points0, o)
-            return worst if worst > 1e-9 else 0.0
-        work = pts if pts.flags.c_contiguous else np.ascontiguousarray(pts)
-        flat = work.reshape(-1)
-        rims, faces = self._arrays()
-        worst = _pass(flat, rims, faces, _near(flat, rims, faces), g)
+        work = pts if pts.flags.c_contiguous else np.ascontiguousarray(pts)  # written through a flat view
+        worst = _resolve(work.reshape(-1), passes, *self._arrays(), g) if g is not None else 0.0
+        for p in range(passes if g is None else 0):  # no give maps (repeated knots): by np.interp
+            o = self.overlap(work)
+            found = float(o.max()) if len(o) else 0.0
+            worst = found if p == 0 else worst
+            if found > 1e-9:
+                self.give_by_interp(work, points0, o)
+            if found <= 0.02:
+                break
         if work is not pts:
             pts[...] = work
         return worst
@@ -233,13 +227,6 @@ class LipContact:
         return give
 
 
-def _upper_y(pts: np.ndarray, at: np.ndarray, up_rim: np.ndarray, lo_rim: np.ndarray) -> np.ndarray:
-    """The upper rim's height (in ``pts``) at each lower rim vertex's x (in ``at``)."""
-    xu, yu = pts[up_rim, 0], pts[up_rim, 1]
-    order = np.argsort(xu)
-    return np.interp(at[lo_rim, 0], xu[order], yu[order])
-
-
 def _facing_surfaces(points: np.ndarray, up: np.ndarray, lo: np.ndarray, span: tuple[float, float]) -> tuple:
     """(upper, lower, keep): each lip's vertices within `FACE_REACH` of the other lip with x in ``span``, and how
     far each lower one is kept below the upper surface: `CLEARANCE`, or less where it was nearer at rest
@@ -262,16 +249,6 @@ def _facing_surfaces(points: np.ndarray, up: np.ndarray, lo: np.ndarray, span: t
         np.where(has, np.minimum(CLEARANCE, y_up - points[lw, 1]), 0.0),
         np.minimum(CLEARANCE, env - points[lw, 1]),
     )
-
-
-def _within(graph: sp.csr_matrix, rim: np.ndarray, other: np.ndarray, limit: float) -> tuple[np.ndarray, np.ndarray]:
-    """(vertices, distance along the mesh) within ``limit`` of ``rim``, the ``other`` lip left out."""
-    keep = np.nonzero(~other)[0]
-    where = np.full(graph.shape[0], -1)
-    where[keep] = np.arange(len(keep))
-    dist = graph_distance(graph[keep][:, keep], where[rim[~other[rim]]], limit)
-    near = np.isfinite(dist)
-    return keep[near], dist[near]
 
 
 def lips_for(d) -> "LipContact | None":
@@ -356,27 +333,9 @@ def joined_sheet(points: np.ndarray, tris: np.ndarray, up: np.ndarray, lo: np.nd
     return np.isfinite(dist) & (up | lo)
 
 
-def cotan_laplacian(points: np.ndarray, tris: np.ndarray) -> sp.csr_matrix:
-    """The mesh's cotangent Laplacian (N×N, positive semi-definite). Why cotangents, not 1/length edge weights:
-    harmonic fields under it reproduce a linear field on any triangulation, so a blend does not wobble where the
-    triangles are irregular (1/length weights left 0.81 beside 0.85 at the ICT head's corners: a fold)."""
-    t = np.asarray(tris)
-    rows, cols, vals = [], [], []
-    for k in range(3):
-        i, j, o = t[:, (k + 1) % 3], t[:, (k + 2) % 3], t[:, k]
-        u, v = points[i] - points[o], points[j] - points[o]
-        cot = np.einsum("ij,ij->i", u, v) / np.maximum(np.linalg.norm(np.cross(u, v), axis=1), 1e-12)
-        rows += [i, j]
-        cols += [j, i]
-        vals += [0.5 * cot, 0.5 * cot]
-    n = len(points)
-    w = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)).tocsr()
-    return (sp.diags(np.asarray(w.sum(axis=1)).ravel()) - w).tocsr()
-
-
 def blend_web(d, names: "list[str] | None" = None) -> None:
     """Where triangles join the two lips (the ICT head's corners, its lips apart in the middle), each muscle's
-    weights are made harmonic (`cotan_laplacian`) within `WEB_REACH` of those triangles, except within
+    weights are made harmonic (`model.cotan_laplacian`) within `WEB_REACH` of those triangles, except within
     `FP_KEEP` of a feature point, where they stay as the muscle made them.
 
     Why: the lip groups split that joined sheet by height, and the rules of one lip's muscles leave the other
@@ -397,7 +356,7 @@ def blend_web(d, names: "list[str] | None" = None) -> None:
     for v in [v for v in d.rig.feature_points.values() if web[v]]:
         web &= np.linalg.norm(p0 - p0[v], axis=1) >= FP_KEEP
     free = np.nonzero(web)[0]
-    lap = cotan_laplacian(p0, tris)
+    lap = model.cotan_laplacian(p0, tris)
     edge = np.unique(lap[free].indices)
     bound = edge[~web[edge]]
     solve = splu(lap[free][:, free].tocsc())
@@ -425,7 +384,7 @@ def _facing(xu: np.ndarray, zu: np.ndarray, xl: np.ndarray, zl: np.ndarray) -> t
     into the upper ones, inverse-distance weights, their sum; 0 where none was that near). By a window of the
     upper vertices sorted by x."""
     nu = len(xu)
-    order = arg_sort(xu)
+    order = _arg_sort(xu)
     k = np.full((len(xl), 3), max(nu - 1, 0))
     w = np.zeros((len(xl), 3))
     total = np.zeros(len(xl))
@@ -468,10 +427,8 @@ def _heights(y_up: np.ndarray, k: np.ndarray, w: np.ndarray, total: np.ndarray) 
 def _lowest(x_up: np.ndarray, y_up: np.ndarray, x: np.ndarray) -> np.ndarray:
     """The upper vertices' lowest height per 0.5-mm bin of their x, joined (np.interp over the bins' middles),
     at each of ``x``."""
-    first, last = math.floor(x_up[0] / 0.5), math.floor(x_up[0] / 0.5)
-    for v in x_up:
-        first, last = min(first, math.floor(v / 0.5)), max(last, math.floor(v / 0.5))
-    low = np.full(int(last - first) + 1, np.inf)
+    first = math.floor(x_up.min() / 0.5)
+    low = np.full(int(math.floor(x_up.max() / 0.5) - first) + 1, np.inf)
     for i in range(len(x_up)):
         b = int(math.floor(x_up[i] / 0.5) - first)
         low[b] = min(low[b], y_up[i])
@@ -482,7 +439,7 @@ def _lowest(x_up: np.ndarray, y_up: np.ndarray, x: np.ndarray) -> np.ndarray:
             n += 1
     out = np.empty(len(x))
     for i in range(len(x)):
-        out[i] = interp1(x[i], middle[:n], low[:n])
+        out[i] = _interp(x[i], middle[:n], low[:n])
     return out
 
 
@@ -492,21 +449,12 @@ def _near(flat: np.ndarray, rims: tuple, faces: tuple) -> tuple:
     lower facing vertex's nearest upper ones (`_facing`) and nearest lower rim vertex by x. All the rule needs
     of x and z, which its passes keep (they move the lips in y only), so a frame looks them up once."""
     up_rim, lo_rim, up, lo = rims[0], rims[1], faces[0], faces[1]
-    xu, lo_rim_x = np.empty(len(up_rim)), np.empty(len(lo_rim))
-    x_up, z_up, x_lo, z_lo = np.empty(len(up)), np.empty(len(up)), np.empty(len(lo)), np.empty(len(lo))
-    for i in range(len(up_rim)):
-        xu[i] = flat[3 * up_rim[i]]
-    for i in range(len(lo_rim)):
-        lo_rim_x[i] = flat[3 * lo_rim[i]]
-    for i in range(len(up)):
-        x_up[i], z_up[i] = flat[3 * up[i]], flat[3 * up[i] + 2]
-    for i in range(len(lo)):
-        x_lo[i], z_lo[i] = flat[3 * lo[i]], flat[3 * lo[i] + 2]
-    order = arg_sort(xu)
-    k, w, total = _facing(x_up, z_up, x_lo, z_lo)
+    xu, lo_rim_x, x_up, x_lo = _at(flat, up_rim, 0), _at(flat, lo_rim, 0), _at(flat, up, 0), _at(flat, lo, 0)
+    order = _arg_sort(xu)
+    k, w, total = _facing(x_up, _at(flat, up, 2), x_lo, _at(flat, lo, 2))
     # the nearest of the lower rim (sorted by x at rest) to each lower facing vertex, as numpy finds it (its
     # search guesses from the previous key: where the rim folds, the answer depends on it)
-    rim_of_lo = search_sorted(lo_rim_x, x_lo)
+    rim_of_lo = _search_sorted(lo_rim_x, x_lo)
     for i in range(len(lo)):
         j = min(max(rim_of_lo[i], 1), len(lo_rim_x) - 1)
         rim_of_lo[i] = j - 1 if abs(lo_rim_x[j - 1] - x_lo[i]) <= abs(lo_rim_x[j] - x_lo[i]) else j
@@ -519,22 +467,15 @@ def _overlap(flat: np.ndarray, rims: tuple, faces: tuple, near: tuple) -> np.nda
     up_rim, lo_rim, gap0, at_corner, paired = rims
     up, lo, keep, keep_env, keep_most = faces
     up_sorted, up_x, lo_rim_x, k, w, total, rim_of_lo, x_up, x_lo = near
-    y_up_rim = np.empty(len(up_sorted))
-    for i in range(len(up_sorted)):
-        y_up_rim[i] = flat[3 * up_sorted[i] + 1]
+    y_up_rim, y_lo, y_up = _at(flat, up_sorted, 1), _at(flat, lo, 1), _at(flat, up, 1)
     o = np.zeros(len(lo_rim))
     for i in range(len(lo_rim)):
         y = flat[3 * lo_rim[i] + 1]
-        above = y - interp1(lo_rim_x[i], up_x, y_up_rim)
+        above = y - _interp(lo_rim_x[i], up_x, y_up_rim)
         if paired:  # paired rims: the partner's own height counts too
             above = max(above, y - flat[3 * up_rim[i] + 1])
         if not at_corner[i]:  # the rims end at the corners, where the lips always meet
             o[i] = max(0.0, above - gap0[i])
-    y_lo, y_up = np.empty(len(lo)), np.empty(len(up))
-    for i in range(len(lo)):
-        y_lo[i] = flat[3 * lo[i] + 1]
-    for i in range(len(up)):
-        y_up[i] = flat[3 * up[i] + 1]
     # lips that meet over an area: the deepest crossing near each rim vertex's x (unless no lower vertex reaches
     # the upper lip); and below the upper lip's lowest point at its x, whatever the depth (seen from the front)
     if len(lo) and y_lo.max() + keep_most > y_up.min():
@@ -564,12 +505,12 @@ def _pass(flat: np.ndarray, rims: tuple, faces: tuple, near: tuple, give: tuple)
     for i in range(len(up_rim)):  # the upper lip's, at each lower rim vertex's x
         fall[i] = max(up_rim_y0[i] - flat[3 * up_rim[i] + 1], 0.0)
     if has_fall:
-        fall = two_knots_times(fall_map, fall)
+        fall = _two(fall_map, fall)
     down, up = np.empty(len(o)), np.empty(len(o))
     for i in range(len(o)):
         share = o[i] / max(rise[i] + fall[i], 1e-12)
         down[i], up[i] = share * fall[i], share * rise[i]
-    down, up = two_knots_times(lo_map, down), two_knots_times(up_map, up)
+    down, up = _two(lo_map, down), _two(up_map, up)
     for i in range(len(lo_ids)):
         flat[3 * lo_ids[i] + 1] -= down[i]
     for i in range(len(up_ids)):
@@ -578,9 +519,80 @@ def _pass(flat: np.ndarray, rims: tuple, faces: tuple, near: tuple, give: tuple)
 
 
 @njit(cache=True)
-def _resolve(flat: np.ndarray, passes: int, rims: tuple, faces: tuple, give: tuple) -> None:
-    """`LipContact.resolve` in the flat points."""
+def _resolve(flat: np.ndarray, passes: int, rims: tuple, faces: tuple, give: tuple) -> float:
+    """`LipContact.apply` in the flat points; the first pass's largest overlap."""
     near = _near(flat, rims, faces)
-    for _ in range(passes):
-        if _pass(flat, rims, faces, near, give) <= 0.02:
+    first = 0.0
+    for p in range(passes):
+        worst = _pass(flat, rims, faces, near, give)
+        first = worst if p == 0 else first
+        if worst <= 0.02:
             break
+    return first
+
+
+# Their helpers live here: numba's cache of a kernel misses changes to functions of other modules that it calls.
+
+
+@njit(cache=True)
+def _interp(x: float, xp: np.ndarray, fp: np.ndarray) -> float:
+    """np.interp at one ``x`` (``xp`` increasing), with its arithmetic."""
+    j, hi = 0, len(xp)  # the last j with xp[j] <= x
+    if x < xp[0]:
+        return fp[0]
+    while hi - j > 1:
+        mid = (j + hi) // 2
+        if xp[mid] <= x:
+            j = mid
+        else:
+            hi = mid
+    return fp[j] if j == len(xp) - 1 else (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j]) * (x - xp[j]) + fp[j]
+
+
+@njit(cache=True)
+def _search_sorted(a: np.ndarray, keys: np.ndarray) -> np.ndarray:
+    """np.searchsorted(a, keys) as numpy finds it: each search starts from the previous key's bounds, so where
+    ``a`` is not sorted (a lip rim folded by extreme FAPs) the answer is numpy's too."""
+    out = np.empty(len(keys), dtype=np.int64)
+    lo, hi, n = 0, len(a), len(a)
+    for i in range(len(keys)):
+        if i and keys[i - 1] < keys[i]:
+            hi = n
+        else:
+            lo, hi = 0, min(hi + 1, n)
+        while lo < hi:
+            mid = lo + ((hi - lo) >> 1)
+            lo, hi = (mid + 1, hi) if a[mid] < keys[i] else (lo, mid)
+        out[i] = lo
+    return out
+
+
+@njit(cache=True)
+def _arg_sort(x: np.ndarray) -> np.ndarray:
+    """Indices sorting ``x``, stable (an insertion sort: the lips' few hundred x stay almost in order)."""
+    order = np.arange(len(x))
+    for i in range(1, len(x)):
+        j, o = i, order[i]
+        while j > 0 and x[order[j - 1]] > x[o]:
+            order[j], j = order[j - 1], j - 1
+        order[j] = o
+    return order
+
+
+@njit(cache=True)
+def _at(flat: np.ndarray, ids: np.ndarray, axis: int) -> np.ndarray:
+    """Coordinate ``axis`` of the vertices ``ids`` in the flat points."""
+    out = np.empty(len(ids))
+    for i in range(len(ids)):
+        out[i] = flat[3 * ids[i] + axis]
+    return out
+
+
+@njit(cache=True)
+def _two(m: tuple, v: np.ndarray) -> np.ndarray:
+    """A `two_knots` map (muscles.model) times ``v``: v[j0]·w0 + v[j1]·w1."""
+    j0, j1, w0, w1 = m
+    out = np.empty(len(j0))
+    for i in range(len(j0)):
+        out[i] = v[j0[i]] * w0[i] + v[j1[i]] * w1[i]
+    return out

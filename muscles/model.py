@@ -312,68 +312,22 @@ def hat_weights(s: np.ndarray, knots: np.ndarray) -> np.ndarray:
     return out.reshape((len(k),) + s.shape)
 
 
-# Compiled helpers of the frame's kernels (numba): numpy's own sort, search and interp compile for tens of seconds
-# inside a kernel; these plain loops in a second.
-
-
-@njit(cache=True)
-def interp1(x: float, xp: np.ndarray, fp: np.ndarray) -> float:
-    """np.interp at one ``x`` (``xp`` increasing), with its arithmetic."""
-    n = len(xp)
-    if x < xp[0]:
-        return fp[0]
-    if x > xp[n - 1]:
-        return fp[n - 1]
-    j, hi = 0, n  # the last j with xp[j] <= x
-    while hi - j > 1:
-        mid = (j + hi) // 2
-        if xp[mid] <= x:
-            j = mid
-        else:
-            hi = mid
-    if j == n - 1 or xp[j] == x:
-        return fp[j]
-    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
-    r = slope * (x - xp[j]) + fp[j]
-    if math.isnan(r):
-        r = slope * (x - xp[j + 1]) + fp[j + 1]
-        if math.isnan(r) and fp[j] == fp[j + 1]:
-            r = fp[j]
-    return r
-
-
-@njit(cache=True)
-def search_sorted(a: np.ndarray, keys: np.ndarray) -> np.ndarray:
-    """np.searchsorted(a, keys) (side left), as numpy finds it: each search starts from the previous key's
-    bounds, so where ``a`` is not sorted (a lip rim folded by extreme FAPs) the answer is numpy's too."""
-    out = np.empty(len(keys), dtype=np.int64)
-    lo, hi, n = 0, len(a), len(a)
-    for i in range(len(keys)):
-        if i and keys[i - 1] < keys[i]:
-            hi = n
-        else:
-            lo, hi = 0, min(hi + 1, n)
-        while lo < hi:
-            mid = lo + ((hi - lo) >> 1)
-            if a[mid] < keys[i]:
-                lo = mid + 1
-            else:
-                hi = mid
-        out[i] = lo
-    return out
-
-
-@njit(cache=True)
-def arg_sort(x: np.ndarray) -> np.ndarray:
-    """Indices sorting ``x`` (stable; an insertion sort: the lips' few hundred x stay almost in order)."""
-    order = np.arange(len(x))
-    for i in range(1, len(x)):
-        j, o = i, order[i]
-        while j > 0 and x[order[j - 1]] > x[o]:
-            order[j] = order[j - 1]
-            j -= 1
-        order[j] = o
-    return order
+def cotan_laplacian(points: np.ndarray, tris: np.ndarray) -> sp.csr_matrix:
+    """The mesh's cotangent Laplacian (N×N, positive semi-definite). Why cotangents, not 1/length edge weights:
+    harmonic fields under it reproduce a linear field on any triangulation, so a blend does not wobble where the
+    triangles are irregular (1/length weights left 0.81 beside 0.85 at the ICT head's corners: a fold)."""
+    t = np.asarray(tris)
+    rows, cols, vals = [], [], []
+    for k in range(3):
+        i, j, o = t[:, (k + 1) % 3], t[:, (k + 2) % 3], t[:, k]
+        u, v = points[i] - points[o], points[j] - points[o]
+        cot = np.einsum("ij,ij->i", u, v) / np.maximum(np.linalg.norm(np.cross(u, v), axis=1), 1e-12)
+        rows += [i, j]
+        cols += [j, i]
+        vals += [0.5 * cot, 0.5 * cot]
+    n = len(points)
+    w = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)).tocsr()
+    return (sp.diags(np.asarray(w.sum(axis=1)).ravel()) - w).tocsr()
 
 
 def two_knots(m: sp.spmatrix) -> tuple:
@@ -401,13 +355,3 @@ def interp_matrix(x: np.ndarray, xp: np.ndarray) -> "sp.csr_matrix | None":
     if not np.isfinite(m).all() or any(np.abs(m @ f - np.interp(x, xp, f)).max(initial=0.0) > 1e-9 for f in fp):
         return None
     return sp.csr_matrix(m)
-
-
-@njit(cache=True)
-def two_knots_times(m: tuple, v: np.ndarray) -> np.ndarray:
-    """A `two_knots` map times ``v``."""
-    j0, j1, w0, w1 = m
-    out = np.empty(len(j0))
-    for i in range(len(j0)):
-        out[i] = v[j0[i]] * w0[i] + v[j1[i]] * w1[i]
-    return out

@@ -145,6 +145,11 @@ def _frames() -> list[np.ndarray]:
         for f in FAPS[2:]:
             v[f.index] = rng.uniform(0.3, 0.5) * f.max_value * rng.choice([-1, 1])
         out.append(v)
+    for _ in range(3):  # everything anywhere in its range: lids past closed over eyes turned far (the kernels' edges)
+        v = np.zeros(68)
+        for f in FAPS[2:]:
+            v[f.index] = rng.uniform(f.min_value, f.max_value)
+        out.append(v)
     return out
 
 
@@ -317,3 +322,82 @@ def test_riders_follow_their_anchors_as_the_weighted_sum_says(deformer):
     for got in (pts.copy(), np.asfortranarray(pts)):
         r.apply(got)
         assert np.abs(got - want).max() <= 1e-12
+
+
+# ------------------------------------------------------------------------------- lip contact (compiled)
+def _reference_overlap(lips, pts: np.ndarray) -> np.ndarray:
+    """`LipContact.overlap` as first written in numpy: a k-d tree of the facing upper vertices in (x, z),
+    np.interp over the upper rim and the 0.5-mm bins' lowest heights, np.searchsorted for each facing lower
+    vertex's rim vertex."""
+    from scipy.spatial import cKDTree
+
+    xu = pts[lips.up_rim, 0]
+    order = np.argsort(xu)
+    above = pts[lips.lo_rim, 1] - np.interp(pts[lips.lo_rim, 0], xu[order], pts[lips.up_rim, 1][order])
+    if lips.kind != "paths":
+        above = np.maximum(above, pts[lips.lo_rim, 1] - pts[lips.up_rim, 1])
+    o = np.maximum(0.0, above - lips.gap0)
+    if lips.faces is not None:
+        up, lo, keep, keep_env = lips.faces
+        y_lo, y_up = pts[lo, 1], pts[up, 1]
+        if y_lo.max() + max(keep.max(), keep_env.max()) > y_up.min():
+            dist, k = cKDTree(pts[up][:, [0, 2]]).query(pts[lo][:, [0, 2]], k=3, distance_upper_bound=1.5)
+            w = np.where(np.isfinite(dist), 1.0 / (dist + 0.05), 0.0)
+            k = np.minimum(k, len(up) - 1)
+            total = w.sum(axis=1)
+            cross = np.where(total > 0, y_lo - (w * y_up[k]).sum(axis=1) / np.maximum(total, 1e-12) + keep, 0.0)
+            b = np.floor(pts[up, 0] / 0.5).astype(np.int64)
+            low = np.full(b.max() - b.min() + 1, np.inf)
+            np.minimum.at(low, b - b.min(), y_up)
+            middle = (np.arange(len(low)) + 0.5) * 0.5 + b.min() * 0.5
+            ok = np.isfinite(low)
+            cross = np.maximum(cross, y_lo - np.interp(pts[lo, 0], middle[ok], low[ok]) + keep_env)
+            knots = pts[lips.lo_rim, 0]
+            i = np.clip(np.searchsorted(knots, pts[lo, 0]), 1, len(knots) - 1)
+            rim = np.where(np.abs(knots[i - 1] - pts[lo, 0]) <= np.abs(knots[i] - pts[lo, 0]), i - 1, i)
+            area = np.zeros(len(o))
+            np.maximum.at(area, rim, cross)
+            o = np.maximum(o, area)
+    o[lips.at_corner] = 0.0
+    return o
+
+
+def test_the_compiled_lip_contact_matches_the_numpy_rule(deformer, monkeypatch):
+    """The contact rule's kernels (`muscles.lips._resolve`) against the rule in numpy (`_reference_overlap`, the
+    give by np.interp): the same overlap within 1e-9 mm and the same resolved frame, on pressed lips, on the
+    library's visemes and expressions, and on frames extreme enough to fold the ICT lower rim back on itself
+    (where np.searchsorted's guess decides which rim vertex a lower vertex reads)."""
+    from muscles.resolve import default_library
+
+    d, lips = deformer, deformer._lips
+    lib = default_library()
+    rng = np.random.default_rng(31)
+    frames = [*_frames(), *(lib.viseme(v) for v in range(1, 15)), *(lib.expression(e) for e in range(1, 7))]
+    for i in range(16):  # every lip FAP at once, to and past its range; every FAP anywhere in its range
+        v = np.zeros(68)
+        for f in FAPS[2:]:
+            if i % 2:
+                v[f.index] = rng.uniform(f.min_value, f.max_value)
+            elif "lip" in f.name or f.name in ("open_jaw", "thrust_jaw", "shift_jaw"):
+                v[f.index] = rng.uniform(-1.5, 1.5) * f.max_value
+        frames.append(v)
+    monkeypatch.setattr(d, "lip_contact", False)
+    pressed = folded = 0
+    for v in frames:
+        pts = d.deform(v, head=False)
+        want_o = _reference_overlap(lips, pts)
+        assert np.abs(lips.overlap(pts) - want_o).max(initial=0.0) <= 1e-9
+        pressed += want_o.max(initial=0.0) > 0.5
+        folded += bool((np.diff(pts[lips.lo_rim, 0]) < 0).any())
+        want, got = pts.copy(), pts.copy()
+        for _ in range(3):  # `resolve` spelt out: passes until the overlap is below 0.02 mm
+            o = _reference_overlap(lips, want)
+            if o.max(initial=0.0) <= 1e-9:
+                break
+            lips.give_by_interp(want, d.points0, o)
+            if o.max() <= 0.02:
+                break
+        lips.resolve(got, d.points0)
+        assert np.abs(got - want).max() <= 1e-9
+    assert pressed >= 10
+    assert folded >= (3 if lips.faces is not None else 0)  # the ICT rim does fold on some
