@@ -20,7 +20,6 @@ muscles' contributions); the parts that stand alone already live apart (`jaw`, `
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,8 +45,10 @@ TONGUE_ROLL = 47
 OPEN_JAW = 3
 LID_FAPS = {"eye_l": (19, 21, 41), "eye_r": (20, 22, 42)}  # FAPs that move a lid (41/42 lift the cheek under it)
 #: push_b/t_lip: a pucker pushes the lips forward as a whole, out to and past the corners (ICT-FaceKit's
-#: mouthPucker), so their muscles reach PUSH_WIDTH × as far along x as up and down (1.6 folded CH and ou)
-PUSH_FAPS, PUSH_WIDTH = {16, 17}, 1.3
+#: mouthPucker): each moves both lips' band, sharing it with the other (`model.lip_push_share`), and the skin
+#: around it by the distance to the band, up and down counted PUSH_TALL × (the scan: the nose's base and the
+#: chin move a quarter or less of the lips, the cheeks beside the corners much more)
+PUSH_FAPS, PUSH_TALL = {16, 17}, 1.5
 #: The FAP that fixes each weight's point of reference: the weight there must be 1 (the key invariant).
 WEIGHT_TOLERANCE = 0.02
 
@@ -59,27 +60,6 @@ class Contribution:
     fap: int
     idx: np.ndarray
     w: np.ndarray
-
-
-def eye_rotation(yaw: float, pitch: float) -> np.ndarray:
-    """Eyeball rotation: positive yaw turns the gaze to the face's left (+x), positive pitch turns it down.
-    Spelt out (R_y(yaw) · R_x(pitch)) with floats: two per frame, in a millisecond's budget."""
-    c_y, s_y, c_p, s_p = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
-    return np.array([[c_y, s_y * s_p, s_y * c_p], [0.0, c_p, -s_p], [-s_y, c_y * s_p, c_y * c_p]])
-
-
-def head_rotation(pitch: float, yaw: float, roll: float) -> np.ndarray:
-    """Head rotation (yaw · pitch · roll): pitch down, yaw to the face's left, roll towards its right shoulder.
-
-    The sign conventions follow the FAP table's "+dir" column (codec/faps.py); the order of composition is
-    this project's choice (UNVERIFIED against the standard, which the public sources do not settle). Spelt out
-    with floats, as `eye_rotation` (three 3×3 products cost more than the rest of the turn's set-up).
-    """
-    c_y, s_y, c_p, s_p = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
-    c_r, s_r = math.cos(roll), math.sin(roll)
-    a, b = s_y * s_p, c_y * s_p
-    return np.array([[c_y * c_r + a * s_r, a * c_r - c_y * s_r, s_y * c_p], [c_p * s_r, c_p * c_r, -s_p],
-                     [b * s_r - s_y * c_r, s_y * s_r + b * c_r, c_y * c_p]])  # fmt: skip
 
 
 class Deformer:
@@ -197,6 +177,8 @@ class Deformer:
         """One muscle's weights as (FAP, vertices, weights) columns. A hook: a subclass may override it (calling
         this one) to adjust a muscle's weights for its kind of face, as the photo deformer does."""
         if isinstance(m, ParallelMuscle):
+            if set(m.faps) & PUSH_FAPS:
+                return self._push_weights(m)
             if m.hinge is not None and OPEN_JAW in m.faps:
                 return self._jaw_weights(m)
             return self._parallel_weights(m)
@@ -211,8 +193,7 @@ class Deformer:
 
     def _parallel_weights(self, m: ParallelMuscle) -> list[Contribution]:
         p = self.points0
-        wide = np.array([1.0 / PUSH_WIDTH, 1.0, 1.0]) if set(m.faps) & PUSH_FAPS else np.ones(3)
-        dist = np.linalg.norm((p - self.rig.fp_position(m.point, p)) * wide, axis=1)
+        dist = np.linalg.norm(p - self.rig.fp_position(m.point, p), axis=1)
         if m.rules.follow:
             follow = np.zeros(self.n, dtype=bool)
             for g in m.rules.follow:
@@ -252,6 +233,24 @@ class Deformer:
         keep = w > 1e-9
         idx, w = idx[keep], w[keep]
         return [Contribution(f, idx, w) for f in m.faps]
+
+    def _push_weights(self, m: ParallelMuscle) -> list[Contribution]:
+        """A lip push: the lips as one band, each lip's own side in the middle, both alike at the corners
+        (`model.lip_push_share`); the skin by its distance to the band, falling off by the paper's cos."""
+        p = self.points0
+        up, lo = self.mask("upper_lip"), self.mask("lower_lip")
+        tall = np.array([1.0, PUSH_TALL, 1.0])
+        near = [cKDTree(p[g] * tall).query(p * tall)[0] if g.any() else np.full(self.n, np.inf) for g in (up, lo)]
+        dist = np.where(up | lo, 0.0, np.minimum(*near))
+        idx = np.nonzero(dist < m.radius)[0]
+        above = (up | (~lo & (near[0] <= near[1])))[idx]  # a lip vertex is its lip's; skin the nearer lip's
+        mid = float(self.rig.virtual_points["7.1"][0]) if "7.1" in self.rig.virtual_points else 0.0
+        corners = [abs(float(self.rig.fp_position(c, p)[0]) - mid) for c in ("2.4", "2.5")]
+        w = parallel_falloff(dist[idx], m.radius) * model.lip_push_share(
+            p[idx, 0] - mid, above if 17 in m.faps else ~above, *corners)
+        w = self.apply_rules(w, m.rules, idx)
+        keep = w > 1e-9
+        return [Contribution(f, idx[keep], w[keep]) for f in m.faps]
 
     def orbicular_coordinates(self, m: OrbicularMuscle) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Each vertex's (x, y) in the muscle's ellipse frame and its depth along the normal."""
@@ -523,7 +522,7 @@ class Deformer:
         if self._head is None:
             return m
         f = np.asarray(faps, dtype=np.float64)
-        R = head_rotation(*(f[n - 1] * self.unit[n - 1] for n in HEAD_FAPS))
+        R = model.head_rotation(*(f[n - 1] * self.unit[n - 1] for n in HEAD_FAPS))
         c = self._head["pivot"]
         m[:3, :3] = R
         m[:3, 3] = c - R @ c
@@ -554,7 +553,7 @@ class Deformer:
         for key, e in self._eyes.items():
             yaw, pitch = (f[n - 1] * au[n - 1] for n in EYE_ROTATION_FAPS[key])
             thrust = f[EYE_THRUST_FAPS[key] - 1] * au[EYE_THRUST_FAPS[key] - 1]
-            rot = eye_rotation(yaw, pitch) if yaw or pitch else None
+            rot = model.eye_rotation(yaw, pitch) if yaw or pitch else None
             if rot is not None or thrust or any(f[n - 1] for n in LID_FAPS[key]):
                 moves[key] = (e["pivot"] + np.array([0.0, 0.0, thrust]), rot)
         self._slides.apply(pts, moves)
@@ -563,7 +562,7 @@ class Deformer:
         if self._head is not None and head:
             pitch, yaw, roll = (f[n - 1] * au[n - 1] for n in HEAD_FAPS)
             if pitch or yaw or roll:
-                h, R = self._head, head_rotation(pitch, yaw, roll)
+                h, R = self._head, model.head_rotation(pitch, yaw, roll)
                 # all about c, the neck's vertices by their share of the angle
                 fade = (h["rest"], h["w_rest"], *model.axis_angle(R)) if len(h["rest"]) else None
                 model.turn_rows(pts, R, h["pivot"], fade)

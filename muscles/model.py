@@ -170,6 +170,27 @@ def _turn(p, R, c, ids, share, k, angle, terms) -> None:
             p[i, 2] = R[2, 0] * x + R[2, 1] * y + R[2, 2] * z + c[2]
 
 
+def eye_rotation(yaw: float, pitch: float) -> np.ndarray:
+    """Eyeball rotation: positive yaw turns the gaze to the face's left (+x), positive pitch turns it down.
+    Spelt out (R_y(yaw) · R_x(pitch)) with floats: two per frame, in a millisecond's budget."""
+    c_y, s_y, c_p, s_p = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
+    return np.array([[c_y, s_y * s_p, s_y * c_p], [0.0, c_p, -s_p], [-s_y, c_y * s_p, c_y * c_p]])
+
+
+def head_rotation(pitch: float, yaw: float, roll: float) -> np.ndarray:
+    """Head rotation (yaw · pitch · roll): pitch down, yaw to the face's left, roll towards its right shoulder.
+
+    The sign conventions follow the FAP table's "+dir" column (codec/faps.py); the order of composition is
+    this project's choice (UNVERIFIED against the standard, which the public sources do not settle). Spelt out
+    with floats, as `eye_rotation` (three 3×3 products cost more than the rest of the turn's set-up).
+    """
+    c_y, s_y, c_p, s_p = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
+    c_r, s_r = math.cos(roll), math.sin(roll)
+    a, b = s_y * s_p, c_y * s_p
+    return np.array([[c_y * c_r + a * s_r, a * c_r - c_y * s_r, s_y * c_p], [c_p * s_r, c_p * c_r, -s_p],
+                     [b * s_r - s_y * c_r, s_y * s_r + b * c_r, c_y * c_p]])  # fmt: skip
+
+
 def rotation_2d(angle: float) -> np.ndarray:
     c, s = np.cos(angle), np.sin(angle)
     return np.array([[c, -s], [s, c]])
@@ -355,3 +376,23 @@ def interp_matrix(x: np.ndarray, xp: np.ndarray) -> "sp.csr_matrix | None":
     if not np.isfinite(m).all() or any(np.abs(m @ f - np.interp(x, xp, f)).max(initial=0.0) > 1e-9 for f in fp):
         return None
     return sp.csr_matrix(m)
+
+
+#: Where along the mouth (a fraction of the corner's distance from the midline) a lip push's share of its own
+#: lip begins to go over to half and half: the lips move apart in the middle and together at the corners.
+PUSH_SHARED_FROM = 0.5
+
+
+def lip_push_share(x: np.ndarray, own: np.ndarray, left: float, right: float) -> np.ndarray:
+    """A lip push's share at ``x`` (mm from the midline, +x towards the ``left`` corner's side): 1 on its own
+    lip's side (``own``) and 0 on the other in the middle of the mouth, both going to 1/2 by cos² from
+    `PUSH_SHARED_FROM` × the corner's distance to the corner; 1/2 beyond it.
+
+    Why: push_t_lip and push_b_lip are sent apart (a pucker pushes the upper lip farther), yet the lips meet
+    at the corners and the cheek beyond them is one sheet: each push must move all of that alike, or the
+    corners tear or fold where two different pushes meet.
+    """
+    corner = np.where(x >= 0, left, right)
+    t = np.clip((np.abs(x) / np.maximum(corner, 1e-9) - PUSH_SHARED_FROM) / (1.0 - PUSH_SHARED_FROM), 0.0, 1.0)
+    apart = np.cos(t * np.pi / 2) ** 2  # 1: each lip its own push, 0: half and half
+    return 0.5 + (np.where(own, 1.0, 0.0) - 0.5) * apart

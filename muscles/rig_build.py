@@ -90,10 +90,8 @@ LAYOUT: tuple[dict, ...] = (
     _p("chin", "2.10", 0.40, "MW", [18], exclude=_SKIN_EXCLUDE + ["upper_lip", "nose"], attenuate={"lower_lip": 0.5}),
     _mouth("upper"),
     _mouth("lower"),
-    _p("push_upper_lip", "2.2", 0.40, "MW", [17], exclude=_SKIN_EXCLUDE + ["lower_lip", "jaw", "chin"],
-       attenuate={"nose": 0.2}),
-    _p("push_lower_lip", "2.3", 0.40, "MW", [16], exclude=_SKIN_EXCLUDE + ["upper_lip", "nose"],
-       only=["jaw", "chin", "lower_lip"]),
+    _p("push_upper_lip", "2.2", 0.40, "MW", [17], exclude=_SKIN_EXCLUDE),
+    _p("push_lower_lip", "2.3", 0.40, "MW", [16], exclude=_SKIN_EXCLUDE),
     _eye("l", "upper"), _eye("l", "lower"), _eye("r", "upper"), _eye("r", "lower"),
     *(
         _p(f"brow_{s}_{part}", pt, 0.40, "ES", faps, family=f"brow_{s}",

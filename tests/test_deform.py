@@ -10,7 +10,6 @@ from muscles.deform import Deformer
 from muscles.faces.mesh import DEFAULT_FACE_PATH
 from muscles.faces.synthetic import synthetic_face
 from muscles.resolve import INNER_OUTER
-from muscles.rig import ParallelMuscle
 from muscles.rig_build import build_rig
 
 
@@ -231,7 +230,8 @@ def test_eyebrow_faps_do_not_move_the_eyelids(setup):
 
 
 def test_upper_lip_does_not_follow_the_lower_lip_faps(setup):
-    """The muscles' reach; a lip raised into the other pushes it only through the contact rule (test_mouth)."""
+    """The muscles' reach; a lip raised into the other pushes it only through the contact rule (test_mouth). The
+    lip pushes are the exception, by design: they move both lips alike towards the corners (the test below)."""
     face, rig, d = setup
     d.lip_contact = False
     try:
@@ -247,11 +247,11 @@ def _lips_apart(face, d):
     sheet = joined_sheet(face.points, np.asarray(face.triangles), d.mask("upper_lip"), d.mask("lower_lip"))
     upper = np.setdiff1d(face.groups["upper_lip"], np.nonzero(sheet)[0])
     lower = np.setdiff1d(face.groups["lower_lip"], np.nonzero(sheet)[0])
-    for name in ("raise_b_midlip", "raise_b_lip_lm", "raise_b_midlip_o", "raise_b_lip_rm_o", "push_b_lip"):
+    for name in ("raise_b_midlip", "raise_b_lip_lm", "raise_b_midlip_o", "raise_b_lip_rm_o"):
         pts = d.deform(vec(**{name: 300}))
         assert moved(face, pts, "lower_lip") > 0.3, name
         assert np.abs(pts[upper] - face.points[upper]).max() == 0.0, name
-    for name in ("lower_t_midlip", "lower_t_midlip_o", "lower_t_lip_lm_o", "push_t_lip"):
+    for name in ("lower_t_midlip", "lower_t_midlip_o", "lower_t_lip_lm_o"):
         pts = d.deform(vec(**{name: 300}))
         assert moved(face, pts, "upper_lip") > 0.3, name
         assert np.abs(pts[lower] - face.points[lower]).max() == 0.0, name
@@ -423,21 +423,42 @@ def test_lids_closed_by_their_full_height_meet_across_the_eye(setup):
         assert abs(gap) < 0.25 * rig.fapu.IRISD * 1024, (x[v], gap)
 
 
-def test_a_lip_push_reaches_farther_along_the_mouth_than_up_or_down(setup):
-    """A pucker pushes the lips forward as a whole (`PUSH_WIDTH`): push_b_lip moves skin beside its point, along
-    the mouth, more than skin as far below it, and its point by the FAP's value."""
+def test_the_lip_pushes_move_each_lip_apart_in_the_middle_and_both_alike_at_the_corners(setup):
+    """push_t/b_lip move the lips as a band (`model.lip_push_share`): in the middle of the mouth each its own lip
+    whole, at and beyond the corners both lips and the cheek by half each, so two different pushes (a pucker
+    pushes the upper lip farther) never pull a corner apart; around the band the skin follows by its distance;
+    each point moves by the FAP's value."""
     face, rig, d = setup
-    f = fap("push_b_lip")
-    c = d.points0[rig.feature_points[f.feature_point]]
-    m = next(m for m in rig.muscles if isinstance(m, ParallelMuscle) and f.number in m.faps)
-    w = d.weights(f.number)
-    rel = d.points0 - c
-    dist = np.linalg.norm(rel, axis=1)
-    ring = (dist > 0.5 * m.radius) & (dist < 0.7 * m.radius) & (rel[:, 2] > -0.3 * m.radius)
-    for g in m.rules.exclude:  # the upper lip, beside the lower lip's corners, never moves
-        ring &= ~d.mask(g)
-    side = ring & (np.abs(rel[:, 0]) > 2 * np.abs(rel[:, 1]))
-    below = ring & (-rel[:, 1] > 2 * np.abs(rel[:, 0]))
-    assert side.sum() > 3 and below.sum() > 3
-    assert w[side].mean() > 1.2 * w[below].mean()
-    assert w[rig.feature_points[f.feature_point]] == pytest.approx(1.0)
+    wt, wb = d.weights(fap("push_t_lip").number), d.weights(fap("push_b_lip").number)
+    p = d.points0
+    up, lo = d.mask("upper_lip"), d.mask("lower_lip")
+    corner = min(abs(float(p[rig.feature_points[c], 0])) for c in ("2.4", "2.5"))
+    x = np.abs(p[:, 0])
+    middle = x < 0.4 * corner
+    # (a few lip vertices where the lips' sheets join are blended with their neighbours: `lips.blend_web`)
+    assert wt[up & middle].min() > 0.95 and wb[lo & middle].min() > 0.95
+    assert wt[lo & middle].max() < 0.05 and wb[up & middle].max() < 0.05
+    beyond = x > max(abs(float(p[rig.feature_points[c], 0])) for c in ("2.4", "2.5"))
+    assert (beyond & (wt > 0.05)).sum() > 10
+    np.testing.assert_allclose(wt[beyond], wb[beyond])  # the corners and the cheek: one motion for both
+    np.testing.assert_allclose((wt + wb)[up | lo], 1.0, atol=0.05)  # the band: the two shares make the whole
+    assert (wt + wb).max() <= 1.0 + 1e-12
+    skin = ~up & ~lo & middle & (wt > 0)
+    assert skin.sum() > 10 and wt[skin].max() < 1.0  # skin around the band follows it, less than the lip
+    for name in ("push_t_lip", "push_b_lip"):
+        assert d.weights(fap(name).number)[rig.feature_points[fap(name).feature_point]] == pytest.approx(1.0)
+
+
+def test_a_pucker_pushing_one_lip_farther_keeps_the_corners_together(setup):
+    """Different pushes on the two lips move the two lips' vertices nearest each corner alike (within 5% of the
+    pushes' difference): no corner opens or folds."""
+    face, rig, d = setup
+    moved_by = d.deform(vec(push_t_lip=300, push_b_lip=-160)) - d.points0
+    apart = moved_by[rig.feature_points["2.2"], 2] - moved_by[rig.feature_points["2.3"], 2]
+    assert apart > 5.0
+    p = d.points0
+    for c in ("2.4", "2.5"):
+        dist = np.linalg.norm(p - p[rig.feature_points[c]], axis=1)
+        near = [np.flatnonzero(d.mask(g))[np.argmin(dist[d.mask(g)])] for g in ("upper_lip", "lower_lip")]
+        spread = abs(moved_by[near[0], 2] - moved_by[near[1], 2])
+        assert spread < 0.05 * apart, (c, spread, apart)

@@ -10,9 +10,9 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from codec.faps import FAPS
-from muscles.deform import HEAD_FAPS, Deformer, head_rotation
+from muscles.deform import HEAD_FAPS, Deformer
 from muscles.lids import CARRY_SLOPE, CHORD_CLEARANCE, KEEP_OFF, EyeSurface, LidSlide
-from muscles.model import _REACH, _SIN_COS, axis_angle, sin_versine, turn_rows
+from muscles.model import _REACH, _SIN_COS, axis_angle, head_rotation, sin_versine, turn_rows
 from tests.test_lids import SAMPLE, _faces, _vec, face_deformer
 
 TOLERANCE = 1e-6  # mm

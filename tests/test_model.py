@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from muscles import model
 from muscles.model import (
     between_contours,
     ellipse_curve,
@@ -163,3 +164,15 @@ def test_hat_weights_are_a_partition_with_one_at_each_knot():
     # unsorted knots give the same weights, row for row
     perm = np.array([3, 0, 4, 1, 2])
     assert np.allclose(hat_weights(s, knots[perm]), w[perm])
+
+
+def test_a_lip_push_shares_its_own_lip_in_the_middle_and_half_beyond_the_corners():
+    x = np.linspace(-40.0, 40.0, 801)
+    own, other = (model.lip_push_share(x, np.full(len(x), o), 20.0, 25.0) for o in (True, False))
+    np.testing.assert_allclose(own + other, 1.0)
+    inner = np.abs(x) <= model.PUSH_SHARED_FROM * np.where(x >= 0, 20.0, 25.0)
+    assert np.all(own[inner] == 1.0) and np.all(other[inner] == 0.0)
+    np.testing.assert_allclose(own[(x >= 20.0) | (x <= -25.0)], 0.5)
+    right, left = x <= 0, x >= 0  # from the middle out to each corner the share only goes down, without a jump
+    assert np.all(np.diff(own[left]) <= 1e-12) and np.all(np.diff(own[right]) >= -1e-12)
+    assert np.abs(np.diff(own)).max() < 0.05

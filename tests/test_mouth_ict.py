@@ -120,15 +120,22 @@ def test_the_inner_corner_moves_as_one_point(ict):
 def test_pushing_the_lower_lip_leaves_the_skin_above_the_upper_lip(ict):
     """push_b_lip reached the skin between the upper lip and the nose (12 mm from 2.3, in its radius; the upper lip
     between them is excluded) and pushed it 4.5 mm forward at ou's 360 while the upper lip stayed: 4 flipped
-    triangles above 8.1. It now moves only the jaw, chin and lower lip."""
+    triangles above 8.1. Now a push moves the lips as a band (`model.lip_push_share`): above the upper lip's
+    middle push_b_lip moves nothing; towards the corners the skin above moves with the upper lip under it, and
+    no triangle flips."""
+    from muscles.model import PUSH_SHARED_FROM
+
     face, rig, d, ck = ict
     p = face.points
     top, nose = p[rig.feature_points["8.1"]], p[rig.feature_points["9.15"]]
-    above = np.nonzero((p[:, 1] > top[1]) & (p[:, 1] < nose[1]) & (np.abs(p[:, 0]) < 15.0) & (p[:, 2] > top[2] - 10))[0]
+    middle = PUSH_SHARED_FROM * abs(p[rig.feature_points["2.4"], 0])
+    inside = (np.abs(p[:, 0]) < middle) & (p[:, 2] > top[2] - 10)
+    above = np.nonzero((p[:, 1] > top[1]) & (p[:, 1] < nose[1]) & inside)[0]
     assert len(above) > 20
     pts = d.deform(vec(push_b_lip=360))
     assert np.abs(pts[above] - p[above]).max() < 1e-9
     assert np.abs(pts[rig.feature_points["2.3"]] - p[rig.feature_points["2.3"]]).max() > 1.0
+    assert ck.defects(pts).flipped == 0
 
 
 def test_the_open_mouth_is_rounded_at_the_corners(ict):
