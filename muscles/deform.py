@@ -325,10 +325,13 @@ class Deformer:
             hats = hat_weights(sc, s_of([c.point for c in controls]))
             if m.param == "angle":  # a lid with no 3-D eye under it (a photo's): along the ellipse by angle
                 hats = np.sqrt(hats)
-            for c, h in zip(controls, hats):
-                w = base * share * h
-                keep = w > 1e-9
-                for f in c.faps:
+            knots = s_of([c.point for c in controls])
+            for c, h, k in zip(controls, hats, knots):
+                for f in c.faps:  # a lip's sideways FAP (a corner's stretch) draws the lip along evenly
+                    along = model.sideways_share(sc, knots[np.argmin(np.abs(knots))], k) if (
+                        m.inner and DIRECTION[f - 1][0] != 0) else h  # fmt: skip
+                    w = base * share * along
+                    keep = w > 1e-9
                     out.append(Contribution(f, idx[keep], w[keep]))
         return out
 

@@ -306,6 +306,19 @@ def between_contours(s: np.ndarray, lam: np.ndarray, knots_in: np.ndarray, knots
     return (1.0 - lam) * np.interp(s, ki, ko) + lam * s
 
 
+def sideways_share(s: np.ndarray, s_mid: float, s_corner: float) -> np.ndarray:
+    """A mouth corner's sideways motion along its lip, at places ``s`` along the contour: the fraction of the
+    way from the lip's middle (``s_mid``, 0) to the corner (``s_corner``, 1), held at 1 beyond the corner.
+
+    Why not the hats (`hat_weights`) the corner's vertical FAP uses: no other lip FAP moves the lip sideways,
+    so under the hats the lip from the lm point to the corner took all of a corner's stretch, squeezed (or
+    pulled) over a third of the lip's length; drawn in (CH, ou) it creased beside each corner. A contracting
+    ring moves each place in proportion to its distance from the middle, as the scanned smile's lip does
+    (ICT-FaceKit mouthSmile_L: 8.5 goes out 0.66 of the corner's 7.1 mm, at 0.60 of its distance).
+    """
+    return np.clip((np.asarray(s, dtype=np.float64) - s_mid) / (s_corner - s_mid), 0.0, 1.0)
+
+
 def hat_weights(s: np.ndarray, knots: np.ndarray) -> np.ndarray:
     """Smooth partition of unity (len(knots), N) over a 1-D parameter ``s``: weight 1 at its own knot.
 

@@ -462,3 +462,30 @@ def test_a_pucker_pushing_one_lip_farther_keeps_the_corners_together(setup):
         near = [np.flatnonzero(d.mask(g))[np.argmin(dist[d.mask(g)])] for g in ("upper_lip", "lower_lip")]
         spread = abs(moved_by[near[0], 2] - moved_by[near[1], 2])
         assert spread < 0.05 * apart, (c, spread, apart)
+
+
+def test_a_corner_drawn_sideways_draws_its_lip_along_evenly(setup):
+    """A corner's stretch moves the lip sideways in proportion to the distance from the lip's middle
+    (`model.sideways_share`), not all within the last third of the lip: drawn in (CH, ou), the hats had
+    squeezed the skin beside each corner into a vertical crease."""
+    face, rig, d = setup
+    for name, corner in (("stretch_l_cornerlip", "2.4"), ("stretch_l_cornerlip_o", "8.3")):
+        f = fap(name)
+        pts = d.deform(vec(**{name: -100}), head=False)
+        p = d.points0
+        dx = pts[:, 0] - p[:, 0]
+        c = rig.feature_points[corner]
+        mid = float(p[rig.feature_points["2.2"], 0])
+        span = float(p[c, 0]) - mid
+        lip = np.zeros(d.n, dtype=bool)
+        lip[face.groups["upper_lip"]] = True
+        lip[face.groups["lower_lip"]] = True
+        t = (p[:, 0] - mid) / span
+        slit = p[rig.feature_points["2.2"], 1] + t * (p[c, 1] - p[rig.feature_points["2.2"], 1])
+        # the lips' front near the slit (not their sleeve into the mouth, nor their edge beyond the ring)
+        inner = lip & (t > 0.15) & (t < 0.85) & (p[:, 2] > p[c, 2] - 3.0) & (np.abs(p[:, 1] - slit) < 5.0)
+        assert inner.sum() > 10
+        share = dx[inner] / dx[c]
+        assert dx[c] == pytest.approx(-100 * rig.fapu[f.unit], rel=0.02)
+        # in proportion to the distance from the middle (the hats gave the lm point's place 0)
+        assert np.abs(share - t[inner]).max() < 0.15, (name, np.abs(share - t[inner]).max())

@@ -176,3 +176,12 @@ def test_a_lip_push_shares_its_own_lip_in_the_middle_and_half_beyond_the_corners
     right, left = x <= 0, x >= 0  # from the middle out to each corner the share only goes down, without a jump
     assert np.all(np.diff(own[left]) <= 1e-12) and np.all(np.diff(own[right]) >= -1e-12)
     assert np.abs(np.diff(own)).max() < 0.05
+
+
+def test_a_corners_sideways_share_runs_evenly_from_the_middle_and_holds_beyond_the_corner():
+    s = np.linspace(-1.2, 1.2, 25)
+    w = model.sideways_share(s, 0.0, 1.0)
+    np.testing.assert_allclose(w[s <= 0], 0.0)
+    np.testing.assert_allclose(w[(s > 0) & (s < 1)], s[(s > 0) & (s < 1)])
+    np.testing.assert_allclose(w[s >= 1], 1.0)
+    np.testing.assert_allclose(model.sideways_share(s, 0.0, -1.0)[s <= -1], 1.0)  # the other side's corner
