@@ -236,7 +236,8 @@ class Deformer:
 
     def _push_weights(self, m: ParallelMuscle) -> list[Contribution]:
         """A lip push: the lips as one band, each lip's own side in the middle, both alike at the corners
-        (`model.lip_push_share`); the skin by its distance to the band, falling off by the paper's cos."""
+        (`model.lip_push_share`); the skin by its distance to the band, by cos² (the paper's cos ends with a
+        slope: at its reach it creased the skin below the lips in CH and ou)."""
         p = self.points0
         up, lo = self.mask("upper_lip"), self.mask("lower_lip")
         tall = np.array([1.0, PUSH_TALL, 1.0])
@@ -246,7 +247,7 @@ class Deformer:
         above = (up | (~lo & (near[0] <= near[1])))[idx]  # a lip vertex is its lip's; skin the nearer lip's
         mid = float(self.rig.virtual_points["7.1"][0]) if "7.1" in self.rig.virtual_points else 0.0
         corners = [abs(float(self.rig.fp_position(c, p)[0]) - mid) for c in ("2.4", "2.5")]
-        w = parallel_falloff(dist[idx], m.radius) * model.lip_push_share(
+        w = parallel_falloff(dist[idx], m.radius) ** 2 * model.lip_push_share(
             p[idx, 0] - mid, above if 17 in m.faps else ~above, *corners)
         w = self.apply_rules(w, m.rules, idx)
         keep = w > 1e-9
