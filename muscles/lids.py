@@ -72,7 +72,7 @@ class EyeSurface:
         return _radii(self.corners, np.ascontiguousarray(rel, dtype=np.float64).reshape(-1, 3))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _bilinear(corners: np.ndarray, base: int, x: float, y: float, z: float) -> float:
     """`EyeSurface.radius` towards (``x``, ``y``, ``z``) in the cells ``corners`` (several eyes' stacked: ``base``
     is this eye's first row). Compiled (numba), as `_slide` that calls it: per direction, not per array."""
@@ -222,7 +222,7 @@ class _Pass:
                self.edges, self.len0_sq, self.nbr, self.nbr_len, self.reach)  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _radius_at(i, x, y, z, eye, rots, turned, corners, base, constant, has_constant) -> float:
     """The surface radius of vertex ``i``'s eye towards (x, y, z) (world axes, from the pivot)."""
     if has_constant:
@@ -292,7 +292,7 @@ def _slide(flat, where, eye, pivots, rots, turned, clear0, chord, sag_den, large
                 flat[where[a, i]] = new[i, a] + pivots[eye[i], a]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _push(r, i, t, m) -> bool:
     """Put row ``i`` of ``r`` at ``t`` from the pivot (``m``: its length now): by a new depth in front, else
     along the ray. True where by depth."""

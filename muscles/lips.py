@@ -534,7 +534,7 @@ def _resolve(flat: np.ndarray, passes: int, rims: tuple, faces: tuple, give: tup
 # Their helpers live here: numba's cache of a kernel misses changes to functions of other modules that it calls.
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _interp(x: float, xp: np.ndarray, fp: np.ndarray) -> float:
     """np.interp at one ``x`` (``xp`` increasing), with its arithmetic."""
     j, hi = 0, len(xp)  # the last j with xp[j] <= x
@@ -579,7 +579,7 @@ def _arg_sort(x: np.ndarray) -> np.ndarray:
     return order
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _at(flat: np.ndarray, ids: np.ndarray, axis: int) -> np.ndarray:
     """Coordinate ``axis`` of the vertices ``ids`` in the flat points."""
     out = np.empty(len(ids))
@@ -588,7 +588,7 @@ def _at(flat: np.ndarray, ids: np.ndarray, axis: int) -> np.ndarray:
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _two(m: tuple, v: np.ndarray) -> np.ndarray:
     """A `two_knots` map (muscles.model) times ``v``: v[j0]·w0 + v[j1]·w1."""
     j0, j1, w0, w1 = m

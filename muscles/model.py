@@ -134,7 +134,7 @@ _SIN_COS = np.array([[(-1) ** k / math.factorial(2 * k + 1), (-1) ** k / math.fa
 _REACH = [(math.factorial(2 * n) * 1e-17) ** (1 / (2 * n)) for n in range(1, 12)]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sin_versine(t: float, terms: int) -> tuple:
     """sin t and 1 − cos t by the Taylor series of the half angle h (sin t = 2·sin h·cos h, 1 − cos t = 2·sin² h)
     to ``terms`` terms (`_REACH`: enough for 1e-17 up to a bound on |t|). Why: a multiply-add is ~1 ns, libm's
