@@ -18,11 +18,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 from scipy.spatial import cKDTree
 
 from codec.faps import DIRECTION
-from muscles.model import hat_weights, orbicular_falloff, turn_rows
+from muscles.model import hat_weights, kernel, orbicular_falloff, turn_rows
 
 #: The clearance (fraction of the eye's radius: 0.6 mm on a 12 mm eye) that skin further off the eye keeps.
 KEEP_OFF = 0.05
@@ -72,7 +71,7 @@ class EyeSurface:
         return _radii(self.corners, np.ascontiguousarray(rel, dtype=np.float64).reshape(-1, 3))
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _bilinear(corners: np.ndarray, base: int, x: float, y: float, z: float) -> float:
     """`EyeSurface.radius` towards (``x``, ``y``, ``z``) in the cells ``corners`` (several eyes' stacked: ``base``
     is this eye's first row). Compiled (numba), as `_slide` that calls it: per direction, not per array."""
@@ -91,7 +90,7 @@ def _bilinear(corners: np.ndarray, base: int, x: float, y: float, z: float) -> f
     return top * (1.0 - ft) + bottom * ft
 
 
-@njit(cache=True)
+@kernel
 def _radii(corners: np.ndarray, rel: np.ndarray) -> np.ndarray:
     out = np.empty(len(rel))
     for i in range(len(rel)):
@@ -222,7 +221,7 @@ class _Pass:
                self.edges, self.len0_sq, self.nbr, self.nbr_len, self.reach)  # fmt: skip
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _radius_at(i, x, y, z, eye, rots, turned, corners, base, constant, has_constant) -> float:
     """The surface radius of vertex ``i``'s eye towards (x, y, z) (world axes, from the pivot)."""
     if has_constant:
@@ -235,7 +234,7 @@ def _radius_at(i, x, y, z, eye, rots, turned, corners, base, constant, has_const
     return _bilinear(corners, base[i], x, y, z)
 
 
-@njit(cache=True)
+@kernel
 def _slide(flat, where, eye, pivots, rots, turned, clear0, chord, sag_den, largest, constant, has_constant,
            corners, base, edges, len0_sq, nbr, nbr_len, reach) -> None:  # fmt: skip
     """The lid slide (`LidSlides`), compiled (numba): at a few thousand vertices a numpy call's overhead cost
@@ -292,7 +291,7 @@ def _slide(flat, where, eye, pivots, rots, turned, clear0, chord, sag_den, large
                 flat[where[a, i]] = new[i, a] + pivots[eye[i], a]
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _push(r, i, t, m) -> bool:
     """Put row ``i`` of ``r`` at ``t`` from the pivot (``m``: its length now): by a new depth in front, else
     along the ray. True where by depth."""
@@ -306,7 +305,7 @@ def _push(r, i, t, m) -> bool:
     return False
 
 
-@njit(cache=True)
+@kernel
 def _carry(rel, new, pushed, nbr, nbr_len, reach) -> None:
     """A pushed vertex carries its neighbours out with it: each slid vertex is pushed at least as far as any
     vertex ``CARRY_SLOPE`` × their rest distance away, less that, along its own way out (``new`` and ``pushed``

@@ -18,13 +18,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from numba import njit
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from muscles import model
 from muscles.jaw import edge_graph, graph_distance, graph_within
-from muscles.model import interp_matrix, parallel_falloff, two_knots
+from muscles.model import interp_matrix, kernel, parallel_falloff, two_knots
 
 #: How far from its rim (a fraction of MNS0) a pressed lip gives way when it meets the other.
 LIP_GIVE = 0.6
@@ -378,7 +377,7 @@ def blend_web(d, names: "list[str] | None" = None) -> None:
 # and a k-d tree built on the moved lips cost 0.5 ms of a 1 ms frame in their overheads alone.
 
 
-@njit(cache=True)
+@kernel
 def _facing(xu: np.ndarray, zu: np.ndarray, xl: np.ndarray, zl: np.ndarray) -> tuple:
     """Each lower vertex's three nearest upper vertices in (x, z) within `FACE_REACH`, nearest first: (indices
     into the upper ones, inverse-distance weights, their sum; 0 where none was that near). By a window of the
@@ -414,7 +413,7 @@ def _facing(xu: np.ndarray, zu: np.ndarray, xl: np.ndarray, zl: np.ndarray) -> t
     return k, w, total
 
 
-@njit(cache=True)
+@kernel
 def _heights(y_up: np.ndarray, k: np.ndarray, w: np.ndarray, total: np.ndarray) -> np.ndarray:
     """The weighted mean of the facing upper heights over each lower vertex (`_facing`)."""
     out = np.empty(len(k))
@@ -423,7 +422,7 @@ def _heights(y_up: np.ndarray, k: np.ndarray, w: np.ndarray, total: np.ndarray) 
     return out
 
 
-@njit(cache=True)
+@kernel
 def _lowest(x_up: np.ndarray, y_up: np.ndarray, x: np.ndarray) -> np.ndarray:
     """The upper vertices' lowest height per 0.5-mm bin of their x, joined (np.interp over the bins' middles),
     at each of ``x``."""
@@ -443,7 +442,7 @@ def _lowest(x_up: np.ndarray, y_up: np.ndarray, x: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(cache=True)
+@kernel
 def _near(flat: np.ndarray, rims: tuple, faces: tuple) -> tuple:
     """Who faces whom in the flat points: the upper rim in x order, and for lips that meet over an area each
     lower facing vertex's nearest upper ones (`_facing`) and nearest lower rim vertex by x. All the rule needs
@@ -461,7 +460,7 @@ def _near(flat: np.ndarray, rims: tuple, faces: tuple) -> tuple:
     return up_rim[order], xu[order], lo_rim_x, k, w, total, rim_of_lo, x_up, x_lo
 
 
-@njit(cache=True)
+@kernel
 def _overlap(flat: np.ndarray, rims: tuple, faces: tuple, near: tuple) -> np.ndarray:
     """`LipContact.overlap` in the flat points, with `_near`'s look-up."""
     up_rim, lo_rim, gap0, at_corner, paired = rims
@@ -488,7 +487,7 @@ def _overlap(flat: np.ndarray, rims: tuple, faces: tuple, near: tuple) -> np.nda
     return o
 
 
-@njit(cache=True)
+@kernel
 def _pass(flat: np.ndarray, rims: tuple, faces: tuple, near: tuple, give: tuple) -> float:
     """One pass of `LipContact.apply` in the flat points (in place): each lip pushes the other back by its own
     share of the overlap, spread from its rim by the neutral x (`LipContact._give`'s maps). The largest
@@ -518,7 +517,7 @@ def _pass(flat: np.ndarray, rims: tuple, faces: tuple, near: tuple, give: tuple)
     return worst
 
 
-@njit(cache=True)
+@kernel
 def _resolve(flat: np.ndarray, passes: int, rims: tuple, faces: tuple, give: tuple) -> float:
     """`LipContact.apply` in the flat points; the first pass's largest overlap."""
     near = _near(flat, rims, faces)
@@ -534,7 +533,7 @@ def _resolve(flat: np.ndarray, passes: int, rims: tuple, faces: tuple, give: tup
 # Their helpers live here: numba's cache of a kernel misses changes to functions of other modules that it calls.
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _interp(x: float, xp: np.ndarray, fp: np.ndarray) -> float:
     """np.interp at one ``x`` (``xp`` increasing), with its arithmetic."""
     j, hi = 0, len(xp)  # the last j with xp[j] <= x
@@ -549,7 +548,7 @@ def _interp(x: float, xp: np.ndarray, fp: np.ndarray) -> float:
     return fp[j] if j == len(xp) - 1 else (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j]) * (x - xp[j]) + fp[j]
 
 
-@njit(cache=True)
+@kernel
 def _search_sorted(a: np.ndarray, keys: np.ndarray) -> np.ndarray:
     """np.searchsorted(a, keys) as numpy finds it: each search starts from the previous key's bounds, so where
     ``a`` is not sorted (a lip rim folded by extreme FAPs) the answer is numpy's too."""
@@ -567,7 +566,7 @@ def _search_sorted(a: np.ndarray, keys: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(cache=True)
+@kernel
 def _arg_sort(x: np.ndarray) -> np.ndarray:
     """Indices sorting ``x``, stable (an insertion sort: the lips' few hundred x stay almost in order)."""
     order = np.arange(len(x))
@@ -579,7 +578,7 @@ def _arg_sort(x: np.ndarray) -> np.ndarray:
     return order
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _at(flat: np.ndarray, ids: np.ndarray, axis: int) -> np.ndarray:
     """Coordinate ``axis`` of the vertices ``ids`` in the flat points."""
     out = np.empty(len(ids))
@@ -588,7 +587,7 @@ def _at(flat: np.ndarray, ids: np.ndarray, axis: int) -> np.ndarray:
     return out
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _two(m: tuple, v: np.ndarray) -> np.ndarray:
     """A `two_knots` map (muscles.model) times ``v``: v[j0]·w0 + v[j1]·w1."""
     j0, j1, w0, w1 = m

@@ -25,6 +25,20 @@ from scipy.spatial.transform import Rotation
 HALF_PI = np.pi / 2.0
 
 
+def kernel(fn=None, **options):
+    """numba's ``njit`` with its on-disk cache (compiled once, loaded at later starts), or without where no cache
+    folder is writable (a read-only install and no writable home: numba then refuses ``cache=True`` outright),
+    compiled at each start instead. ``options`` go to ``njit`` (``inline="always"`` for a kernel's helpers)."""
+
+    def wrap(f):
+        try:
+            return njit(cache=True, **options)(f)
+        except RuntimeError:  # "cannot cache function ...: no locator available"
+            return njit(**options)(f)
+
+    return wrap(fn) if fn is not None else wrap
+
+
 def parallel_falloff(d: "np.ndarray | float", R: float) -> np.ndarray:
     """Weight of a parallel muscle at distance ``d`` from its control point: cos(d/R·π/2) inside R, else 0."""
     if not R > 0:
@@ -134,7 +148,7 @@ _SIN_COS = np.array([[(-1) ** k / math.factorial(2 * k + 1), (-1) ** k / math.fa
 _REACH = [(math.factorial(2 * n) * 1e-17) ** (1 / (2 * n)) for n in range(1, 12)]
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def sin_versine(t: float, terms: int) -> tuple:
     """sin t and 1 − cos t by the Taylor series of the half angle h (sin t = 2·sin h·cos h, 1 − cos t = 2·sin² h)
     to ``terms`` terms (`_REACH`: enough for 1e-17 up to a bound on |t|). Why: a multiply-add is ~1 ns, libm's
@@ -149,7 +163,7 @@ def sin_versine(t: float, terms: int) -> tuple:
     return 2.0 * s * c, 2.0 * s * s
 
 
-@njit(cache=True)
+@kernel
 def _turn(p, R, c, ids, share, k, angle, terms) -> None:
     """`turn_rows`' loop: each row is R·(p − c) + c, a faded row v + sin t·(k × v) + (1 − cos t)·(k × (k × v))
     with v = p − c and t its share of the angle (Rodrigues' formula)."""

@@ -401,3 +401,18 @@ def test_the_compiled_lip_contact_matches_the_numpy_rule(deformer, monkeypatch):
         assert np.abs(got - want).max() <= 1e-9
     assert pressed >= 10
     assert folded >= (3 if lips.faces is not None else 0)  # the ICT rim does fold on some
+
+
+def test_a_kernel_compiles_where_numba_has_no_cache_folder():
+    """`model.kernel` is numba's njit with its cache, or without where no cache folder is writable (a read-only
+    install, no writable home): numba then refuses ``cache=True`` outright, and the deformer would not import."""
+    from numba import njit
+
+    from muscles.model import kernel
+
+    ns: dict = {}
+    exec("def f(x):\n    return x + 1\n", ns)  # no source file: numba has no cache folder for it
+    with pytest.raises(RuntimeError, match="no locator"):
+        njit(cache=True)(ns["f"])
+    assert kernel(ns["f"])(2) == 3
+    assert kernel(inline="always")(ns["f"])(4.5) == 5.5
