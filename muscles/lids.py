@@ -29,8 +29,10 @@ KEEP_OFF = 0.05
 #: a 12 mm eye), when its ends make room for its sag.
 CHORD_CLEARANCE = 0.008
 #: How much less than a pushed vertex its neighbour is pushed out, per mm between them (and the most rounds
-#: of spreading the push along the lid's edges).
-CARRY_SLOPE = 1.0
+#: of spreading the push along the lid's edges). Was 1.0: with the ICT lid's ring reaching to the crease
+#: (`rig_build.LID_REACH`) a margin vertex pushed 0.6 mm out over the cornea carried nothing to its neighbour
+#: 1.8 mm away, and their downward-facing triangle turned over at close_t 230–270 (and in sadness).
+CARRY_SLOPE = 0.5
 CARRY_ROUNDS = 32
 #: Direction grid of `EyeSurface` (cells per π in polar angle; twice that in azimuth).
 SURFACE_CELLS = 90

@@ -51,6 +51,15 @@ def _mouth(half: str) -> dict:
     }  # fmt: skip
 
 
+#: How far beyond its margin (× ES0) a lid's ring reaches: the upper lid's over its lid to the crease, the lower
+#: lid's over its lid. On the built-in face these are the outer ratios `LID_RATIO` (from 3.3 its closed upper
+#: lids let the iris show); set in ES0, not as a ratio of the eye's height, they reach as far on a face whose
+#: eye is lower in a taller lid (the ICT head: 3.95 and 2.98), where the scanned blink's lid skin moves up to
+#: the crease (docs/muscles.md, "Fidelity"). A photo's lids keep `LID_RATIO` (`muscles.photo.rigging`).
+LID_REACH = {"upper": 0.074, "lower": 0.0545}
+LID_RATIO = {"upper": 3.2, "lower": 2.5}
+
+
 def _eye(side: str, half: str) -> dict:
     s = side
     corners = ("3.11", "3.7") if s == "l" else ("3.12", "3.8")  # (inner-or-outer, ...) order does not matter
@@ -60,7 +69,7 @@ def _eye(side: str, half: str) -> dict:
         "type": "orbicular", "name": f"eyelid_{half}_{s}",
         "fit": list(corners) + [{"l": "3.1", "r": "3.2"}[s], {"l": "3.3", "r": "3.4"}[s]],
         "half": half, "half_group": f"eyelid_{half}_{s}", "controls": [corners[0], lid, corners[1]],
-        "outer_ratio": 3.2 if half == "upper" else 2.5, "depth": 0.6, "unit": "ES", "param": "angle",
+        "outer_reach": LID_REACH[half], "depth": 0.6, "unit": "ES", "param": "angle",
         "fit_mode": "axes",
         # the socket behind the eyeball stays (the built-in head's: a lid slides over the eye, not the socket)
         "rules": {"exclude": _SKIN_EXCLUDE + [f"eyelid_{other}_{s}", f"brow_{s}", f"eye_socket_{s}"]},
@@ -184,9 +193,12 @@ def _orbicular_from_spec(spec: dict, positions: dict[str, np.ndarray], fapu: Fap
             out.append(Control(fp_id, faps))
         return out
 
+    outer = spec.get("outer_ratio")
+    if "outer_reach" in spec:  # a reach beyond the ellipse (on it at the control points) in the muscle's unit
+        outer = (1.0 + spec["outer_reach"] * _fapu0(fapu, spec["unit"]) / b) ** 2
     return OrbicularMuscle(
         name=spec["name"], centre=centre, a=a, b=b, angle=angle, frame=frame,
-        outer_ratio=spec["outer_ratio"], depth=spec["depth"] * a, controls=ctl(spec["controls"], "outer"),
+        outer_ratio=outer, depth=spec["depth"] * a, controls=ctl(spec["controls"], "outer"),
         half=spec["half"], half_group=spec.get("half_group") if spec.get("half_group") in groups else None,
         inner=ctl(spec.get("inner", []), "inner"),
         blend_group=spec.get("blend_group") if spec.get("blend_group") in groups else None,

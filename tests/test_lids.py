@@ -215,3 +215,29 @@ def test_a_closing_upper_lid_draws_the_lower_lid_towards_the_nose(face):
         assert disp[fps[lower], 0] * nose > 0.1 * travel, side
         assert abs(disp[fps[upper], 0]) <= 0.02 * travel, side
         assert abs(disp[fps[outer], 0]) < 0.02 * travel, side
+
+
+def test_a_closing_upper_lid_draws_the_skin_above_its_margin_to_the_crease(face):
+    """The upper lid's ring reaches `LID_REACH` × ES0 beyond its margin, whatever the eye's height: on the ICT
+    head (its eye 4.95 mm high in a lid 4.6 eye-heights tall) the built-in face's ratio, 3.2 of the eye's height,
+    stopped 3.9 mm (0.059·ES0) above the margin, and the lid skin above stayed where the scanned blink's moves
+    to the crease. The built-in face keeps its ratio (`LID_RATIO`; the iris test above holds it under 3.3)."""
+    from muscles.model import to_frame
+    from muscles.rig_build import LID_RATIO
+
+    d, ck = face
+    rig = d.rig
+    m = next(m for m in rig.muscles if m.name == "eyelid_upper_l")
+    if d.face.name != "ict-facekit":
+        assert m.outer_ratio == pytest.approx(LID_RATIO["upper"], abs=0.01)
+        return
+    es0 = 1024 * float(rig.fapu.ES)
+    loc = to_frame(d.points0, m.centre, m.frame)
+    margin = loc[rig.feature_points["3.1"], 1]
+    middle = d.mask("skin") & (np.abs(loc[:, 0]) < 0.2 * m.a) & (loc[:, 2] > -3)
+    band = middle & (np.abs(loc[:, 1] - margin - 0.06 * es0) < 0.5)
+    assert band.sum() >= 2
+    moved = d.deform(_vec(close_t_l_eyelid=600))[:, 1] - d.points0[:, 1]
+    travel = moved[rig.feature_points["3.1"]]
+    assert travel < -3.0
+    assert moved[band].mean() < 0.15 * travel, (moved[band].mean(), travel)

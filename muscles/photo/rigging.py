@@ -12,7 +12,7 @@ import numpy as np
 from codec.faps import fap_name
 from muscles.faces.mesh import FaceMesh
 from muscles.rig import Rig
-from muscles.rig_build import build_rig
+from muscles.rig_build import LID_RATIO, build_rig
 
 #: The mouth corners on a photograph: one parallel muscle per corner, driven by the inner and the outer
 #: corner FAPs (inner FAPs: share 1 - λ, outer: share λ, λ = where a vertex lies between the inner and the
@@ -55,13 +55,17 @@ def photo_rig(fm: FaceMesh, tweaks: bool = True) -> Rig:
     Why the corners change: the layout's mouth is two orbicular muscles around one fitted ellipse; on a
     smiling or flat-lipped photograph that ellipse is long and thin, so a corner FAP's weight falls from
     1 to 0 within a few pixels above the corner and the cheek shears. On a photo the corners are parallel
-    muscles (round reach of CORNER_SIZE × MW0) and the orbicular halves keep the mid-lip FAPs.
+    muscles (round reach of CORNER_SIZE × MW0) and the orbicular halves keep the mid-lip FAPs. A photo's eye
+    is its outline drawn flat, so its lids' rings keep the eye's proportions (`LID_RATIO`), not the 3-D lid's
+    reach in ES0: set by that, the demo's upper lid folded closing at 735 instead of 826.
     """
     from codec.faps import fap  # noqa: PLC0415
     from muscles.rig import Control, ParallelMuscle, Rules  # noqa: PLC0415
 
     rig = build_rig(fm, face_ref=fm.name)
     for m in rig.muscles:
+        if m.kind == "orbicular" and m.name.startswith("eyelid_"):
+            m.outer_ratio = LID_RATIO[m.half]
         if m.kind == "orbicular" and m.name.startswith("mouth_"):
             m.half = "all"  # the side comes from the wireframe's lowerness (SIDES), not the fitted ellipse
             _enclose_controls(m, fm)
