@@ -74,3 +74,25 @@ def test_the_shapes_are_read_in_the_kit_order_and_in_mm(ict):
     assert len(raw) == face.n_vertices == 26719
     teeth = np.arange(17039, 21451)  # the kit's teeth (its README's ranges) do not blink: same vertex, same place
     assert np.abs(raw[teeth] * 10.0 - face.points[teeth]).max() < 2e-3  # the shapes are printed to 1e-4 cm
+
+
+def test_tuning_never_keeps_sizes_that_fold_a_check_pose(ict):
+    """Sizes tuned to the five scans (all at their bounds, as a 150 s tuning ends) folded disgust (20 triangles)
+    and CH, oh, ou (2 each) on the ICT head: the tuner now refuses a change that folds a pose the built rig
+    holds clean, and its search ends on sizes that hold together."""
+    from muscles.fidelity.fit import load_target
+    from muscles.fidelity.tune import BOUNDS, Tuner
+
+    face, fitter, fits = ict
+    targets = {n: load_target(KIT_DIR / f"{n}.obj", face) for n in ("mouthSmile_L", "mouthPucker")}
+    tuner = Tuner(face, fitter.deformer.rig, targets, muscles=["mouth_upper", "mouth_lower", "jaw", "chin",
+                                                               "cheek_l_puff", "cheek_l_lift"])  # fmt: skip
+    assert tuner.holds_together() and {"disgust", "CH", "ou"} <= set(tuner.poses)
+    for k in tuner.knobs:  # every knob at its upper bound
+        assert tuner._set(k, np.log(BOUNDS[k.param][1]))
+    assert not tuner.holds_together()
+    for k in tuner.knobs:
+        tuner._set(k, 0.0)
+    report = tuner.run(budget_s=20)
+    assert tuner.holds_together()
+    assert np.mean(report.after) <= np.mean(report.before) + 1e-9

@@ -33,7 +33,7 @@ def truth_targets():
     truth = copy.deepcopy(rig)
     for name in ("cheek_l_lift", "cheek_r_lift"):
         truth.muscle(name).radius *= 1.3
-    truth.muscle("jaw").radius *= 0.85
+    truth.muscle("jaw").radius *= 1.15  # (× 0.85 folds aa: the tuner refuses sizes that fold a check pose)
     d = Deformer(face, truth)
     targets = {
         "smile_l": _pose(d, raise_l_cornerlip=250, stretch_l_cornerlip=150, lift_l_cheek=300),
@@ -57,7 +57,8 @@ def test_tuning_recovers_the_true_sizes_and_lowers_the_residual(truth_targets):
     tuned = tuner.rig
     assert tuned.muscle("cheek_l_lift").radius == tuned.muscle("cheek_r_lift").radius  # twins tuned together
     assert tuned.muscle("cheek_l_lift").radius / rig.muscle("cheek_l_lift").radius == pytest.approx(1.3, abs=0.08)
-    assert tuned.muscle("jaw").radius / rig.muscle("jaw").radius == pytest.approx(0.85, abs=0.06)
+    assert tuned.muscle("jaw").radius / rig.muscle("jaw").radius == pytest.approx(1.15, abs=0.06)
+    assert tuner.holds_together()
     assert rig.muscle("jaw").radius != tuned.muscle("jaw").radius  # the rig passed in is left alone
     for k in tuner.knobs:
         lo, hi = BOUNDS[k.param]

@@ -4,8 +4,11 @@ The knobs are each parallel muscle's radius R, each ring muscle's outer ratio an
 together), always for a left muscle and its right twin at once: a face's muscles are the same size on both
 sides, and a one-sided shape (a left smile) then teaches both. Each knob stays within `BOUNDS` of the built
 value, and a change that costs a FAP its support (its feature point no longer moved by 100% ± 2%) is
-refused, so the tuned rig keeps the key invariant. The search is coordinate descent on the log of each knob,
-with the step halved when no knob improves; the objective is the mean relative residual of the linear fits.
+refused, so the tuned rig keeps the key invariant; so is a change that folds any of `fba face check`'s poses
+the built rig holds clean (`muscles.faces.check.named_poses`: the expressions, visemes, closed eyes, turned
+head): sizes that fit five scans better may still tear a viseme they never saw. The search is coordinate
+descent on the log of each knob, with the step halved when no knob improves; the objective is the mean
+relative residual of the linear fits.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from muscles.deform import Deformer
+from muscles.faces.check import FaceChecker, named_poses
 from muscles.fidelity.fit import FitResult, Fitter
 from muscles.rig import OrbicularMuscle, ParallelMuscle
 
@@ -116,6 +120,14 @@ class Tuner:
             self.moved[ids] |= dist > max(MOVED_NOTICEABLY * float(dist.max()), 0.05)
         self.knobs = _knobs(self.rig, self.deformer, self.moved, None if muscles is None else set(muscles))
         self.evaluations = 0
+        self.checker = FaceChecker(self.deformer)
+        poses = named_poses(self.rig, self.deformer.points0)
+        self.poses = {n: v for n, v in poses.items() if self.checker.defects(self.deformer.deform(v)).fold_free}
+
+    def holds_together(self) -> bool:
+        """Whether every check pose the built rig held clean is still clean (no flipped triangle, no lid in an
+        eye) with the sizes as they are now."""
+        return all(self.checker.defects(self.deformer.deform(v)).fold_free for v in self.poses.values())
 
     def objective(self, names: "list[str] | None" = None) -> float:
         """Mean relative residual of the linear fits of the targets (all, or the named ones)."""
@@ -157,7 +169,7 @@ class Tuner:
                     if abs(cand - here) < 1e-9 or not self._set(knob, cand):
                         continue
                     value = self.objective(train)
-                    if value < best - 1e-5:
+                    if value < best - 1e-5 and self.holds_together():
                         best, here, improved = value, cand, True
                         break
                     self._set(knob, here)
