@@ -96,3 +96,20 @@ def test_tuning_never_keeps_sizes_that_fold_a_check_pose(ict):
     report = tuner.run(budget_s=20)
     assert tuner.holds_together()
     assert np.mean(report.after) <= np.mean(report.before) + 1e-9
+
+
+def test_a_target_tunes_only_the_muscles_its_fit_uses(ict):
+    """The blink's fit sends the brows −3 of 900: tuned on the other four shapes, the brows' radii had grown
+    × 1.2–1.4 for the blink's sake, and the raised brow then fitted worse than with the built rig (0.494
+    against 0.446). A knob now moves only if a training fit uses its muscles' FAPs (`USED_SHARE`)."""
+    from muscles.fidelity.fit import load_target
+    from muscles.fidelity.tune import Tuner
+
+    face, fitter, fits = ict
+    targets = {"eyeBlink_L": load_target(KIT_DIR / "eyeBlink_L.obj", face)}
+    tuner = Tuner(face, fitter.deformer.rig, targets, muscles=["brow_l_middle", "brow_l_outer", "eyelid_upper_l"])
+    report = tuner.run(budget_s=30)
+    factors = {k.label: k.factor() for k in tuner.knobs}
+    assert factors["brow_l_middle/brow_r_middle.radius"] == 1.0 and factors["brow_l_outer/brow_r_outer.radius"] == 1.0
+    assert factors["eyelid_upper_l/eyelid_upper_r.outer_ratio"] != 1.0  # the lid, which the blink uses, is tuned
+    assert report.after[0] <= report.before[0]

@@ -8,7 +8,7 @@ refused, so the tuned rig keeps the key invariant; so is a change that folds any
 the built rig holds clean (`muscles.faces.check.named_poses`: the expressions, visemes, closed eyes, turned
 head): sizes that fit five scans better may still tear a viseme they never saw. The search is coordinate
 descent on the log of each knob, with the step halved when no knob improves; the objective is the mean
-relative residual of the linear fits.
+relative residual of the linear fits. Only the knobs of muscles some training fit uses move (`USED_SHARE`).
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from codec.faps import FAPS
 from muscles.deform import Deformer
 from muscles.faces.check import FaceChecker, named_poses
 from muscles.fidelity.fit import FitResult, Fitter
@@ -30,6 +31,8 @@ from muscles.rig import OrbicularMuscle, ParallelMuscle
 BOUNDS = {"radius": (0.7, 1.5), "outer_ratio": (0.8, 1.3), "ellipse": (0.9, 1.1)}
 #: a muscle gets knobs when it reaches a vertex that some target moves by this share of its largest motion
 MOVED_NOTICEABLY = 0.05
+#: a target teaches the sizes of the muscles whose FAPs its fit uses: by at least this share of the FAP's range
+USED_SHARE = 0.05
 FIRST_STEP = math.log(1.2)
 LAST_STEP = math.log(1.03)
 
@@ -155,13 +158,15 @@ class Tuner:
         seconds; report every target's full-fit residual before and after."""
         names = list(self.targets)
         train = names if train is None else train
-        before = [self.fitter.fit(self.targets[n]).relative for n in names]
+        fits = {n: self.fitter.fit(self.targets[n]) for n in names}
+        before = [fits[n].relative for n in names]
+        knobs = [k for k in self.knobs if self._used(k, [fits[n] for n in train])]
         t0 = time.monotonic()  # the budget is the search's: the full fits before and after are not counted
         best = self.objective(train)
         step = FIRST_STEP
         while step >= LAST_STEP and time.monotonic() - t0 < budget_s:
             improved = False
-            for knob in self.knobs:
+            for knob in knobs:
                 lo, hi = (math.log(b) for b in BOUNDS[knob.param])
                 here = knob.log_factor
                 for cand in (here + step, here - step):
@@ -182,6 +187,17 @@ class Tuner:
         after = [self.fitter.fit(self.targets[n]).relative for n in names]
         changes = [(k.label, round(k.factor(), 4)) for k in self.knobs if abs(k.log_factor) > 1e-9]
         return TuneReport(names, before, after, changes, self.evaluations, time.monotonic() - t0)
+
+    def _used(self, knob: Knob, fits: list[FitResult]) -> bool:
+        """Whether some training fit uses one of the knob's muscles' FAPs (`USED_SHARE` of its range). Why: the
+        search moves a muscle a shape barely uses if that helps the shape a little (the blink's fit sends the
+        brows −3 of 900; tuned on the four other shapes, the brows grew × 1.2–1.4 and fitted the raised brow
+        worse than the built rig did: 0.494 against 0.446)."""
+        for f in {f for name in knob.muscles for f in self.rig.muscle(name).all_faps()}:
+            lo, hi = FAPS[f - 1].accepted_range
+            if any(abs(r.faps[f - 1]) >= USED_SHARE * max(abs(lo), abs(hi)) for r in fits):
+                return True
+        return False
 
     def fit(self, name: str) -> FitResult:
         return self.fitter.fit(self.targets[name])
