@@ -150,10 +150,15 @@ class Deformer:
             w[self.mask(g)[idx]] *= a
         return w
 
+    @property
+    def midline_x(self) -> float:
+        """The face's midline: the head pivot's x (7.1), else x = 0."""
+        return float(self.rig.virtual_points["7.1"][0]) if "7.1" in self.rig.virtual_points else 0.0
+
     def midline_share(self, x: np.ndarray, side_x: float, width: float) -> np.ndarray:
         """A muscle's share of the midline with its mirror twin: 1 on its own side (that of ``side_x``) beyond
         ``width`` mm from the midline, 0 beyond it on the other side, cos² between (the twin gets the rest)."""
-        mid = float(self.rig.virtual_points["7.1"][0]) if "7.1" in self.rig.virtual_points else 0.0
+        mid = self.midline_x
         t = np.clip(((x - mid) * np.sign(side_x - mid) + width) / (2 * width), 0.0, 1.0)
         return np.sin(t * np.pi / 2) ** 2
 
@@ -245,7 +250,7 @@ class Deformer:
         dist = np.where(up | lo, 0.0, np.minimum(*near))
         idx = np.nonzero(dist < m.radius)[0]
         above = (up | (~lo & (near[0] <= near[1])))[idx]  # a lip vertex is its lip's; skin the nearer lip's
-        mid = float(self.rig.virtual_points["7.1"][0]) if "7.1" in self.rig.virtual_points else 0.0
+        mid = self.midline_x
         corners = [abs(float(self.rig.fp_position(c, p)[0]) - mid) for c in ("2.4", "2.5")]
         w = parallel_falloff(dist[idx], m.radius) ** 2 * model.lip_push_share(
             p[idx, 0] - mid, above if 17 in m.faps else ~above, *corners)
