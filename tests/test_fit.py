@@ -84,6 +84,27 @@ def test_a_jaw_that_opens_and_goes_back_fits_a_negative_thrust(rigged):
     assert res.relative < 1e-3
 
 
+def test_a_target_only_a_folded_face_would_match_fits_a_pose_that_holds_together(rigged):
+    """The closest pose may be a torn face (ICT-FaceKit's jawOpen: 67 triangles folded): the fit holds back the
+    FAPs that fold it and refits the others. A corner raised far past where this face folds is fitted by a
+    lower, clean raise, still much closer than the neutral face; without the guard the fit is the torn pose."""
+    from muscles.faces.check import FaceChecker  # noqa: PLC0415
+
+    face, rig, d, fitter = rigged
+    ck = FaceChecker(d)
+    n = fap("raise_l_cornerlip").number
+    lo, hi = rig.fold_free[n]
+    target = d.deform(_vector({"raise_l_cornerlip": 2.0 * hi}))
+    assert not ck.defects(target).fold_free
+    torn = Fitter(d, hold_together=False).fit(target)
+    assert torn.relative < 1e-3 and not ck.defects(torn.points).fold_free
+    res = fitter.fit(target)
+    assert ck.defects(res.points).fold_free and ck.fold_depth(res.points) == 0.0
+    assert res.faps[n - 1] < 2.0 * hi and res.relative < 0.8 and "raise_l_cornerlip" in res.held
+    clean = d.deform(_vector(KNOWN))  # a pose that holds is fitted as before, exactly
+    assert fitter.fit(clean).relative < 1e-4
+
+
 def test_neutral_target_is_refused(rigged):
     face, rig, d, fitter = rigged
     with pytest.raises(FitError, match="does not move the skin"):
@@ -118,7 +139,7 @@ def test_cli_fit_prints_faps_ready_for_pose_and_json(rigged, tmp_path, capsys):
     assert "relative 0.000" in lines[-1]
     assert fba(["face", "fit", str(obj), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert set(data) == {"faps", "rms_mm", "relative"}
+    assert set(data) == {"faps", "rms_mm", "relative", "held_back"} and data["held_back"] == []
     assert data["faps"]["close_t_l_eyelid"] == pytest.approx(500, abs=0.5) and data["relative"] < 1e-3
 
 

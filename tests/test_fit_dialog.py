@@ -50,7 +50,7 @@ def test_tune_then_apply_is_one_undo_step(window, tmp_path):
     for name in ("cheek_l_lift", "cheek_r_lift"):
         truth.muscle(name).radius *= 1.3
     path = _target(window, tmp_path, Deformer(window.face, truth), "smile", raise_l_cornerlip=250,
-                   stretch_l_cornerlip=150, lift_l_cheek=300)  # fmt: skip
+                   stretch_l_cornerlip=150, lift_l_cheek=120)  # fmt: skip  (a face that holds together)
     dlg = open_fit_dialog(window, path)
     before = dlg.before.relative
     assert before > 0.05

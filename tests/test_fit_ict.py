@@ -35,6 +35,15 @@ def ict(tmp_path_factory):
     return face, fitter, fits
 
 
+def test_every_fit_is_a_face_that_holds_together(ict):
+    """The closest poses to the scanned jawOpen and pucker fold the skin (without the guard: 67 and 2 triangles,
+    the lower lip lowered below the teeth); each fit is held back until it folds nothing."""
+    face, fitter, fits = ict
+    for n, res in fits.items():
+        assert fitter.checker.defects(res.points).fold_free, n
+    assert fits["jawOpen"].held and not fits["eyeBlink_L"].held
+
+
 def _v(res, name: str) -> float:
     return float(res.faps[fap(name).number - 1])
 

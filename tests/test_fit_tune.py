@@ -15,6 +15,7 @@ from codec.faps import fap
 from muscles.cli.face import mesh_bytes
 from muscles.cli.main import main as fba
 from muscles.deform import Deformer
+from muscles.faces.check import FaceChecker
 from muscles.fidelity.tune import BOUNDS, Tuner, twin_name
 from muscles.rig_build import load_face_and_rig
 from muscles.rig_file import load_rig
@@ -35,11 +36,13 @@ def truth_targets():
         truth.muscle(name).radius *= 1.3
     truth.muscle("jaw").radius *= 1.15  # (× 0.85 folds aa: the tuner refuses sizes that fold a check pose)
     d = Deformer(face, truth)
-    targets = {
-        "smile_l": _pose(d, raise_l_cornerlip=250, stretch_l_cornerlip=150, lift_l_cheek=300),
+    targets = {  # faces that hold together (a torn target is fitted by a clean pose: `Fitter.hold_together`)
+        "smile_l": _pose(d, raise_l_cornerlip=250, stretch_l_cornerlip=150, lift_l_cheek=120),
         "jaw": _pose(d, open_jaw=400),
-        "smile_r": _pose(d, raise_r_cornerlip=200, stretch_r_cornerlip=120, lift_r_cheek=250),
+        "smile_r": _pose(d, raise_r_cornerlip=200, stretch_r_cornerlip=120, lift_r_cheek=110),
     }
+    ck = FaceChecker(d)
+    assert all(ck.defects(t).fold_free for t in targets.values())
     return face, rig, targets
 
 

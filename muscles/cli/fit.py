@@ -30,12 +30,15 @@ def _cmd_fit(args: argparse.Namespace) -> int:
     res = Fitter(Deformer(face, rig)).fit(target)
     faps = res.named()
     if args.json:
-        print(json.dumps({"faps": faps, "rms_mm": round(res.rms_mm, 4), "relative": round(res.relative, 4)}))
+        print(json.dumps({"faps": faps, "rms_mm": round(res.rms_mm, 4), "relative": round(res.relative, 4),
+                          "held_back": res.held}))  # fmt: skip
         return 0
     for name, value in faps.items():
         print(f"{name}={value:g}")
     print(f"# residual: rms {res.rms_mm:.3f} mm over the {int(res.moved.sum())} skin vertices the target moves; "
           f"relative {res.relative:.3f} (0 perfect, 1 no better than neutral)")  # fmt: skip
+    if res.held:
+        print(f"# held back so that the face does not fold: {', '.join(res.held)}")
     return 0
 
 

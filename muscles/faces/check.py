@@ -173,6 +173,20 @@ class FaceChecker:
         bad = np.einsum("ij,ij->i", self._normals(pts, tris), n0) < 0
         return int(bad.sum()), int((bad & lip).sum())
 
+    def fold_depth(self, pts: np.ndarray, subset: np.ndarray | None = None) -> float:
+        """How far a pose is from `Defects.fold_free`, 0 when it is: over the flipped skin triangles, how far
+        past 90° each turned (−cos, 0…1), plus 1 per lid vertex in the eye. Continuous, so a fit can tell
+        which FAP to pull back to unfold a pose (`muscles.fidelity.fit`); ``subset`` limits the triangles."""
+        cos = self.turn_cosines(pts, subset)
+        return float(np.maximum(-cos, 0.0).sum()) + self.lid_penetration(pts)[0]
+
+    def turn_cosines(self, pts: np.ndarray, subset: np.ndarray | None = None) -> np.ndarray:
+        """Per skin triangle (or of ``subset``), the cosine of the angle its normal turned from rest."""
+        tris, n0 = (self.tris, self.n0) if subset is None else (self.tris[subset], self.n0[subset])
+        n = self._normals(pts, tris)
+        return np.einsum("ij,ij->i", n, n0) / np.maximum(np.linalg.norm(n, axis=1) * np.linalg.norm(n0, axis=1),
+                                                         1e-300)  # fmt: skip
+
     def lid_penetration(self, pts: np.ndarray) -> tuple[int, float]:
         """(lid vertices inside eyeball + margin, deepest of them in mm)."""
         count, depth = 0, 0.0

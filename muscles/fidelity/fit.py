@@ -5,6 +5,10 @@ and head rotations). The fit solves the bounded linear least-squares problem on 
 (through the normal equations: a problem with one row per FAP, so a tuner can refit in milliseconds), then,
 where the corrections touch the skin, refines the values on the full deformation (`scipy.optimize.least_squares`).
 Eye and head rotations are not fitted: they move no skin (the eyes) or no expression shape (the head).
+The fitted pose holds together (`Defects.fold_free`: no skin triangle folded, no lid in the eye): the closest
+pose is often a torn one (ICT-FaceKit's jawOpen opens past open_jaw's range, and its unguarded fit lowered
+the lower lip below the teeth, folding 67 triangles), so the FAP whose pull-back most unfolds the pose is
+held back, the others refitted, until it holds (`Fitter.hold_together`).
 Each FAP is fitted by its own motion (``deform(..., couple=False)``): the lip corners' zero-fill
 (`muscles.resolve.couple_lips`) only acts on a FAP that is exactly zero, which a fitted corner never is.
 
@@ -33,6 +37,11 @@ MOVED_MM = 0.01
 #: Tikhonov weight on the column-normalised FAPs: only enough to keep near-collinear columns from trading
 #: large opposite values for a negligible gain (the fit of an exact target stays within 1e-3 relative).
 RIDGE = 1e-5
+#: Unfolding a fitted pose: each round holds the culprit FAP to this share of its value, at most this many
+#: rounds; then the whole pose is scaled towards the neutral face until it holds.
+PULL_BACK, MAX_ROUNDS = 0.8, 40
+#: The culprit is judged on the triangles whose normal turned further than this cosine (~60°).
+NEAR_FOLD = 0.5
 class FitError(FbaError):
     """A target that cannot be fitted: the message names the file (and line) or says what is wrong."""
 
@@ -96,6 +105,7 @@ class FitResult:
     relative: float
     error: np.ndarray = field(repr=False)  # (N,) mm, |fit − target| per vertex (0 off the skin)
     moved: np.ndarray = field(repr=False)  # (N,) bool: skin vertices the target moves
+    held: list[str] = field(default_factory=list)  # FAPs held back so that the pose does not fold
 
     def named(self) -> dict[str, float]:
         """The FAPs as {name: value}, rounded to 0.01 FAPU (what `fba pose --fap` reads); zeros left out."""
@@ -106,10 +116,12 @@ class FitResult:
 class Fitter:
     """Fits one deformer's FAPs to targets. Call `refresh` after the deformer's matrix changed (tuning)."""
 
-    def __init__(self, deformer, ridge: float = RIDGE, refine: bool = True) -> None:
+    def __init__(self, deformer, ridge: float = RIDGE, refine: bool = True, hold_together: bool = True) -> None:
         self.deformer = deformer
         self.ridge = ridge
         self.refine = refine
+        self.hold_together = hold_together
+        self._checker = None
         self.skin = skin_mask(deformer.rig)
         self.skin_ids = np.nonzero(self.skin)[0]
         self.rows = (3 * self.skin_ids[:, None] + np.arange(3)).ravel()
@@ -163,16 +175,18 @@ class Fitter:
         self.lower = np.array([FAPS[c].accepted_range[0] for c in cols], dtype=np.float64) * self.scale
         self.upper = np.array([FAPS[c].accepted_range[1] for c in cols], dtype=np.float64) * self.scale
 
-    def solve_linear(self, b: np.ndarray, bounded: bool = True) -> np.ndarray:
+    def solve_linear(self, b: np.ndarray, bounded: bool = True, bounds=None) -> np.ndarray:
         """FAP values (len(self.faps),) in FAPU for skin displacement rows ``b`` (3·n_skin,); ``bounded=False``
-        ignores the FAP ranges (how much of a residual the ranges cause)."""
+        ignores the FAP ranges (how much of a residual the ranges cause); ``bounds``: (lower, upper) in the
+        normalised columns, tighter than the ranges."""
+        lower, upper = (self.lower, self.upper) if bounds is None else bounds
         h = (self.a.T @ b) / self.scale
         unbounded = cho_solve(self.chol, h)
-        if not bounded or (np.all(unbounded >= self.lower) and np.all(unbounded <= self.upper)):
+        if not bounded or (np.all(unbounded >= lower) and np.all(unbounded <= upper)):
             y = unbounded
         else:
             rhs = solve_triangular(self.r, h, trans="T", lower=False)
-            y = lsq_linear(self.r, rhs, bounds=(self.lower, self.upper), method="bvls").x
+            y = lsq_linear(self.r, rhs, bounds=(lower, upper), method="bvls").x
         return y / self.scale
 
     def _vector(self, values: np.ndarray) -> np.ndarray:
@@ -189,16 +203,76 @@ class Fitter:
         norm0 = float(np.linalg.norm(delta))
         if norm0 == 0.0:
             raise FitError("the target does not move the skin: there is nothing to fit")
-        x = self.solve_linear(delta.ravel())
-        pts = self.deformer.deform(self._vector(x), couple=False)
-        linear = self.neutral[self.skin_ids] + (self.a @ x).reshape(-1, 3)
-        if self.refine and np.abs(pts[self.skin_ids] - linear).max() > 1e-6:
-            x = self._refine(x, target)
-            pts = self.deformer.deform(self._vector(x), couple=False)
-        return self.result(x, pts, target)
+        bounds = (self.lower, self.upper)
+        x = self._solve(delta.ravel(), target, bounds)
+        held: list[str] = []
+        if self.hold_together:
+            x = self._unfold(x, delta.ravel(), target, held)
+        res = self.result(x, self._pose(x), target)
+        res.held = held
+        return res
 
-    def _refine(self, x: np.ndarray, target: np.ndarray) -> np.ndarray:
+    def _pose(self, x: np.ndarray) -> np.ndarray:
+        return self.deformer.deform(self._vector(x), couple=False)
+
+    def _solve(self, b: np.ndarray, target: np.ndarray, bounds, refine: bool = True) -> np.ndarray:
+        x = self.solve_linear(b, bounds=bounds)
+        linear = self.neutral[self.skin_ids] + (self.a @ x).reshape(-1, 3)
+        if refine and self.refine and np.abs(self._pose(x)[self.skin_ids] - linear).max() > 1e-6:
+            x = self._refine(x, target, bounds)
+        return x
+
+    @property
+    def checker(self):
+        """The fold check of this deformer's face (built once, when a fit first needs it)."""
+        if self._checker is None:
+            from muscles.faces.check import FaceChecker  # noqa: PLC0415  (faces imports fidelity's callers)
+
+            self._checker = FaceChecker(self.deformer)
+        return self._checker
+
+    def _unfold(self, x: np.ndarray, b: np.ndarray, target: np.ndarray, held: list[str]) -> np.ndarray:
+        """``x``, or the fit with the FAPs that fold its pose held back: each round the FAP whose pull-back by
+        `PULL_BACK` lowers `FaceChecker.fold_depth` most is bounded there and the others are refitted
+        again; ``held`` gets their names."""
+        ck = self.checker
+        lower, upper = self.lower.copy(), self.upper.copy()
+        for _ in range(MAX_ROUNDS):
+            if ck.fold_depth(self._pose(x)) == 0.0:
+                return x
+            k = self._culprit(x, ck)
+            if FAPS[self.faps[k] - 1].name not in held:
+                held.append(FAPS[self.faps[k] - 1].name)
+            y = float(x[k] * self.scale[k]) * PULL_BACK
+            if y > 0:
+                upper[k] = y
+            else:
+                lower[k] = y
+            x = self._solve(b, target, (lower, upper))
+        held.append("all (scaled)")
+        lo, hi = 0.0, 1.0  # still folded: the largest share of the pose that holds (the neutral face does)
+        for _ in range(12):
+            mid = (lo + hi) / 2
+            lo, hi = (mid, hi) if ck.fold_depth(self._pose(mid * x)) == 0.0 else (lo, mid)
+        return lo * x
+
+    def _culprit(self, x: np.ndarray, ck) -> int:
+        """The FAP (index into ``self.faps``) whose pull-back unfolds ``x``'s pose most, judged on the triangles
+        turned past `NEAR_FOLD` (the rest cannot fold from a small change)."""
+        near = np.nonzero(ck.turn_cosines(self._pose(x)) < NEAR_FOLD)[0]
+        y = np.abs(x * self.scale)
+        best, k_best = np.inf, int(np.argmax(y))
+        for k in np.nonzero(y > 1e-3 * max(float(y.max()), 1e-12))[0]:
+            v = x.copy()
+            v[k] *= PULL_BACK
+            depth = ck.fold_depth(self._pose(v), near)
+            if depth < best:
+                best, k_best = depth, int(k)
+        return k_best
+
+    def _refine(self, x: np.ndarray, target: np.ndarray, bounds) -> np.ndarray:
         """Least squares on the full deformation, over the FAPs the linear fit uses and the non-linear ones."""
+        lower, upper = bounds
         y = np.abs(x * self.scale)  # in mm of motion: the FAPs that matter, not the ridge's tiny values
         active = np.nonzero((y > 1e-4 * max(float(y.max()), 1e-12)) | np.isin(self.faps, list(self.nonlinear)))[0]
         if not len(active):
@@ -221,13 +295,13 @@ class Fitter:
                 for k in lid_cols:
                     h = 1e-3 * max(1.0, abs(y[k]))
                     step = y.copy()
-                    step[k] += h if y[k] + h <= self.upper[active][k] else -h
+                    step[k] += h if y[k] + h <= upper[active][k] else -h
                     j[:, k] = (resid(step) - base) / (step[k] - y[k])
             return j
 
-        y0 = np.clip(x[active] * s, self.lower[active], self.upper[active])
-        sol = least_squares(resid, y0, jac=jac, bounds=(self.lower[active], self.upper[active]),
-                            max_nfev=25)  # fmt: skip
+        y0 = np.clip(x[active] * s, lower[active], upper[active])
+        sol = least_squares(resid, y0, jac=jac, bounds=(lower[active], upper[active]),
+                            max_nfev=25, tr_solver="lsmr")  # fmt: skip
         out = x.copy()
         if 0.5 * float(sol.fun @ sol.fun) <= 0.5 * float(resid(y0) @ resid(y0)):
             out[active] = sol.x / s
