@@ -75,7 +75,7 @@ def load_scene(face_path: "str | os.PathLike[str] | None" = None, rig_path: "str
     one built for another face from the default rig as template), its deformer and the library."""
     from muscles.faces.ict import named_face
     from muscles.faces.mesh import load_face
-    from muscles.rig_build import build_rig
+    from muscles.rig_build import build_rig, named_face_rig
     from muscles.rig_file import load_rig
 
     named = named_face(face_path)  # a downloadable face by name ("ict-facekit")
@@ -87,7 +87,7 @@ def load_scene(face_path: "str | os.PathLike[str] | None" = None, rig_path: "str
         if rig.n_vertices != face.n_vertices:  # a committed rig older than the committed face
             rig = build_rig(face)
     elif named is not None:
-        rig = build_rig(face, face_ref=str(face_path))  # from its own points, as `--face NAME` does
+        rig = named_face_rig(face, str(face_path))  # from its own points, as `--face NAME` does
     else:
         rig = build_rig(face, template=_default_rig(face), face_ref=str(face_path))
     check_rig_fits(face, rig, str(rig_path or "rig"))

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from codec.atomic import atomic_write
 from codec.faps import fap
 from codec.fapu import Fapu, FapuError
 from muscles.model import fit_ellipse, plane_frame, to_frame
@@ -376,6 +377,40 @@ if __name__ == "__main__":
     raise SystemExit(main())
 
 
+def named_face_rig(face, name: str) -> Rig:
+    """The rig of a downloadable face (``ict-facekit``), built from its points, with its fold-free ranges: the
+    sweep (3 s on the ICT head) runs once and is cached beside the face, keyed by the rig and the muscle code
+    that moves it, so the editor's sliders span where this face holds together as they do on the built-in one.
+    A read-only cache: the ranges are measured each time."""
+    import hashlib  # noqa: PLC0415
+    import json  # noqa: PLC0415
+
+    from muscles.faces.fetch import KITS, cache_dir  # noqa: PLC0415
+
+    rig = build_rig(face, face_ref=name)
+    h = hashlib.sha256(json.dumps(rig.to_dict(), sort_keys=True).encode())
+    for src in sorted(Path(__file__).resolve().parent.rglob("*.py")):
+        h.update(src.read_bytes())
+    path = cache_dir(KITS[name]) / f"{name}-{h.hexdigest()[:12]}.fold_free.json"
+    try:
+        rig.fold_free = {fap(k).number: (int(lo), int(hi)) for k, (lo, hi) in json.loads(path.read_text()).items()}
+        return rig
+    except (OSError, ValueError, KeyError, TypeError):
+        pass
+    from muscles.deform import Deformer  # noqa: PLC0415
+    from muscles.faces.check import fold_free_ranges  # noqa: PLC0415
+
+    rig.fold_free = fold_free_ranges(Deformer(face, rig))
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        for old in path.parent.glob(f"{name}-*.fold_free.json"):
+            old.unlink()
+        atomic_write(path, json.dumps({fap(n).name: list(r) for n, r in sorted(rig.fold_free.items())}).encode())
+    except OSError:
+        pass
+    return rig
+
+
 def load_face_and_rig(path: "str | os.PathLike[str] | None" = None):
     """(face, rig) for ``--face``: a rig file and the face it points at, a bare face file (.npz, rig built
     from the default layout), a downloadable face's name (``ict-facekit``, muscles.faces.fetch), or the
@@ -397,7 +432,7 @@ def load_face_and_rig(path: "str | os.PathLike[str] | None" = None):
 
     face = named_face(path)  # a downloadable face by name ("ict-facekit"): the rig is built from its points
     if face is not None:
-        return face, build_rig(face, face_ref=str(path))
+        return face, named_face_rig(face, str(path))
     p = Path(path)
     if p.suffix.lower() == ".npz":
         face = load_face(p)

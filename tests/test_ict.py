@@ -194,6 +194,32 @@ def test_every_low_level_fap_is_supported_on_the_ict_head(ict):
     assert d.unsupported_faps == {}
 
 
+def test_the_ict_rig_keeps_fold_free_ranges_measured_once(ict, monkeypatch):
+    """The sliders' default spans: each FAP's fold-free range, swept once and cached beside the face (on the
+    ICT head the corner raise folds the cheek from about 300 of 1200). A second load reads the cache."""
+    from codec.faps import fap
+    from muscles.faces import check
+    from muscles.rig_build import load_face_and_rig
+
+    face, rig, d = ict
+    assert set(rig.fold_free) == {n for n in d.supported_faps if n > 2}
+    n = fap("raise_l_cornerlip").number
+    lo, hi = rig.fold_free[n]
+    assert lo < 0 < hi < fap(n).max_value
+    ck = check.FaceChecker(d)
+    v = np.zeros(68)
+    v[n - 1] = hi
+    assert ck.defects(d.deform(v)).fold_free
+    v[n - 1] = hi + 20
+    assert not ck.defects(d.deform(v)).fold_free
+
+    def no_sweep(*a, **k):
+        raise AssertionError("the ranges were swept again")
+
+    monkeypatch.setattr(check, "fold_free_ranges", no_sweep)
+    assert load_face_and_rig("ict-facekit")[1].fold_free == rig.fold_free
+
+
 def test_key_invariant_on_the_ict_head(ict):
     """The built-in face's checker (tests/test_deform.py), run on the ICT head."""
     from tests.test_deform import test_key_invariant_for_every_supported_translation_fap as check
