@@ -43,6 +43,18 @@ def test_button_in_the_muscle_panel_and_an_exact_fit(window, tmp_path):
     dlg.close()
 
 
+def test_a_shape_only_a_torn_face_would_match_says_what_was_held_back(window, tmp_path):
+    """The dialog shows the fit that holds together and names the FAPs it held back (muscles.fidelity.fit)."""
+    from editor.panels.fit_dialog import open_fit_dialog
+
+    n = fap("raise_l_cornerlip").number
+    path = _target(window, tmp_path, window.deformer, raise_l_cornerlip=2 * window.rig.fold_free[n][1])
+    dlg = open_fit_dialog(window, path)
+    assert "held back so that the face does not fold: raise_l_cornerlip" in dlg.before_label.text()
+    assert window.pose.state().values[fap("raise_l_cornerlip").index] < 2 * window.rig.fold_free[n][1]
+    dlg.close()
+
+
 def test_tune_then_apply_is_one_undo_step(window, tmp_path):
     from editor.panels.fit_dialog import open_fit_dialog
 

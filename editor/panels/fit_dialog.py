@@ -59,7 +59,10 @@ def open_fit_dialog(window, path: "str | None" = None) -> "FitDialog | None":
 
 
 def _describe(res) -> str:
-    return f"relative {res.relative:.3f}, rms {res.rms_mm:.2f} mm over {int(res.moved.sum())} moved skin vertices"
+    text = f"relative {res.relative:.3f}, rms {res.rms_mm:.2f} mm over {int(res.moved.sum())} moved skin vertices"
+    if res.held:  # the closest pose would fold the face: say which FAPs the fit held back
+        text += f"<br>held back so that the face does not fold: {', '.join(res.held)}"
+    return text
 
 
 class FitDialog(QDialog):
@@ -131,9 +134,18 @@ class FitDialog(QDialog):
         return True
 
     def _fit(self):
+        """The fit, under a wait cursor: a target whose closest pose folds takes seconds to hold back (up to 20 s
+        on the ICT head's jawOpen)."""
         from muscles.fidelity.fit import Fitter  # noqa: PLC0415
 
-        return Fitter(self.window_.deformer).fit(self.target)
+        QApplication.setOverrideCursor(Qt.CursorShape.WaitCursor)
+        self.window_.statusBar().showMessage(f"fitting {self.name}…")
+        QApplication.processEvents()
+        try:
+            return Fitter(self.window_.deformer).fit(self.target)
+        finally:
+            QApplication.restoreOverrideCursor()
+            self.window_.statusBar().clearMessage()
 
     def show_result(self, res) -> None:
         """Pose the face at the fitted FAPs and put the remaining error (mm per vertex) in the heat map."""
