@@ -105,6 +105,20 @@ def test_a_target_only_a_folded_face_would_match_fits_a_pose_that_holds_together
     assert fitter.fit(clean).relative < 1e-4
 
 
+def test_a_pose_that_will_not_unfold_in_its_rounds_is_scaled_towards_neutral_until_it_holds(rigged, monkeypatch):
+    from muscles.faces.check import FaceChecker  # noqa: PLC0415
+    from muscles.fidelity import fit as fit_mod  # noqa: PLC0415
+
+    face, rig, d, fitter = rigged
+    n = fap("raise_l_cornerlip").number
+    target = d.deform(_vector({"raise_l_cornerlip": 2.0 * rig.fold_free[n][1], "open_jaw": 300}))
+    monkeypatch.setattr(fit_mod, "MAX_ROUNDS", 0)
+    res = fitter.fit(target)
+    assert FaceChecker(d).defects(res.points).fold_free
+    assert res.held and res.held[-1].startswith("every FAP (× ")
+    assert 0.3 < res.faps[n - 1] / (2.0 * rig.fold_free[n][1]) < 1
+
+
 def test_neutral_target_is_refused(rigged):
     face, rig, d, fitter = rigged
     with pytest.raises(FitError, match="does not move the skin"):

@@ -42,6 +42,8 @@ RIDGE = 1e-5
 PULL_BACK, MAX_ROUNDS = 0.8, 40
 #: The culprit is judged on the triangles whose normal turned further than this cosine (~60°).
 NEAR_FOLD = 0.5
+
+
 class FitError(FbaError):
     """A target that cannot be fitted: the message names the file (and line) or says what is wrong."""
 
@@ -215,10 +217,10 @@ class Fitter:
     def _pose(self, x: np.ndarray) -> np.ndarray:
         return self.deformer.deform(self._vector(x), couple=False)
 
-    def _solve(self, b: np.ndarray, target: np.ndarray, bounds, refine: bool = True) -> np.ndarray:
+    def _solve(self, b: np.ndarray, target: np.ndarray, bounds) -> np.ndarray:
         x = self.solve_linear(b, bounds=bounds)
         linear = self.neutral[self.skin_ids] + (self.a @ x).reshape(-1, 3)
-        if refine and self.refine and np.abs(self._pose(x)[self.skin_ids] - linear).max() > 1e-6:
+        if self.refine and np.abs(self._pose(x)[self.skin_ids] - linear).max() > 1e-6:
             x = self._refine(x, target, bounds)
         return x
 
@@ -249,11 +251,11 @@ class Fitter:
             else:
                 lower[k] = y
             x = self._solve(b, target, (lower, upper))
-        held.append("all (scaled)")
         lo, hi = 0.0, 1.0  # still folded: the largest share of the pose that holds (the neutral face does)
         for _ in range(12):
             mid = (lo + hi) / 2
             lo, hi = (mid, hi) if ck.fold_depth(self._pose(mid * x)) == 0.0 else (lo, mid)
+        held.append(f"every FAP (× {lo:.2f})")
         return lo * x
 
     def _culprit(self, x: np.ndarray, ck) -> int:
