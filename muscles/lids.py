@@ -22,6 +22,7 @@ from scipy.spatial import cKDTree
 
 from codec.faps import DIRECTION
 from muscles.model import hat_weights, kernel, orbicular_falloff, turn_rows
+from muscles.surface import upper_lid_slide
 
 #: The clearance (fraction of the eye's radius: 0.6 mm on a 12 mm eye) that skin further off the eye keeps.
 KEEP_OFF = 0.05
@@ -397,6 +398,10 @@ def lid_weights(x: np.ndarray, y: np.ndarray, dn: np.ndarray, m, knots: np.ndarr
     idx, points0, triangles, deformer = mesh
     f0 = next(c.faps[0] for c in m.controls if c.faps)
     direction, points = DIRECTION[f0 - 1], [deformer.rig.feature_points[c.point] for c in m.controls]
+    slide = upper_lid_slide(deformer, f0) if deformer.skin_slides else None
+    if slide is not None:  # the closing upper lid also slides towards the nose, by a share of its own motion
+        share, toward = slide
+        direction = direction + share[:, None] * toward
     closed = 1024 * deformer.unit[f0 - 1]  # mm: 1024 IRISD closes a lid (IRISD0 is the eye's height)
     pinned = np.concatenate([idx[np.broadcast_to(base, idx.shape) == 0.0], points])  # held by the rules; the points
     upper = base * np.minimum(lid_weight_cap(x, y, m.a, m.b, m.half == "upper", across) / at_knots, 1.0)
@@ -461,8 +466,17 @@ def lid_weight_cap(x: np.ndarray, y: np.ndarray, a: float, b: float, upper: bool
 #: their weights stay fold-free: the library opens the upper lid by up to 280 (surprise), the lower not at all.
 LID_OPEN = {"upper": 0.35, "lower": 0.15}
 #: The share of its rest normal a triangle keeps at either end of its lid's travel (what `untangle` leaves
-#: for the slide over the eye and for other FAPs acting at once).
+#: for the slide over the eye and for other FAPs acting at once), and closed (`LID_OVERSHOOT` × closed) a
+#: triangle that faces the way the lid moves (the cosine over `AHEAD`): what the closing lid rolls over the eye,
+#: the underside of its margin and the strip beside the ICT head's caruncle, over which its margin comes down.
+#: Those kept 0.3 too, and held the margin beside the inner corner to 0.40–0.50 of its point's travel where the
+#: scanned blink moves it by 0.45–0.52: at close_t 1080 it stayed 1.3 mm above the lower lid and the eyeball
+#: showed between them. The scan squeezes those triangles to 0.07–0.3 of their rest normal. Every triangle at
+#: 0.12 folded 4 beside the built-in face's outer corners at close_t 1200; those facing the motion by less than
+#: 0.25 (the ICT head's sleeve behind its lid, which the slide then pushes off the eye) folded 2 at 1150.
 KEEP_NORMAL = 0.3
+KEEP_CLOSED = 0.08
+AHEAD = 0.25
 UNTANGLE_ROUNDS = 400
 
 
@@ -471,8 +485,10 @@ def untangle(ws: list, idx: np.ndarray, points0: np.ndarray, triangles: np.ndarr
     """A lid muscle's weights ``ws`` (on vertices ``idx``) changed as little as needed so that no triangle
     folds over anywhere along the lid's travel, from ``open_mm`` opened to ``close_mm`` closed.
 
-    A lid moves its vertices along one ``direction``; a triangle's normal is then linear in the weights of its
-    three vertices (``n = n0 + s·(G·w)`` in units of |n0|²), so the fold-free condition is two linear bounds
+    A lid moves its vertices along ``direction`` (3,), or each along its own (N, 3: the upper lid's slide
+    towards the nose tilts it by vertex, `muscles.surface.upper_lid_slide`); a triangle's normal is then
+    linear in the weights of its three vertices (``n = n0 + s·(G·w)`` in units of |n0|², exactly for one
+    direction, to first order in their differences for several), so the fold-free condition is two linear bounds
     per triangle on the differences of its weights: one vertex may not overtake its neighbour, whatever the
     triangle's slant (the skin around the outer corner wraps back, where columns side by side in the eye's
     plane are above one another on the skin). The violated bounds are projected on, all at once and averaged
@@ -496,10 +512,16 @@ def untangle(ws: list, idx: np.ndarray, points0: np.ndarray, triangles: np.ndarr
     nn = np.einsum("ij,ij->i", n0, n0)
     ok = nn > 1e-12 * max(float(np.median(nn)) if len(nn) else 0.0, 1e-30)
     tri, e1, e2, n0, nn = tri[ok], e1[ok], e2[ok], n0[ok], nn[ok]
-    gb = np.einsum("ij,ij->i", np.cross(direction, e2), n0) / nn
-    gc = np.einsum("ij,ij->i", np.cross(e1, direction), n0) / nn
-    g = np.column_stack([-(gb + gc), gb, gc])  # n·n0/|n0|² = 1 + s·(g·w) for the travel s (mm, + closes)
-    top, bottom = (1.0 - KEEP_NORMAL) / open_mm, -(1.0 - KEEP_NORMAL) / close_mm  # bounds on g·w
+    d = np.broadcast_to(np.asarray(direction, dtype=np.float64), points0.shape)[tri]  # (T, 3 corners, 3)
+    ga = -np.einsum("ij,ij->i", np.cross(d[:, 0], e2) + np.cross(e1, d[:, 0]), n0) / nn
+    gb = np.einsum("ij,ij->i", np.cross(d[:, 1], e2), n0) / nn
+    gc = np.einsum("ij,ij->i", np.cross(e1, d[:, 2]), n0) / nn
+    g = np.column_stack([ga, gb, gc])  # n·n0/|n0|² = 1 + s·(g·w) for the travel s (mm, + closes)
+    # bounds on g·w; closing, a triangle that faces the way the lid moves (the underside of its margin, the
+    # strip beside the caruncle: what the closing lid rolls over the eye) may keep less (`KEEP_CLOSED`)
+    dm = d.mean(axis=1)
+    ahead = np.einsum("ij,ij->i", dm, n0) > AHEAD * np.linalg.norm(dm, axis=1) * np.sqrt(nn)
+    top, bottom = (1.0 - KEEP_NORMAL) / open_mm, -(1.0 - np.where(ahead, KEEP_CLOSED, KEEP_NORMAL)) / close_mm
     for _ in range(UNTANGLE_ROUNDS):
         wt = w[tri]
         gw = np.einsum("ij,ij->i", g, wt)
@@ -507,7 +529,7 @@ def untangle(ws: list, idx: np.ndarray, points0: np.ndarray, triangles: np.ndarr
         if not bad.any():
             break
         gb_, wb = g[bad], wt[bad]
-        r = np.where(gw[bad] > top, 0.98 * top, 0.98 * bottom) - gw[bad]
+        r = np.where(gw[bad] > top, 0.98 * top, 0.98 * bottom[bad]) - gw[bad]
         up = gb_ * r[:, None] > 0  # which way each vertex would go; one held at a bound cannot
         tb = tri[bad]
         m = free[tb] & np.where(up, wb < hi[tb] - 1e-12, wb > 1e-12)

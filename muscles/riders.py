@@ -2,7 +2,8 @@
 
 Hair cards are thin sheets; bent by the muscles' smooth weights they crumple. A rider vertex instead copies the
 motion of the anchor vertices nearest it at rest among the anchors at the seam (those within `SEAM` mm of
-the riders' closest approach), so a lash's root and its tip both go with the lid margin.
+the riders' closest approach), so a lash's root and its tip both go with the lid margin. Where riders lie on skin
+vertices (the lashes' roots) they follow those instead, and a root moves exactly as its vertex.
 """
 
 from __future__ import annotations
@@ -18,6 +19,23 @@ SEAM = 1.0
 NEIGHBOURS = 6
 
 
+#: mm: a rider vertex this close to a skin vertex is a root: it moves exactly as that vertex, and the riders
+#: follow their roots (not the seam)
+ROOT = 1e-6
+
+
+def _roots(rig, points0: np.ndarray, r_ids: np.ndarray) -> np.ndarray:
+    """The skin vertices that rider vertices lie on (where the riders grow from: the ICT head's lash cards start
+    on vertices of the lid margin), or none. Following the seam's lid-group vertices instead, the lashes beside
+    the inner corner, whose margin the lid group leaves out, moved 2.4 mm further than their skin at close_t
+    1080 and hung below the margin, showing the eyeball between them."""
+    skin = np.asarray(rig.groups.get("skin", ()), dtype=np.int64)
+    if not len(skin):
+        return skin
+    d, j = cKDTree(points0[skin]).query(points0[r_ids])
+    return np.unique(skin[j[d <= ROOT]])
+
+
 class Riders:
     """Rider and anchor vertex ids of a rig's ``attached`` groups; `apply` moves the riders."""
 
@@ -28,12 +46,17 @@ class Riders:
             a_ids = np.setdiff1d(rig.groups[anchor], r_ids)
             if not (len(r_ids) and len(a_ids)):
                 continue
-            gap = cKDTree(points0[r_ids]).query(points0[a_ids])[0]
-            a_ids = a_ids[gap <= gap.min() + SEAM]
+            roots = _roots(rig, points0, r_ids)
+            if len(roots):  # the skin the riders grow from, whatever its group
+                a_ids = roots
+            else:
+                gap = cKDTree(points0[r_ids]).query(points0[a_ids])[0]
+                a_ids = a_ids[gap <= gap.min() + SEAM]
             k = min(NEIGHBOURS, len(a_ids))
             d, j = cKDTree(points0[a_ids]).query(points0[r_ids], k=k)
             d, j = d.reshape(len(r_ids), k), j.reshape(len(r_ids), k)
             w = 1.0 / (d + 0.5) ** 2
+            w[d[:, 0] <= ROOT, 1:] = 0.0  # a root moves exactly as the skin vertex it lies on
             riders.append(r_ids)
             anchors.append((a_ids[j], w / w.sum(axis=1, keepdims=True)))
         self.riders = np.concatenate(riders) if riders else np.zeros(0, dtype=np.int64)

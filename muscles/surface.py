@@ -192,17 +192,76 @@ def scalp_columns(deformer) -> sp.csc_matrix:
 #: The lower lid's slide towards the nose as the upper lid closes: its share of the upper lid's motion, and
 #: where along the eye (0 the inner corner, 1 the outer) it begins, peaks and ends (`medial_columns`)
 MEDIAL_SHARE, MEDIAL_FROM, MEDIAL_PEAK, MEDIAL_TO = 0.27, -0.25, 0.45, 1.0
-#: The upper lid's own slide towards the nose: its share, and where along the eye it peaks (it ends at the
-#: lid's point): ICT-FaceKit's eyeBlink_L, 2 mm for the lid's 10 a third of the way out, none at 3.1
-UPPER_MEDIAL_SHARE, UPPER_MEDIAL_PEAK = 0.08, 0.3
+#: The upper lid's own slide towards the nose: its share of the lid's own closing motion, and where along the
+#: eye it peaks (it ends at the lid's point; `upper_lid_slide`). ICT-FaceKit's eyeBlink_L slides its margin
+#: 0.26–0.33 of its own descent 0.1–0.3 of the way out, none at 3.1; at 0.2 the built-in face's closed upper
+#: lid stopped 0.87 mm short of its lower lid 0.65 of the way to its inner corner (0.72 at 0.15, 0.65 before,
+#: `tests/test_lids.py` allows 0.8; 0.35 fit eyeBlink_L 0.326, 0.15 0.344). Was 0.08 of a band of height.
+UPPER_MEDIAL_SHARE, UPPER_MEDIAL_PEAK = 0.15, 0.3
 #: eye: (closing FAP of the upper lid, inner corner, outer corner, upper and lower lid's middle points); the
 #: standard names corners by the face's side: 3.11 the left eye's right (inner) one, 3.8 the right eye's left
 MEDIAL_EYES = {"eye_l": (19, "3.11", "3.7", "3.1", "3.9"), "eye_r": (20, "3.8", "3.12", "3.2", "3.10")}
 
 
+def _medial_frame(deformer, fap_no: int):
+    """An eye's frame for its slides towards the nose: (t along the eye per vertex, 0 at the inner corner and 1
+    at the outer; the inner-to-outer unit vector `toward` the nose in the xy plane; the lid points' heights and
+    the eye's height; the lid point's t), or None where the face lacks the points or the FAP has no muscle."""
+    rig, p = deformer.rig, deformer.points0
+    fps = rig.feature_points
+    eye = next((e for e in MEDIAL_EYES.values() if e[0] == fap_no), None)
+    if eye is None or not all(k in fps for k in eye[1:]) or not rig.muscles_for_fap(fap_no):
+        return None
+    _, inner, outer, upper, lower = eye
+    a, b = p[fps[inner]], p[fps[outer]]
+    y_up, y_lo = p[fps[upper], 1], p[fps[lower], 1]
+    h = y_up - y_lo
+    if h <= 0:
+        return None
+    span = b[:2] - a[:2]
+    t = ((p[:, :2] - a[:2]) @ span) / float(span @ span)
+    toward = np.array([a[0] - b[0], a[1] - b[1], 0.0])
+    toward /= max(float(np.linalg.norm(toward)), 1e-12)
+    t_up = float(((p[fps[upper], :2] - a[:2]) @ span) / float(span @ span))
+    return t, toward, y_up, y_lo, h, t_up, a
+
+
+def _slide_mask(deformer, w: np.ndarray, a: np.ndarray, h: float) -> np.ndarray:
+    """``w`` kept on the face's skin only: not the socket behind the eye, not the brows (in place)."""
+    p = deformer.points0
+    w[~skin_mask(deformer.rig)] = 0.0
+    w[p[:, 2] < a[2] - h] = 0.0  # the skin of the face, not the socket behind it
+    for g in ("brow_l", "brow_r"):  # a closing eye leaves the brows alone, as its lid muscle does
+        w[deformer.mask(g)] = 0.0
+    return w
+
+
+def upper_lid_slide(deformer, fap_no: int) -> "tuple[np.ndarray, np.ndarray] | None":
+    """The upper lid's own slide towards the nose as it closes: per vertex, the share (N,) of its own closing
+    motion by which it also moves along `toward` (3,), or None.
+
+    The scanned blink (ICT-FaceKit's eyeBlink_L at the fitted close_t 939) moves the upper lid's margin
+    −1.05/−1.66/−2.12 mm towards the nose 0.1/0.2/0.3 of the way out from the inner corner, as much as the lower
+    lid beneath it (−1.46/−1.98/−2.43), and its point 3.1 hardly. So the slide goes with the lid's own closing
+    (`muscles.lids.lid_weights` untangles the two together): what comes down, comes down and nasally, by
+    `UPPER_MEDIAL_SHARE` × a sin²/cos² bump along the eye that peaks at `UPPER_MEDIAL_PEAK` and is 0 from the
+    lid's point on (which moves along y only: the key invariant). Before, the slide was a band of height
+    (from half-way up the eye to 0.7 of its height above the lid's point) that gave the margin near the inner
+    corner, lower than 3.1, 0.2-0.6 mm: the lower lid slid 1.2-1.7 mm under it and the eyeball showed between
+    them and the caruncle with the lid closed."""
+    frame = _medial_frame(deformer, fap_no)
+    if frame is None:
+        return None
+    t, toward, _y_up, _y_lo, h, t_up, a = frame
+    rise = np.clip((t - MEDIAL_FROM) / (UPPER_MEDIAL_PEAK - MEDIAL_FROM), 0.0, 1.0)
+    fall = np.clip((t - UPPER_MEDIAL_PEAK) / max(t_up - UPPER_MEDIAL_PEAK, 1e-9), 0.0, 1.0)
+    share = UPPER_MEDIAL_SHARE * np.sin(rise * np.pi / 2) ** 2 * np.cos(fall * np.pi / 2) ** 2
+    return _slide_mask(deformer, share, a, h), toward
+
+
 def medial_columns(deformer) -> sp.csc_matrix:
     """(3N × 68) rows by which a closing upper lid also draws the lower lid and the skin below it towards the
-    nose.
+    nose, and itself (`upper_lid_slide`).
 
     One muscle, the orbicularis oculi, closes the eye, and its lid fibres are anchored at the medial palpebral
     ligament: in a blink the lower lid moves nasally while the upper comes down (Doane 1980, "Interactions of
@@ -211,46 +270,28 @@ def medial_columns(deformer) -> sp.csc_matrix:
     third of the way out from the inner corner, none at the outer, for the upper lid's 10 mm. So the upper
     lid's closing FAP moves the skin from half-way down the eye to 0.9 of the eye's height below the lower
     lid's point by `MEDIAL_SHARE` of its own motion along the outer-to-inner corner line, a sin²/cos² bump
-    along the eye (`MEDIAL_FROM` … `MEDIAL_TO`); the upper lid and its point keep theirs (the key invariant),
-    the lower lid's point only moves sideways. Linear in the value, built once.
+    along the eye (`MEDIAL_FROM` … `MEDIAL_TO`); the upper lid's point keeps its motion (the key invariant),
+    the lower lid's point only moves sideways. Linear in the value, built once (after the muscles' weights:
+    the upper lid's slide goes with its own weights).
     """
-    rig, p = deformer.rig, deformer.points0
-    fps = rig.feature_points
-    skin = skin_mask(rig)
+    p = deformer.points0
     rows, cols, vals = [], [], []
-    for fap_no, inner, outer, upper, lower in MEDIAL_EYES.values():
-        if not all(k in fps for k in (inner, outer, upper, lower)) or not rig.muscles_for_fap(fap_no):
+    for fap_no, *_ in MEDIAL_EYES.values():
+        frame = _medial_frame(deformer, fap_no)
+        if frame is None:
             continue
-        a, b = p[fps[inner]], p[fps[outer]]
-        y_up, y_lo = p[fps[upper], 1], p[fps[lower], 1]
-        h = y_up - y_lo
-        if h <= 0:
-            continue
-        span = b[:2] - a[:2]
-        t = ((p[:, :2] - a[:2]) @ span) / float(span @ span)
+        t, toward, y_up, y_lo, h, t_up, a = frame
         rise = np.clip((t - MEDIAL_FROM) / (MEDIAL_PEAK - MEDIAL_FROM), 0.0, 1.0)
         fall = np.clip((t - MEDIAL_PEAK) / (MEDIAL_TO - MEDIAL_PEAK), 0.0, 1.0)
         along = np.sin(rise * np.pi / 2) ** 2 * np.cos(fall * np.pi / 2) ** 2
         y = p[:, 1]
         top = np.clip((y_lo + 0.5 * h - y) / (0.3 * h), 0.0, 1.0)  # 0 from half-way up the eye
         bottom = np.clip((y - (y_lo - 0.9 * h)) / (0.5 * h), 0.0, 1.0)  # 0 from 0.9 h under the lower lid
-        w = MEDIAL_SHARE * along * np.sin(top * np.pi / 2) ** 2 * np.sin(bottom * np.pi / 2) ** 2
-        # the upper lid: from half-way up the eye to its point's height, out to 0.7 h above it; along the eye
-        # it peaks at UPPER_MEDIAL_PEAK and is 0 from its point on (which moves along y only: the invariant)
-        t_up = float(((p[fps[upper], :2] - a[:2]) @ span) / float(span @ span))
-        rise = np.clip((t - MEDIAL_FROM) / (UPPER_MEDIAL_PEAK - MEDIAL_FROM), 0.0, 1.0)
-        fall = np.clip((t - UPPER_MEDIAL_PEAK) / max(t_up - UPPER_MEDIAL_PEAK, 1e-9), 0.0, 1.0)
-        up = np.clip((y - (y_lo + 0.5 * h)) / (0.5 * h), 0.0, 1.0)
-        over = np.clip((y - y_up) / (0.7 * h), 0.0, 1.0)
-        w += (UPPER_MEDIAL_SHARE * np.sin(rise * np.pi / 2) ** 2 * np.cos(fall * np.pi / 2) ** 2
-              * np.sin(up * np.pi / 2) ** 2 * np.cos(over * np.pi / 2) ** 2)  # fmt: skip
-        w[~skin] = 0.0
-        w[p[:, 2] < a[2] - h] = 0.0  # the skin of the face, not the socket behind it
-        for g in ("brow_l", "brow_r"):  # a closing eye leaves the brows alone, as its lid muscle does
-            w[deformer.mask(g)] = 0.0
+        w = _slide_mask(deformer, MEDIAL_SHARE * along * np.sin(top * np.pi / 2) ** 2
+                        * np.sin(bottom * np.pi / 2) ** 2, a, h)  # fmt: skip
+        share, _ = upper_lid_slide(deformer, fap_no)
+        w += share * np.clip(upper_lid_weight(deformer, fap_no), 0.0, 1.0)
         ids = np.nonzero(w > 1e-9)[0]
-        toward = np.array([a[0] - b[0], a[1] - b[1], 0.0])
-        toward /= max(float(np.linalg.norm(toward)), 1e-12)
         for axis in (0, 1):
             rows.append(3 * ids + axis)
             cols.append(np.full(len(ids), fap_no - 1))
@@ -259,6 +300,17 @@ def medial_columns(deformer) -> sp.csc_matrix:
     if not rows:
         return sp.csc_matrix(shape)
     return sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=shape)
+
+
+def upper_lid_weight(deformer, fap_no: int) -> np.ndarray:
+    """(N,) how far each vertex moves with an upper lid's closing FAP, as a share of its point's motion: the
+    lid muscles' own weights for it (the deformer's contributions)."""
+    w = np.zeros(deformer.n)
+    for m in deformer.rig.muscles_for_fap(fap_no):
+        for c in deformer._contrib.get(m.name, []):
+            if c.fap == fap_no:
+                np.add.at(w, c.idx, c.w)
+    return w
 
 
 #: raise_l/r_i_eyebrow: the inner brows, whose rise also draws the skin of the nose up (`nasal_columns`)

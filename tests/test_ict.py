@@ -296,17 +296,34 @@ def test_attached_groups_round_trip_in_the_rig_file_and_are_checked(ict, tmp_pat
         save_rig(bad, tmp_path / "bad.json")
 
 
+def _vec1080() -> np.ndarray:
+    v = np.zeros(68)
+    v[18] = v[19] = 1080  # close_t_l/r_eyelid
+    return v
+
+
 def test_riders_move_as_their_anchors(ict):
     face, _, d = ict
     v = np.zeros(68)
     v[18] = 1024  # close_t_l_eyelid, fully
     pts = d.deform(v)
     r, a, w = d._riders.riders, d._riders.anchors, d._riders.weights
-    assert np.allclose(w.sum(axis=1), 1.0) and (w > 0).all()
+    assert np.allclose(w.sum(axis=1), 1.0) and (w >= 0).all()
     moved = np.einsum("rk,rkc->rc", w, pts[a] - face.points[a])
     assert np.allclose(pts[r] - face.points[r], moved)
     upper = np.isin(r, face.groups["lashes_upper_l"])
-    assert np.isin(a[upper], face.groups["eyelid_upper_l"]).all()
+    # the lashes follow the skin they grow from (their cards' vertices on skin vertices), whatever its group:
+    # following the lid group, those beside the inner corner (whose margin the group leaves out) moved 2.4 mm
+    # further than their roots at close_t 1080 and hung below the margin
+    from scipy.spatial import cKDTree
+
+    roots = np.unique(a[upper])
+    assert np.isin(roots, face.groups["skin"]).all()
+    assert cKDTree(face.points[r]).query(face.points[roots])[0].max() < 1e-6  # each lies under a lash vertex
+    on = np.nonzero(upper & (cKDTree(face.points[roots]).query(face.points[r])[0] < 1e-6))[0]
+    assert len(on) > 20
+    closed = d.deform(_vec1080())
+    assert np.abs(closed[r[on]] - closed[a[on, 0]]).max() < 1e-9  # a root stays on its skin vertex
     # a lash goes down with the lid margin: as far as the margin's own vertices, not the skin above them
     assert np.median(face.points[r[upper], 1] - pts[r[upper], 1]) > 2.0
 

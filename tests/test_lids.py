@@ -241,3 +241,21 @@ def test_a_closing_upper_lid_draws_the_skin_above_its_margin_to_the_crease(face)
     travel = moved[rig.feature_points["3.1"]]
     assert travel < -3.0
     assert moved[band].mean() < 0.15 * travel, (moved[band].mean(), travel)
+
+
+def test_closed_lids_show_no_eyeball_at_the_corners(face):
+    """Issue 12: the ICT head's closed upper lids showed a sliver of the eyeball at each inner corner, between
+    the margin, the caruncle and the lashes (1.13 / 1.02 / 0.60 mm² an eye at close_t 1024 / 1080 / 1200; its
+    scanned blink shows none). Measured as a viewer in front sees it (`muscles.faces.showing`: the eyeball's
+    pixels 0.02 mm wide in the renderer's front view, lashes and skin covering): at most 0.1 mm² an eye
+    closed (a speck 0.3 mm across, about a pixel of a 1280 × 1600 still); the open eye shows over 100 mm²."""
+    from muscles.faces.showing import eyeball_showing
+
+    d, _ = face
+    assert min(eyeball_showing(d, d.deform(np.zeros(68))).values()) > 100.0
+    poses = {t: _vec(close_t_l_eyelid=t, close_t_r_eyelid=t) for t in (1024, 1080, 1200)}
+    poses["lower lids too"] = _vec(close_t_l_eyelid=1080, close_t_r_eyelid=1080, close_b_l_eyelid=100,
+                                   close_b_r_eyelid=100)  # fmt: skip
+    for name, v in poses.items():
+        shown = eyeball_showing(d, d.deform(v))
+        assert max(shown.values()) <= 0.1, (name, shown)
