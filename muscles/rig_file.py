@@ -346,9 +346,10 @@ def check_rig(rig: Rig, where: str = "rig") -> None:
         raise r.fail("tongue_group", f"group {rig.tongue_group!r} is not one of this rig's groups")
     for n, (lo, hi) in rig.fold_free.items():
         f = fap(n)
-        if not f.min_value <= lo <= 0 <= hi <= f.max_value:
-            raise r.fail(f"fold_free.{f.name}", f"must satisfy {f.min_value} <= lo <= 0 <= hi <= {f.max_value} "
-                         f"(the standard's range), got [{lo}, {hi}]")  # fmt: skip
+        a, b = f.accepted_range
+        if not a <= lo <= 0 <= hi <= b:
+            raise r.fail(f"fold_free.{f.name}", f"must satisfy {a} <= lo <= 0 <= hi <= {b} "
+                         f"(the range the program accepts), got [{lo}, {hi}]")  # fmt: skip
     del known_points
 
 

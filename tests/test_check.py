@@ -101,6 +101,18 @@ def test_fold_free_limit_is_where_the_first_defect_appears(default):
     assert set(got) == set(d.supported_faps)
 
 
+def test_the_sweep_covers_the_range_a_decoder_accepts(default):
+    """thrust_jaw is 0..600 in the FAP table, but the program accepts −600 (a jaw that goes back, `DECODER_RANGES`):
+    its fold-free span reaches back too, so a fitted −300 is not shown as outside it (it was 0..541)."""
+    d, ck = default
+    n = fap("thrust_jaw").number
+    lo, hi = fold_free_ranges(d, ck)[n]
+    assert fap(n).min_value == 0 and fap(n).accepted_range[0] <= lo < -100 and hi > 100
+    f = np.zeros(68)
+    f[n - 1] = lo
+    assert ck.defects(d.deform(f)).fold_free
+
+
 @pytest.mark.skipif(not DEFAULT_RIG_PATH.exists(), reason="default rig not generated yet")
 def test_committed_rig_holds_the_fold_free_ranges_of_todays_deformation(default):
     d, ck = default

@@ -396,7 +396,8 @@ def fold_free_ranges(deformer, checker: FaceChecker | None = None,
     """{FAP number: (lo, hi)} in FAP units: the span around 0 where that FAP alone folds no skin triangle and
     pushes no lid into the eye (`Defects.fold_free`).
 
-    Each supported FAP goes from 0 towards each end of the standard's range (`Fap.min_value`, `max_value`) in
+    Each supported FAP goes from 0 towards each end of the range the program accepts (`Fap.accepted_range`: the
+    standard's, or a real decoder's where wider, as thrust_jaw's −600, so a slider's span covers it too) in
     ``steps`` steps; between the last clean and the first bad step the limit is bisected. An end that is
     reached cleanly is the range's end.
     """
@@ -404,8 +405,9 @@ def fold_free_ranges(deformer, checker: FaceChecker | None = None,
     out: dict[int, tuple[int, int]] = {}
     for f in FAPS[2:]:
         if f.number in deformer.supported_faps:
-            out[f.number] = (_clean_up_to(deformer, ck, f.number, f.min_value, steps),
-                             _clean_up_to(deformer, ck, f.number, f.max_value, steps))  # fmt: skip
+            lo, hi = f.accepted_range
+            out[f.number] = (_clean_up_to(deformer, ck, f.number, lo, steps),
+                             _clean_up_to(deformer, ck, f.number, hi, steps))  # fmt: skip
     return out
 
 
