@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from codec.atomic import atomic_write
-from codec.faps import fap
+from codec.faps import FAPS, fap
 from codec.fapu import Fapu, FapuError
 from muscles.model import fit_ellipse, plane_frame, to_frame
 from muscles.rig import (
@@ -379,8 +379,8 @@ if __name__ == "__main__":
 
 def named_face_rig(face, name: str) -> Rig:
     """The rig of a downloadable face (``ict-facekit``), built from its points, with its fold-free ranges: the
-    sweep (3 s on the ICT head) runs once and is cached beside the face, keyed by the rig and the muscle code
-    that moves it, so the editor's sliders span where this face holds together as they do on the built-in one.
+    sweep (3 s on the ICT head) runs once and is cached beside the face, keyed by the rig, the ranges swept and
+    the muscle code, so the editor's sliders span where this face holds together as they do on the built-in one.
     A read-only cache: the ranges are measured each time."""
     import hashlib  # noqa: PLC0415
     import json  # noqa: PLC0415
@@ -388,7 +388,8 @@ def named_face_rig(face, name: str) -> Rig:
     from muscles.faces.fetch import KITS, cache_dir  # noqa: PLC0415
 
     rig = build_rig(face, face_ref=name)
-    h = hashlib.sha256(json.dumps(rig.to_dict(), sort_keys=True).encode())
+    swept = [f.accepted_range for f in FAPS]  # the ends the sweep goes to (a decoder's range may widen one)
+    h = hashlib.sha256(json.dumps([rig.to_dict(), swept], sort_keys=True).encode())
     for src in sorted(Path(__file__).resolve().parent.rglob("*.py")):
         h.update(src.read_bytes())
     path = cache_dir(KITS[name]) / f"{name}-{h.hexdigest()[:12]}.fold_free.json"

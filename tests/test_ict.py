@@ -216,8 +216,14 @@ def test_the_ict_rig_keeps_fold_free_ranges_measured_once(ict, monkeypatch):
     def no_sweep(*a, **k):
         raise AssertionError("the ranges were swept again")
 
-    monkeypatch.setattr(check, "fold_free_ranges", no_sweep)
-    assert load_face_and_rig("ict-facekit")[1].fold_free == rig.fold_free
+    with monkeypatch.context() as m:
+        m.setattr(check, "fold_free_ranges", no_sweep)
+        assert load_face_and_rig("ict-facekit")[1].fold_free == rig.fold_free
+    # a FAP range that changes (a decoder's, `DECODER_RANGES`) is swept again, not read from a stale cache
+    import codec.faps
+
+    monkeypatch.setitem(codec.faps.DECODER_RANGES, fap("thrust_jaw").number, (-100, 600))
+    assert load_face_and_rig("ict-facekit")[1].fold_free[fap("thrust_jaw").number][0] >= -100
 
 
 def test_key_invariant_on_the_ict_head(ict):
