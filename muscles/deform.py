@@ -35,7 +35,7 @@ from muscles.model import ellipse_distance, hat_weights, orbicular_falloff, para
 from muscles.resolve import couple_lips, lip_counterpart
 from muscles.riders import Riders
 from muscles.rig import OrbicularMuscle, ParallelMuscle, Rig, RigError
-from muscles.surface import KEEP_MW, SMOOTH_MW, FaceSlope, skin_mask, skin_slide_rows, slide_columns, upper_lid_slide
+from muscles.surface import KEEP_MW, SMOOTH_MW, UPPER_LID_FAPS, FaceSlope, skin_mask, skin_slide_rows, slide_columns
 
 EYE_ROTATION_FAPS = {"eye_l": (23, 25), "eye_r": (24, 26)}  # (yaw, pitch)
 EYE_THRUST_FAPS = {"eye_l": 27, "eye_r": 28}
@@ -431,7 +431,7 @@ class Deformer:
             self._contrib[nm] = self.muscle_contributions(self.rig.muscle(nm))
         if self.lip_contact:
             blend_web(self, names)
-        if self.skin_slides and any(upper_lid_slide(self, f) is not None for f in m.all_faps()):
+        if self.skin_slides and UPPER_LID_FAPS & set(m.all_faps()):
             self._scalp = skin_slide_rows(self)  # the upper lid's slide to the nose goes with its weights
         self._assemble()
         self._check_support()

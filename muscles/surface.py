@@ -201,6 +201,8 @@ UPPER_MEDIAL_SHARE, UPPER_MEDIAL_PEAK = 0.15, 0.3
 #: eye: (closing FAP of the upper lid, inner corner, outer corner, upper and lower lid's middle points); the
 #: standard names corners by the face's side: 3.11 the left eye's right (inner) one, 3.8 the right eye's left
 MEDIAL_EYES = {"eye_l": (19, "3.11", "3.7", "3.1", "3.9"), "eye_r": (20, "3.8", "3.12", "3.2", "3.10")}
+#: The upper lids' closing FAPs, whose muscles' weights the upper lid's slide follows (`upper_lid_slide`)
+UPPER_LID_FAPS = frozenset(e[0] for e in MEDIAL_EYES.values())
 
 
 def _medial_frame(deformer, fap_no: int):

@@ -30,6 +30,7 @@ from scipy.optimize import least_squares, lsq_linear
 from codec.errors import FbaError
 from codec.faps import FAPS, N_FAPS
 from muscles.deform import EYE_ROTATION_FAPS, HEAD_FAPS
+from muscles.faces.check import FaceChecker
 from muscles.surface import skin_mask  # noqa: F401  (the skin a fit is measured on; one rule, in surface)
 
 #: A skin vertex counts as moved by the target when it is displaced by more than this (mm).
@@ -228,8 +229,6 @@ class Fitter:
     def checker(self):
         """The fold check of this deformer's face (built once, when a fit first needs it)."""
         if self._checker is None:
-            from muscles.faces.check import FaceChecker  # noqa: PLC0415  (faces imports fidelity's callers)
-
             self._checker = FaceChecker(self.deformer)
         return self._checker
 
@@ -240,9 +239,10 @@ class Fitter:
         ck = self.checker
         lower, upper = self.lower.copy(), self.upper.copy()
         for _ in range(MAX_ROUNDS):
-            if ck.fold_depth(self._pose(x)) == 0.0:
+            pts = self._pose(x)
+            if ck.fold_depth(pts) == 0.0:
                 return x
-            k = self._culprit(x, ck)
+            k = self._culprit(x, pts, ck)
             if FAPS[self.faps[k] - 1].name not in held:
                 held.append(FAPS[self.faps[k] - 1].name)
             y = float(x[k] * self.scale[k]) * PULL_BACK
@@ -258,10 +258,10 @@ class Fitter:
         held.append(f"every FAP (× {lo:.2f})")
         return lo * x
 
-    def _culprit(self, x: np.ndarray, ck) -> int:
-        """The FAP (index into ``self.faps``) whose pull-back unfolds ``x``'s pose most, judged on the triangles
-        turned past `NEAR_FOLD` (the rest cannot fold from a small change)."""
-        near = np.nonzero(ck.turn_cosines(self._pose(x)) < NEAR_FOLD)[0]
+    def _culprit(self, x: np.ndarray, pts: np.ndarray, ck) -> int:
+        """The FAP (index into ``self.faps``) whose pull-back unfolds ``x``'s pose ``pts`` most, judged on the
+        triangles turned past `NEAR_FOLD` (the rest cannot fold from a small change)."""
+        near = np.nonzero(ck.turn_cosines(pts) < NEAR_FOLD)[0]
         y = np.abs(x * self.scale)
         best, k_best = np.inf, int(np.argmax(y))
         for k in np.nonzero(y > 1e-3 * max(float(y.max()), 1e-12))[0]:
