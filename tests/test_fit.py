@@ -119,6 +119,64 @@ def test_a_pose_that_will_not_unfold_in_its_rounds_is_scaled_towards_neutral_unt
     assert 0.3 < res.faps[n - 1] / (2.0 * rig.fold_free[n][1]) < 1
 
 
+class _Stop(Exception):
+    pass
+
+
+def test_an_unfolding_fit_reports_every_round_and_trial_and_a_raise_ends_it_leaving_nothing(rigged):
+    """Unfolding takes seconds (15–30 s for the ICT head's jawOpen): the fit reports each round and each FAP it
+    tries holding back, so a display can follow it and cancel it (the callback raises); the next fit of the same
+    Fitter is the uninterrupted one."""
+    face, rig, d, _ = rigged
+    fitter = Fitter(d, refine=False)  # the unfolding alone (the refinement is reported apart, below)
+    n = fap("raise_l_cornerlip").number
+    target = d.deform(_vector({"raise_l_cornerlip": 2.0 * rig.fold_free[n][1]}))
+    seen = []
+    res = fitter.fit(target, progress=seen.append)
+    assert res.held and seen[0].stage == "fitting"
+    rounds = sorted({p.round for p in seen if p.round})
+    assert rounds == list(range(1, len(rounds) + 1)) and len(rounds) >= len(res.held)
+    for r in rounds:
+        steps = [p for p in seen if p.round == r]
+        assert steps[0].stage == "unfolding" and steps[0].folded + steps[0].lids > 0
+        trials = [p for p in steps if p.stage == "trying"]
+        assert [p.step for p in trials] == list(range(1, trials[0].steps + 1)) and trials[0].steps > 1
+        assert set(steps[0].held) <= set(res.held)
+    trial = next(p for p in seen if p.stage == "trying" and p.round == rounds[-1])
+    text = str(trial)
+    assert f"round {rounds[-1]} of at most" in text and f"trying {trial.fap} held back (1 of {trial.steps})" in text
+    assert "skin triangle" in text and (len(rounds) == 1 or "held back: " in text)
+
+    def stop(p) -> None:
+        calls.append(p)
+        if len(calls) == len(seen) // 2:
+            raise _Stop
+
+    calls = []
+    with pytest.raises(_Stop):
+        fitter.fit(target, progress=stop)
+    again = fitter.fit(target)
+    assert np.array_equal(again.faps, res.faps) and again.held == res.held
+
+
+def test_the_refinement_reports_each_evaluation_and_stops_when_told(rigged):
+    face, rig, d, fitter = rigged
+    target = d.deform(_vector(KNOWN))  # a lid: the refinement runs on the full deformation
+    seen = []
+    res = fitter.fit(target, progress=seen.append)
+    refining = [p.step for p in seen if p.stage == "refining"]
+    assert len(refining) > 3 and refining == list(range(1, len(refining) + 1))
+    assert "refining on the full deformation (evaluation 1)" in str(seen[1])
+
+    def stop(p) -> None:
+        if p.stage == "refining" and p.step == 3:
+            raise _Stop
+
+    with pytest.raises(_Stop):
+        fitter.fit(target, progress=stop)
+    assert np.array_equal(fitter.fit(target).faps, res.faps)
+
+
 def test_neutral_target_is_refused(rigged):
     face, rig, d, fitter = rigged
     with pytest.raises(FitError, match="does not move the skin"):

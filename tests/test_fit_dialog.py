@@ -9,7 +9,7 @@ import pytest
 
 pytest.importorskip("pyvistaqt")
 
-from PySide6.QtWidgets import QPushButton  # noqa: E402
+from PySide6.QtWidgets import QProgressDialog, QPushButton  # noqa: E402
 
 from codec.faps import fap  # noqa: E402
 from muscles.cli.face import mesh_bytes  # noqa: E402
@@ -55,7 +55,52 @@ def test_a_shape_only_a_torn_face_would_match_says_what_was_held_back(window, tm
     dlg.close()
 
 
-def test_tune_then_apply_is_one_undo_step(window, tmp_path):
+def _torn(w, tmp_path):
+    """A target whose closest pose folds the face: its fit unfolds for seconds."""
+    n = fap("raise_l_cornerlip").number
+    return _target(w, tmp_path, w.deformer, "torn", raise_l_cornerlip=2 * w.rig.fold_free[n][1])
+
+
+def test_a_long_fit_shows_what_it_does_and_cancel_leaves_everything_as_it_was(window, tmp_path, monkeypatch):
+    """The fit runs under a progress dialog saying what it does; Cancel leaves the face, the undo stack and the
+    dialog's previous shape as they were, and the next shape loads."""
+    from editor.panels.fit_dialog import open_fit_dialog
+
+    dlg = open_fit_dialog(window, _target(window, tmp_path, window.deformer, "first", open_jaw=300))
+    pose, undo = window.pose.state(), (window.undo_stack.count(), window.undo_stack.index())
+    before = dlg.before
+    labels = []
+
+    def cancel_once_refining(progress) -> bool:
+        labels.append(progress.labelText())
+        return "refining" in labels[-1]  # the user presses Cancel once the label has moved on
+
+    monkeypatch.setattr(QProgressDialog, "wasCanceled", cancel_once_refining)
+    assert dlg.load(_torn(window, tmp_path)) is False
+    assert labels[0] == "Fitting torn…\nfitting the FAPs" and "refining on the full deformation" in labels[-1]
+    assert "fitting torn cancelled" in dlg.note_label.text()
+    assert window.pose.state() == pose and (window.undo_stack.count(), window.undo_stack.index()) == undo
+    assert dlg.name == "first" and dlg.before is before and dlg.path_label.text() == "first.obj"
+    assert dlg.tune_button.isEnabled() and dlg.show_button.isEnabled() and not dlg.apply_button.isEnabled()
+    monkeypatch.undo()
+    assert dlg.load(_target(window, tmp_path, window.deformer, "second", open_jaw=200))
+    assert dlg.name == "second" and dlg.note_label.text() == "" and window.undo_stack.count() == undo[0] + 1
+    assert window.pose.state().values[fap("open_jaw").index] == 200
+    dlg.close()
+
+
+def test_a_first_fit_cancelled_leaves_no_shape(window, tmp_path, monkeypatch):
+    from editor.panels.fit_dialog import open_fit_dialog
+
+    monkeypatch.setattr(QProgressDialog, "wasCanceled", lambda self: True)
+    dlg = open_fit_dialog(window, _torn(window, tmp_path))
+    assert dlg.target is None and dlg.before is None and "cancelled" in dlg.note_label.text()
+    assert not dlg.tune_button.isEnabled() and not dlg.show_button.isEnabled()
+    assert window.undo_stack.count() == 0 and not any(window.pose.state().values)
+    dlg.close()
+
+
+def test_tune_then_apply_is_one_undo_step(window, tmp_path, monkeypatch):
     from editor.panels.fit_dialog import open_fit_dialog
 
     truth = copy.deepcopy(window.rig)
@@ -73,6 +118,13 @@ def test_tune_then_apply_is_one_undo_step(window, tmp_path):
     dlg.tune(budget_s=120)
     assert dlg.after.relative < 0.5 * before
     assert window.rig.muscle("cheek_l_lift").radius == r0  # nothing changes before Apply
+    undo, modified = (window.undo_stack.count(), window.undo_stack.index()), window.rig_modified
+    with monkeypatch.context() as mp:  # Cancel during the refit: the sizes go back, no step is left
+        mp.setattr(QProgressDialog, "wasCanceled", lambda self: True)
+        dlg.apply()
+    assert window.rig.muscle("cheek_l_lift").radius == r0 and window.rig_modified == modified
+    assert (window.undo_stack.count(), window.undo_stack.index()) == undo
+    assert "cancelled" in dlg.note_label.text() and dlg.apply_button.isEnabled()
     dlg.apply()
     assert window.rig.muscle("cheek_l_lift").radius == pytest.approx(r0 * 1.3, rel=0.08)
     assert dlg.before.relative == pytest.approx(dlg.after.relative, abs=0.02)

@@ -2,14 +2,16 @@
 
 The dialog reads a target OBJ (the face's vertices in the face's order), fits the FAPs with the window's
 deformer (`muscles.fidelity.fit`), poses the face at the fit and shows the remaining error per vertex in the
-heat map. "Tune muscles" runs `muscles.fidelity.tune` on a copy of the rig and shows the residual after;
-"Apply" sets the tuned sizes through the window's `edit_muscle` and poses the refit: one undo step.
-`install(window)` adds the button under the muscle panel (its layout only, so the panel itself knows nothing
-of fitting).
+heat map. A fit that must hold the face together takes seconds (15–30 s for the ICT head's jawOpen): it runs
+under a progress dialog whose Cancel leaves the dialog, the face and the undo stack as they were. "Tune muscles"
+runs `muscles.fidelity.tune` on a copy of the rig and shows the residual after; "Apply" sets the tuned sizes
+through the window's `edit_muscle` and poses the refit: one undo step. `install(window)` adds the button under
+the muscle panel (its layout only, so the panel itself knows nothing of fitting).
 """
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +33,8 @@ from editor.pose import PoseState
 
 BUTTON_TEXT = "Fit to reference shape…"
 TUNE_BUDGET_S = 120.0
+#: The fit reports every pose (~2 ms apart on the ICT head): the label is redrawn at most this often (s).
+FIT_REDRAW_S = 0.05
 
 
 class _Cancelled(Exception):
@@ -84,7 +88,8 @@ class FitDialog(QDialog):
         lay.addLayout(row)
         self.before_label = QLabel("")
         self.after_label = QLabel("")
-        for w in (self.before_label, self.after_label):
+        self.note_label = QLabel("")  # what became of the last request (a cancelled fit)
+        for w in (self.before_label, self.after_label, self.note_label):
             w.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
             lay.addWidget(w)
         self.tune_button = QPushButton("Tune muscles to it")
@@ -112,40 +117,64 @@ class FitDialog(QDialog):
             self.load(path)
 
     def load(self, path: str) -> bool:
-        """Read and fit a target; the face shows the fit and the heat map its error. False (and a message) if bad."""
+        """Read and fit a target; the face shows the fit and the heat map its error. False (and a message) if bad
+        or cancelled; a cancelled fit keeps the shape shown before, its fit and its tuning."""
         from muscles.fidelity.fit import load_target  # noqa: PLC0415
 
         w = self.window_
-        self.path_label.setText(Path(path).name)
-        self.tuner, self.after = None, None
-        self.after_label.setText("")
+        self.note_label.setText("")
+        name = Path(path).stem
         try:
-            self.target = load_target(path, w.face)
-            self.name = Path(path).stem
-            self.before = self._fit()
+            target = load_target(path, w.face)
+            before = self._fit(target, name)
         except FbaError as e:
-            self.target = self.before = None
+            self.path_label.setText(Path(path).name)
+            self.target = self.before = self.tuner = self.after = None
             self.before_label.setText(f"<span style='color:#b00'>{e}</span>")
+            self.after_label.setText("")
             self._enable()
             return False
+        except _Cancelled:
+            self.note_label.setText(f"fitting {name} cancelled: the face is as it was")
+            return False
+        self.path_label.setText(Path(path).name)
+        self.target, self.name, self.before = target, name, before
+        self.tuner, self.after = None, None
+        self.after_label.setText("")
         self.before_label.setText(f"this rig: {_describe(self.before)}")
         self.show_result(self.before)
         self._enable()
         return True
 
-    def _fit(self):
-        """The fit, under a wait cursor: a target whose closest pose folds takes seconds to hold back (up to 20 s
-        on the ICT head's jawOpen)."""
+    def _fit(self, target: np.ndarray, name: str):
+        """The window's rig fitted to ``target``, under a progress dialog saying what the fit does (a target whose
+        closest pose folds takes seconds to hold back); Cancel raises `_Cancelled` out of the fit."""
         from muscles.fidelity.fit import Fitter  # noqa: PLC0415
 
-        QApplication.setOverrideCursor(Qt.CursorShape.WaitCursor)
-        self.window_.statusBar().showMessage(f"fitting {self.name}…")
-        QApplication.processEvents()
+        progress = QProgressDialog(f"Fitting {name}…", "Cancel", 0, 0, self)
+        progress.setWindowTitle("Fit to reference shape")
+        progress.setWindowModality(Qt.WindowModality.WindowModal)
+        progress.setMinimumDuration(300)
+        progress.setMinimumWidth(560)
+        label = QLabel(f"Fitting {name}…")
+        label.setWordWrap(True)  # the FAPs held back make a long line
+        progress.setLabel(label)
+        drawn = [float("-inf")]
+
+        def tick(step) -> None:
+            now = time.monotonic()
+            if now - drawn[0] >= FIT_REDRAW_S:
+                drawn[0] = now
+                label.setText(f"Fitting {name}…\n{step}")
+                QApplication.processEvents()
+            if progress.wasCanceled():
+                raise _Cancelled
+
         try:
-            return Fitter(self.window_.deformer).fit(self.target)
+            return Fitter(self.window_.deformer).fit(target, progress=tick)
         finally:
-            QApplication.restoreOverrideCursor()
-            self.window_.statusBar().clearMessage()
+            progress.close()
+            progress.deleteLater()
 
     def show_result(self, res) -> None:
         """Pose the face at the fitted FAPs and put the remaining error (mm per vertex) in the heat map."""
@@ -192,18 +221,33 @@ class FitDialog(QDialog):
         self._enable()
 
     def apply(self) -> None:
-        """Set the tuned sizes on the window's rig (one undo step), refit and show."""
+        """Set the tuned sizes on the window's rig (one undo step), refit and show; a cancelled refit takes the
+        sizes back and leaves no step on the stack."""
         if self.tuner is None:
             return
         w = self.window_
-        w.undo_stack.beginMacro(f"tune muscles to {self.name}")
+        stack, modified, start = w.undo_stack, w.rig_modified, w.undo_stack.index()
+        self.note_label.setText("")
+        stack.beginMacro(f"tune muscles to {self.name}")
         try:
             for name, param, value in tuned_values(self.tuner):
                 w.edit_muscle(f"muscle:{name}:{param}", value)
-            self.before = self._fit()
-            self.show_result(self.before)
-        finally:
-            w.undo_stack.endMacro()
+            before = self._fit(self.target, self.name)
+            self.show_result(before)
+        except _Cancelled:
+            stack.endMacro()
+            if stack.index() > start:  # undone, then off the stack (a redo drops an obsolete command, undone)
+                stack.undo()
+                stack.command(stack.index()).setObsolete(True)
+                stack.redo()
+            w.rig_modified = modified
+            self.note_label.setText("applying cancelled: the muscles are as they were")
+            return
+        except BaseException:
+            stack.endMacro()
+            raise
+        stack.endMacro()
+        self.before = before
         self.before_label.setText(f"this rig: {_describe(self.before)}")
         self.tuner = None
         self._enable()

@@ -8,7 +8,9 @@ Eye and head rotations are not fitted: they move no skin (the eyes) or no expres
 The fitted pose holds together (`Defects.fold_free`: no skin triangle folded, no lid in the eye): the closest
 pose is often a torn one (ICT-FaceKit's jawOpen opens past open_jaw's range, and its unguarded fit lowered
 the lower lip below the teeth, folding 67 triangles), so the FAP whose pull-back most unfolds the pose is
-held back, the others refitted, until it holds (`Fitter.hold_together`).
+held back, the others refitted, until it holds (`Fitter.hold_together`). That can take seconds (15–30 s for
+ICT-FaceKit's jawOpen): ``fit(progress=…)`` reports each step (`FitProgress`), and a callback that raises stops
+the fit.
 Each FAP is fitted by its own motion (``deform(..., couple=False)``): the lip corners' zero-fill
 (`muscles.resolve.couple_lips`) only acts on a FAP that is exactly zero, which a fitted corner never is.
 
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -116,6 +119,42 @@ class FitResult:
         return {k: v for k, v in out.items() if v != 0.0}
 
 
+@dataclass(frozen=True)
+class FitProgress:
+    """Where a fit is, for a progress display: ``str()`` reads as its status lines (why: a fit that unfolds runs
+    for seconds, and a user waiting wants to see that it moves and what it holds back)."""
+
+    stage: str  # "fitting", "refining", "unfolding", "trying" (a FAP's pull-back), "scaling"
+    round: int = 0  # the unfolding round, from 1 (0: before any)
+    held: tuple[str, ...] = ()  # FAPs held back so far
+    folded: int = 0  # skin triangles folded in the round's pose
+    lids: int = 0  # lid vertices in the eye in the round's pose
+    fap: str = ""  # the FAP on trial ("trying")
+    step: int = 0  # the trial, refinement evaluation or scaling step, from 1
+    steps: int = 0  # how many trials or scaling steps there are (0: not known)
+
+    def __str__(self) -> str:
+        lines = []
+        if self.round:
+            folds = f"{self.folded} skin triangle{'s' * (self.folded != 1)} folded"
+            if self.lids:
+                folds += f", {self.lids} lid vertices in the eye"
+            lines.append(f"holding the face together, round {self.round} of at most {MAX_ROUNDS}: {folds}")
+        if self.held:
+            lines.append(f"held back: {', '.join(self.held)}")
+        lines.append({"fitting": "fitting the FAPs",
+                      "unfolding": "choosing the FAP to hold back",
+                      "trying": f"trying {self.fap} held back ({self.step} of {self.steps})",
+                      "refining": f"refining on the full deformation (evaluation {self.step})",
+                      "scaling": f"still folded: scaling the pose towards neutral ({self.step} of {self.steps})",
+                      }.get(self.stage, self.stage))  # fmt: skip
+        return "\n".join(lines)
+
+
+def _quiet(**_) -> None:
+    pass
+
+
 class Fitter:
     """Fits one deformer's FAPs to targets. Call `refresh` after the deformer's matrix changed (tuning)."""
 
@@ -197,8 +236,10 @@ class Fitter:
         f[self.faps - 1] = values
         return f
 
-    def fit(self, target: np.ndarray) -> FitResult:
-        """The best FAPs for ``target`` (N, 3), in the face's units and order."""
+    def fit(self, target: np.ndarray, progress=None) -> FitResult:
+        """The best FAPs for ``target`` (N, 3), in the face's units and order. ``progress(FitProgress)`` is called
+        at every step (a pose, ~10–50 ms on the ICT head); whatever it raises ends the fit and propagates (the
+        fit keeps its state in locals: the Fitter is ready for the next one)."""
         target = np.asarray(target, dtype=np.float64)
         if target.shape != self.neutral.shape:
             raise FitError(f"a target has the face's {len(self.neutral)} vertices, got {target.shape[0]}")
@@ -206,11 +247,13 @@ class Fitter:
         norm0 = float(np.linalg.norm(delta))
         if norm0 == 0.0:
             raise FitError("the target does not move the skin: there is nothing to fit")
+        tell = _quiet if progress is None else (lambda **kw: progress(FitProgress(**kw)))
+        tell(stage="fitting")
         bounds = (self.lower, self.upper)
-        x = self._solve(delta.ravel(), target, bounds)
+        x = self._solve(delta.ravel(), target, bounds, tell)
         held: list[str] = []
         if self.hold_together:
-            x = self._unfold(x, delta.ravel(), target, held)
+            x = self._unfold(x, delta.ravel(), target, held, tell)
         res = self.result(x, self._pose(x), target)
         res.held = held
         return res
@@ -218,11 +261,11 @@ class Fitter:
     def _pose(self, x: np.ndarray) -> np.ndarray:
         return self.deformer.deform(self._vector(x), couple=False)
 
-    def _solve(self, b: np.ndarray, target: np.ndarray, bounds) -> np.ndarray:
+    def _solve(self, b: np.ndarray, target: np.ndarray, bounds, tell=_quiet) -> np.ndarray:
         x = self.solve_linear(b, bounds=bounds)
         linear = self.neutral[self.skin_ids] + (self.a @ x).reshape(-1, 3)
         if self.refine and np.abs(self._pose(x)[self.skin_ids] - linear).max() > 1e-6:
-            x = self._refine(x, target, bounds)
+            x = self._refine(x, target, bounds, tell)
         return x
 
     @property
@@ -232,17 +275,20 @@ class Fitter:
             self._checker = FaceChecker(self.deformer)
         return self._checker
 
-    def _unfold(self, x: np.ndarray, b: np.ndarray, target: np.ndarray, held: list[str]) -> np.ndarray:
+    def _unfold(self, x: np.ndarray, b: np.ndarray, target: np.ndarray, held: list[str], tell=_quiet) -> np.ndarray:
         """``x``, or the fit with the FAPs that fold its pose held back: each round the FAP whose pull-back by
         `PULL_BACK` lowers `FaceChecker.fold_depth` most is bounded there and the others are refitted
         again; ``held`` gets their names."""
         ck = self.checker
         lower, upper = self.lower.copy(), self.upper.copy()
-        for _ in range(MAX_ROUNDS):
+        for r in range(1, MAX_ROUNDS + 1):
             pts = self._pose(x)
             if ck.fold_depth(pts) == 0.0:
                 return x
-            k = self._culprit(x, pts, ck)
+            here = partial(tell, round=r, held=tuple(held), folded=ck.flipped(pts)[0],
+                           lids=ck.lid_penetration(pts)[0])  # fmt: skip
+            here(stage="unfolding")
+            k = self._culprit(x, pts, ck, here)
             if FAPS[self.faps[k] - 1].name not in held:
                 held.append(FAPS[self.faps[k] - 1].name)
             y = float(x[k] * self.scale[k]) * PULL_BACK
@@ -250,21 +296,24 @@ class Fitter:
                 upper[k] = y
             else:
                 lower[k] = y
-            x = self._solve(b, target, (lower, upper))
+            x = self._solve(b, target, (lower, upper), partial(here, held=tuple(held)))
         lo, hi = 0.0, 1.0  # still folded: the largest share of the pose that holds (the neutral face does)
-        for _ in range(12):
+        for i in range(12):
+            tell(stage="scaling", held=tuple(held), step=i + 1, steps=12)
             mid = (lo + hi) / 2
             lo, hi = (mid, hi) if ck.fold_depth(self._pose(mid * x)) == 0.0 else (lo, mid)
         held.append(f"every FAP (× {lo:.2f})")
         return lo * x
 
-    def _culprit(self, x: np.ndarray, pts: np.ndarray, ck) -> int:
+    def _culprit(self, x: np.ndarray, pts: np.ndarray, ck, tell=_quiet) -> int:
         """The FAP (index into ``self.faps``) whose pull-back unfolds ``x``'s pose ``pts`` most, judged on the
         triangles turned past `NEAR_FOLD` (the rest cannot fold from a small change)."""
         near = np.nonzero(ck.turn_cosines(pts) < NEAR_FOLD)[0]
         y = np.abs(x * self.scale)
         best, k_best = np.inf, int(np.argmax(y))
-        for k in np.nonzero(y > 1e-3 * max(float(y.max()), 1e-12))[0]:
+        trials = np.nonzero(y > 1e-3 * max(float(y.max()), 1e-12))[0]
+        for i, k in enumerate(trials):
+            tell(stage="trying", fap=FAPS[self.faps[k] - 1].name, step=i + 1, steps=len(trials))
             v = x.copy()
             v[k] *= PULL_BACK
             depth = ck.fold_depth(self._pose(v), near)
@@ -272,7 +321,7 @@ class Fitter:
                 best, k_best = depth, int(k)
         return k_best
 
-    def _refine(self, x: np.ndarray, target: np.ndarray, bounds) -> np.ndarray:
+    def _refine(self, x: np.ndarray, target: np.ndarray, bounds, tell=_quiet) -> np.ndarray:
         """Least squares on the full deformation, over the FAPs the linear fit uses and the non-linear ones."""
         lower, upper = bounds
         y = np.abs(x * self.scale)  # in mm of motion: the FAPs that matter, not the ridge's tiny values
@@ -281,8 +330,11 @@ class Fitter:
             return x
         s = self.scale[active]
         goal = target[self.skin_ids].ravel()
+        evaluations = [0]
 
         def resid(y: np.ndarray) -> np.ndarray:
+            evaluations[0] += 1
+            tell(stage="refining", step=evaluations[0])
             v = x.copy()
             v[active] = y / s
             return self.deformer.deform(self._vector(v), couple=False)[self.skin_ids].ravel() - goal
