@@ -49,6 +49,9 @@ LID_FAPS = {"eye_l": (19, 21, 41), "eye_r": (20, 22, 42)}  # FAPs that move a li
 #: around it by the distance to the band, up and down counted PUSH_TALL × (the scan: the nose's base and the
 #: chin move a quarter or less of the lips, the cheeks beside the corners much more)
 PUSH_FAPS, PUSH_TALL = {16, 17}, 1.5
+#: A raised mouth corner carries the skin round it out to these MW0, easing over EASE_MW across a group the lips move
+#: less (`_mouth_corners`; the ring alone folded the cheek 1.95·b above a corner raised 300, docs/muscles.md)
+CORNER_REACH, EASE_MW = 0.7, 0.3
 #: The FAP that fixes each weight's point of reference: the weight there must be 1 (the key invariant).
 WEIGHT_TOLERANCE = 0.02
 
@@ -138,7 +141,7 @@ class Deformer:
                 target = factor * (np.ones(len(idx)) if carry is None else carry)
                 w = w * (1.0 - h) + target * h
         if rules.midline > 0 and anchor is not None and len(idx):
-            w *= self.midline_share(self.points0[idx, 0], float(anchor[0]), rules.midline)
+            w *= model.midline_share(self.points0[idx, 0], self.midline_x, float(anchor[0]), rules.midline)
         if rules.only:
             inside = np.zeros(len(idx), dtype=bool)
             for g in rules.only:
@@ -154,13 +157,6 @@ class Deformer:
     def midline_x(self) -> float:
         """The face's midline: the head pivot's x (7.1), else x = 0."""
         return float(self.rig.virtual_points["7.1"][0]) if "7.1" in self.rig.virtual_points else 0.0
-
-    def midline_share(self, x: np.ndarray, side_x: float, width: float) -> np.ndarray:
-        """A muscle's share of the midline with its mirror twin: 1 on its own side (that of ``side_x``) beyond
-        ``width`` mm from the midline, 0 beyond it on the other side, cos² between (the twin gets the rest)."""
-        mid = self.midline_x
-        t = np.clip(((x - mid) * np.sign(side_x - mid) + width) / (2 * width), 0.0, 1.0)
-        return np.sin(t * np.pi / 2) ** 2
 
     # ------------------------------------------------------------------------------------------ muscles
     def _build_families(self) -> None:
@@ -222,12 +218,10 @@ class Deformer:
                 closer = d_pt < dist
                 dist[closer], scale[closer] = d_pt[closer], 1.0
         idx = np.nonzero(dist < m.radius)[0]
-        follow_idx = None
-        carry_idx = None
+        follow_idx = carry_idx = None
         w = parallel_falloff(dist[idx], m.radius)
         if m.rules.follow and follow.any():
-            follow_idx = follow[idx]
-            carry_idx = carry[idx]
+            follow_idx, carry_idx = follow[idx], carry[idx]
             w = w * scale[idx]
         w = self.apply_rules(w, m.rules, idx, follow_idx, self.rig.fp_position(m.point, p), carry_idx)
         if m.family in self._family_axis:
@@ -282,7 +276,9 @@ class Deformer:
             side = y >= 0 if m.half == "upper" else y < 0
             if m.half_group:
                 side = side | self.mask(m.half_group)
-        reach = ((dn <= m.outer_ratio) | blend | inner_grp) & side & (wdepth > 0)
+        corners = self._mouth_corners(m, x)  # a corner's rise reaches further than the ring
+        reach = ((dn <= m.outer_ratio) | (sum(corners.values(), np.zeros(self.n)) > 0) | blend | inner_grp) & (
+            side & (wdepth > 0))
         idx = np.nonzero(reach)[0]
         base = self.apply_rules(wdepth[idx], m.rules, idx)
         if m.param == "angle":  # along the ellipse by angle (an eyelid), 0 at the +x end, π at the −x end
@@ -336,10 +332,19 @@ class Deformer:
                 for f in c.faps:  # a lip's sideways FAP (a corner's stretch) draws the lip along evenly
                     along = model.sideways_share(sc, knots[np.argmin(np.abs(knots))], k) if (
                         m.inner and DIRECTION[f - 1][0] != 0) else h  # fmt: skip
-                    w = base * share * along
+                    up = c.point in corners and DIRECTION[f - 1][1] != 0  # a corner's rise: the ring or its reach
+                    w = base * (lam * np.maximum(radial, corners[c.point][idx]) if up else share) * along
                     keep = w > 1e-9
                     out.append(Contribution(f, idx[keep], w[keep]))
         return out
+
+    def _mouth_corners(self, m: OrbicularMuscle, x: np.ndarray) -> dict[str, np.ndarray]:
+        """A lip muscle's corners (its outer contour's ends), each with its reach (`model.corner_reach`)."""
+        fids = {c.point: self.rig.feature_points[c.point] for c in m.controls} if m.inner else {}
+        ends, mw0 = max([abs(x[i]) for i in fids.values()], default=0), 1024 * float(self.rig.fapu.MW)
+        return model.corner_reach(self.points0, {q: i for q, i in fids.items() if abs(x[i]) >= 0.95 * ends},
+                                  CORNER_REACH * mw0, [(self.mask(g), a) for g, a in m.rules.attenuate.items()],
+                                  EASE_MW * mw0)  # fmt: skip
 
     # ------------------------------------------------------------------------------------------ rigid parts
     def _build_rigid(self) -> None:

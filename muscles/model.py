@@ -20,6 +20,7 @@ import math
 import numpy as np
 import scipy.sparse as sp
 from numba import njit
+from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 HALF_PI = np.pi / 2.0
@@ -80,6 +81,32 @@ def radius_falloff(dn: "np.ndarray | float", R: float) -> np.ndarray:
         raise ValueError("normalised ellipse distance dn must be >= 0")
     t = np.clip((np.sqrt(dn) - 1.0) / (math.sqrt(R) - 1.0), 0.0, 1.0)
     return np.where(dn <= R, np.cos(t * HALF_PI), 0.0)
+
+
+def corner_reach(points: np.ndarray, corners: "dict[str, int]", reach: float, steps=(), width: float = 0.0):
+    """Per corner (its vertex in ``corners``), the paper's cos over ``reach`` round it at each of ``points``, eased
+    across the edges of the ``steps``, (group mask, factor) of the muscle's attenuations (`eased_step`)."""
+    ease = np.prod([eased_step(points, g, a, width) for g, a in steps], axis=0) if corners and steps else 1.0
+    return {q: parallel_falloff(np.linalg.norm(points - points[i], axis=1), reach) * ease for q, i in corners.items()}
+
+
+def eased_step(points: np.ndarray, inside: np.ndarray, factor: float, width: float) -> np.ndarray:
+    """What turns weights that a group's attenuation scaled (× ``factor`` on the group ``inside``, a step at its
+    edge) into weights that ease from 1 to ``factor`` across the edge: sin² over ``width`` mm centred on it."""
+    if not inside.any() or inside.all() or width <= 0:
+        return np.ones(len(points))
+    d_out = cKDTree(points[inside]).query(points, distance_upper_bound=width)[0]  # outside: to the group
+    d_in = cKDTree(points[~inside]).query(points, distance_upper_bound=width)[0]  # inside: to its edge
+    signed = np.where(inside, -np.minimum(d_in, width), np.minimum(d_out, width))
+    ease = factor + (1.0 - factor) * np.sin(np.clip((signed + width / 2) / width, 0.0, 1.0) * HALF_PI) ** 2
+    return ease / np.where(inside, factor, 1.0)
+
+
+def midline_share(x: np.ndarray, mid: float, side_x: float, width: float) -> np.ndarray:
+    """A muscle's share of the midline ``mid`` with its mirror twin: 1 on its own side (that of ``side_x``) beyond
+    ``width`` mm from the midline, 0 beyond it on the other side, cos² between (the twin gets the rest)."""
+    t = np.clip(((x - mid) * np.sign(side_x - mid) + width) / (2 * width), 0.0, 1.0)
+    return np.sin(t * np.pi / 2) ** 2
 
 
 def ellipse_distance(x: np.ndarray, y: np.ndarray, a: float, b: float) -> np.ndarray:

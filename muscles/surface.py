@@ -146,7 +146,7 @@ def scalp_columns(deformer) -> sp.csc_matrix:
     on the skin the muscle may move, shared along the brow and across the midline as the brow's own weights
     are. The feature point and the brows keep their motion (the key invariant); linear in the value.
     """
-    from muscles.model import hat_weights  # noqa: PLC0415
+    from muscles.model import hat_weights, midline_share  # noqa: PLC0415
     from muscles.rig import ParallelMuscle  # noqa: PLC0415
 
     rig, p = deformer.rig, deformer.points0
@@ -170,7 +170,7 @@ def scalp_columns(deformer) -> sp.csc_matrix:
             w = np.sin(t * np.pi / 2) ** 2 * np.cos(u * np.pi / 2) ** 2
             w *= np.clip((p[ids, 1] - c[1]) / (SCALP_START * es0), 0.0, 1.0)  # none level with the brow
             if m.rules.midline > 0:
-                w *= deformer.midline_share(p[ids, 0], float(c[0]), m.rules.midline)
+                w *= midline_share(p[ids, 0], deformer.midline_x, float(c[0]), m.rules.midline)
             if m.family in deformer._family_axis:
                 mean, axis, knots = deformer._family_axis[m.family]
                 names = list(knots)
@@ -340,7 +340,7 @@ def nasal_columns(deformer) -> sp.csc_matrix:
     shape = (3 * len(p), len(deformer.unit))
     if not nose.any():
         return sp.csc_matrix(shape)
-    from muscles.model import parallel_falloff  # noqa: PLC0415
+    from muscles.model import midline_share, parallel_falloff  # noqa: PLC0415
     from muscles.rig import ParallelMuscle  # noqa: PLC0415
 
     tree = cKDTree(p[nose])
@@ -361,7 +361,7 @@ def nasal_columns(deformer) -> sp.csc_matrix:
         ids = np.nonzero(ok)[0]
         w = NASAL_SHARE * ramp[ids] * parallel_falloff(np.minimum(d[ids], reach), reach)
         if m.rules.midline > 0:
-            w *= deformer.midline_share(p[ids, 0], float(c[0]), m.rules.midline)
+            w *= midline_share(p[ids, 0], deformer.midline_x, float(c[0]), m.rules.midline)
         for n in faps:
             rows.append(3 * ids + 1)
             cols.append(np.full(len(ids), n - 1))

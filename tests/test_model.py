@@ -185,3 +185,19 @@ def test_a_corners_sideways_share_runs_evenly_from_the_middle_and_holds_beyond_t
     np.testing.assert_allclose(w[(s > 0) & (s < 1)], s[(s > 0) & (s < 1)])
     np.testing.assert_allclose(w[s >= 1], 1.0)
     np.testing.assert_allclose(model.sideways_share(s, 0.0, -1.0)[s <= -1], 1.0)  # the other side's corner
+
+
+def test_eased_step_turns_an_attenuations_step_into_an_even_ease():
+    """A group attenuated × 0.25 next to skin at 1 is a step at its edge; the eased weights go from 0.25 to 1 across
+    ``width`` mm centred on it, without a jump between neighbours, and stay as they were away from the edge."""
+    from muscles.model import eased_step
+
+    x = np.linspace(-20.0, 20.0, 401)
+    pts = np.column_stack([x, np.zeros_like(x), np.zeros_like(x)])
+    inside = x < 0
+    step = np.where(inside, 0.25, 1.0)
+    eased = step * eased_step(pts, inside, 0.25, 8.0)
+    assert np.allclose(eased[x < -4.5], 0.25) and np.allclose(eased[x > 4.5], 1.0)
+    assert np.all(np.diff(eased) >= -1e-12)  # rises evenly across the edge
+    assert np.abs(np.diff(eased)).max() < 0.05  # the step (0.75 at the edge) is gone
+    assert np.allclose(eased_step(pts, np.zeros_like(inside), 0.25, 8.0), 1.0)  # no group: nothing changes

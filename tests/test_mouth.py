@@ -154,3 +154,37 @@ def test_the_checker_finds_no_lip_crossing_in_the_libraries_mouths(setup, name):
 
     face, rig, d = setup
     assert FaceChecker(d).lip_overlap(d.deform(named_pose(name))) <= LIP_TOLERANCE
+
+
+def cheek_crease(face, rig, pts, above=(8.0, 35.0), side=15.0) -> float:
+    """The sharpest crease (degrees, the bend between neighbouring triangles minus its bend at rest) in the skin
+    ``above`` mm over the left mouth corner 8.3 and within ``side`` mm of it sideways."""
+    p0, c = face.points, face.points[rig.feature_points["8.3"]]
+    rel = p0 - c
+    keep = np.zeros(len(p0), dtype=bool)
+    keep[rig.groups["skin"]] = True
+    keep &= (rel[:, 1] > above[0]) & (rel[:, 1] < above[1]) & (np.abs(rel[:, 0]) < side)
+    tri = face.triangles[keep[face.triangles].all(axis=1)]
+    e = np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]), axis=1)
+    t = np.tile(np.arange(len(tri)), 3)
+    o = np.lexsort((e[:, 1], e[:, 0]))
+    e, t = e[o], t[o]
+    same = np.all(e[1:] == e[:-1], axis=1)
+    a, b = t[:-1][same], t[1:][same]
+
+    def bend(p):
+        n = np.cross(p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]])
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        return np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", n[a], n[b]), -1.0, 1.0)))
+
+    return float((bend(pts) - bend(p0)).max())
+
+
+@pytest.mark.parametrize("value", [300, 600])
+def test_a_raised_corner_carries_the_cheek_up_without_a_fold(setup, value):
+    """A smile's corner raised 300 folded the cheek above it (the mouth's ring ends 1.95·b over the corner): now
+    the corner carries the skin out to `deform.CORNER_REACH`, and the cheek bunches smoothly."""
+    face, rig, d = setup
+    pts = d.deform(vec(raise_l_cornerlip=value))
+    assert flipped(face, pts) == 0
+    assert cheek_crease(face, rig, pts) < 30.0

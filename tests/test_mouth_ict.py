@@ -257,3 +257,12 @@ def test_one_facing_lookup_per_frame_gives_what_a_lookup_per_pass_gave(ict, monk
     lips.resolve(pressed, d.points0)
     assert np.array_equal(pressed, by_pass)
     assert np.allclose(resolved[lips.lo_rim], pressed[lips.lo_rim])
+
+
+def test_a_raised_corner_carries_the_cheek_without_a_crease(ict):
+    """Raised 600, a corner creased the ICT head's cheek 24 mm above it (150°), where the mouth's ring ended; it
+    now carries the skin out to `deform.CORNER_REACH`."""
+    from tests.test_mouth import cheek_crease
+
+    face, rig, d, _ = ict
+    assert cheek_crease(face, rig, d.deform(vec(raise_l_cornerlip=600))) < 35.0
