@@ -94,13 +94,14 @@ def test_a_target_only_a_folded_face_would_match_fits_a_pose_that_holds_together
     ck = FaceChecker(d)
     n = fap("raise_l_cornerlip").number
     lo, hi = rig.fold_free[n]
-    target = d.deform(_vector({"raise_l_cornerlip": 2.0 * hi}))
+    far = min(2.0 * hi, fap("raise_l_cornerlip").accepted_range[1])  # a value the FAP's range still has
+    target = d.deform(_vector({"raise_l_cornerlip": far}))
     assert not ck.defects(target).fold_free
     torn = Fitter(d, hold_together=False).fit(target)
     assert torn.relative < 1e-3 and not ck.defects(torn.points).fold_free
     res = fitter.fit(target)
     assert ck.defects(res.points).fold_free and ck.fold_depth(res.points) == 0.0
-    assert res.faps[n - 1] < 2.0 * hi and res.relative < 0.8 and "raise_l_cornerlip" in res.held
+    assert res.faps[n - 1] < far and res.relative < 0.8 and "raise_l_cornerlip" in res.held
     clean = d.deform(_vector(KNOWN))  # a pose that holds is fitted as before, exactly
     assert fitter.fit(clean).relative < 1e-4
 
