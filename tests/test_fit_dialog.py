@@ -3,6 +3,7 @@ before and after tuning, the face posed at the fit with its error in the heat ma
 undo step."""
 
 import copy
+import time
 
 import numpy as np
 import pytest
@@ -71,13 +72,17 @@ def test_a_long_fit_shows_what_it_does_and_cancel_leaves_everything_as_it_was(wi
     before = dlg.before
     labels = []
 
-    def cancel_once_refining(progress) -> bool:
+    def cancel_once_shown(progress) -> bool:
         labels.append(progress.labelText())
-        return "refining" in labels[-1]  # the user presses Cancel once the label has moved on
+        times.append(time.monotonic())
+        # the user sees the dialog and presses Cancel once the label has moved on
+        return progress.isVisible() and "refining" in labels[-1]
 
-    monkeypatch.setattr(QProgressDialog, "wasCanceled", cancel_once_refining)
+    times = []
+    monkeypatch.setattr(QProgressDialog, "wasCanceled", cancel_once_shown)
     assert dlg.load(_torn(window, tmp_path)) is False
     assert labels[0] == "Fitting torn…\nfitting the FAPs" and "refining on the full deformation" in labels[-1]
+    assert times[-1] - times[0] < 2.5  # shown after its 0.3 s (a dialog never given a value shows after 4 s)
     assert "fitting torn cancelled" in dlg.note_label.text()
     assert window.pose.state() == pose and (window.undo_stack.count(), window.undo_stack.index()) == undo
     assert dlg.name == "first" and dlg.before is before and dlg.path_label.text() == "first.obj"
@@ -115,7 +120,12 @@ def test_tune_then_apply_is_one_undo_step(window, tmp_path, monkeypatch):
     cheek = window.rig.feature_points["5.3"]
     assert heat.max() == pytest.approx(1.0) and heat[cheek] > 0.1  # the error is where the cheek differs
     r0 = window.rig.muscle("cheek_l_lift").radius
-    dlg.tune(budget_s=120)
+    seen = []
+    with monkeypatch.context() as mp:  # what the tuning's progress dialog shows
+        mp.setattr(QProgressDialog, "wasCanceled", lambda self: seen.append((self.isVisible(), self.labelText())))
+        dlg.tune(budget_s=120)
+    assert any(shown and "relative" in text for shown, text in seen)
+    assert any(text.startswith("Tuning muscle sizes… fitting smile\n") for _, text in seen)
     assert dlg.after.relative < 0.5 * before
     assert window.rig.muscle("cheek_l_lift").radius == r0  # nothing changes before Apply
     undo, modified = (window.undo_stack.count(), window.undo_stack.index()), window.rig_modified

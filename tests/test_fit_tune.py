@@ -54,7 +54,9 @@ def test_twin_names():
 def test_tuning_recovers_the_true_sizes_and_lowers_the_residual(truth_targets):
     face, rig, targets = truth_targets
     tuner = Tuner(face, rig, targets)
-    report = tuner.run(budget_s=300)
+    steps = []  # the full fits before and after the search report their steps (the editor's progress dialog)
+    report = tuner.run(budget_s=300, fit_progress=steps.append)
+    assert [str(p) for p in steps].count("fitting the FAPs") == 2 * len(targets)
     assert sum(report.after) < 0.5 * sum(report.before)
     assert max(report.after) < 0.1
     tuned = tuner.rig

@@ -11,6 +11,7 @@ the muscle panel (its layout only, so the panel itself knows nothing of fitting)
 
 from __future__ import annotations
 
+import textwrap
 import time
 from pathlib import Path
 
@@ -33,8 +34,8 @@ from editor.pose import PoseState
 
 BUTTON_TEXT = "Fit to reference shape…"
 TUNE_BUDGET_S = 120.0
-#: The fit reports every pose (~2 ms apart on the ICT head): the label is redrawn at most this often (s).
-FIT_REDRAW_S = 0.05
+#: A fit reports every pose (~2 ms apart on the ICT head): the progress label is redrawn at most this often (s).
+REDRAW_S = 0.05
 
 
 class _Cancelled(Exception):
@@ -151,30 +152,39 @@ class FitDialog(QDialog):
         closest pose folds takes seconds to hold back); Cancel raises `_Cancelled` out of the fit."""
         from muscles.fidelity.fit import Fitter  # noqa: PLC0415
 
-        progress = QProgressDialog(f"Fitting {name}…", "Cancel", 0, 0, self)
-        progress.setWindowTitle("Fit to reference shape")
+        progress, poll = self._progress(f"Fitting {name}…")
+        try:
+            return Fitter(self.window_.deformer).fit(target, progress=lambda step: poll(f"Fitting {name}…\n{step}"))
+        finally:
+            progress.close()
+            progress.deleteLater()
+
+    def _progress(self, text: str):
+        """A window-modal busy dialog with Cancel, shown once the work has taken 0.3 s, and ``poll(text, force=False)``
+        for the work to call: it redraws the label (at most every `REDRAW_S` unless forced), lets the window
+        repaint, and raises `_Cancelled` once Cancel is pressed."""
+        progress = QProgressDialog(text, "Cancel", 0, 0, self)
+        progress.setWindowTitle(self.windowTitle())
         progress.setWindowModality(Qt.WindowModality.WindowModal)
         progress.setMinimumDuration(300)
         progress.setMinimumWidth(560)
-        label = QLabel(f"Fitting {name}…")
-        label.setWordWrap(True)  # the FAPs held back make a long line
+        label = QLabel(text)
+        label.setAlignment(Qt.AlignmentFlag.AlignLeft | Qt.AlignmentFlag.AlignVCenter)  # status lines read leftwards
         progress.setLabel(label)
+        progress.setValue(0)  # starts the 0.3 s timer: a dialog never given a value shows after 4 s
         drawn = [float("-inf")]
 
-        def tick(step) -> None:
+        def poll(text: str, force: bool = False) -> None:
             now = time.monotonic()
-            if now - drawn[0] >= FIT_REDRAW_S:
-                drawn[0] = now
-                label.setText(f"Fitting {name}…\n{step}")
+            if force or now - drawn[0] >= REDRAW_S:
+                drawn[0] = now  # wrapped here: the dialog grows to fit the label, a word-wrapping one clips
+                progress.setLabelText("\n".join(textwrap.fill(line, 90, subsequent_indent="    ")
+                                                 for line in text.splitlines()))  # fmt: skip
                 QApplication.processEvents()
             if progress.wasCanceled():
                 raise _Cancelled
 
-        try:
-            return Fitter(self.window_.deformer).fit(target, progress=tick)
-        finally:
-            progress.close()
-            progress.deleteLater()
+        return progress, poll
 
     def show_result(self, res) -> None:
         """Pose the face at the fitted FAPs and put the remaining error (mm per vertex) in the heat map."""
@@ -196,26 +206,25 @@ class FitDialog(QDialog):
         if self.target is None:
             return
         w = self.window_
-        progress = QProgressDialog("Tuning muscle sizes…", "Cancel", 0, 0, self)
-        progress.setWindowModality(Qt.WindowModality.WindowModal)
-        progress.setMinimumDuration(300)
+        progress, poll = self._progress("Tuning muscle sizes…")
 
         def tick(knob, best) -> None:
-            progress.setLabelText(f"Tuning muscle sizes… {knob.label}: relative {best:.3f}")
-            QApplication.processEvents()
-            if progress.wasCanceled():
-                raise _Cancelled
+            poll(f"Tuning muscle sizes… {knob.label}: relative {best:.3f}", force=True)
+
+        def fitting(step) -> None:  # the full fits before and after the search (seconds each on the ICT head)
+            poll(f"Tuning muscle sizes… fitting {self.name}\n{step}")
 
         tuner = Tuner(w.face, w.rig, {self.name: self.target})
         try:
-            tuner.run(budget_s=budget_s, progress=tick)
+            tuner.run(budget_s=budget_s, progress=tick, fit_progress=fitting)
+            after = tuner.fit(self.name, progress=fitting)
         except _Cancelled:
             self.after_label.setText("tuning cancelled")
             return
         finally:
             progress.close()
-        self.tuner = tuner
-        self.after = tuner.fit(self.name)
+            progress.deleteLater()
+        self.tuner, self.after = tuner, after
         moved = [f"{label} ×{factor:.2f}" for label, factor in tuner_changes(tuner)]
         self.after_label.setText(f"tuned rig: {_describe(self.after)}" + (f"<br>{', '.join(moved)}" if moved else ""))
         self._enable()

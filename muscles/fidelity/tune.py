@@ -153,12 +153,14 @@ class Tuner:
         self.fitter.refresh()
         return False
 
-    def run(self, train: "list[str] | None" = None, budget_s: float = 600.0, progress=None) -> TuneReport:
+    def run(self, train: "list[str] | None" = None, budget_s: float = 600.0, progress=None,
+            fit_progress=None) -> TuneReport:  # fmt: skip
         """Coordinate descent on the knobs over the ``train`` targets (default all), for at most ``budget_s``
-        seconds; report every target's full-fit residual before and after."""
+        seconds; report every target's full-fit residual before and after. ``progress(knob, best)`` after each
+        knob, ``fit_progress`` during the full fits (`Fitter.fit`'s: they take seconds where a pose folds)."""
         names = list(self.targets)
         train = names if train is None else train
-        fits = {n: self.fitter.fit(self.targets[n]) for n in names}
+        fits = {n: self.fitter.fit(self.targets[n], progress=fit_progress) for n in names}
         before = [fits[n].relative for n in names]
         knobs = [k for k in self.knobs if self._used(k, [fits[n] for n in train])]
         t0 = time.monotonic()  # the budget is the search's: the full fits before and after are not counted
@@ -184,7 +186,7 @@ class Tuner:
                     break
             if not improved:
                 step /= 2
-        after = [self.fitter.fit(self.targets[n]).relative for n in names]
+        after = [self.fitter.fit(self.targets[n], progress=fit_progress).relative for n in names]
         changes = [(k.label, round(k.factor(), 4)) for k in self.knobs if abs(k.log_factor) > 1e-9]
         return TuneReport(names, before, after, changes, self.evaluations, time.monotonic() - t0)
 
@@ -199,5 +201,5 @@ class Tuner:
                 return True
         return False
 
-    def fit(self, name: str) -> FitResult:
-        return self.fitter.fit(self.targets[name])
+    def fit(self, name: str, progress=None) -> FitResult:
+        return self.fitter.fit(self.targets[name], progress=progress)
