@@ -131,7 +131,8 @@ def test_an_unfolding_fit_reports_every_round_and_trial_and_a_raise_ends_it_leav
     face, rig, d, _ = rigged
     fitter = Fitter(d, refine=False)  # the unfolding alone (the refinement is reported apart, below)
     n = fap("raise_l_cornerlip").number
-    target = d.deform(_vector({"raise_l_cornerlip": 2.0 * rig.fold_free[n][1]}))
+    far = min(2.0 * rig.fold_free[n][1], fap("raise_l_cornerlip").accepted_range[1])  # as above
+    target = d.deform(_vector({"raise_l_cornerlip": far}))
     seen = []
     res = fitter.fit(target, progress=seen.append)
     assert res.held and seen[0].stage == "fitting"

@@ -58,8 +58,9 @@ def test_a_shape_only_a_torn_face_would_match_says_what_was_held_back(window, tm
 
 def _torn(w, tmp_path):
     """A target whose closest pose folds the face: its fit unfolds for seconds."""
-    n = fap("raise_l_cornerlip").number
-    return _target(w, tmp_path, w.deformer, "torn", raise_l_cornerlip=2 * w.rig.fold_free[n][1])
+    f = fap("raise_l_cornerlip")
+    return _target(w, tmp_path, w.deformer, "torn", raise_l_cornerlip=min(2 * w.rig.fold_free[f.number][1],
+                                                                           f.accepted_range[1]))  # fmt: skip
 
 
 def test_a_long_fit_shows_what_it_does_and_cancel_leaves_everything_as_it_was(window, tmp_path, monkeypatch):
