@@ -31,7 +31,7 @@ from scipy.linalg import cho_factor, cho_solve, solve_triangular
 from scipy.optimize import least_squares, lsq_linear
 
 from codec.errors import FbaError
-from codec.faps import FAPS, N_FAPS
+from codec.faps import FAPS, N_FAPS, twin
 from muscles.deform import EYE_ROTATION_FAPS, HEAD_FAPS
 from muscles.faces.check import FaceChecker
 from muscles.surface import skin_mask  # noqa: F401  (the skin a fit is measured on; one rule, in surface)
@@ -46,6 +46,8 @@ RIDGE = 1e-5
 PULL_BACK, MAX_ROUNDS = 0.8, 40
 #: The culprit is judged on the triangles whose normal turned further than this cosine (~60°).
 NEAR_FOLD = 0.5
+#: A culprit's twin on the other side is held back with it when its value is at least this share of the culprit's.
+TWIN_SHARE = 0.5
 
 
 class FitError(FbaError):
@@ -278,9 +280,11 @@ class Fitter:
     def _unfold(self, x: np.ndarray, b: np.ndarray, target: np.ndarray, held: list[str], tell=_quiet) -> np.ndarray:
         """``x``, or the fit with the FAPs that fold its pose held back: each round the FAP whose pull-back by
         `PULL_BACK` lowers `FaceChecker.fold_depth` most is bounded there and the others are refitted
-        again; ``held`` gets their names."""
+        again; ``held`` gets their names. The culprit's mirror twin, where it does at least `TWIN_SHARE` as
+        much the same way, is held back with it: a symmetric shape (a pucker) keeps a symmetric fit."""
         ck = self.checker
         lower, upper = self.lower.copy(), self.upper.copy()
+        index = {int(n): i for i, n in enumerate(self.faps)}
         for r in range(1, MAX_ROUNDS + 1):
             pts = self._pose(x)
             if ck.fold_depth(pts) == 0.0:
@@ -289,13 +293,15 @@ class Fitter:
                            lids=ck.lid_penetration(pts)[0])  # fmt: skip
             here(stage="unfolding")
             k = self._culprit(x, pts, ck, here)
-            if FAPS[self.faps[k] - 1].name not in held:
-                held.append(FAPS[self.faps[k] - 1].name)
-            y = float(x[k] * self.scale[k]) * PULL_BACK
-            if y > 0:
-                upper[k] = y
-            else:
-                lower[k] = y
+            t = index.get(twin(int(self.faps[k])) or 0)  # a symmetric pose is held back symmetrically
+            for j in [k] + ([t] if t is not None and x[t] * x[k] > 0 and abs(x[t]) >= TWIN_SHARE * abs(x[k]) else []):
+                if FAPS[self.faps[j] - 1].name not in held:
+                    held.append(FAPS[self.faps[j] - 1].name)
+                y = float(x[j] * self.scale[j]) * PULL_BACK
+                if y > 0:
+                    upper[j] = y
+                else:
+                    lower[j] = y
             x = self._solve(b, target, (lower, upper), partial(here, held=tuple(held)))
         lo, hi = 0.0, 1.0  # still folded: the largest share of the pose that holds (the neutral face does)
         for i in range(12):
