@@ -231,3 +231,23 @@ def test_load_target_checks_the_count(rigged, tmp_path):
     obj = tmp_path / "t.obj"
     _write_obj(obj, face, d.points0)
     assert load_target(obj, face).shape == (face.n_vertices, 3)
+
+
+def test_the_refinement_runs_on_one_blas_thread(rigged, monkeypatch):
+    """OpenBLAS's threads made the refinement's many small products 9× slower on two busy cores (ICT jawOpen:
+    172 s against 19 s): the refinement runs on `REFINE_BLAS_THREADS`, and the caller's setting is back after."""
+    from threadpoolctl import threadpool_info  # noqa: PLC0415
+
+    from muscles.fidelity import fit as fit_mod  # noqa: PLC0415
+
+    def blas_threads() -> list[int]:
+        return [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
+
+    seen: list[list[int]] = []
+    real = fit_mod.least_squares
+    monkeypatch.setattr(fit_mod, "least_squares", lambda *a, **k: (seen.append(blas_threads()), real(*a, **k))[1])
+    before = blas_threads()
+    face, rig, d, fitter = rigged
+    fitter.fit(d.deform(_vector(KNOWN)))  # the lid's closing is non-linear: the fit refines
+    assert seen and all(n == [fit_mod.REFINE_BLAS_THREADS] * len(n) for n in seen)
+    assert blas_threads() == before

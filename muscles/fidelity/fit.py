@@ -29,6 +29,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.linalg import cho_factor, cho_solve, solve_triangular
 from scipy.optimize import least_squares, lsq_linear
+from threadpoolctl import threadpool_limits
 
 from codec.errors import FbaError
 from codec.faps import FAPS, N_FAPS, twin
@@ -46,6 +47,10 @@ RIDGE = 1e-5
 PULL_BACK, MAX_ROUNDS = 0.8, 40
 #: The culprit is judged on the triangles whose normal turned further than this cosine (~60°).
 NEAR_FOLD = 0.5
+#: The refinement's least squares runs on this many BLAS threads: its products are small and many, and OpenBLAS's
+#: threads, spinning for each other, made ICT-FaceKit's jawOpen fit take 172 s instead of 19 s on two cores with
+#: another process busy (same residual).
+REFINE_BLAS_THREADS = 1
 #: A culprit's twin on the other side is held back with it when its value is at least this share of the culprit's.
 TWIN_SHARE = 0.5
 
@@ -360,8 +365,9 @@ class Fitter:
             return j
 
         y0 = np.clip(x[active] * s, lower[active], upper[active])
-        sol = least_squares(resid, y0, jac=jac, bounds=(lower[active], upper[active]),
-                            max_nfev=25, tr_solver="lsmr")  # fmt: skip
+        with threadpool_limits(limits=REFINE_BLAS_THREADS, user_api="blas"):
+            sol = least_squares(resid, y0, jac=jac, bounds=(lower[active], upper[active]),
+                                max_nfev=25, tr_solver="lsmr")  # fmt: skip
         out = x.copy()
         if 0.5 * float(sol.fun @ sol.fun) <= 0.5 * float(resid(y0) @ resid(y0)):
             out[active] = sol.x / s
