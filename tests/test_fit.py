@@ -251,3 +251,18 @@ def test_the_refinement_runs_on_one_blas_thread(rigged, monkeypatch):
     fitter.fit(d.deform(_vector(KNOWN)))  # the lid's closing is non-linear: the fit refines
     assert seen and all(n == [fit_mod.REFINE_BLAS_THREADS] * len(n) for n in seen)
     assert blas_threads() == before
+
+
+def test_a_held_back_fit_gives_its_limits_and_a_linear_fit_keeps_to_them(rigged):
+    """What the guard held back is part of the result (`FitResult.limits`, FAPU): the tuner's linear fits keep to
+    it, so that its search does not grow muscles for motion the full fit cannot use without folding the face."""
+    face, rig, d, fitter = rigged
+    n = fap("raise_l_cornerlip").number
+    far = fap("raise_l_cornerlip").accepted_range[1]
+    target = d.deform(_vector({"raise_l_cornerlip": far}))
+    res = fitter.fit(target)
+    lo, hi = res.limits[n]
+    assert hi < far and res.faps[n - 1] <= hi + 1e-6
+    free, kept = fitter.relative_linear(target), fitter.relative_linear(target, limits=res.limits)
+    assert kept > 3 * free  # within the limits, the linear fit cannot raise the corner as far
+    assert fitter.fit(d.deform(_vector(KNOWN))).limits == {}  # a pose that holds: nothing held back

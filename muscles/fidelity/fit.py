@@ -119,6 +119,8 @@ class FitResult:
     error: np.ndarray = field(repr=False)  # (N,) mm, |fit − target| per vertex (0 off the skin)
     moved: np.ndarray = field(repr=False)  # (N,) bool: skin vertices the target moves
     held: list[str] = field(default_factory=list)  # FAPs held back so that the pose does not fold
+    #: {FAP number: (lowest, highest) FAPU} where the fit held a FAP back: a tuner's linear fits keep to them
+    limits: dict[int, tuple[float, float]] = field(default_factory=dict)
 
     def named(self) -> dict[str, float]:
         """The FAPs as {name: value}, rounded to 0.01 FAPU (what `fba pose --fap` reads); zeros left out."""
@@ -259,10 +261,11 @@ class Fitter:
         bounds = (self.lower, self.upper)
         x = self._solve(delta.ravel(), target, bounds, tell)
         held: list[str] = []
+        limits: dict[int, tuple[float, float]] = {}
         if self.hold_together:
-            x = self._unfold(x, delta.ravel(), target, held, tell)
+            x = self._unfold(x, delta.ravel(), target, held, tell, limits)
         res = self.result(x, self._pose(x), target)
-        res.held = held
+        res.held, res.limits = held, limits
         return res
 
     def _pose(self, x: np.ndarray) -> np.ndarray:
@@ -282,11 +285,13 @@ class Fitter:
             self._checker = FaceChecker(self.deformer)
         return self._checker
 
-    def _unfold(self, x: np.ndarray, b: np.ndarray, target: np.ndarray, held: list[str], tell=_quiet) -> np.ndarray:
+    def _unfold(self, x: np.ndarray, b: np.ndarray, target: np.ndarray, held: list[str], tell=_quiet,
+                limits: "dict | None" = None) -> np.ndarray:  # fmt: skip
         """``x``, or the fit with the FAPs that fold its pose held back: each round the FAP whose pull-back by
         `PULL_BACK` lowers `FaceChecker.fold_depth` most is bounded there and the others are refitted
-        again; ``held`` gets their names. The culprit's mirror twin, where it does at least `TWIN_SHARE` as
-        much the same way, is held back with it: a symmetric shape (a pucker) keeps a symmetric fit."""
+        again; ``held`` gets their names, ``limits`` their bounds in FAPU. The culprit's mirror twin, where it
+        does at least `TWIN_SHARE` as much the same way, is held back with it: a symmetric shape (a pucker)
+        keeps a symmetric fit."""
         ck = self.checker
         lower, upper = self.lower.copy(), self.upper.copy()
         index = {int(n): i for i, n in enumerate(self.faps)}
@@ -307,6 +312,8 @@ class Fitter:
                     upper[j] = y
                 else:
                     lower[j] = y
+                if limits is not None:
+                    limits[int(self.faps[j])] = (float(lower[j] / self.scale[j]), float(upper[j] / self.scale[j]))
             x = self._solve(b, target, (lower, upper), partial(here, held=tuple(held)))
         lo, hi = 0.0, 1.0  # still folded: the largest share of the pose that holds (the neutral face does)
         for i in range(12):
@@ -383,11 +390,20 @@ class Fitter:
         rms = float(np.sqrt(np.mean(err[moved] ** 2))) if moved.any() else 0.0
         return FitResult(self._vector(x), pts, rms, float(np.linalg.norm(err[ids]) / norm0), err, moved)
 
-    def relative_linear(self, target: np.ndarray, bounded: bool = True) -> float:
-        """The relative residual of the linear fit only (what the tuner minimises: no deformation is built)."""
+    def relative_linear(self, target: np.ndarray, bounded: bool = True, limits: "dict | None" = None) -> float:
+        """The relative residual of the linear fit only (what the tuner minimises: no deformation is built);
+        ``limits``: a full fit's (`FitResult.limits`), so that the linear fit does not use what folded it."""
         delta = (target - self.neutral)[self.skin_ids].ravel()
         bb = float(delta @ delta)
-        y = self.solve_linear(delta, bounded) * self.scale
+        bounds = None
+        if limits:
+            lower, upper = self.lower.copy(), self.upper.copy()
+            for k, n in enumerate(self.faps):
+                if int(n) in limits:
+                    lo, hi = limits[int(n)]
+                    lower[k], upper[k] = max(lower[k], lo * self.scale[k]), min(upper[k], hi * self.scale[k])
+            bounds = (lower, np.maximum(lower, upper))
+        y = self.solve_linear(delta, bounded, bounds) * self.scale
         h = (self.a.T @ delta) / self.scale  # ‖Ax − b‖² = yᵀGy − 2yᵀh + bᵀb, in the normalised columns y
         return float(np.sqrt(max(0.0, float(y @ self.gram @ y) - 2.0 * float(y @ h) + bb) / bb))
 

@@ -8,7 +8,9 @@ refused, so the tuned rig keeps the key invariant; so is a change that folds any
 the built rig holds clean (`muscles.faces.check.named_poses`: the expressions, visemes, closed eyes, turned
 head): sizes that fit five scans better may still tear a viseme they never saw. The search is coordinate
 descent on the log of each knob, with the step halved when no knob improves; the objective is the mean
-relative residual of the linear fits. Only the knobs of muscles some training fit uses move (`USED_SHARE`).
+relative residual of the linear fits, each kept within what the built rig's full fit held back so that the face
+does not fold (`FitResult.limits`: unbounded, the search grew the jaw for a fit the guard then could not use).
+Only the knobs of muscles some training fit uses move (`USED_SHARE`).
 """
 
 from __future__ import annotations
@@ -123,6 +125,7 @@ class Tuner:
             self.moved[ids] |= dist > max(MOVED_NOTICEABLY * float(dist.max()), 0.05)
         self.knobs = _knobs(self.rig, self.deformer, self.moved, None if muscles is None else set(muscles))
         self.evaluations = 0
+        self.limits: dict[str, dict] = {}  # per target, `FitResult.limits` of its full fit (set by `run`)
         self.checker = FaceChecker(self.deformer)
         poses = named_poses(self.rig, self.deformer.points0)
         self.poses = {n: v for n, v in poses.items() if self.checker.defects(self.deformer.deform(v)).fold_free}
@@ -136,7 +139,7 @@ class Tuner:
         """Mean relative residual of the linear fits of the targets (all, or the named ones)."""
         self.evaluations += 1
         use = names if names is not None else list(self.targets)
-        return float(np.mean([self.fitter.relative_linear(self.targets[n]) for n in use]))
+        return float(np.mean([self.fitter.relative_linear(self.targets[n], limits=self.limits.get(n)) for n in use]))
 
     def _set(self, knob: Knob, log_factor: float) -> bool:
         """Apply a knob value; False (and nothing changed) when it costs a FAP its support."""
@@ -162,6 +165,7 @@ class Tuner:
         train = names if train is None else train
         fits = {n: self.fitter.fit(self.targets[n], progress=fit_progress) for n in names}
         before = [fits[n].relative for n in names]
+        self.limits = {n: fits[n].limits for n in names}  # the search's linear fits keep what the guard held back
         knobs = [k for k in self.knobs if self._used(k, [fits[n] for n in train])]
         t0 = time.monotonic()  # the budget is the search's: the full fits before and after are not counted
         best = self.objective(train)
