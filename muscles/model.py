@@ -99,7 +99,7 @@ def eased_step(points: np.ndarray, inside: np.ndarray, factor: float, width: flo
     d_in = cKDTree(points[~inside]).query(points, distance_upper_bound=width)[0]  # inside: to its edge
     signed = np.where(inside, -np.minimum(d_in, width), np.minimum(d_out, width))
     ease = factor + (1.0 - factor) * np.sin(np.clip((signed + width / 2) / width, 0.0, 1.0) * HALF_PI) ** 2
-    return ease / np.where(inside, factor, 1.0)
+    return ease / np.where(inside, max(factor, 1e-12), 1.0)  # a group attenuated to 0 stays 0 (its weights are)
 
 
 def midline_share(x: np.ndarray, mid: float, side_x: float, width: float) -> np.ndarray:

@@ -201,3 +201,5 @@ def test_eased_step_turns_an_attenuations_step_into_an_even_ease():
     assert np.all(np.diff(eased) >= -1e-12)  # rises evenly across the edge
     assert np.abs(np.diff(eased)).max() < 0.05  # the step (0.75 at the edge) is gone
     assert np.allclose(eased_step(pts, np.zeros_like(inside), 0.25, 8.0), 1.0)  # no group: nothing changes
+    stilled = np.where(inside, 0.0, 1.0) * eased_step(pts, inside, 0.0, 8.0)  # a group the muscle leaves still
+    assert np.isfinite(stilled).all() and np.allclose(stilled[inside], 0.0) and np.allclose(stilled[x > 4.5], 1.0)
