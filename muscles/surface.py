@@ -292,7 +292,7 @@ def medial_columns(deformer) -> sp.csc_matrix:
         w = _slide_mask(deformer, MEDIAL_SHARE * along * np.sin(top * np.pi / 2) ** 2
                         * np.sin(bottom * np.pi / 2) ** 2, a, h)  # fmt: skip
         share, _ = upper_lid_slide(deformer, fap_no)
-        w += share * np.clip(upper_lid_weight(deformer, fap_no), 0.0, 1.0)
+        w += share * deformer.weights(fap_no)  # the lid's own weights: its slide goes with its closing
         ids = np.nonzero(w > 1e-9)[0]
         for axis in (0, 1):
             rows.append(3 * ids + axis)
@@ -302,17 +302,6 @@ def medial_columns(deformer) -> sp.csc_matrix:
     if not rows:
         return sp.csc_matrix(shape)
     return sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=shape)
-
-
-def upper_lid_weight(deformer, fap_no: int) -> np.ndarray:
-    """(N,) how far each vertex moves with an upper lid's closing FAP, as a share of its point's motion: the
-    lid muscles' own weights for it (the deformer's contributions)."""
-    w = np.zeros(deformer.n)
-    for m in deformer.rig.muscles_for_fap(fap_no):
-        for c in deformer._contrib.get(m.name, []):
-            if c.fap == fap_no:
-                np.add.at(w, c.idx, c.w)
-    return w
 
 
 #: raise_l/r_i_eyebrow: the inner brows, whose rise also draws the skin of the nose up (`nasal_columns`)

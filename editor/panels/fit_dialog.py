@@ -216,8 +216,7 @@ class FitDialog(QDialog):
 
         tuner = Tuner(w.face, w.rig, {self.name: self.target})
         try:
-            tuner.run(budget_s=budget_s, progress=tick, fit_progress=fitting)
-            after = tuner.fit(self.name, progress=fitting)
+            after = tuner.run(budget_s=budget_s, progress=tick, fit_progress=fitting).end[self.name]
         except _Cancelled:
             self.after_label.setText("tuning cancelled")
             return

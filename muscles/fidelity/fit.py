@@ -164,6 +164,11 @@ def _quiet(**_) -> None:
     pass
 
 
+def _names(limits: dict) -> tuple[str, ...]:
+    """The names of the FAPs a fit held back (`FitResult.limits`), in the order it held them."""
+    return tuple(FAPS[n - 1].name for n in limits)
+
+
 class Fitter:
     """Fits one deformer's FAPs to targets. Call `refresh` after the deformer's matrix changed (tuning)."""
 
@@ -260,12 +265,12 @@ class Fitter:
         tell(stage="fitting")
         bounds = (self.lower, self.upper)
         x = self._solve(delta.ravel(), target, bounds, tell)
-        held: list[str] = []
         limits: dict[int, tuple[float, float]] = {}
+        last_resort = ""
         if self.hold_together:
-            x = self._unfold(x, delta.ravel(), target, held, tell, limits)
+            x, last_resort = self._unfold(x, delta.ravel(), target, limits, tell)
         res = self.result(x, self._pose(x), target)
-        res.held, res.limits = held, limits
+        res.held, res.limits = [*_names(limits), *([last_resort] if last_resort else [])], limits
         return res
 
     def _pose(self, x: np.ndarray) -> np.ndarray:
@@ -285,43 +290,40 @@ class Fitter:
             self._checker = FaceChecker(self.deformer)
         return self._checker
 
-    def _unfold(self, x: np.ndarray, b: np.ndarray, target: np.ndarray, held: list[str], tell=_quiet,
-                limits: "dict | None" = None) -> np.ndarray:  # fmt: skip
-        """``x``, or the fit with the FAPs that fold its pose held back: each round the FAP whose pull-back by
-        `PULL_BACK` lowers `FaceChecker.fold_depth` most is bounded there and the others are refitted
-        again; ``held`` gets their names, ``limits`` their bounds in FAPU. The culprit's mirror twin, where it
-        does at least `TWIN_SHARE` as much the same way, is held back with it: a symmetric shape (a pucker)
-        keeps a symmetric fit."""
+    def _unfold(self, x: np.ndarray, b: np.ndarray, target: np.ndarray, limits: dict,
+                tell=_quiet) -> tuple[np.ndarray, str]:  # fmt: skip
+        """(``x``, or the fit with the FAPs that fold its pose held back; what the last resort did, or ""): each
+        round the FAP whose pull-back by `PULL_BACK` lowers `FaceChecker.fold_depth` most is bounded there and
+        the others are refitted again; ``limits`` gets the bounds of those held back, in FAPU. The culprit's
+        mirror twin, where it does at least `TWIN_SHARE` as much the same way, is held back with it: a symmetric
+        shape (a pucker) keeps a symmetric fit."""
         ck = self.checker
         lower, upper = self.lower.copy(), self.upper.copy()
         index = {int(n): i for i, n in enumerate(self.faps)}
         for r in range(1, MAX_ROUNDS + 1):
             pts = self._pose(x)
             if ck.fold_depth(pts) == 0.0:
-                return x
-            here = partial(tell, round=r, held=tuple(held), folded=ck.flipped(pts)[0],
+                return x, ""
+            here = partial(tell, round=r, held=_names(limits), folded=ck.flipped(pts)[0],
                            lids=ck.lid_penetration(pts)[0])  # fmt: skip
             here(stage="unfolding")
             k = self._culprit(x, pts, ck, here)
             t = index.get(twin(int(self.faps[k])) or 0)  # a symmetric pose is held back symmetrically
-            for j in [k] + ([t] if t is not None and x[t] * x[k] > 0 and abs(x[t]) >= TWIN_SHARE * abs(x[k]) else []):
-                if FAPS[self.faps[j] - 1].name not in held:
-                    held.append(FAPS[self.faps[j] - 1].name)
+            pair = t is not None and x[t] * x[k] > 0 and abs(x[t]) >= TWIN_SHARE * abs(x[k])
+            for j in (k, t) if pair else (k,):
                 y = float(x[j] * self.scale[j]) * PULL_BACK
                 if y > 0:
                     upper[j] = y
                 else:
                     lower[j] = y
-                if limits is not None:
-                    limits[int(self.faps[j])] = (float(lower[j] / self.scale[j]), float(upper[j] / self.scale[j]))
-            x = self._solve(b, target, (lower, upper), partial(here, held=tuple(held)))
+                limits[int(self.faps[j])] = (float(lower[j] / self.scale[j]), float(upper[j] / self.scale[j]))
+            x = self._solve(b, target, (lower, upper), partial(here, held=_names(limits)))
         lo, hi = 0.0, 1.0  # still folded: the largest share of the pose that holds (the neutral face does)
         for i in range(12):
-            tell(stage="scaling", held=tuple(held), step=i + 1, steps=12)
+            tell(stage="scaling", held=_names(limits), step=i + 1, steps=12)
             mid = (lo + hi) / 2
             lo, hi = (mid, hi) if ck.fold_depth(self._pose(mid * x)) == 0.0 else (lo, mid)
-        held.append(f"every FAP (× {lo:.2f})")
-        return lo * x
+        return lo * x, f"every FAP (× {lo:.2f})"
 
     def _culprit(self, x: np.ndarray, pts: np.ndarray, ck, tell=_quiet) -> int:
         """The FAP (index into ``self.faps``) whose pull-back unfolds ``x``'s pose ``pts`` most, judged on the

@@ -76,11 +76,19 @@ class Knob:
 @dataclass
 class TuneReport:
     names: list[str]
-    before: list[float]
-    after: list[float]
+    start: dict[str, FitResult]  # each target's full fit with the sizes as they were
+    end: dict[str, FitResult]  # and with the tuned sizes (a caller need not fit again: seconds on the ICT head)
     changes: list[tuple[str, float]] = field(default_factory=list)  # (knob, factor) for the knobs that moved
     evaluations: int = 0
     seconds: float = 0.0
+
+    @property
+    def before(self) -> list[float]:
+        return [self.start[n].relative for n in self.names]
+
+    @property
+    def after(self) -> list[float]:
+        return [self.end[n].relative for n in self.names]
 
 
 def _knobs(rig, deformer: Deformer, moved: np.ndarray, only: "set[str] | None" = None) -> list[Knob]:
@@ -164,7 +172,6 @@ class Tuner:
         names = list(self.targets)
         train = names if train is None else train
         fits = {n: self.fitter.fit(self.targets[n], progress=fit_progress) for n in names}
-        before = [fits[n].relative for n in names]
         self.limits = {n: fits[n].limits for n in names}  # the search's linear fits keep what the guard held back
         knobs = [k for k in self.knobs if self._used(k, [fits[n] for n in train])]
         t0 = time.monotonic()  # the budget is the search's: the full fits before and after are not counted
@@ -190,9 +197,9 @@ class Tuner:
                     break
             if not improved:
                 step /= 2
-        after = [self.fitter.fit(self.targets[n], progress=fit_progress).relative for n in names]
+        end = {n: self.fitter.fit(self.targets[n], progress=fit_progress) for n in names}
         changes = [(k.label, round(k.factor(), 4)) for k in self.knobs if abs(k.log_factor) > 1e-9]
-        return TuneReport(names, before, after, changes, self.evaluations, time.monotonic() - t0)
+        return TuneReport(names, fits, end, changes, self.evaluations, time.monotonic() - t0)
 
     def _used(self, knob: Knob, fits: list[FitResult]) -> bool:
         """Whether some training fit uses one of the knob's muscles' FAPs (`USED_SHARE` of its range). Why: the
@@ -204,6 +211,3 @@ class Tuner:
             if any(abs(r.faps[f - 1]) >= USED_SHARE * max(abs(lo), abs(hi)) for r in fits):
                 return True
         return False
-
-    def fit(self, name: str, progress=None) -> FitResult:
-        return self.fitter.fit(self.targets[name], progress=progress)

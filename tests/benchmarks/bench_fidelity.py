@@ -77,7 +77,7 @@ def main() -> int:
     t_fit = (time.monotonic() - t0) / len(names)
     tuner = Tuner(face, rig, targets)
     report = tuner.run(budget_s=args.budget)
-    after = {n: tuner.fit(n) for n in names}
+    after = report.end
     held: dict[str, float] = {}
     if args.hold_out_each:
         for n in names:
