@@ -27,6 +27,14 @@ from scipy.spatial import cKDTree
 #: The articular eminence's slope: the condyles glide forwards and down at this angle below the horizontal
 #: (this project's choice, about the eminence's inclination in adults).
 GLIDE_ANGLE = np.radians(40.0)
+#: How far inside the jaw's border (a fraction of the jaw muscle's radius, along the mesh) its share reaches 1.
+#: It was 0.5: a jaw that opens and goes back (thrust_jaw −600) then took all of its motion up in the band
+#: below the jaw and folded the skin where the jaw meets the neck (171° on the default face, 92° on the ICT
+#: head; 44° and 25° with 1.0), and the ICT head's open_jaw folded from 1601 (now 2166).
+JAW_BAND_IN = 1.0
+#: At most this fraction of the jaw's depth (the farthest any of its vertices lies from its border): a small
+#: jaw keeps a core that moves rigidly.
+JAW_CORE = 0.5
 #: How far beyond the jaw (a fraction of the jaw muscle's radius, along the mesh) its motion fades out.
 JAW_BAND_OUT = 1.0
 #: How far behind the jaw joint (a fraction of the jaw muscle's radius) the jaw's motion has faded out.
@@ -136,11 +144,14 @@ def jaw_share(points: np.ndarray, triangles: np.ndarray, jaw: np.ndarray, still:
               given: Given = None, band_out: "float | None" = None) -> np.ndarray:  # fmt: skip
     """Each vertex's share of the jaw's motion: 1 on the jaw farther than ``band`` (mm, along the mesh) from
     the rest, 0 off it farther than ``band`` from the jaw and on ``still`` (groups that never move with it),
-    ``given`` (ids, values) as given (the lip rims); harmonic in between."""
+    ``given`` (ids, values) as given (the lip rims); harmonic in between. ``band`` is at most `JAW_CORE` of
+    the jaw's depth."""
     g = edge_graph(points, triangles)
     band_out = band if band_out is None else band_out
     d_to_jaw = graph_distance(g, np.nonzero(jaw)[0], band_out * 1.01)
-    d_to_rest = graph_distance(g, np.nonzero(~jaw & ~still)[0], band * 1.01)
+    d_to_rest = graph_distance(g, np.nonzero(~jaw & ~still)[0], np.inf)
+    depth = d_to_rest[jaw & np.isfinite(d_to_rest)]
+    band = min(band, JAW_CORE * float(depth.max())) if len(depth) else band
     one = jaw & (d_to_rest >= band) & ~still
     zero = still | (~jaw & (d_to_jaw >= band_out))
     if given is not None:
@@ -271,7 +282,7 @@ def jaw_for(d, m) -> JawRotation:
     if m.point in fps:  # the control point goes all the way, whatever the band around it (the key invariant)
         given = (np.concatenate([given[0], [fps[m.point]]]), np.concatenate([given[1], [1.0]]))
     tris = np.asarray(d.face.triangles)
-    w = jaw_share(d.points0, tris, follow & ~still, still, 0.5 * m.radius, given, JAW_BAND_OUT * m.radius)
+    w = jaw_share(d.points0, tris, follow & ~still, still, JAW_BAND_IN * m.radius, given, JAW_BAND_OUT * m.radius)
     return JawRotation.build(m.hinge, d.rig.fp_position(m.point, d.points0), w)
 
 

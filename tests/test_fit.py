@@ -15,6 +15,9 @@ from muscles.deform import Deformer
 from muscles.fidelity.fit import FitError, Fitter, align_to_face, load_target, read_obj_vertices, skin_mask
 from muscles.rig_build import load_face_and_rig
 
+#: what a refit of a pose the rig made comes to: the refinement stops after 25 evaluations (1.0e-4 for KNOWN,
+#: its FAPs within 0.02 FAPU, since the jaw's share reaches 1 a radius inside its border)
+EXACT = 2e-4
 KNOWN = {"open_jaw": 300, "raise_l_cornerlip": 200, "stretch_l_cornerlip": 100, "close_t_l_eyelid": 500,
          "raise_l_i_eyebrow": 150}  # fmt: skip  (one-sided on purpose: left and right FAPs are independent)
 
@@ -41,7 +44,7 @@ def test_known_faps_are_recovered_with_zero_residual(rigged):
     face, rig, d, fitter = rigged
     target = d.deform(_vector(KNOWN))
     res = fitter.fit(target)
-    assert res.relative < 1e-4 and res.rms_mm < 1e-3
+    assert res.relative < EXACT and res.rms_mm < 1e-3
     for name, value in KNOWN.items():
         assert res.faps[fap(name).number - 1] == pytest.approx(value, abs=0.5), name
     # the right side stays still: a one-sided shape gives one-sided FAPs
@@ -103,7 +106,7 @@ def test_a_target_only_a_folded_face_would_match_fits_a_pose_that_holds_together
     assert ck.defects(res.points).fold_free and ck.fold_depth(res.points) == 0.0
     assert res.faps[n - 1] < far and res.relative < 0.8 and "raise_l_cornerlip" in res.held
     clean = d.deform(_vector(KNOWN))  # a pose that holds is fitted as before, exactly
-    assert fitter.fit(clean).relative < 1e-4
+    assert fitter.fit(clean).relative < EXACT
 
 
 def test_a_pose_that_will_not_unfold_in_its_rounds_is_scaled_towards_neutral_until_it_holds(rigged, monkeypatch):

@@ -156,14 +156,10 @@ def test_the_checker_finds_no_lip_crossing_in_the_libraries_mouths(setup, name):
     assert FaceChecker(d).lip_overlap(d.deform(named_pose(name))) <= LIP_TOLERANCE
 
 
-def cheek_crease(face, rig, pts, above=(8.0, 35.0), side=15.0) -> float:
-    """The sharpest crease (degrees, the bend between neighbouring triangles minus its bend at rest) in the skin
-    ``above`` mm over the left mouth corner 8.3 and within ``side`` mm of it sideways."""
-    p0, c = face.points, face.points[rig.feature_points["8.3"]]
-    rel = p0 - c
-    keep = np.zeros(len(p0), dtype=bool)
-    keep[rig.groups["skin"]] = True
-    keep &= (rel[:, 1] > above[0]) & (rel[:, 1] < above[1]) & (np.abs(rel[:, 0]) < side)
+def sharpest_crease(face, pts, keep) -> float:
+    """The sharpest crease (degrees: the bend between neighbouring triangles minus its bend at rest) among the
+    triangles whose vertices are all in the mask ``keep``."""
+    p0 = face.points
     tri = face.triangles[keep[face.triangles].all(axis=1)]
     e = np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]), axis=1)
     t = np.tile(np.arange(len(tri)), 3)
@@ -178,6 +174,38 @@ def cheek_crease(face, rig, pts, above=(8.0, 35.0), side=15.0) -> float:
         return np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", n[a], n[b]), -1.0, 1.0)))
 
     return float((bend(pts) - bend(p0)).max())
+
+
+def cheek_crease(face, rig, pts, above=(8.0, 35.0), side=15.0) -> float:
+    """The sharpest crease in the skin ``above`` mm over the left mouth corner 8.3 and within ``side`` mm of it
+    sideways."""
+    rel = face.points - face.points[rig.feature_points["8.3"]]
+    keep = np.zeros(len(rel), dtype=bool)
+    keep[rig.groups["skin"]] = True
+    keep &= (rel[:, 1] > above[0]) & (rel[:, 1] < above[1]) & (np.abs(rel[:, 0]) < side)
+    return sharpest_crease(face, pts, keep)
+
+
+def under_jaw_crease(face, rig, pts) -> float:
+    """The sharpest crease in the skin below the chin's crease 2.10, the lips left out: under the jaw and the
+    neck, where the jaw's share of a motion falls to the still neck."""
+    keep = np.zeros(len(face.points), dtype=bool)
+    keep[rig.groups["skin"]] = True
+    keep &= face.points[:, 1] < face.points[rig.feature_points["2.10"], 1]
+    for g in ("upper_lip", "lower_lip"):
+        keep[rig.groups[g]] = False
+    return sharpest_crease(face, pts, keep)
+
+
+def test_a_jaw_that_opens_and_goes_back_bends_the_skin_under_it_smoothly(setup):
+    """open_jaw with thrust_jaw −600 (a jaw that turns and goes back, as a real one does) folded the skin where
+    the jaw meets the neck (171° at 600): the jaw's share reached 1 a `jaw.JAW_BAND_IN` of 0.5 × its radius
+    inside the jaw's border, so all of the motion was taken up in the band below; it now reaches 1 a radius in
+    (44°). Opened 900 and gone back, the jaw's angle below the ear still folds (it did before too)."""
+    face, rig, d = setup
+    pts = d.deform(vec(open_jaw=600, thrust_jaw=-600))
+    assert flipped(face, pts) == 0
+    assert under_jaw_crease(face, rig, pts) < 65.0
 
 
 @pytest.mark.parametrize("value", [300, 600])

@@ -266,3 +266,14 @@ def test_a_raised_corner_carries_the_cheek_without_a_crease(ict):
 
     face, rig, d, _ = ict
     assert cheek_crease(face, rig, d.deform(vec(raise_l_cornerlip=600))) < 35.0
+
+
+def test_a_jaw_that_opens_and_goes_back_bends_the_skin_under_it_smoothly(ict):
+    """open_jaw 900 with thrust_jaw −600 creased the ICT head where its jaw meets the neck (92°, a step seen from
+    the side); `jaw.JAW_BAND_IN` spreads it (25°)."""
+    from tests.test_mouth import under_jaw_crease
+
+    face, rig, d, ck = ict
+    pts = d.deform(vec(open_jaw=900, thrust_jaw=-600))
+    assert ck.defects(pts).flipped == 0
+    assert under_jaw_crease(face, rig, pts) < 40.0
