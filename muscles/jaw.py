@@ -28,9 +28,8 @@ from scipy.spatial import cKDTree
 #: (this project's choice, about the eminence's inclination in adults).
 GLIDE_ANGLE = np.radians(40.0)
 #: How far inside the jaw's border (a fraction of the jaw muscle's radius, along the mesh) its share reaches 1.
-#: It was 0.5: a jaw that opens and goes back (thrust_jaw −600) then took all of its motion up in the band
-#: below the jaw and folded the skin where the jaw meets the neck (171° on the default face, 92° on the ICT
-#: head; 44° and 25° with 1.0), and the ICT head's open_jaw folded from 1601 (now 2166).
+#: At 0.5 a jaw that opened and went back (thrust_jaw −600) folded the skin where it meets the neck
+#: (docs/muscles.md, "The jaw and the lips").
 JAW_BAND_IN = 1.0
 #: At most this fraction of the jaw's depth (the farthest any of its vertices lies from its border): a small
 #: jaw keeps a core that moves rigidly.
@@ -249,8 +248,8 @@ def rim_shares(points: np.ndarray, lips, corners: list[int], ends: Given,
 
 def jaw_for(d, m) -> JawRotation:
     """The jaw of deformer ``d`` from its jaw muscle ``m`` (a parallel muscle with a hinge): shares 1 on the
-    follow groups, 0 on the excluded ones and behind the joint, harmonic across radius/2 inside and one radius
-    outside their border; the lip rims and corners as `rim_shares` gives them."""
+    follow groups, 0 on the excluded ones and behind the joint, harmonic across `JAW_BAND_IN` radii inside and
+    `JAW_BAND_OUT` outside their border; the lip rims and corners as `rim_shares` gives them."""
     touching = d._lips is not None and d._lips.rims_known  # each lip's rim known: the jaw gives it its shares
     follow = np.zeros(d.n, dtype=bool)
     for g in m.rules.follow:
