@@ -56,7 +56,8 @@ def test_tuning_recovers_the_true_sizes_and_lowers_the_residual(truth_targets):
     tuner = Tuner(face, rig, targets)
     steps = []  # the full fits before and after the search report their steps (the editor's progress dialog)
     report = tuner.run(budget_s=300, fit_progress=steps.append)
-    assert [str(p) for p in steps].count("fitting the FAPs") == 2 * len(targets)
+    # (and the full fits that check each moved size: `Tuner.give_back`)
+    assert [str(p) for p in steps].count("fitting the FAPs") >= 2 * len(targets)
     assert sum(report.after) < 0.5 * sum(report.before)
     assert max(report.after) < 0.1
     tuned = tuner.rig
@@ -69,6 +70,22 @@ def test_tuning_recovers_the_true_sizes_and_lowers_the_residual(truth_targets):
         lo, hi = BOUNDS[k.param]
         assert lo - 1e-9 <= k.factor() <= hi + 1e-9
     assert Deformer(face, rig).supported_faps <= tuner.deformer.supported_faps
+
+
+def test_full_fits_give_back_a_size_the_search_got_wrong(truth_targets, monkeypatch):
+    """The search sees linear fits, which may prefer a size the full (guarded) fit does not: each moved size
+    goes back to the built one where the full fits are better so. Here the search is misled on purpose (its
+    objective rewards a smaller jaw; the target's is larger) and the full fits take the size back."""
+    face, rig, targets = truth_targets
+    tuner = Tuner(face, rig, {"jaw": targets["jaw"]}, muscles=["jaw"])
+    (knob,) = tuner.knobs
+    monkeypatch.setattr(tuner, "objective", lambda names=None: knob.log_factor)
+    shrunk = []
+    monkeypatch.setattr(tuner, "give_back", lambda *a, _g=tuner.give_back: (shrunk.append(knob.factor()), _g(*a))[1])
+    report = tuner.run(budget_s=60)
+    assert shrunk[0] < 0.95  # the search did shrink it
+    assert tuner.rig.muscle("jaw").radius == rig.muscle("jaw").radius and report.changes == []
+    assert report.after[0] == pytest.approx(report.before[0], abs=1e-9)
 
 
 def test_held_out_target_is_reported_not_tuned_on(truth_targets):

@@ -10,7 +10,8 @@ head): sizes that fit five scans better may still tear a viseme they never saw. 
 descent on the log of each knob, with the step halved when no knob improves; the objective is the mean
 relative residual of the linear fits, each kept within what the built rig's full fit held back so that the face
 does not fold (`FitResult.limits`: unbounded, the search grew the jaw for a fit the guard then could not use).
-Only the knobs of muscles some training fit uses move (`USED_SHARE`).
+Only the knobs of muscles some training fit uses move (`USED_SHARE`). Then full fits have the last word: each
+knob the search moved goes back to its built size where that fits the training shapes better (`Tuner.give_back`).
 """
 
 from __future__ import annotations
@@ -198,8 +199,30 @@ class Tuner:
             if not improved:
                 step /= 2
         end = {n: self.fitter.fit(self.targets[n], progress=fit_progress) for n in names}
+        if self.give_back(train, end, fit_progress):
+            end.update({n: self.fitter.fit(self.targets[n], progress=fit_progress) for n in names if n not in train})
         changes = [(k.label, round(k.factor(), 4)) for k in self.knobs if abs(k.log_factor) > 1e-9]
         return TuneReport(names, fits, end, changes, self.evaluations, time.monotonic() - t0)
+
+    def give_back(self, train: list[str], end: dict[str, FitResult], fit_progress=None) -> bool:
+        """Each moved knob, in turn, back at its built size: kept there when the training shapes' full fits
+        sum lower so (``end`` then gets those fits) and the check poses hold; whether any went back. Why: the
+        search sees linear fits, and the guarded full fit answers a size unevenly (the ICT head's jaw radius
+        × 1.2 alone took jawOpen's fit from 0.478 to 0.527 while its linear fit improved)."""
+        total = sum(end[n].relative for n in train)
+        gave_back = False
+        for knob in [k for k in self.knobs if abs(k.log_factor) > 1e-9]:
+            here = knob.log_factor
+            if not self._set(knob, 0.0):
+                continue
+            if self.holds_together():
+                trial = {n: self.fitter.fit(self.targets[n], progress=fit_progress) for n in train}
+                if sum(r.relative for r in trial.values()) < total - 1e-4:
+                    total, gave_back = sum(r.relative for r in trial.values()), True
+                    end.update(trial)
+                    continue
+            self._set(knob, here)
+        return gave_back
 
     def _used(self, knob: Knob, fits: list[FitResult]) -> bool:
         """Whether some training fit uses one of the knob's muscles' FAPs (`USED_SHARE` of its range). Why: the
