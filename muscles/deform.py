@@ -276,7 +276,7 @@ class Deformer:
             side = y >= 0 if m.half == "upper" else y < 0
             if m.half_group:
                 side = side | self.mask(m.half_group)
-        corners = self._mouth_corners(m, x)  # a corner's rise reaches further than the ring
+        corners = self._mouth_corners(m)  # a corner's rise reaches further than the ring
         reach = ((dn <= m.outer_ratio) | (sum(corners.values(), np.zeros(self.n)) > 0) | blend | inner_grp) & (
             side & (wdepth > 0))
         idx = np.nonzero(reach)[0]
@@ -338,11 +338,10 @@ class Deformer:
                     out.append(Contribution(f, idx[keep], w[keep]))
         return out
 
-    def _mouth_corners(self, m: OrbicularMuscle, x: np.ndarray) -> dict[str, np.ndarray]:
-        """A lip muscle's corners (its outer contour's ends), each with its reach (`model.corner_reach`)."""
-        fids = {c.point: self.rig.feature_points[c.point] for c in m.controls} if m.inner else {}
-        ends, mw0 = max([abs(x[i]) for i in fids.values()], default=0), 1024 * float(self.rig.fapu.MW)
-        return model.corner_reach(self.points0, {q: i for q, i in fids.items() if abs(x[i]) >= 0.95 * ends},
+    def _mouth_corners(self, m: OrbicularMuscle) -> dict[str, np.ndarray]:
+        """A lip muscle's corners (`model.ring_corners`), each with its reach (`model.corner_reach`)."""
+        mw0 = 1024 * float(self.rig.fapu.MW)
+        return model.corner_reach(self.points0, model.ring_corners(m, self.rig.feature_points, self.points0),
                                   CORNER_REACH * mw0, [(self.mask(g), a) for g, a in m.rules.attenuate.items()],
                                   EASE_MW * mw0)  # fmt: skip
 

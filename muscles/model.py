@@ -83,6 +83,17 @@ def radius_falloff(dn: "np.ndarray | float", R: float) -> np.ndarray:
     return np.where(dn <= R, np.cos(t * HALF_PI), 0.0)
 
 
+def ring_corners(m, feature_points: "dict[str, int]", points: np.ndarray) -> "dict[str, int]":
+    """A lip ring's corners as {point: vertex}: the control points at its outer contour's ends (within 5% of
+    the farthest along the ellipse's a-axis); none for a ring without an inner contour. What `corner_reach`
+    spreads round (the deformer) and the muscle overlay draws."""
+    if not m.inner:
+        return {}
+    fids = {c.point: feature_points[c.point] for c in m.controls}
+    x = np.abs((to_frame(points[list(fids.values())], m.centre, m.frame)[:, :2] @ rotation_2d(m.angle))[:, 0])
+    return {q: i for (q, i), xi in zip(fids.items(), x) if xi >= 0.95 * x.max()}
+
+
 def corner_reach(points: np.ndarray, corners: "dict[str, int]", reach: float, steps=(), width: float = 0.0):
     """Per corner (its vertex in ``corners``), the paper's cos over ``reach`` round it at each of ``points``, eased
     across the edges of the ``steps``, (group mask, factor) of the muscle's attenuations (`eased_step`)."""

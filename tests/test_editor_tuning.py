@@ -90,3 +90,21 @@ def test_shapes_follow_the_rig(scene):
     # laid on the skin: every sample is in front of the ellipse's plane, none deep inside the head
     depth = to_frame(s.control_curve, mouth.centre, mouth.frame)[:, 2]
     assert depth.min() > -mouth.depth and depth.max() < 15
+    # each mouth corner's reach is drawn round it, on the ring's side: arcs of CORNER_REACH MW0 seen along the
+    # ring's normal, the upper ring's above the mouth's axis and the lower's below
+    from muscles.deform import CORNER_REACH
+
+    fps = scene.rig.feature_points
+    for ring, sign in (("mouth_upper", 1), ("mouth_lower", -1)):
+        m = scene.rig.muscle(ring)
+        curves = shapes[ring].reach_curves
+        assert len(curves) == 2
+        for c, point in zip(sorted(curves, key=lambda c: c[:, 0].mean()), ("8.4", "8.3")):
+            corner = scene.face.points[fps[point]]
+            r = np.linalg.norm(to_frame(c, corner, m.frame)[:, :2], axis=1)
+            assert np.allclose(r, CORNER_REACH * 1024 * scene.rig.fapu.MW) and 40 <= len(c) <= 57
+            y = (to_frame(c, m.centre, m.frame)[:, :2] @ rotation_2d(m.angle))[:, 1]
+            assert (sign * y >= 0).all()
+            step = np.linalg.norm(np.diff(to_frame(c, corner, m.frame)[:, :2], axis=0), axis=1)
+            assert step.max() < 3 * np.median(step)  # one arc, no chord across the circle
+    assert shapes["eyelid_upper_l"].reach_curves == ()

@@ -3,7 +3,10 @@
 A parallel muscle is drawn as a sphere of radius R at its control point; an orbicular muscle as its
 control ellipse (dn = 1) and its outer ellipse (dn = R, axes a·√R and b·√R, since
 dn = x²/a² + y²/b²), both laid on the face: each curve sample is pushed out along the ellipse
-plane's normal to the front-most face vertex near it, so the curve is not hidden inside the skin.
+plane's normal to the front-most face vertex near it, so the curve is not hidden inside the skin. A lip
+ring's corners also carry the skin round them when they rise (`muscles.deform.CORNER_REACH`): an arc of
+that reach round each corner, on the ring's own side (a half ring moves only its half), laid on the face the
+same way.
 """
 
 from __future__ import annotations
@@ -13,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from muscles.model import ellipse_curve, to_frame
+from muscles.deform import CORNER_REACH
+from muscles.model import ellipse_curve, ring_corners, rotation_2d, to_frame
 
 #: how far in front of an ellipse's plane the curve may be laid (mm): the lips, not the nose tip
 MAX_LIFT = 12.0
@@ -29,6 +33,7 @@ class MuscleShape:
     radius: float = 0.0  # parallel: R in mm
     control_curve: np.ndarray | None = None  # orbicular: (n+1, 3) closed polyline, dn = 1
     outer_curve: np.ndarray | None = None  # orbicular: (n+1, 3), dn = R
+    reach_curves: tuple[np.ndarray, ...] = ()  # orbicular: (k, 3) per corner, its rise's reach round it
 
 
 def muscle_shapes(face, rig, names=None) -> dict[str, MuscleShape]:
@@ -50,8 +55,23 @@ def muscle_shapes(face, rig, names=None) -> dict[str, MuscleShape]:
                 m.name, "orbicular", centre,
                 control_curve=lay_on_surface(control, points, centre, m.frame, m.depth),
                 outer_curve=lay_on_surface(outer, points, centre, m.frame, m.depth),
+                reach_curves=_reach_arcs(m, rig, points),
             )
     return out
+
+
+def _reach_arcs(m, rig, points: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Per corner of a lip ring (`ring_corners`), the arc of its reach on the ring's side, laid on the face."""
+    reach = CORNER_REACH * 1024 * float(rig.fapu.MW)
+    arcs = []
+    start = m.angle + {"upper": -0.5, "lower": 0.5}.get(m.half, 0.0) * np.pi  # the circle starts off the side
+    for i in ring_corners(m, rig.feature_points, points).values():
+        circle = lay_on_surface(ellipse_curve(points[i], reach, reach, start, m.frame, n=96), points, points[i],
+                                m.frame, m.depth)  # fmt: skip
+        y = (to_frame(circle, m.centre, m.frame)[:, :2] @ rotation_2d(m.angle))[:, 1]
+        side = np.ones(len(y), dtype=bool) if m.half == "all" else (y >= 0) if m.half == "upper" else (y < 0)
+        arcs.append(circle[side])  # one run: the circle starts and ends on the other side
+    return tuple(arcs)
 
 
 def lay_on_surface(curve: np.ndarray, points: np.ndarray, centre: np.ndarray, frame: np.ndarray,

@@ -171,6 +171,12 @@ class Overlays:
                 self.curves[name][which] = line
                 actors.append(plotter.add_mesh(line, color=colour or col, line_width=3 if colour else 2,
                                                lighting=False, pickable=False, reset_camera=False, render=False))
+            for k, pts in enumerate(shape.reach_curves):  # a corner's reach: thin, the ring's outer colour
+                line = pv.lines_from_points(pts)
+                self.curves[name][f"reach{k}"] = line
+                actors.append(plotter.add_mesh(line, color=colour or OUTER_COLOR, line_width=2 if colour else 1,
+                                               opacity=0.7, lighting=False, pickable=False, reset_camera=False,
+                                               render=False))  # fmt: skip
         self._muscle_actors[name] = actors
 
     def update_muscle(self, name: str) -> None:
