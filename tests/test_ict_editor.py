@@ -98,6 +98,11 @@ def test_cancel_stops_the_download(window, qtbot, monkeypatch, tmp_path):
     monkeypatch.setattr(window, "error", seen.append)
     worker = realistic_head.get_realistic_head(window)
     qtbot.wait(200)
+    from PySide6.QtWidgets import QProgressDialog
+
+    # shown at once, though the size is unknown (a dialog never given a value would show only after 4 s)
+    (dialog,) = [d for d in window.findChildren(QProgressDialog) if d.isVisible()]
+    assert "Downloading" in dialog.labelText() and "of ? KiB" in dialog.labelText()
     worker.cancel_requested = True
     qtbot.waitUntil(lambda: bool(seen), timeout=30000)
     assert "cancelled" in seen[0]
