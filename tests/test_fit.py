@@ -121,6 +121,12 @@ def test_a_pose_that_will_not_unfold_in_its_rounds_is_scaled_towards_neutral_unt
     assert FaceChecker(d).defects(res.points).fold_free
     assert res.held and res.held[-1].startswith("every FAP (× ")
     assert 0.3 < res.faps[n - 1] / (2.0 * rig.fold_free[n][1]) < 1
+    # the limits a tuner's linear fits keep to record the scaling: each FAP between 0 and where it ended
+    moved = {k + 1 for k in np.nonzero(res.faps)[0] if k >= 2}
+    assert moved and moved <= set(res.limits)
+    for k in moved:
+        lo, hi = res.limits[k]
+        assert lo <= res.faps[k - 1] <= hi and 0.0 in (lo, hi)
 
 
 class _Stop(Exception):

@@ -270,7 +270,10 @@ class Fitter:
         if self.hold_together:
             x, last_resort = self._unfold(x, delta.ravel(), target, limits, tell)
         res = self.result(x, self._pose(x), target)
-        res.held, res.limits = [*_names(limits), *([last_resort] if last_resort else [])], limits
+        res.held = [*_names(limits), *([last_resort] if last_resort else [])]
+        if last_resort:  # every FAP was scaled towards neutral: each is held between 0 and where it ended
+            limits.update({int(n): (min(0.0, float(v)), max(0.0, float(v))) for n, v in zip(self.faps, x) if v})
+        res.limits = limits
         return res
 
     def _pose(self, x: np.ndarray) -> np.ndarray:
