@@ -109,6 +109,28 @@ def test_a_target_only_a_folded_face_would_match_fits_a_pose_that_holds_together
     assert fitter.fit(clean).relative < EXACT
 
 
+def test_a_held_fap_is_let_out_again_as_far_as_the_face_holds(rigged, monkeypatch):
+    """Each round holds its culprit at `PULL_BACK` of its value, a coarse step: a corner raised to the end of
+    its range, well past where the face folds, was held at 768 (inner and outer), though the refit holds with
+    more. The release lets each held FAP out again, all the way or by half a step, where the face still holds
+    (ICT-FaceKit's jawOpen: thrust_jaw held at −480 holds further back, 0.457 → 0.401)."""
+    from muscles.faces.check import FaceChecker  # noqa: PLC0415
+
+    face, rig, d, fitter = rigged
+    n, no = fap("raise_l_cornerlip").number, fap("raise_l_cornerlip_o").number
+    far = fap("raise_l_cornerlip").accepted_range[1]
+    assert far > 1.25 * rig.fold_free[n][1]
+    target = d.deform(_vector({"raise_l_cornerlip": far}))
+    res = fitter.fit(target)
+    monkeypatch.setattr(Fitter, "_release", lambda self, x, *a, **k: x)
+    held = fitter.fit(target)
+    ck = FaceChecker(d)
+    assert ck.defects(res.points).fold_free and ck.defects(held.points).fold_free
+    assert {n, no} <= set(held.limits) and res.relative < held.relative - 0.03
+    for k in (n, no):
+        assert res.faps[k - 1] > held.faps[k - 1] + 50 and res.faps[k - 1] <= res.limits[k][1] + 1e-6
+
+
 def test_a_pose_that_will_not_unfold_in_its_rounds_is_scaled_towards_neutral_until_it_holds(rigged, monkeypatch):
     from muscles.faces.check import FaceChecker  # noqa: PLC0415
     from muscles.fidelity import fit as fit_mod  # noqa: PLC0415

@@ -8,7 +8,8 @@ Eye and head rotations are not fitted: they move no skin (the eyes) or no expres
 The fitted pose holds together (`Defects.fold_free`: no skin triangle folded, no lid in the eye): the closest
 pose is often a torn one (ICT-FaceKit's jawOpen opens past open_jaw's range, and its unguarded fit lowered
 the lower lip below the teeth, folding 67 triangles), so the FAP whose pull-back most unfolds the pose is
-held back, the others refitted, until it holds (`Fitter.hold_together`). That can take seconds (15–30 s for
+held back, the others refitted, until it holds (`Fitter.hold_together`); then each held FAP is let out again
+as far as the pose still holds (`Fitter._release`: a pull-back is a coarse step). That can take seconds (15–30 s for
 ICT-FaceKit's jawOpen): ``fit(progress=…)`` reports each step (`FitProgress`), and a callback that raises stops
 the fit.
 Each FAP is fitted by its own motion (``deform(..., couple=False)``): the lip corners' zero-fill
@@ -133,12 +134,12 @@ class FitProgress:
     """Where a fit is, for a progress display: ``str()`` reads as its status lines (why: a fit that unfolds runs
     for seconds, and a user waiting wants to see that it moves and what it holds back)."""
 
-    stage: str  # "fitting", "refining", "unfolding", "trying" (a FAP's pull-back), "scaling"
+    stage: str  # "fitting", "refining", "unfolding", "trying" (a FAP's pull-back), "releasing", "scaling"
     round: int = 0  # the unfolding round, from 1 (0: before any)
     held: tuple[str, ...] = ()  # FAPs held back so far
     folded: int = 0  # skin triangles folded in the round's pose
     lids: int = 0  # lid vertices in the eye in the round's pose
-    fap: str = ""  # the FAP on trial ("trying")
+    fap: str = ""  # the FAP on trial ("trying", "releasing")
     step: int = 0  # the trial, refinement evaluation or scaling step, from 1
     steps: int = 0  # how many trials or scaling steps there are (0: not known)
 
@@ -154,6 +155,8 @@ class FitProgress:
         lines.append({"fitting": "fitting the FAPs",
                       "unfolding": "choosing the FAP to hold back",
                       "trying": f"trying {self.fap} held back ({self.step} of {self.steps})",
+                      "releasing": f"letting {self.fap} out again as far as the face holds ({self.step} of "
+                                   f"{self.steps})",
                       "refining": f"refining on the full deformation (evaluation {self.step})",
                       "scaling": f"still folded: scaling the pose towards neutral ({self.step} of {self.steps})",
                       }.get(self.stage, self.stage))  # fmt: skip
@@ -303,17 +306,19 @@ class Fitter:
         ck = self.checker
         lower, upper = self.lower.copy(), self.upper.copy()
         index = {int(n): i for i, n in enumerate(self.faps)}
+        groups: list[tuple[int, ...]] = []  # the columns held back, a round's culprit (and twin) together
         for r in range(1, MAX_ROUNDS + 1):
             pts = self._pose(x)
             if ck.fold_depth(pts) == 0.0:
-                return x, ""
+                return self._release(x, pts, b, target, (lower, upper), groups, limits, tell), ""
             here = partial(tell, round=r, held=_names(limits), folded=ck.flipped(pts)[0],
                            lids=ck.lid_penetration(pts)[0])  # fmt: skip
             here(stage="unfolding")
             k = self._culprit(x, pts, ck, here)
             t = index.get(twin(int(self.faps[k])) or 0)  # a symmetric pose is held back symmetrically
             pair = t is not None and x[t] * x[k] > 0 and abs(x[t]) >= TWIN_SHARE * abs(x[k])
-            for j in (k, t) if pair else (k,):
+            groups.append((k, t) if pair else (k,))
+            for j in groups[-1]:
                 y = float(x[j] * self.scale[j]) * PULL_BACK
                 if y > 0:
                     upper[j] = y
@@ -327,6 +332,39 @@ class Fitter:
             mid = (lo + hi) / 2
             lo, hi = (mid, hi) if ck.fold_depth(self._pose(mid * x)) == 0.0 else (lo, mid)
         return lo * x, f"every FAP (× {lo:.2f})"
+
+    def _release(self, x: np.ndarray, pts: np.ndarray, b: np.ndarray, target: np.ndarray, bounds,
+                 groups: list, limits: dict, tell=_quiet) -> np.ndarray:  # fmt: skip
+        """The held fit ``x`` (pose ``pts``) with each held group, the last held first, let out again: all the
+        way, else half its last pull-back; the first whose refit still holds and fits better is kept (``bounds``
+        and ``limits`` follow). Why: a pull-back is a coarse step, and a FAP held early may not be needed once
+        later ones are held (ICT-FaceKit's jawOpen: thrust_jaw held at −480 holds at −540, 0.457 → 0.431). The
+        trials are refined fits: a linear one folds where its refinement holds."""
+        lower, upper = bounds
+        best = self.result(x, pts, target).relative
+        for i, group in enumerate(reversed(groups)):
+            name = FAPS[self.faps[group[0]] - 1].name
+            for share in (None, 0.5 * (1.0 / PULL_BACK - 1.0)):  # None: all the way to the range's end
+                tell(stage="releasing", held=_names(limits), fap=name, step=i + 1, steps=len(groups))
+                lo, hi = lower.copy(), upper.copy()
+                for j in group:
+                    if share is None:
+                        lo[j], hi[j] = self.lower[j], self.upper[j]
+                    else:
+                        lo[j] = max(self.lower[j], lo[j] * (1.0 + share)) if lo[j] < 0 else lo[j]
+                        hi[j] = min(self.upper[j], hi[j] * (1.0 + share)) if hi[j] > 0 else hi[j]
+                y = self._solve(b, target, (lo, hi), tell)
+                pts_y = self._pose(y)
+                if self.checker.fold_depth(pts_y) == 0.0 and (rel := self.result(y, pts_y, target).relative) < best:
+                    x, best, lower[:], upper[:] = y, rel, lo, hi
+                    for j in group:
+                        n = int(self.faps[j])
+                        if lo[j] <= self.lower[j] and hi[j] >= self.upper[j]:
+                            limits.pop(n, None)
+                        else:
+                            limits[n] = (float(lo[j] / self.scale[j]), float(hi[j] / self.scale[j]))
+                    break
+        return x
 
     def _culprit(self, x: np.ndarray, pts: np.ndarray, ck, tell=_quiet) -> int:
         """The FAP (index into ``self.faps``) whose pull-back unfolds ``x``'s pose ``pts`` most, judged on the
