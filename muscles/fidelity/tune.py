@@ -168,8 +168,9 @@ class Tuner:
     def run(self, train: "list[str] | None" = None, budget_s: float = 600.0, progress=None,
             fit_progress=None) -> TuneReport:  # fmt: skip
         """Coordinate descent on the knobs over the ``train`` targets (default all), for at most ``budget_s``
-        seconds; report every target's full-fit residual before and after. ``progress(knob, best)`` after each
-        knob, ``fit_progress`` during the full fits (`Fitter.fit`'s: they take seconds where a pose folds)."""
+        seconds, then `give_back`; report every target's full-fit residual before and after. ``progress(knob,
+        best)`` after each knob of the search, ``fit_progress`` during the full fits (`Fitter.fit`'s: they take
+        seconds where a pose folds), `give_back`'s included."""
         names = list(self.targets)
         train = names if train is None else train
         fits = {n: self.fitter.fit(self.targets[n], progress=fit_progress) for n in names}
