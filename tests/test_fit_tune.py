@@ -72,20 +72,42 @@ def test_tuning_recovers_the_true_sizes_and_lowers_the_residual(truth_targets):
     assert Deformer(face, rig).supported_faps <= tuner.deformer.supported_faps
 
 
-def test_full_fits_give_back_a_size_the_search_got_wrong(truth_targets, monkeypatch):
-    """The search sees linear fits, which may prefer a size the full (guarded) fit does not: each moved size
-    goes back to the built one where the full fits are better so. Here the search is misled on purpose (its
-    objective rewards a smaller jaw; the target's is larger) and the full fits take the size back."""
+def test_full_fits_take_the_built_sizes_back_when_the_tuned_ones_fit_worse(truth_targets, monkeypatch):
+    """The search sees linear fits, which may prefer sizes the full (guarded) fits do not. Here it is misled on
+    purpose (its objective rewards a smaller jaw; the target's is larger): the full fits sum worse with what it
+    found, so the built sizes come back whole, whatever `give_back` would find one size at a time (on the ICT
+    head it found nothing to give back while the tuned sizes fitted the five scans worse in sum: 1.978 against
+    the built rig's 1.967)."""
     face, rig, targets = truth_targets
     tuner = Tuner(face, rig, {"jaw": targets["jaw"]}, muscles=["jaw"])
     (knob,) = tuner.knobs
-    monkeypatch.setattr(tuner, "objective", lambda names=None: knob.log_factor)
-    shrunk = []
-    monkeypatch.setattr(tuner, "give_back", lambda *a, _g=tuner.give_back: (shrunk.append(knob.factor()), _g(*a))[1])
+    tried = []
+    monkeypatch.setattr(tuner, "objective", lambda names=None: (tried.append(knob.factor()), knob.log_factor)[1])
+    monkeypatch.setattr(tuner, "give_back", lambda *a: False)
     report = tuner.run(budget_s=60)
-    assert shrunk[0] < 0.95  # the search did shrink it
+    assert min(tried) < 0.8  # the search did shrink it (to × 0.73: the full fit 0.037 → 0.094)
     assert tuner.rig.muscle("jaw").radius == rig.muscle("jaw").radius and report.changes == []
-    assert report.after[0] == pytest.approx(report.before[0], abs=1e-9)
+    assert report.after[0] == report.before[0]
+
+
+def test_full_fits_give_back_a_size_the_search_got_wrong(truth_targets, monkeypatch):
+    """Where the tuned sizes fit better as a whole, each moved size in turn goes back to the built one if the
+    full fits are better so: misled, the search shrinks the jaw and grows the cheek to about the target's
+    × 1.3; the jaw goes back, the cheek stays."""
+    import math  # noqa: PLC0415
+
+    face, rig, targets = truth_targets
+    tuner = Tuner(face, rig, {n: targets[n] for n in ("smile_l", "jaw")}, muscles=["jaw", "cheek_l_lift"])
+    jaw, cheek = sorted(tuner.knobs, key=lambda k: k.label != "jaw.radius")
+    monkeypatch.setattr(tuner, "objective", lambda names=None: jaw.log_factor + (cheek.log_factor - math.log(1.3)) ** 2)
+    searched = []
+    monkeypatch.setattr(tuner, "give_back", lambda *a, _g=tuner.give_back: (searched.append(
+        (jaw.factor(), cheek.factor())), _g(*a))[1])  # fmt: skip
+    report = tuner.run(budget_s=60)
+    assert searched[0][0] < 0.8 and searched[0][1] > 1.2  # what the search found
+    assert jaw.factor() == 1.0 and cheek.factor() == pytest.approx(1.3, abs=0.05)
+    assert [label for label, _ in report.changes] == [cheek.label]
+    assert sum(report.after) < sum(report.before)
 
 
 def test_held_out_target_is_reported_not_tuned_on(truth_targets):

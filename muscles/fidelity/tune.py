@@ -10,8 +10,9 @@ head): sizes that fit five scans better may still tear a viseme they never saw. 
 descent on the log of each knob, with the step halved when no knob improves; the objective is the mean
 relative residual of the linear fits, each kept within what the built rig's full fit held back so that the face
 does not fold (`FitResult.limits`: unbounded, the search grew the jaw for a fit the guard then could not use).
-Only the knobs of muscles some training fit uses move (`USED_SHARE`). Then full fits have the last word: each
-knob the search moved goes back to its built size where that fits the training shapes better (`Tuner.give_back`).
+Only the knobs of muscles some training fit uses move (`USED_SHARE`). Then full fits have the last word: the
+built sizes come back whole if the training shapes' full fits sum no lower with the tuned ones, else each knob the
+search moved goes back to its built size where that fits them better (`Tuner.give_back`).
 """
 
 from __future__ import annotations
@@ -168,7 +169,8 @@ class Tuner:
     def run(self, train: "list[str] | None" = None, budget_s: float = 600.0, progress=None,
             fit_progress=None) -> TuneReport:  # fmt: skip
         """Coordinate descent on the knobs over the ``train`` targets (default all), for at most ``budget_s``
-        seconds, then `give_back`; report every target's full-fit residual before and after. ``progress(knob,
+        seconds; then every size goes back to the built one if the training shapes' full fits sum no lower,
+        else `give_back`; report every target's full-fit residual before and after. ``progress(knob,
         best)`` after each knob of the search, ``fit_progress`` during the full fits (`Fitter.fit`'s: they take
         seconds where a pose folds), `give_back`'s included."""
         names = list(self.targets)
@@ -200,7 +202,11 @@ class Tuner:
             if not improved:
                 step /= 2
         end = {n: self.fitter.fit(self.targets[n], progress=fit_progress) for n in names}
-        if self.give_back(train, end, fit_progress):
+        if sum(end[n].relative for n in train) >= sum(fits[n].relative for n in train):
+            for knob in self.knobs:  # the built sizes fitted the training shapes better: all go back
+                self._set(knob, 0.0)
+            end = dict(fits)
+        elif self.give_back(train, end, fit_progress):
             end.update({n: self.fitter.fit(self.targets[n], progress=fit_progress) for n in names if n not in train})
         changes = [(k.label, round(k.factor(), 4)) for k in self.knobs if abs(k.log_factor) > 1e-9]
         return TuneReport(names, fits, end, changes, self.evaluations, time.monotonic() - t0)
