@@ -9,7 +9,7 @@ The fitted pose holds together (`Defects.fold_free`: no skin triangle folded, no
 pose is often a torn one (ICT-FaceKit's jawOpen opens past open_jaw's range, and its unguarded fit lowered
 the lower lip below the teeth, folding 67 triangles), so the FAP whose pull-back most unfolds the pose is
 held back, the others refitted, until it holds (`Fitter.hold_together`); then each held FAP is let out again
-as far as the pose still holds (`Fitter._release`: a pull-back is a coarse step). That can take seconds (15–30 s for
+as far as the pose still holds (`Fitter._release`: a pull-back is a coarse step). That can take seconds (30–55 s for
 ICT-FaceKit's jawOpen): ``fit(progress=…)`` reports each step (`FitProgress`), and a callback that raises stops
 the fit.
 Each FAP is fitted by its own motion (``deform(..., couple=False)``): the lip corners' zero-fill
@@ -338,8 +338,8 @@ class Fitter:
         """The held fit ``x`` (pose ``pts``) with each held group, the last held first, let out again: all the
         way, else half its last pull-back; the first whose refit still holds and fits better is kept (``bounds``
         and ``limits`` follow). Why: a pull-back is a coarse step, and a FAP held early may not be needed once
-        later ones are held (ICT-FaceKit's jawOpen: thrust_jaw held at −480 holds at −540, 0.457 → 0.431). The
-        trials are refined fits: a linear one folds where its refinement holds."""
+        later ones are held (ICT-FaceKit's jawOpen: thrust_jaw, held at −480, is let out to −600, 0.457 → 0.401).
+        The trials are refined fits: a linear one folds where its refinement holds."""
         lower, upper = bounds
         best = self.result(x, pts, target).relative
         for i, group in enumerate(reversed(groups)):

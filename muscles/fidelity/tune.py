@@ -203,7 +203,7 @@ class Tuner:
                 step /= 2
         end = {n: self.fitter.fit(self.targets[n], progress=fit_progress) for n in names}
         if sum(end[n].relative for n in train) >= sum(fits[n].relative for n in train):
-            for knob in self.knobs:  # the built sizes fitted the training shapes better: all go back
+            for knob in [k for k in self.knobs if abs(k.log_factor) > 1e-9]:  # the built sizes fit better
                 self._set(knob, 0.0)
             end = dict(fits)
         elif self.give_back(train, end, fit_progress):
