@@ -262,7 +262,7 @@ class FitDialog(QDialog):
 
 
 def tuner_changes(tuner) -> list[tuple[str, float]]:
-    return [(k.label, k.factor()) for k in tuner.knobs if abs(k.log_factor) > 1e-9]
+    return [(k.label, k.factor()) for k in tuner.knobs if k.moved]
 
 
 def tuned_values(tuner) -> list[tuple[str, str, float]]:

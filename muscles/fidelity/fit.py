@@ -324,7 +324,7 @@ class Fitter:
                     upper[j] = y
                 else:
                     lower[j] = y
-                limits[int(self.faps[j])] = (float(lower[j] / self.scale[j]), float(upper[j] / self.scale[j]))
+                self._hold(limits, j, lower, upper)
             x = self._solve(b, target, (lower, upper), partial(here, held=_names(limits)))
         lo, hi = 0.0, 1.0  # still folded: the largest share of the pose that holds (the neutral face does)
         for i in range(12):
@@ -358,13 +358,17 @@ class Fitter:
                 if self.checker.fold_depth(pts_y) == 0.0 and (rel := self.result(y, pts_y, target).relative) < best:
                     x, best, lower[:], upper[:] = y, rel, lo, hi
                     for j in group:
-                        n = int(self.faps[j])
-                        if lo[j] <= self.lower[j] and hi[j] >= self.upper[j]:
-                            limits.pop(n, None)
-                        else:
-                            limits[n] = (float(lo[j] / self.scale[j]), float(hi[j] / self.scale[j]))
+                        self._hold(limits, j, lower, upper)
                     break
         return x
+
+    def _hold(self, limits: dict, j: int, lower: np.ndarray, upper: np.ndarray) -> None:
+        """Record column ``j``'s bounds (normalised) in ``limits`` (FAPU), or drop it where they are its range's."""
+        n = int(self.faps[j])
+        if lower[j] <= self.lower[j] and upper[j] >= self.upper[j]:
+            limits.pop(n, None)
+        else:
+            limits[n] = (float(lower[j] / self.scale[j]), float(upper[j] / self.scale[j]))
 
     def _culprit(self, x: np.ndarray, pts: np.ndarray, ck, tell=_quiet) -> int:
         """The FAP (index into ``self.faps``) whose pull-back unfolds ``x``'s pose ``pts`` most, judged on the

@@ -62,6 +62,11 @@ class Knob:
     def factor(self) -> float:
         return math.exp(self.log_factor)
 
+    @property
+    def moved(self) -> bool:
+        """Whether the knob is off its built value."""
+        return abs(self.log_factor) > 1e-9
+
     def apply(self, rig, log_factor: float) -> None:
         self.log_factor = log_factor
         k = math.exp(log_factor)
@@ -203,12 +208,12 @@ class Tuner:
                 step /= 2
         end = {n: self.fitter.fit(self.targets[n], progress=fit_progress) for n in names}
         if sum(end[n].relative for n in train) >= sum(fits[n].relative for n in train):
-            for knob in [k for k in self.knobs if abs(k.log_factor) > 1e-9]:  # the built sizes fit better
+            for knob in [k for k in self.knobs if k.moved]:  # the built sizes fit better
                 self._set(knob, 0.0)
             end = dict(fits)
         elif self.give_back(train, end, fit_progress):
             end.update({n: self.fitter.fit(self.targets[n], progress=fit_progress) for n in names if n not in train})
-        changes = [(k.label, round(k.factor(), 4)) for k in self.knobs if abs(k.log_factor) > 1e-9]
+        changes = [(k.label, round(k.factor(), 4)) for k in self.knobs if k.moved]
         return TuneReport(names, fits, end, changes, self.evaluations, time.monotonic() - t0)
 
     def give_back(self, train: list[str], end: dict[str, FitResult], fit_progress=None) -> bool:
@@ -218,14 +223,14 @@ class Tuner:
         × 1.2 alone took jawOpen's fit from 0.478 to 0.527 while its linear fit improved)."""
         total = sum(end[n].relative for n in train)
         gave_back = False
-        for knob in [k for k in self.knobs if abs(k.log_factor) > 1e-9]:
+        for knob in [k for k in self.knobs if k.moved]:
             here = knob.log_factor
             if not self._set(knob, 0.0):
                 continue
             if self.holds_together():
                 trial = {n: self.fitter.fit(self.targets[n], progress=fit_progress) for n in train}
-                if sum(r.relative for r in trial.values()) < total - 1e-4:
-                    total, gave_back = sum(r.relative for r in trial.values()), True
+                if (s := sum(r.relative for r in trial.values())) < total - 1e-4:
+                    total, gave_back = s, True
                     end.update(trial)
                     continue
             self._set(knob, here)
