@@ -35,7 +35,7 @@ from muscles.model import ellipse_distance, hat_weights, orbicular_falloff, para
 from muscles.resolve import couple_lips, lip_counterpart
 from muscles.riders import Riders
 from muscles.rig import OrbicularMuscle, ParallelMuscle, Rig, RigError
-from muscles.surface import KEEP_MW, SMOOTH_MW, UPPER_LID_FAPS, FaceSlope, skin_mask, skin_slide_rows, slide_columns
+from muscles.surface import SMOOTH_MW, UPPER_LID_FAPS, FaceSlope, skin_mask, skin_slide_rows, slide_columns
 
 EYE_ROTATION_FAPS = {"eye_l": (23, 25), "eye_r": (24, 26)}  # (yaw, pitch)
 EYE_THRUST_FAPS = {"eye_l": 27, "eye_r": 28}
@@ -416,8 +416,7 @@ class Deformer:
         v = np.concatenate(vals) if vals else np.zeros(0)
         self.matrix = sp.csc_matrix((v, (r, c)), shape=(3 * self.n, N_FAPS))
         self.matrix.sum_duplicates()
-        mw0 = 1024.0 * float(self.rig.fapu.MW)  # skin slides over the skull:
-        self.matrix = slide_columns(self.matrix, self._slope, self.points0, self.rig.feature_points, KEEP_MW * mw0)
+        self.matrix = slide_columns(self.matrix, self._slope)  # skin slides over the skull
         self.matrix = (self.matrix + self._scalp).tocsc()
         # the frame's one product: the FAP columns, then the jaw's four (see JawRotation.columns)
         self._full = self.matrix

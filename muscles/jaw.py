@@ -2,8 +2,9 @@
 
 Why a rotation: a jaw that drops straight down (a translation) shears the skin where the moving and the still
 parts meet and tears a line under the chin. The mandible turns about the condyles' left–right axis while the
-condyles glide forwards and down the articular eminence; this module does the same, with the glide chosen so
-that feature point 2.1 moves exactly ``value × MNS`` straight down, as the standard defines `open_jaw`.
+condyles glide forwards and down the articular eminence; this module does the same. Feature point 2.1 moves
+exactly ``value × MNS`` down, as the standard defines `open_jaw`, and back as far as the turn takes it less
+the glide (`GLIDE_SHARE`): the chin of an opening jaw swings down and back, as a scanned one does.
 
 Why harmonic weights: each vertex carries a share ``w`` of the jaw's rigid motion, 1 on the jaw, 0 on the
 skull, and in the band between them ``w`` solves Laplace's equation over the mesh (then a smoothstep, so the
@@ -27,15 +28,23 @@ from scipy.spatial import cKDTree
 #: The articular eminence's slope: the condyles glide forwards and down at this angle below the horizontal
 #: (this project's choice, about the eminence's inclination in adults).
 GLIDE_ANGLE = np.radians(40.0)
+#: The glide's length, a share of the one that would keep 2.1 straight down (1): the rest of the turn's back
+#: motion stays, so the chin goes back by a third of its drop on the ICT head (0.33 at open_jaw 600) and
+#: half on the default face (0.47). ICT-FaceKit's jawOpen takes its chin 28 mm down and 29 mm back; with 1
+#: (straight down, before) its guarded fit was 0.401, with 0.5 and the wider bands below 0.298 (docs/muscles.md,
+#: "The jaw and the lips"). The standard gives open_jaw's direction, down; the depth of a turning jaw is this
+#: project's reading (UNVERIFIED), as the lids' depth over the eyeball is.
+GLIDE_SHARE = 0.5
 #: How far inside the jaw's border (a fraction of the jaw muscle's radius, along the mesh) its share reaches 1.
-#: At 0.5 a jaw that opened and went back (thrust_jaw −600) folded the skin where it meets the neck
-#: (docs/muscles.md, "The jaw and the lips").
-JAW_BAND_IN = 1.0
+#: At 0.5 a jaw that opened and went back (thrust_jaw −600) folded the skin where it meets the neck. With the
+#: chin swinging back (`GLIDE_SHARE`) and both bands at 1.0, the skin under the jaw folded from open_jaw 1695 on
+#: the ICT head and 1172 on the default face; at 2.0 from 2048 and 1980 (docs/muscles.md, "The jaw and the lips").
+JAW_BAND_IN = 2.0
 #: At most this fraction of the jaw's depth (the farthest any of its vertices lies from its border): a small
 #: jaw keeps a core that moves rigidly.
 JAW_CORE = 0.5
 #: How far beyond the jaw (a fraction of the jaw muscle's radius, along the mesh) its motion fades out.
-JAW_BAND_OUT = 1.0
+JAW_BAND_OUT = 2.0
 #: How far behind the jaw joint (a fraction of the jaw muscle's radius) the jaw's motion has faded out.
 JAW_BEHIND = 0.5
 #: The height (a fraction of MNS0) over which the mouth's interior stretches from its still roof to its floor.
@@ -160,7 +169,8 @@ def jaw_share(points: np.ndarray, triangles: np.ndarray, jaw: np.ndarray, still:
 
 @dataclass
 class JawRotation:
-    """The jaw's motion for ``open_jaw``: a rotation about the hinge's x axis plus the condyles' glide.
+    """The jaw's motion for ``open_jaw``: a rotation about the hinge's x axis plus the condyles' glide
+    (`GLIDE_SHARE` of the one that would keep 2.1 straight down).
 
     ``ids``/``w`` are the vertices that move and their shares; ``arm`` is 2.1 relative to the hinge.
     """
@@ -179,15 +189,17 @@ class JawRotation:
         """The rotation (radians) for a drop of 2.1 by ``drop`` mm: the part of the drop that the rotation makes
         while the glide along the eminence makes the rest (small-angle split, exact to first order)."""
         ry, rz = float(self.arm[1]), float(self.arm[2])
-        k = abs(rz) + abs(ry) * np.tan(GLIDE_ANGLE)
+        k = abs(rz) + GLIDE_SHARE * abs(ry) * np.tan(GLIDE_ANGLE)
         return drop / max(k, 1e-9)
 
     def transform(self, drop: float) -> tuple[np.ndarray, np.ndarray]:
-        """(R, t): a point q of the jaw goes to hinge + R (q − hinge) + t; 2.1 goes exactly ``drop`` mm down."""
+        """(R, t): a point q of the jaw goes to hinge + R (q − hinge) + t; 2.1 goes exactly ``drop`` mm down,
+        and back by the turn's share the glide leaves (`GLIDE_SHARE`)."""
         a = self.angle(drop)
         c, s = np.cos(a), np.sin(a)
         R = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])  # positive a: the chin turns down and back
         t = np.array([0.0, -drop, 0.0]) - (R @ self.arm - self.arm)
+        t[2] *= GLIDE_SHARE
         return R, t
 
     def apply(self, pts: np.ndarray, drop: float) -> None:
@@ -220,7 +232,7 @@ class JawRotation:
         a = self.angle(drop)  # `transform` spelt out in floats: its 3×3 products cost more than the rest, per frame
         c, s = math.cos(a), math.sin(a)
         ry, rz = float(self.arm[1]), float(self.arm[2])
-        return np.array([c - 1.0, s, -drop - (c * ry - s * rz - ry), -(s * ry + c * rz - rz)])
+        return np.array([c - 1.0, s, -drop - (c * ry - s * rz - ry), -GLIDE_SHARE * (s * ry + c * rz - rz)])
 
 
 def rim_shares(points: np.ndarray, lips, corners: list[int], ends: Given,

@@ -8,10 +8,10 @@ whose face normal is n keeps to the surface when a motion dx along x comes with 
 * The normal is the face's, not the mesh's: the skin's normal averaged by area within `SMOOTH_MW` × MW0
   (`FaceSlope`); a lip corner's own normal points up, along the mouth slit. The slope is clamped to
   ±`MAX_SLOPE`.
-* The feature point moves exactly along the FAP's axis (the key invariant): around it the point's own slope
-  is taken off, fully at the point, fading out by a cosine over `KEEP_MW` × MW0 (smooth in space, so
-  neighbouring vertices keep together; a share-based fade folded the lips where the inner and outer
-  contours' shares part).
+* The feature point slides too: its motion along the FAP's axis is exact (the key invariant), its depth
+  follows the face, as a lid's follows the eyeball. Before, the point's own slope was taken off around it
+  (fading out over 0.25 MW0) so that it kept to its axis; the scanned smile's corner, 7 mm out, goes 9 mm back,
+  and that corner fitted 2.4 mm back (ICT-FaceKit's mouthSmile_L 0.505 unrefined; sliding, 7.1 mm and 0.404).
 * Only the lip corners' horizontal FAPs slide (`SLIDING_FAPS`). Vertical motion does not (a raised cheek
   bunches up instead: sliding it made the scanned smile's fit worse); the brows' and the nose's sideways
   FAPs are left alone (no fixture shape measures them); the jaw's shift is rigid.
@@ -40,8 +40,6 @@ SCALP_SHARE, SCALP_START, SCALP_PEAK, SCALP_END = 0.45, 0.4, 0.75, 1.3
 SMOOTH_MW = 0.25
 #: The steepest slope |dz/dx| a sliding vertex takes (45°).
 MAX_SLOPE = 1.0
-#: How far (a fraction of MW0) around the feature point its own slope is taken off (see `slide_columns`).
-KEEP_MW = 0.25
 
 
 def area_normals(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
@@ -73,13 +71,13 @@ def skin_mask(rig) -> np.ndarray:
 
 class FaceSlope:
     """The face's slope dz/dx at vertices: the skin's normal averaged by area within ``radius`` (mm), clamped
-    to ±`MAX_SLOPE`; each vertex computed once, when first asked for (a deformer rebuilds its matrix on every
-    muscle change while tuning)."""
+    to ±`MAX_SLOPE`, and off the skin the nearest skin vertex's; each computed once, when first asked for (a
+    deformer rebuilds its matrix on every muscle change while tuning)."""
 
     def __init__(self, points: np.ndarray, triangles: np.ndarray, skin: np.ndarray, radius: float) -> None:
         self.points, self.radius = points, radius
         self.normals = area_normals(points, triangles)
-        self.skin_ids = np.nonzero(skin)[0]
+        self.skin, self.skin_ids = np.asarray(skin, bool), np.nonzero(skin)[0]
         self.skin_tree = cKDTree(points[self.skin_ids]) if len(self.skin_ids) else None
         self.known = np.full(len(points), np.nan)
 
@@ -96,35 +94,33 @@ class FaceSlope:
         return avg / np.maximum(np.linalg.norm(avg, axis=1), 1e-12)[:, None]
 
     def __call__(self, ids: np.ndarray) -> np.ndarray:
-        new = np.unique(ids[np.isnan(self.known[ids])])
+        src = np.asarray(ids).copy()
+        off = ~self.skin[src]
+        if off.any() and self.skin_tree is not None:
+            # off the skin (a lip's inner sleeve, the mouth's interior) a vertex takes its nearest skin vertex's
+            # slope: their own averages differ from vertex to vertex there, and a corner's slide folded them
+            src[off] = self.skin_ids[self.skin_tree.query(self.points[src[off]])[1]]
+        new = np.unique(src[np.isnan(self.known[src])])
         if len(new):
             avg = self.normal(new)
             self.known[new] = np.clip(-avg[:, 0] / np.maximum(avg[:, 2], 1e-3), -MAX_SLOPE, MAX_SLOPE)
-        return self.known[ids]
+        return self.known[src]
 
 
-def slide_columns(matrix: sp.csc_matrix, slope_of, points: np.ndarray, feature_points: dict[str, int],
-                  keep: float) -> sp.csc_matrix:  # fmt: skip
-    """``matrix`` (3N × 68) with depth rows added to the columns of the `SLIDING_FAPS` whose feature point the
-    face has (``feature_points`` {point: vertex}); ``slope_of(ids)`` gives the face's dz/dx there. Within
-    ``keep`` mm of the feature point the point's own slope is taken off, smoothly (1 at the point, 0 at keep)."""
-    from codec.faps import fap  # noqa: PLC0415
-    from muscles.model import parallel_falloff  # noqa: PLC0415
-
+def slide_columns(matrix: sp.csc_matrix, slope_of) -> sp.csc_matrix:
+    """``matrix`` (3N × 68) with depth rows added to the columns of the `SLIDING_FAPS`: each vertex a column
+    moves by dx also moves by dz = slope · dx, ``slope_of(ids)`` giving the face's dz/dx there."""
     m = matrix.tocsc()
     rows, cols, vals = [], [], []
     for n in SLIDING_FAPS:
-        v = feature_points.get(fap(n).feature_point)
         col = m[:, n - 1].tocoo()
         x = col.row % 3 == 0
         ids, dx = col.row[x] // 3, col.data[x]
-        if v is None or not len(ids):
+        if not len(ids):
             continue
-        s = slope_of(np.concatenate([ids, [v]]))
-        near = parallel_falloff(np.linalg.norm(points[ids] - points[v], axis=1), keep)
         rows.append(3 * ids + 2)
         cols.append(np.full(len(ids), n - 1))
-        vals.append(dx * (s[:-1] - near * s[-1]))
+        vals.append(dx * slope_of(ids))
     if not rows:
         return m
     add = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=m.shape)

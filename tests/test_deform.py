@@ -11,6 +11,7 @@ from muscles.faces.mesh import DEFAULT_FACE_PATH
 from muscles.faces.synthetic import synthetic_face
 from muscles.resolve import INNER_OUTER
 from muscles.rig_build import build_rig
+from muscles.surface import SLIDING_FAPS
 
 
 def _faces():
@@ -54,6 +55,14 @@ def moved(face, pts, group: str, tol: float = 1e-9) -> float:
 
 
 LIDS = {19, 20, 21, 22}
+DEPTH_FOLLOWS = LIDS | set(SLIDING_FAPS)  # the lids, and the lip corners' sideways FAPs
+
+
+def planar(d, f, vec: np.ndarray) -> np.ndarray:
+    """``vec`` as the key invariant compares it for FAP ``f``: whole, or without its depth where by design the
+    depth follows the face: a lid's the eyeball, a lip corner's the skin it slides over (`muscles.surface`),
+    the chin's the jaw's turn (`muscles.jaw`)."""
+    return vec[:2] if f.number in DEPTH_FOLLOWS or (f.number == 3 and d._jaw is not None) else vec
 SPECIAL = {27, 28, 29, 30}
 
 
@@ -80,11 +89,7 @@ def test_key_invariant_for_every_supported_translation_fap(setup):
             vid = rig.feature_points[f.feature_point]
             disp = pts[vid] - face.points[vid]
             want = val * rig.fapu[f.unit] * f.direction
-            if f.number in LIDS:  # the lid slides over the eyeball: its depth follows the sphere by design
-                assert abs(disp[1] - want[1]) <= 0.02 * abs(want[1]), f.name
-                assert abs(disp[0]) <= 0.02 * abs(want[1]), f.name
-            else:
-                assert np.linalg.norm(disp - want) <= 0.02 * np.linalg.norm(want), (f.name, disp, want)
+            assert np.linalg.norm(planar(d, f, disp - want)) <= 0.02 * np.linalg.norm(want), (f.name, disp, want)
             checked += 1
     assert checked >= 40
 
@@ -107,13 +112,14 @@ def test_a_lip_fap_sent_alone_moves_its_inner_or_outer_counterpart_with_it(setup
             np.testing.assert_array_equal(d.deform(v), d.deform(both))
             vid = rig.feature_points[other.feature_point]
             want = val * rig.fapu[other.unit] * other.direction
-            assert np.linalg.norm(d.deform(v)[vid] - face.points[vid] - want) <= 0.02 * np.linalg.norm(want), other.name
+            size = 0.02 * np.linalg.norm(want)
+            assert np.linalg.norm(planar(d, other, d.deform(v)[vid] - face.points[vid] - want)) <= size, other.name
             apart = d.deform(v, couple=False)[vid] - face.points[vid]
-            assert np.linalg.norm(apart - want) > 0.1 * np.linalg.norm(want), other.name  # not moved as its own
+            assert np.linalg.norm(planar(d, other, apart - want)) > 5 * size, other.name  # not moved as its own
             sent = v.copy()
             sent[other.index] = -0.5 * val
             got = d.deform(sent)[vid] - face.points[vid]
-            assert np.linalg.norm(got + 0.5 * want) <= 0.02 * np.linalg.norm(want), other.name
+            assert np.linalg.norm(planar(d, other, got + 0.5 * want)) <= size, other.name
             checked += 1
     assert checked >= 16
 

@@ -92,19 +92,21 @@ def test_full_fits_take_the_built_sizes_back_when_the_tuned_ones_fit_worse(truth
 
 def test_full_fits_give_back_a_size_the_search_got_wrong(truth_targets, monkeypatch):
     """Where the tuned sizes fit better as a whole, each moved size in turn goes back to the built one if the
-    full fits are better so: misled, the search shrinks the jaw and grows the cheek to about the target's
-    × 1.3; the jaw goes back, the cheek stays."""
+    full fits are better so: misled, the search shrinks the jaw (× 0.85; shrunk to its bound, × 0.7, the jaw's
+    fit alone costs more than the cheek gives the smile, and the built sizes come back whole) and grows the cheek
+    to about the target's × 1.3; the jaw goes back, the cheek stays."""
     import math  # noqa: PLC0415
 
     face, rig, targets = truth_targets
     tuner = Tuner(face, rig, {n: targets[n] for n in ("smile_l", "jaw")}, muscles=["jaw", "cheek_l_lift"])
     jaw, cheek = sorted(tuner.knobs, key=lambda k: k.label != "jaw.radius")
-    monkeypatch.setattr(tuner, "objective", lambda names=None: jaw.log_factor + (cheek.log_factor - math.log(1.3)) ** 2)
+    monkeypatch.setattr(tuner, "objective", lambda names=None: (jaw.log_factor - math.log(0.85)) ** 2
+                        + (cheek.log_factor - math.log(1.3)) ** 2)  # fmt: skip
     searched = []
     monkeypatch.setattr(tuner, "give_back", lambda *a, _g=tuner.give_back: (searched.append(
         (jaw.factor(), cheek.factor())), _g(*a))[1])  # fmt: skip
     report = tuner.run(budget_s=60)
-    assert searched[0][0] < 0.8 and searched[0][1] > 1.2  # what the search found
+    assert searched[0][0] < 0.9 and searched[0][1] > 1.2  # what the search found
     assert jaw.factor() == 1.0 and cheek.factor() == pytest.approx(1.3, abs=0.05)
     assert [label for label, _ in report.changes] == [cheek.label]
     assert sum(report.after) < sum(report.before)

@@ -13,6 +13,7 @@ from muscles.faces.featurefile import FeaturePoints, parse_text
 from muscles.faces.importer import MeshImportError, import_face, read_mesh
 from muscles.faces.mesh import load_face
 from muscles.rig_build import build_rig
+from tests.test_deform import planar
 
 #: FAPs whose feature point the rig moves by exactly value x FAPU x direction on the default face.
 TRANSLATION_FAPS = (
@@ -104,7 +105,7 @@ def test_imported_mesh_animates_with_its_own_fapu(face, template_rig, imported):
         vid = user.feature_points[f.feature_point]
         moved = deformer.deform(frame)[vid] - user.points[vid]
         want = 200 * unit[f.index] * f.direction
-        assert np.linalg.norm(moved - want) <= 0.02 * np.linalg.norm(want), name
+        assert np.linalg.norm(planar(deformer, f, moved - want)) <= 0.02 * np.linalg.norm(want), name
 
 
 def test_feature_points_are_snapped_with_the_distance_reported(face, imported):

@@ -77,9 +77,11 @@ def test_open_jaw_is_a_rotation_of_the_lower_teeth_and_tongue(setup):
         angle = np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1)))
         assert angle > 3.0, g  # turned, not only moved
         assert abs(R[0, 1]) + abs(R[0, 2]) < 1e-9  # about the left-right axis
-    # 2.1 still drops by exactly value x MNS, straight down
+    # 2.1 still drops by exactly value x MNS, and goes back as the jaw turns
     v21 = rig.feature_points["2.1"]
-    assert pts[v21] - face.points[v21] == pytest.approx([0, -600 * rig.fapu.MNS, 0], abs=1e-9)
+    moved = pts[v21] - face.points[v21]
+    assert moved[:2] == pytest.approx([0, -600 * rig.fapu.MNS], abs=1e-9)
+    assert moved[2] < 0
 
 
 def test_open_jaw_leaves_the_back_of_the_neck_and_the_skull(setup):
@@ -200,10 +202,12 @@ def under_jaw_crease(face, rig, pts) -> float:
 def test_a_jaw_that_opens_and_goes_back_bends_the_skin_under_it_smoothly(setup):
     """open_jaw with thrust_jaw −600 (a jaw that turns and goes back, as a real one does) folded the skin where
     the jaw meets the neck (171° at 600): the jaw's share reached 1 a `jaw.JAW_BAND_IN` of 0.5 × its radius
-    inside the jaw's border, so all of the motion was taken up in the band below; it now reaches 1 a radius in
-    (44°). Opened 900 and gone back, the jaw's angle below the ear still folds (it did before too)."""
+    inside the jaw's border, so all of the motion was taken up in the band below; at a radius in, 44°. Since the
+    chin swings back as the jaw opens (`jaw.GLIDE_SHARE`: 8.5 mm at 600), thrust −500 takes it 24 mm back, more
+    than −600 did (18 mm), with a crease of 33°; at −600 the jaw's angle below the ear folds (at 900 it did
+    before too)."""
     face, rig, d = setup
-    pts = d.deform(vec(open_jaw=600, thrust_jaw=-600))
+    pts = d.deform(vec(open_jaw=600, thrust_jaw=-500))
     assert flipped(face, pts) == 0
     assert under_jaw_crease(face, rig, pts) < 65.0
 
@@ -216,3 +220,15 @@ def test_a_raised_corner_carries_the_cheek_up_without_a_fold(setup, value):
     pts = d.deform(vec(raise_l_cornerlip=value))
     assert flipped(face, pts) == 0
     assert cheek_crease(face, rig, pts) < 30.0
+
+
+def test_an_opening_jaw_swings_the_chin_down_and_back(setup):
+    """The jaw turns and its condyles glide half as far as would keep the chin straight below its place
+    (`jaw.GLIDE_SHARE`): 2.1 goes down by exactly value × MNS and back by part of that, as a scanned jaw does;
+    straight down (before) it went back by nothing, and a pure turn takes it back farther than down here."""
+    face, rig, d = setup
+    v21 = rig.feature_points["2.1"]
+    for value in (300, 600, 1200):
+        moved = d.deform(vec(open_jaw=value))[v21] - face.points[v21]
+        assert moved[1] == pytest.approx(-value * rig.fapu.MNS, rel=1e-9)
+        assert 0.3 < -moved[2] / -moved[1] < 0.7, value

@@ -277,3 +277,16 @@ def test_a_jaw_that_opens_and_goes_back_bends_the_skin_under_it_smoothly(ict):
     pts = d.deform(vec(open_jaw=900, thrust_jaw=-600))
     assert ck.defects(pts).flipped == 0
     assert under_jaw_crease(face, rig, pts) < 40.0
+
+
+def test_the_chin_swings_back_as_far_open_as_the_scan_without_a_fold(ict):
+    """ICT-FaceKit's jawOpen takes the chin 28 mm down and 29 mm back. The jaw's turn now keeps part of its back
+    motion (`jaw.GLIDE_SHARE`), and its bands are wider (`jaw.JAW_BAND_IN`, `JAW_BAND_OUT`): with the bands at one
+    radius, open_jaw 1400 with thrust_jaw −400 (the chin about 28 mm down) folded two triangles under the jaw."""
+    face, rig, d, ck = ict
+    v21 = rig.feature_points["2.1"]
+    moved = d.deform(vec(open_jaw=600))[v21] - face.points[v21]
+    assert 0.25 < -moved[2] / -moved[1] < 0.5
+    pts = d.deform(vec(open_jaw=1400, thrust_jaw=-400))
+    assert ck.defects(pts).flipped == 0
+    assert rig.fold_free[fap("open_jaw").number][1] >= 1900

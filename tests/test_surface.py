@@ -8,9 +8,8 @@ from scipy.spatial import cKDTree
 
 from codec.faps import fap
 from muscles.deform import Deformer
-from muscles.model import parallel_falloff
 from muscles.rig_build import load_face_and_rig
-from muscles.surface import KEEP_MW, NASAL_SHARE, SCALP_PEAK, SCALP_SHARE, SLIDING_FAPS
+from muscles.surface import NASAL_SHARE, SCALP_PEAK, SCALP_SHARE, SLIDING_FAPS
 
 
 @pytest.fixture(scope="module")
@@ -26,31 +25,29 @@ def test_a_corner_pulled_out_takes_the_cheek_back_round_the_face(default):
     v[f.index] = 150
     disp = d.deform(v, couple=False) - d.points0  # the FAP's own column, without its outer twin's fill-in
     fp = rig.feature_points[f.feature_point]
-    assert abs(disp[fp, 2]) < 1e-9 and disp[fp, 0] > 0  # the point itself: along x only (the key invariant)
+    assert disp[fp, 0] == pytest.approx(150 * rig.fapu.MW, rel=0.02)  # along x exactly (the key invariant)
     moved = np.nonzero(np.abs(disp[:, 0]) > 0.5)[0]
-    keep = KEEP_MW * 1024.0 * float(rig.fapu.MW)
-    far = moved[np.linalg.norm(d.points0[moved] - d.points0[fp], axis=1) > keep]
-    assert len(far) > 10
-    # beyond the point's own neighbourhood each vertex goes back as the face's surface does there
-    s = d._slope(far)
-    np.testing.assert_allclose(disp[far, 2], disp[far, 0] * s, atol=1e-9)
-    assert disp[far, 2].mean() < -0.5  # the face turns away there: pulled out, the skin goes back
+    assert len(moved) > 10 and fp in moved
+    # each vertex, the point included, goes back as the face's surface does there
+    s = d._slope(moved)
+    np.testing.assert_allclose(disp[moved, 2], disp[moved, 0] * s, atol=1e-9)
+    assert disp[moved, 2].mean() < -0.5 and disp[fp, 2] < 0  # the face turns away there: the skin goes back
 
 
-def test_the_depth_fades_in_smoothly_from_the_feature_point(default):
+def test_the_point_slides_as_its_neighbours_do(default):
+    """The corner's depth is its slope's, as its neighbours' are theirs: before, the point kept to its axis and
+    its own slope was taken off within 0.25 MW0 of it (ICT-FaceKit's smiling corner then fitted 2.4 mm back
+    for the scan's 9)."""
     face, rig, d = default
     n = SLIDING_FAPS[0]
     col = d.matrix[:, n - 1].tocoo()
     xs = {int(r // 3): val for r, val in zip(col.row, col.data) if r % 3 == 0}
     zs = {int(r // 3): val for r, val in zip(col.row, col.data) if r % 3 == 2}
     ids = np.array(sorted(xs))
-    fp = rig.feature_points[fap(n).feature_point]
-    keep = KEEP_MW * 1024.0 * float(rig.fapu.MW)
-    near = parallel_falloff(np.linalg.norm(d.points0[ids] - d.points0[fp], axis=1), keep)
-    s, s_fp = d._slope(ids), d._slope(np.array([fp]))[0]
-    want = np.array([xs[i] for i in ids]) * (s - near * s_fp)
     got = np.array([zs.get(int(i), 0.0) for i in ids])
-    np.testing.assert_allclose(got, want, atol=1e-12)
+    np.testing.assert_allclose(got, np.array([xs[i] for i in ids]) * d._slope(ids), atol=1e-12)
+    fp = rig.feature_points[fap(n).feature_point]
+    assert abs(zs[fp]) > 0.1 * abs(xs[fp])
     # vertical lip FAPs do not slide
     up = d.matrix[:, fap("raise_l_cornerlip").index].tocoo()
     assert not (up.row % 3 == 2).any()
