@@ -31,9 +31,10 @@ GLIDE_ANGLE = np.radians(40.0)
 #: The glide's length, a share of the one that would keep 2.1 straight down (1): the rest of the turn's back
 #: motion stays, so the chin goes back by a third of its drop on the ICT head (0.33 at open_jaw 600) and
 #: half on the default face (0.47). ICT-FaceKit's jawOpen takes its chin 28 mm down and 29 mm back; with 1
-#: (straight down, before) its guarded fit was 0.401, with 0.5 and the wider bands below 0.298 (docs/muscles.md,
-#: "The jaw and the lips"). The standard gives open_jaw's direction, down; the depth of a turning jaw is this
-#: project's reading (UNVERIFIED), as the lids' depth over the eyeball is.
+#: (straight down, before) its guarded fit was 0.401, with 0.5 and the wider bands below 0.298, 0.31 with the
+#: lip corners sliding too (`muscles.surface`; docs/muscles.md, "The jaw and the lips"). The standard gives
+#: open_jaw's direction, down; the depth of a turning jaw is this project's reading (UNVERIFIED), as the lids'
+#: depth over the eyeball is.
 GLIDE_SHARE = 0.5
 #: How far inside the jaw's border (a fraction of the jaw muscle's radius, along the mesh) its share reaches 1.
 #: At 0.5 a jaw that opened and went back (thrust_jaw −600) folded the skin where it meets the neck. With the
