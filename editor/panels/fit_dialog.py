@@ -2,7 +2,7 @@
 
 The dialog reads a target OBJ (the face's vertices in the face's order), fits the FAPs with the window's
 deformer (`muscles.fidelity.fit`), poses the face at the fit and shows the remaining error per vertex in the
-heat map. A fit that must hold the face together takes seconds (30–55 s for the ICT head's jawOpen): it runs
+heat map. A fit that must hold the face together takes seconds (about 10 s for the ICT head's jawOpen): it runs
 under a progress dialog whose Cancel leaves the dialog, the face and the undo stack as they were. "Tune muscles"
 runs `muscles.fidelity.tune` on a copy of the rig and shows the residual after; "Apply" sets the tuned sizes
 through the window's `edit_muscle` and poses the refit: one undo step. `install(window)` adds the button under

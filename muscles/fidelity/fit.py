@@ -9,9 +9,9 @@ The fitted pose holds together (`Defects.fold_free`: no skin triangle folded, no
 pose is often a torn one (ICT-FaceKit's jawOpen opens past open_jaw's range, and its unguarded fit lowered
 the lower lip below the teeth, folding 67 triangles), so the FAP whose pull-back most unfolds the pose is
 held back, the others refitted, until it holds (`Fitter.hold_together`); then each held FAP is let out again
-as far as the pose still holds (`Fitter._release`: a pull-back is a coarse step). That can take seconds (30–55 s for
-ICT-FaceKit's jawOpen): ``fit(progress=…)`` reports each step (`FitProgress`), and a callback that raises stops
-the fit.
+as far as the pose still holds (`Fitter._release`: a pull-back is a coarse step). That can take seconds (about
+10 s for ICT-FaceKit's jawOpen): ``fit(progress=…)`` reports each step (`FitProgress`), and a callback that
+raises stops the fit.
 Each FAP is fitted by its own motion (``deform(..., couple=False)``): the lip corners' zero-fill
 (`muscles.resolve.couple_lips`) only acts on a FAP that is exactly zero, which a fitted corner never is.
 
