@@ -50,7 +50,7 @@ LID_FAPS = {"eye_l": (19, 21, 41), "eye_r": (20, 22, 42)}  # FAPs that move a li
 #: chin move a quarter or less of the lips, the cheeks beside the corners much more)
 PUSH_FAPS, PUSH_TALL = {16, 17}, 1.5
 #: A raised mouth corner carries the skin round it out to these MW0, easing over EASE_MW across a group the lips move
-#: less (`_mouth_corners`; the ring alone folded the cheek 1.95·b above a corner raised 300, docs/muscles.md)
+#: less (`_mouth_corners`; the ring alone folded the cheek 1.95·b above a corner raised 300), as attenuations do
 CORNER_REACH, EASE_MW = 0.7, 0.3
 #: The FAP that fixes each weight's point of reference: the weight there must be 1 (the key invariant).
 WEIGHT_TOLERANCE = 0.02
@@ -83,12 +83,12 @@ class Deformer:
         self.n = len(self.points0)
         self.unit = rig.fapu.per_fap()
         self._masks: dict[str, np.ndarray] = {}
-        self._contrib: dict[str, list[Contribution]] = {}
+        self._edges: dict[str, np.ndarray] = {}  # per attenuated group, `model.signed_edge_distance`
+        self._ease_mm = EASE_MW * 1024.0 * float(rig.fapu.MW)
+        self._contrib: dict[str, list[Contribution]] = {m.name: [] for m in rig.muscles}
         self._special: list[Contribution] = []  # linear columns that are no muscle's: thrust, pupils, tongue roll
         self._special_vec: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # fap -> (idx, (k,3) vectors per unit)
         self._jaw: JawRotation | None = None  # open_jaw as a rotation (a jaw muscle with a hinge)
-        for m in rig.muscles:
-            self._contrib[m.name] = []
         self._lips = lips_for(self)  # pressed lips stop at contact (muscles.lips)
         self._build_families()
         for m in rig.muscles:
@@ -149,9 +149,16 @@ class Deformer:
             w[~inside] = 0.0
         for g in rules.exclude:
             w[self.mask(g)[idx]] = 0.0
-        for g, a in rules.attenuate.items():
-            w[self.mask(g)[idx]] *= a
+        for g, a in rules.attenuate.items():  # eased across the group's edge where the control point is known
+            w *= np.where(self.mask(g), a, 1.0)[idx] if anchor is None else self._attenuation(g, float(a), anchor)[idx]
         return w
+
+    def _attenuation(self, group: str, factor: float, anchor: np.ndarray) -> np.ndarray:
+        """(N,) `model.eased_attenuation` of a group (its edge distance once per deformer: a tuner rebuilds)."""
+        if group not in self._edges:
+            self._edges[group] = model.signed_edge_distance(self.points0, self.mask(group), self._ease_mm)
+        inside = self.points0[self.mask(group)]
+        return model.eased_attenuation(self._edges[group], inside, factor, self._ease_mm, anchor)
 
     @property
     def midline_x(self) -> float:
@@ -466,30 +473,25 @@ class Deformer:
         return np.clip(out, 0.0, 1.0)
 
     def _check_support(self) -> None:
-        sup: set[int] = set()
-        why: dict[int, str] = {}
+        sup, why = set(), {}  # supported FAPs; the others, with why
         driven = {c.fap for contribs in self._contrib.values() for c in contribs}
         has_vertex = self.rig.feature_points
         for f in FAPS[2:]:
-            n = f.number
-            fp = f.feature_point
+            n, fp = f.number, f.feature_point
             if n in HEAD_FAPS:
-                ok = self._head is not None
-                reason = "the rig has no head pivot (feature point 7.1)"
+                ok, reason = self._head is not None, "the rig has no head pivot (feature point 7.1)"
             elif any(n in v for v in EYE_ROTATION_FAPS.values()) or n in EYE_THRUST_FAPS.values():
                 key = "eye_l" if n in (23, 25, 27) else "eye_r"
                 ok = key in self._eyes
                 reason = f"the face has no rigid {key.replace('_', ' ')} (eyeball, iris and pupil groups, pivot)"
             elif n in PUPIL_FAPS.values():
-                ok = n in self._special_vec
-                reason = "the face has no pupil group"
+                ok, reason = n in self._special_vec, "the face has no pupil group"
             elif n == OPEN_JAW and self._jaw is not None:
                 w = self.point_share(n)
                 ok = abs(w - 1.0) <= WEIGHT_TOLERANCE
                 reason = f"the jaw's share at feature point {fp} is {w:.0%}, not 100%"
             elif n == TONGUE_ROLL:
-                ok = self._tongue_ok
-                reason = "the face has no tongue with its border 6.3"
+                ok, reason = self._tongue_ok, "the face has no tongue with its border 6.3"
             elif fp not in has_vertex:
                 ok, reason = False, f"feature point {fp} has no vertex on this face"
             elif n not in driven:

@@ -106,11 +106,37 @@ def eased_step(points: np.ndarray, inside: np.ndarray, factor: float, width: flo
     edge) into weights that ease from 1 to ``factor`` across the edge: sin² over ``width`` mm centred on it."""
     if not inside.any() or inside.all() or width <= 0:
         return np.ones(len(points))
-    d_out = cKDTree(points[inside]).query(points, distance_upper_bound=width)[0]  # outside: to the group
-    d_in = cKDTree(points[~inside]).query(points, distance_upper_bound=width)[0]  # inside: to its edge
-    signed = np.where(inside, -np.minimum(d_in, width), np.minimum(d_out, width))
-    ease = factor + (1.0 - factor) * np.sin(np.clip((signed + width / 2) / width, 0.0, 1.0) * HALF_PI) ** 2
+    ease = ease_across(signed_edge_distance(points, inside, width), factor, width)
     return ease / np.where(inside, max(factor, 1e-12), 1.0)  # a group attenuated to 0 stays 0 (its weights are)
+
+
+def signed_edge_distance(points: np.ndarray, inside: np.ndarray, cap: float) -> np.ndarray:
+    """(N,) each vertex's distance to the edge of the group ``inside``, negative inside it, clipped to ±``cap``."""
+    out = np.where(inside, -cap, cap)
+    lo, hi = points[inside].min(axis=0) - cap, points[inside].max(axis=0) + cap
+    near = ~inside & np.all((points >= lo) & (points <= hi), axis=1)  # only these can lie within cap of the group
+    out[near] = cKDTree(points[inside]).query(points[near], distance_upper_bound=cap)[0]
+    out[inside] = -cKDTree(points[near]).query(points[inside], distance_upper_bound=cap)[0] if near.any() else -cap
+    return np.clip(out, -cap, cap)
+
+
+def eased_attenuation(signed: np.ndarray, group_points: np.ndarray, factor: float, width: float,
+                      anchor: np.ndarray) -> np.ndarray:  # fmt: skip
+    """(N,) a group's attenuation ``factor`` eased in across its edge (`ease_across` over ``width`` mm), narrower
+    where the muscle's control point ``anchor`` lies nearer the group, so that the point keeps its weight (the
+    key invariant). A step at the edge creased the ICT head under its lower lip, where the chin's muscle (lower
+    lip × 0.5) moved the skin 4.3 mm on one side and 1.5 on the other, 2.3 mm apart: 59° at depress_chin 341."""
+    inside = signed < 0
+    if not len(group_points) or inside.all():
+        return np.where(inside, factor, 1.0)
+    width = min(width, 1.8 * float(np.linalg.norm(group_points - anchor, axis=1).min()))
+    return ease_across(signed, factor, width) if width > 0 else np.where(inside, factor, 1.0)
+
+
+def ease_across(signed: np.ndarray, factor: float, width: float) -> np.ndarray:
+    """A factor eased from 1 outside to ``factor`` inside a group by sin² over ``width`` mm centred on its edge
+    (``signed``: `signed_edge_distance`, clipped to at least width/2)."""
+    return factor + (1.0 - factor) * np.sin(np.clip((signed + width / 2) / width, 0.0, 1.0) * HALF_PI) ** 2
 
 
 def midline_share(x: np.ndarray, mid: float, side_x: float, width: float) -> np.ndarray:

@@ -290,3 +290,18 @@ def test_the_chin_swings_back_as_far_open_as_the_scan_without_a_fold(ict):
     pts = d.deform(vec(open_jaw=1400, thrust_jaw=-400))
     assert ck.defects(pts).flipped == 0
     assert rig.fold_free[fap("open_jaw").number][1] >= 1900
+
+
+def test_the_raised_chin_bends_the_skin_under_the_lower_lip_smoothly(ict):
+    """The chin's muscle moves the lower lip half as far as the skin below it (`attenuate` lower_lip 0.5). As a
+    step at the lip's edge that creased the skin there, 59° at depress_chin 341 (the ICT head's jawOpen fit sends
+    it); eased across the edge (`Deformer._attenuation`), 29°."""
+    from tests.test_mouth import sharpest_crease
+
+    face, rig, d, _ = ict
+    p = face.points
+    c = p[rig.feature_points["2.3"]]
+    keep = np.zeros(len(p), dtype=bool)
+    keep[rig.groups["skin"]] = True
+    keep &= (np.abs(p[:, 0]) < 8) & (p[:, 1] < c[1]) & (p[:, 1] > c[1] - 15) & (p[:, 2] > c[2] - 10)
+    assert sharpest_crease(face, d.deform(vec(depress_chin=341)), keep) < 40.0
