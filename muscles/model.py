@@ -113,6 +113,8 @@ def eased_step(points: np.ndarray, inside: np.ndarray, factor: float, width: flo
 def signed_edge_distance(points: np.ndarray, inside: np.ndarray, cap: float) -> np.ndarray:
     """(N,) each vertex's distance to the edge of the group ``inside``, negative inside it, clipped to ±``cap``."""
     out = np.where(inside, -cap, cap)
+    if not inside.any() or inside.all():  # a group the face lacks (a rig's rule may name one), or everything
+        return out
     lo, hi = points[inside].min(axis=0) - cap, points[inside].max(axis=0) + cap
     near = ~inside & np.all((points >= lo) & (points <= hi), axis=1)  # only these can lie within cap of the group
     out[near] = cKDTree(points[inside]).query(points[near], distance_upper_bound=cap)[0]

@@ -203,3 +203,16 @@ def test_eased_step_turns_an_attenuations_step_into_an_even_ease():
     assert np.allclose(eased_step(pts, np.zeros_like(inside), 0.25, 8.0), 1.0)  # no group: nothing changes
     stilled = np.where(inside, 0.0, 1.0) * eased_step(pts, inside, 0.0, 8.0)  # a group the muscle leaves still
     assert np.isfinite(stilled).all() and np.allclose(stilled[inside], 0.0) and np.allclose(stilled[x > 4.5], 1.0)
+
+
+def test_signed_edge_distance_of_a_group_the_face_lacks_or_fills():
+    """A rig's attenuation may name a group the face lacks: its distance is the cap everywhere (it raised on the
+    empty group's bounds before)."""
+    from muscles.model import signed_edge_distance
+
+    pts = np.random.default_rng(0).normal(size=(50, 3))
+    assert np.all(signed_edge_distance(pts, np.zeros(50, dtype=bool), 2.0) == 2.0)
+    assert np.all(signed_edge_distance(pts, np.ones(50, dtype=bool), 2.0) == -2.0)
+    inside = pts[:, 0] > 0
+    d = signed_edge_distance(pts, inside, 10.0)
+    assert np.all(d[inside] < 0) and np.all(d[~inside] > 0)
