@@ -167,8 +167,8 @@ class Deformer:
 
     # ------------------------------------------------------------------------------------------ muscles
     def _build_families(self) -> None:
-        """Families of parallel muscles (a brow's three points) share out along their line of points."""
-        self._family_axis: dict[str, tuple[np.ndarray, np.ndarray, dict[str, float]]] = {}
+        """A family (a brow's three muscles) shares out along the line of its points, each falloff from that line."""
+        self._family_axis: dict[str, tuple[np.ndarray, np.ndarray, dict[str, float], np.ndarray]] = {}
         fams: dict[str, list[ParallelMuscle]] = {}
         for m in self.rig.muscles:
             if isinstance(m, ParallelMuscle) and m.family:
@@ -179,7 +179,8 @@ class Deformer:
             pts = np.array([self.rig.fp_position(m.point, self.points0) for m in ms])
             mean = pts.mean(axis=0)
             axis = np.linalg.svd(pts - mean)[2][0]
-            self._family_axis[fam] = (mean, axis, {m.name: float((p - mean) @ axis) for m, p in zip(ms, pts)})
+            knots = {m.name: float((p - mean) @ axis) for m, p in zip(ms, pts)}
+            self._family_axis[fam] = (mean, axis, knots, pts[np.argsort(list(knots.values()))])
 
     def muscle_contributions(self, m) -> list[Contribution]:
         """One muscle's weights as (FAP, vertices, weights) columns. A hook: a subclass may override it (calling
@@ -201,7 +202,8 @@ class Deformer:
 
     def _parallel_weights(self, m: ParallelMuscle) -> list[Contribution]:
         p = self.points0
-        dist = np.linalg.norm(p - self.rig.fp_position(m.point, p), axis=1)
+        fam = self._family_axis.get(m.family)
+        dist = model.polyline_distance(p, fam[3] if fam else self.rig.fp_position(m.point, p)[None])
         if m.rules.follow:
             follow = np.zeros(self.n, dtype=bool)
             for g in m.rules.follow:
@@ -231,14 +233,12 @@ class Deformer:
             follow_idx, carry_idx = follow[idx], carry[idx]
             w = w * scale[idx]
         w = self.apply_rules(w, m.rules, idx, follow_idx, self.rig.fp_position(m.point, p), carry_idx)
-        if m.family in self._family_axis:
-            mean, axis, knots = self._family_axis[m.family]
-            names = list(knots)
-            h = hat_weights((p[idx] - mean) @ axis, np.array([knots[k] for k in names]))
-            w = w * h[names.index(m.name)]
+        if fam:
+            mean, axis, knots, _ = fam
+            h = hat_weights((p[idx] - mean) @ axis, np.array(list(knots.values())))
+            w = w * h[list(knots).index(m.name)]
         keep = w > 1e-9
-        idx, w = idx[keep], w[keep]
-        return [Contribution(f, idx, w) for f in m.faps]
+        return [Contribution(f, idx[keep], w[keep]) for f in m.faps]
 
     def _push_weights(self, m: ParallelMuscle) -> list[Contribution]:
         """A lip push: the lips as one band, each lip's own side in the middle, both alike at the corners

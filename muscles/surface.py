@@ -168,7 +168,7 @@ def scalp_columns(deformer) -> sp.csc_matrix:
             if m.rules.midline > 0:
                 w *= midline_share(p[ids, 0], deformer.midline_x, float(c[0]), m.rules.midline)
             if m.family in deformer._family_axis:
-                mean, axis, knots = deformer._family_axis[m.family]
+                mean, axis, knots, _ = deformer._family_axis[m.family]
                 names = list(knots)
                 w *= hat_weights((p[ids] - mean) @ axis, np.array([knots[k] for k in names]))[names.index(m.name)]
             nrm = deformer._slope.normal(ids)

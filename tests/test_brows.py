@@ -21,10 +21,14 @@ def default():
 
 
 def _motion(d: Deformer, **vals: float) -> np.ndarray:
+    return np.linalg.norm(d.deform(_values(**vals)) - d.points0, axis=1)
+
+
+def _values(**vals: float) -> np.ndarray:
     f = np.zeros(68)
     for k, v in vals.items():
         f[fap(k).number - 1] = v
-    return np.linalg.norm(d.deform(f) - d.points0, axis=1)
+    return f
 
 
 def _midline(d: Deformer) -> np.ndarray:
@@ -46,6 +50,22 @@ def test_both_inner_brows_raised_move_the_glabella_less_and_the_nose_bridge_litt
     assert moved[glabella] <= brow  # was 1.33x (the two inner brows added up at the midline)
     assert moved[mid].max() <= brow * 1.001  # nowhere on the midline more than the brows
     assert moved[bridge] <= 0.2 * brow  # was 89%
+
+
+@pytest.mark.parametrize("side", ["l", "r"])
+def test_a_brow_raised_evenly_moves_its_whole_line_evenly(default, side):
+    """A brow's three FAPs at one value lift the brow line between its points as far as the points: each
+    muscle's falloff is measured from the line, not from its own point (it sagged to 0.71 midway)."""
+    d = default
+    pts = ("4.1", "4.3", "4.5") if side == "l" else ("4.2", "4.4", "4.6")
+    line = np.array([d.rig.fp_position(q, d.points0) for q in pts])
+    moved = d.displacement(_values(**{f"raise_{side}_{k}_eyebrow": 200 for k in "imo"}))
+    unit = d.unit[fap(f"raise_{side}_i_eyebrow").index] * 200
+    p = d.points0
+    for a, b in zip(line[:-1], line[1:]):
+        for t in (0.25, 0.5, 0.75):
+            near = np.argsort(np.linalg.norm(p - (a + t * (b - a)), axis=1))[:3]  # the skin at the line
+            assert moved[near, 1].mean() == pytest.approx(unit, rel=0.08)
 
 
 @pytest.mark.parametrize("name, point", [("raise_l_i_eyebrow", "4.1"), ("squeeze_l_eyebrow", "4.1"),
