@@ -364,6 +364,12 @@ def _saturate(mm: float) -> float:
     return cap * math.tanh(mm / cap)
 
 
+#: How wide (× the ellipse's semi-axis a) the columns' profile sqrt(1 − x²/w²) is. The upper lid's reaches past
+#: the corners, so the skin above the outer corner comes down with the closing lid, as the scanned eyeBlink_L's
+#: does (3–5 mm where the model's stayed still; built fit 0.344 → 0.326); the corners' line still caps it
+#: (`lid_weight_cap`), so the corners themselves stay. The lower lid keeps the ellipse's own (no scan asks more).
+LID_COLUMNS = {"upper": 1.15, "lower": 1.0}
+
 #: How far past closed (1024 IRISD on a face whose IRISD0 is the eye's height) a lid may be driven before
 #: skin beside the corners reaches the corners' line: blinks are sent up to about 1.18x closed.
 LID_OVERSHOOT = 1.2
@@ -378,13 +384,15 @@ def lid_weights(x: np.ndarray, y: np.ndarray, dn: np.ndarray, m, knots: np.ndarr
 
     By columns: every vertex above (or below) the margin point at x moves by that point's share of the
     ellipse's own contraction, sqrt(1 − x²/a²) (a lid closed by its full height 2b meets the other lid all
-    along the eye), fading with the paper's profile outside the ellipse. The motion thus never grows away
+    along the eye; widened by `LID_COLUMNS`, the cap keeps it from passing the other lid), fading with the
+    paper's profile outside the ellipse. The motion thus never grows away
     from the margin, so no vertex overtakes its neighbour in the column (by rays, as before, the skin above
     the outer corner did, and folded). Capped by `lid_weight_cap`. Several controls share out along x.
     """
+    wide = m.a * LID_COLUMNS[m.half]
 
     def col(u: np.ndarray) -> np.ndarray:
-        return np.sqrt(np.clip(1.0 - (u / m.a) ** 2, 0.0, None))
+        return np.sqrt(np.clip(1.0 - (u / wide) ** 2, 0.0, None))
 
     radial = np.where(dn <= 1.0, 1.0, orbicular_falloff(np.minimum(dn, m.outer_ratio), m.outer_ratio))
     across = col(x) * m.b if mesh is None else np.minimum(col(x) * m.b, _other_margin(m, mesh[3], x, knots))

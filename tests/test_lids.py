@@ -243,6 +243,27 @@ def test_a_closing_upper_lid_draws_the_skin_above_its_margin_to_the_crease(face)
     assert moved[band].mean() < 0.15 * travel, (moved[band].mean(), travel)
 
 
+def test_a_closing_upper_lid_brings_the_skin_above_its_outer_corner_down(face):
+    """The columns reach past the corners (`LID_COLUMNS`): the skin just beyond the outer corner and above it
+    comes down with the lid (ICT-FaceKit's scanned blink moves it 3–5 mm), where it stayed still (1–2% of the
+    margin's travel); the corner itself stays."""
+    from muscles.model import to_frame
+
+    d, ck = face
+    rig = d.rig
+    m = next(m for m in rig.muscles if m.name == "eyelid_upper_l")
+    loc = to_frame(d.points0, m.centre, m.frame)
+    corner = loc[rig.feature_points["3.7"]]
+    out = np.sign(corner[0]) * loc[:, 0]
+    beyond = d.mask("skin") & (out > m.a) & (out < 1.1 * m.a) & (loc[:, 2] > -3)
+    beyond &= (loc[:, 1] > corner[1] + 1) & (loc[:, 1] < corner[1] + 4)
+    assert beyond.any()
+    moved = d.deform(_vec(close_t_l_eyelid=600)) - d.points0
+    travel = moved[rig.feature_points["3.1"], 1]
+    assert moved[beyond, 1].mean() < 0.1 * travel < 0  # both downwards
+    assert np.linalg.norm(moved[rig.feature_points["3.7"]]) < 0.05 * abs(travel)
+
+
 def test_closed_lids_show_no_eyeball_at_the_corners(face):
     """Issue 12: the ICT head's closed upper lids showed a sliver of the eyeball at each inner corner, between
     the margin, the caruncle and the lashes (1.13 / 1.02 / 0.60 mm² an eye at close_t 1024 / 1080 / 1200; its
