@@ -36,6 +36,9 @@ FRONTALIS_FAPS = (31, 32, 33, 34, 35, 36)
 #: The scalp's slide as a share of the brow's rise, and where it begins, peaks and ends (× ES0 from the
 #: brow's point): ICT-FaceKit's browInnerUp_L, 2.6 mm for 5.7 at 0.75 ES0, still from 1.3 ES0 on
 SCALP_SHARE, SCALP_START, SCALP_PEAK, SCALP_END = 0.45, 0.4, 0.75, 1.3
+#: The bunched forehead's rise off the skull, a share of the slide (along the normal): the scan's forehead
+#: comes 1.3–2.1 mm forward where sliding along the skull alone brought it 0.6–1.3 (fit 0.397 → 0.385)
+SCALP_BULGE = 0.4
 #: The radius (a fraction of MW0) over which the face's normal is averaged.
 SMOOTH_MW = 0.25
 #: The steepest slope |dz/dx| a sliding vertex takes (45°).
@@ -137,7 +140,8 @@ def scalp_columns(deformer) -> sp.csc_matrix:
     Anatomy, "Occipitofrontalis"). ICT-FaceKit's browInnerUp_L shows it: the brow goes up 5.7 mm, the skin
     from the hairline up slides 2.6 mm down and forward over the skull, and the forehead between bunches. So a
     brow FAP also moves the skin beyond its muscle's reach down along the face (the direction −y kept in the
-    face's tangent plane) by `SCALP_SHARE` of the FAP's motion, rising by sin² from `SCALP_START` × ES0 from
+    face's tangent plane, plus `SCALP_BULGE` of it out along the normal: the bunching) by `SCALP_SHARE` of
+    the FAP's motion, rising by sin² from `SCALP_START` × ES0 from
     the brow's point to `SCALP_PEAK`, falling by cos² to 0 at `SCALP_END`; only above the brow's point, only
     on the skin the muscle may move, shared along the brow and across the midline as the brow's own weights
     are. The feature point and the brows keep their motion (the key invariant); linear in the value.
@@ -174,7 +178,7 @@ def scalp_columns(deformer) -> sp.csc_matrix:
             nrm = deformer._slope.normal(ids)
             down = np.array([0.0, -1.0, 0.0]) - nrm * (-nrm[:, 1:2])  # −y in the tangent plane
             down /= np.maximum(np.linalg.norm(down, axis=1), 1e-12)[:, None]
-            vec = (SCALP_SHARE * deformer.unit[n - 1] * w)[:, None] * down
+            vec = (SCALP_SHARE * deformer.unit[n - 1] * w)[:, None] * (down + SCALP_BULGE * nrm)
             for axis in (1, 2):
                 rows.append(3 * ids + axis)
                 cols.append(np.full(len(ids), n - 1))

@@ -9,7 +9,7 @@ from scipy.spatial import cKDTree
 from codec.faps import fap
 from muscles.deform import Deformer
 from muscles.rig_build import load_face_and_rig
-from muscles.surface import NASAL_SHARE, SCALP_PEAK, SCALP_SHARE, SLIDING_FAPS
+from muscles.surface import NASAL_SHARE, SCALP_BULGE, SCALP_PEAK, SCALP_SHARE, SLIDING_FAPS
 
 
 @pytest.fixture(scope="module")
@@ -73,6 +73,9 @@ def test_a_raised_brow_draws_the_scalp_forward_and_keeps_its_point(default):
     assert -disp[top, 1] > 0.2 * SCALP_SHARE * brow_rise  # down ...
     assert disp[scalp, 1].max() < 0.05 * brow_rise  # ... all of it (nowhere lifted that far up)
     assert disp[top, 2] > 0.0  # ... and forward, where the skull curves back
+    nrm = d._slope.normal(np.array([top]))[0]
+    out, along = float(disp[top] @ nrm), float(np.linalg.norm(disp[top] - (disp[top] @ nrm) * nrm))
+    assert 0.5 * SCALP_BULGE * along < out < 1.5 * SCALP_BULGE * along  # ... and out: the forehead bunches
     below = d.points0[:, 1] < c[1] - 0.5 * es0
     # but the nose and the brow's fade zone round it come up with the inner brow (`nasal_columns`, next test)
     nose = cKDTree(d.points0[rig.groups["nose"]]).query(d.points0)[0] < rig.muscle("brow_l_inner").rules.fade["nose"]
