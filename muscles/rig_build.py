@@ -81,10 +81,13 @@ def _eye(side: str, half: str) -> dict:
 #: 7 mm from it) and fade out towards the nose over 0.18·ES0, so the glabella and the nose bridge move less
 #: than the brows (docs/muscles.md, "Brows"), and towards the upper lid over `BROW_LID_FADE`. Both were
 #: 0.25 and 0.18: ICT-FaceKit's browInnerUp_L lifts the skin down to the lid crease and the glabella with
-#: the brow (fit 0.543 → 0.513); shorter, lowered brows (anger) fold against the still lid and nose.
+#: the brow (fit 0.543 → 0.513); shorter, lowered brows (anger) fold against the still lid and nose. The lid's
+#: was 0.13 until the brows' falloff ran from their line (docs/muscles.md, "Brows"): a brow lowered along its
+#: whole line then creased the ICT head's skin above the lid in anger (52.6° over one edge, 41.5° before);
+#: 0.145 gives 40.6°.
 BROW_MIDLINE = 0.20
 BROW_NOSE_FADE = 0.18
-BROW_LID_FADE = 0.13
+BROW_LID_FADE = 0.145
 
 #: The default muscle layout. Sizes are fractions of the FAPU distance named by ``unit`` (ES0, MW0, ...);
 #: for orbicular muscles ``depth`` is a fraction of the fitted semi-axis a. Points, FAPs and rules are the
