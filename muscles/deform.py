@@ -177,10 +177,9 @@ class Deformer:
             if len(ms) < 2:
                 continue
             pts = np.array([self.rig.fp_position(m.point, self.points0) for m in ms])
-            mean = pts.mean(axis=0)
-            axis = np.linalg.svd(pts - mean)[2][0]
-            knots = {m.name: float((p - mean) @ axis) for m, p in zip(ms, pts)}
-            self._family_axis[fam] = (mean, axis, knots, pts[np.argsort(list(knots.values()))])
+            mean, axis, along = model.family_axis(pts)
+            knots = {m.name: float(t) for m, t in zip(ms, along)}
+            self._family_axis[fam] = (mean, axis, knots, pts[np.argsort(along)])
 
     def muscle_contributions(self, m) -> list[Contribution]:
         """One muscle's weights as (FAP, vertices, weights) columns. A hook: a subclass may override it (calling

@@ -399,6 +399,14 @@ def sideways_share(s: np.ndarray, s_mid: float, s_corner: float) -> np.ndarray:
     return np.clip((np.asarray(s, dtype=np.float64) - s_mid) / (s_corner - s_mid), 0.0, 1.0)
 
 
+def family_axis(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A muscle family's points (K, 3) (a brow's three): their mean, their main axis and each one's place along
+    it, the parameter its hats share out along (`hat_weights`); the deformer and the editor's overlay use it."""
+    mean = points.mean(axis=0)
+    axis = np.linalg.svd(points - mean)[2][0]
+    return mean, axis, (points - mean) @ axis
+
+
 def hat_weights(s: np.ndarray, knots: np.ndarray) -> np.ndarray:
     """Smooth partition of unity (len(knots), N) over a 1-D parameter ``s``: weight 1 at its own knot.
 

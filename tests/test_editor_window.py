@@ -88,7 +88,7 @@ def test_the_lr_link_mirrors_on_the_mesh(window, qtbot):
 
 def test_r_sphere_follows_the_muscle_radius(window):
     window.set_overlay("regions", True)
-    name = "brow_l_inner"
+    name = "cheek_l_puff"
     m = window.rig.muscle(name)
     def radius():
         b = np.array(window.overlays.spheres[name].bounds).reshape(3, 2)
@@ -100,6 +100,30 @@ def test_r_sphere_follows_the_muscle_radius(window):
     centre = window.face.points[fp_vertex(window, m.point)]
     assert np.allclose(window.overlays.spheres[name].center, centre, atol=1e-6)
     assert window.overlays.actors_visible("regions")
+
+
+def test_a_brows_region_is_the_capsule_round_its_stretch_of_the_brow_line(window):
+    """A brow's falloff runs from the brow's line and its share from its neighbours' points: its region is drawn
+    round the line from its own point (round there) to the next brow point (flat there), not as a sphere."""
+    from muscles.model import polyline_distance
+
+    window.set_overlay("regions", True)
+    name = "brow_l_inner"
+    m = window.rig.muscle(name)
+    window.select_muscle(name)
+    window.muscle_panel.spins["radius"].setValue(m.radius + 4)
+    region = np.asarray(window.overlays.spheres[name].points)
+    p = window.face.points
+    inner, middle = p[fp_vertex(window, "4.1")], p[fp_vertex(window, "4.3")]
+    line = np.array([inner, middle])
+    span = np.linalg.norm(middle - inner)
+    along = (region - inner) @ (middle - inner) / span
+    flat = along > span * (1 - 1e-6)  # the disc at the middle brow's point
+    dist = polyline_distance(region, line)
+    assert np.allclose(dist[~flat], m.radius, atol=0.02 * m.radius) and (dist[flat] <= m.radius * 1.001).all()
+    assert flat.sum() > 10 and along.max() == pytest.approx(span, abs=1e-3 * span)
+    assert along.min() == pytest.approx(-m.radius, rel=0.02)  # round beyond its own
+    assert "radius" in window.muscle_panel.spins and window.overlays.actors_visible("regions")
 
 
 def test_only_the_selected_muscles_r_sphere_is_drawn_unless_all_are_asked_for(window):
@@ -260,6 +284,8 @@ def test_muscle_slider_drag_is_one_undo_step_and_rules_edit_undoes(window):
 
 
 def test_shift_drag_in_the_view_sets_r_and_plain_drag_turns_the_camera(window, qtbot):
+    from muscles.model import polyline_distance
+
     plotter = window.viewport.plotter
     name = "brow_l_inner"
     m = window.rig.muscle(name)
@@ -279,8 +305,8 @@ def test_shift_drag_in_the_view_sets_r_and_plain_drag_turns_the_camera(window, q
     qtbot.mouseRelease(plotter, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.ShiftModifier, end)
     assert m.radius == pytest.approx(expected, rel=0.05) and m.radius != pytest.approx(r0)
     assert window.undo_stack.count() == 1 and plotter.camera.position == cam
-    b = np.array(window.overlays.spheres[name].bounds).reshape(3, 2)
-    assert (b[:, 1] - b[:, 0]).max() / 2 == pytest.approx(m.radius, rel=1e-3)
+    region = np.asarray(window.overlays.spheres[name].points)  # the brow's capsule round its line, of radius R
+    assert polyline_distance(region, window.overlays.shapes[name].line).max() == pytest.approx(m.radius, rel=1e-3)
     qtbot.mousePress(plotter, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier, start)
     qtbot.mouseMove(plotter, QPoint(start.x() + 30, start.y() + 10))
     qtbot.mouseMove(plotter, end)

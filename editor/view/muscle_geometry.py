@@ -1,6 +1,8 @@
 """What the muscle overlays draw, computed from the face and the rig (no Qt, tested headless).
 
-A parallel muscle is drawn as a sphere of radius R at its control point; an orbicular muscle as its
+A parallel muscle is drawn as a sphere of radius R at its control point, or, in a family (a brow's three),
+as a capsule of radius R round its stretch of the family's line: its falloff runs from that line and its share
+from its neighbours' points to its own (`muscles.deform`); an orbicular muscle as its
 control ellipse (dn = 1) and its outer ellipse (dn = R, axes a·√R and b·√R, since
 dn = x²/a² + y²/b²), both laid on the face: each curve sample is pushed out along the ellipse
 plane's normal to the front-most face vertex near it, so the curve is not hidden inside the skin. A lip
@@ -17,7 +19,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from muscles.deform import CORNER_REACH
-from muscles.model import ellipse_curve, ring_corners, rotation_2d, to_frame
+from muscles.model import ellipse_curve, family_axis, ring_corners, rotation_2d, to_frame
 
 #: how far in front of an ellipse's plane the curve may be laid (mm): the lips, not the nose tip
 MAX_LIFT = 12.0
@@ -31,6 +33,7 @@ class MuscleShape:
     kind: str  # "parallel" or "orbicular"
     centre: np.ndarray  # (3,) control point (parallel) or ellipse centre (orbicular)
     radius: float = 0.0  # parallel: R in mm
+    line: np.ndarray | None = None  # parallel in a family: (k, 3) its stretch of the family's line, k = 2 or 3
     control_curve: np.ndarray | None = None  # orbicular: (n+1, 3) closed polyline, dn = 1
     outer_curve: np.ndarray | None = None  # orbicular: (n+1, 3), dn = R
     reach_curves: tuple[np.ndarray, ...] = ()  # orbicular: (k, 3) per corner, its rise's reach round it
@@ -45,7 +48,8 @@ def muscle_shapes(face, rig, names=None) -> dict[str, MuscleShape]:
         if wanted is not None and m.name not in wanted:
             continue
         if m.kind == "parallel":
-            out[m.name] = MuscleShape(m.name, "parallel", rig.fp_position(m.point, points), float(m.radius))
+            out[m.name] = MuscleShape(m.name, "parallel", rig.fp_position(m.point, points), float(m.radius),
+                                      line=_family_stretch(m, rig, points))  # fmt: skip
         else:
             centre = np.asarray(m.centre, dtype=np.float64)
             s = float(np.sqrt(m.outer_ratio))
@@ -58,6 +62,18 @@ def muscle_shapes(face, rig, names=None) -> dict[str, MuscleShape]:
                 reach_curves=_reach_arcs(m, rig, points),
             )
     return out
+
+
+def _family_stretch(m, rig, points: np.ndarray) -> np.ndarray | None:
+    """A family muscle's stretch of its family's line: from the point before its own to the point after it
+    (an end muscle's stretch ends at its own point), in order along the family's axis; None outside a family."""
+    family = [x for x in rig.muscles if x.kind == "parallel" and m.family and x.family == m.family]
+    if len(family) < 2:
+        return None
+    pts = np.array([rig.fp_position(x.point, points) for x in family])
+    order = np.argsort(family_axis(pts)[2])
+    k = int(np.nonzero(np.array([family[i].name for i in order]) == m.name)[0][0])
+    return pts[order][max(k - 1, 0) : k + 2]
 
 
 def _reach_arcs(m, rig, points: np.ndarray) -> tuple[np.ndarray, ...]:

@@ -1,5 +1,5 @@
-"""Viewport overlays: feature points with their ids, parallel muscles' R spheres, orbicular muscles'
-control and outer-R ellipses, and (in the viewport itself) the weight heat map.
+"""Viewport overlays: feature points with their ids, parallel muscles' R regions (spheres; a brow's, capsules),
+orbicular muscles' control and outer-R ellipses, and (in the viewport itself) the weight heat map.
 
 Actors are built once per scene (`rebuild`) and per muscle edit (`update_muscle`); per frame only
 the feature-point positions are written in place (`follow`). To leave the face readable, feature-point
@@ -160,6 +160,8 @@ class Overlays:
         actors = []
         if shape.kind == "parallel":
             sphere = pv.Sphere(radius=shape.radius, center=shape.centre, theta_resolution=24, phi_resolution=16)
+            if shape.line is not None:
+                sphere = _capsule(shape, sphere)
             self.spheres[name] = sphere
             actors.append(plotter.add_mesh(sphere, color=colour or REGION_COLOR, opacity=0.13, lighting=False,
                                            pickable=False, reset_camera=False, render=False))
@@ -243,3 +245,22 @@ class Overlays:
     def shown_muscles(self) -> list[str]:
         """The muscles whose overlay is drawn now."""
         return [n for n, actors in self._muscle_actors.items() if actors and actors[0].GetVisibility()]
+
+
+def _capsule(shape: MuscleShape, sphere: pv.PolyData) -> pv.PolyData:
+    """A family muscle's region: a tube of radius R round its stretch of the line, flat where a neighbour's share
+    takes over (at the neighbour's point), round (half of ``sphere``) where the stretch ends at its own point."""
+    line, r = shape.line, shape.radius
+    own_first = bool(np.allclose(line[0], shape.centre))
+    own_end = own_first or bool(np.allclose(line[-1], shape.centre))
+    parts = [pv.lines_from_points(line).tube(radius=r, n_sides=24, capping=not own_end).triangulate()]
+    if own_end:
+        inward = (line[1] - line[0]) if own_first else (line[-2] - line[-1])
+        far, back = (line[-1], line[-1] - line[-2]) if own_first else (line[0], line[0] - line[1])
+        parts.append(sphere.clip(normal=inward, origin=shape.centre).triangulate())
+        parts.append(pv.Disc(center=far, inner=0.0, outer=r, normal=back, c_res=24).triangulate())
+    out = parts[0]
+    for p in parts[1:]:
+        out = out.merge(p)
+    return out
+
