@@ -37,7 +37,7 @@ FRONTALIS_FAPS = (31, 32, 33, 34, 35, 36)
 #: brow's point): ICT-FaceKit's browInnerUp_L, 2.6 mm for 5.7 at 0.75 ES0, still from 1.3 ES0 on
 SCALP_SHARE, SCALP_START, SCALP_PEAK, SCALP_END = 0.45, 0.4, 0.75, 1.3
 #: The bunched forehead's rise off the skull, a share of the slide (along the normal): the scan's forehead
-#: comes 1.3–2.1 mm forward where sliding along the skull alone brought it 0.6–1.3 (fit 0.397 → 0.385)
+#: comes 1.3–2.1 mm forward where sliding along the skull alone brought it 0.6–1.3 (fit 0.397 → 0.384)
 SCALP_BULGE = 0.4
 #: The radius (a fraction of MW0) over which the face's normal is averaged.
 SMOOTH_MW = 0.25

@@ -263,4 +263,3 @@ def _capsule(shape: MuscleShape, sphere: pv.PolyData) -> pv.PolyData:
     for p in parts[1:]:
         out = out.merge(p)
     return out
-
