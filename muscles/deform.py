@@ -168,7 +168,7 @@ class Deformer:
     # ------------------------------------------------------------------------------------------ muscles
     def _build_families(self) -> None:
         """A family (a brow's three muscles) shares out along the line of its points, each falloff from that line."""
-        self._family_axis: dict[str, tuple[np.ndarray, np.ndarray, dict[str, float], np.ndarray]] = {}
+        self.families: dict[str, model.Family] = {}
         fams: dict[str, list[ParallelMuscle]] = {}
         for m in self.rig.muscles:
             if isinstance(m, ParallelMuscle) and m.family:
@@ -177,9 +177,7 @@ class Deformer:
             if len(ms) < 2:
                 continue
             pts = np.array([self.rig.fp_position(m.point, self.points0) for m in ms])
-            mean, axis, along = model.family_axis(pts)
-            knots = {m.name: float(t) for m, t in zip(ms, along)}
-            self._family_axis[fam] = (mean, axis, knots, pts[np.argsort(along)])
+            self.families[fam] = model.Family.of([m.name for m in ms], pts)
 
     def muscle_contributions(self, m) -> list[Contribution]:
         """One muscle's weights as (FAP, vertices, weights) columns. A hook: a subclass may override it (calling
@@ -201,8 +199,8 @@ class Deformer:
 
     def _parallel_weights(self, m: ParallelMuscle) -> list[Contribution]:
         p = self.points0
-        fam = self._family_axis.get(m.family)
-        dist = model.polyline_distance(p, fam[3] if fam else self.rig.fp_position(m.point, p)[None])
+        fam = self.families.get(m.family)
+        dist = model.polyline_distance(p, fam.line if fam else self.rig.fp_position(m.point, p)[None])
         if m.rules.follow:
             follow = np.zeros(self.n, dtype=bool)
             for g in m.rules.follow:
@@ -233,9 +231,7 @@ class Deformer:
             w = w * scale[idx]
         w = self.apply_rules(w, m.rules, idx, follow_idx, self.rig.fp_position(m.point, p), carry_idx)
         if fam:
-            mean, axis, knots, _ = fam
-            h = hat_weights((p[idx] - mean) @ axis, np.array(list(knots.values())))
-            w = w * h[list(knots).index(m.name)]
+            w = w * fam.share(p[idx], m.name)
         keep = w > 1e-9
         return [Contribution(f, idx[keep], w[keep]) for f in m.faps]
 

@@ -16,6 +16,7 @@ Nothing here knows about faces or FAPs: the rig and the deformer (and the 2-D ph
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -399,12 +400,32 @@ def sideways_share(s: np.ndarray, s_mid: float, s_corner: float) -> np.ndarray:
     return np.clip((np.asarray(s, dtype=np.float64) - s_mid) / (s_corner - s_mid), 0.0, 1.0)
 
 
-def family_axis(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A muscle family's points (K, 3) (a brow's three): their mean, their main axis and each one's place along
-    it, the parameter its hats share out along (`hat_weights`); the deformer and the editor's overlay use it."""
-    mean = points.mean(axis=0)
-    axis = np.linalg.svd(points - mean)[2][0]
-    return mean, axis, (points - mean) @ axis
+@dataclass(frozen=True)
+class Family:
+    """A family of parallel muscles (a brow's three): their points' mean and main axis, each muscle's place along
+    it (its hat's knot, `hat_weights`), and the line through the points in that order, which the falloff runs
+    from. The deformer, the scalp's slide and the editor's overlay read it."""
+
+    mean: np.ndarray
+    axis: np.ndarray
+    knots: dict[str, float]
+    line: np.ndarray
+
+    @classmethod
+    def of(cls, names: list[str], points: np.ndarray) -> "Family":
+        mean = points.mean(axis=0)
+        axis = np.linalg.svd(points - mean)[2][0]
+        along = (points - mean) @ axis
+        return cls(mean, axis, {n: float(t) for n, t in zip(names, along)}, points[np.argsort(along)])
+
+    def ordered(self) -> list[str]:
+        """The muscles' names in the line's order."""
+        return sorted(self.knots, key=self.knots.get)
+
+    def share(self, points: np.ndarray, name: str) -> np.ndarray:
+        """Muscle ``name``'s hat weight (N,) at ``points``: 1 at its own point, 0 from its neighbours' on."""
+        h = hat_weights((points - self.mean) @ self.axis, np.array(list(self.knots.values())))
+        return h[list(self.knots).index(name)]
 
 
 def hat_weights(s: np.ndarray, knots: np.ndarray) -> np.ndarray:

@@ -146,7 +146,7 @@ def scalp_columns(deformer) -> sp.csc_matrix:
     on the skin the muscle may move, shared along the brow and across the midline as the brow's own weights
     are. The feature point and the brows keep their motion (the key invariant); linear in the value.
     """
-    from muscles.model import hat_weights, midline_share  # noqa: PLC0415
+    from muscles.model import midline_share  # noqa: PLC0415
     from muscles.rig import ParallelMuscle  # noqa: PLC0415
 
     rig, p = deformer.rig, deformer.points0
@@ -171,10 +171,8 @@ def scalp_columns(deformer) -> sp.csc_matrix:
             w *= np.clip((p[ids, 1] - c[1]) / (SCALP_START * es0), 0.0, 1.0)  # none level with the brow
             if m.rules.midline > 0:
                 w *= midline_share(p[ids, 0], deformer.midline_x, float(c[0]), m.rules.midline)
-            if m.family in deformer._family_axis:
-                mean, axis, knots, _ = deformer._family_axis[m.family]
-                names = list(knots)
-                w *= hat_weights((p[ids] - mean) @ axis, np.array([knots[k] for k in names]))[names.index(m.name)]
+            if m.family in deformer.families:
+                w *= deformer.families[m.family].share(p[ids], m.name)
             nrm = deformer._slope.normal(ids)
             down = np.array([0.0, -1.0, 0.0]) - nrm * (-nrm[:, 1:2])  # −y in the tangent plane
             down /= np.maximum(np.linalg.norm(down, axis=1), 1e-12)[:, None]

@@ -19,7 +19,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from muscles.deform import CORNER_REACH
-from muscles.model import ellipse_curve, family_axis, ring_corners, rotation_2d, to_frame
+from muscles.model import Family, ellipse_curve, ring_corners, rotation_2d, to_frame
 
 #: how far in front of an ellipse's plane the curve may be laid (mm): the lips, not the nose tip
 MAX_LIFT = 12.0
@@ -70,10 +70,9 @@ def _family_stretch(m, rig, points: np.ndarray) -> np.ndarray | None:
     family = [x for x in rig.muscles if x.kind == "parallel" and m.family and x.family == m.family]
     if len(family) < 2:
         return None
-    pts = np.array([rig.fp_position(x.point, points) for x in family])
-    order = np.argsort(family_axis(pts)[2])
-    k = int(np.nonzero(np.array([family[i].name for i in order]) == m.name)[0][0])
-    return pts[order][max(k - 1, 0) : k + 2]
+    fam = Family.of([x.name for x in family], np.array([rig.fp_position(x.point, points) for x in family]))
+    k = fam.ordered().index(m.name)
+    return fam.line[max(k - 1, 0) : k + 2]
 
 
 def _reach_arcs(m, rig, points: np.ndarray) -> tuple[np.ndarray, ...]:
