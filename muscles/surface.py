@@ -33,12 +33,16 @@ from scipy.spatial import cKDTree
 SLIDING_FAPS = (6, 7, 53, 54)
 #: raise_l/r_i/m/o_eyebrow: the frontalis's FAPs, which also draw the scalp forward (`scalp_columns`)
 FRONTALIS_FAPS = (31, 32, 33, 34, 35, 36)
-#: The scalp's slide as a share of the brow's rise, and where it begins, peaks and ends (× ES0 from the
-#: brow's point): ICT-FaceKit's browInnerUp_L, 2.6 mm for 5.7 at 0.75 ES0, still from 1.3 ES0 on
-SCALP_SHARE, SCALP_START, SCALP_PEAK, SCALP_END = 0.45, 0.4, 0.75, 1.3
-#: The bunched forehead's rise off the skull, a share of the slide (along the normal): the scan's forehead
-#: comes 1.3–2.1 mm forward where sliding along the skull alone brought it 0.6–1.3 (fit 0.397 → 0.384)
-SCALP_BULGE = 0.4
+#: The scalp's slide as a share of the brow's rise, and where it begins, reaches its full share, holds it
+#: to, and ends (× ES0 from the brow's point): ICT-FaceKit's browInnerUp_L slides the skin over the skull
+#: 2.0–2.5 mm for the brow's 5.7 from 0.6 to 1.0 ES0 out, 1.7 at 1.1, 0.3 at 1.25 and still from 1.4 on
+SCALP_SHARE, SCALP_START, SCALP_PEAK, SCALP_HOLD, SCALP_END = 0.45, 0.4, 0.75, 1.0, 1.35
+#: The forehead bunched between the rising brow and the scalp drawn down: its rise off the skull (along the
+#: normal) as a share of the slide's full share, a sin² bump from `BULGE_FROM` to `BULGE_TO` × ES0 from the
+#: brow's point. The scan's forehead comes 0.6–0.8 mm out 0.25–0.5 ES0 above the brow, where the skin's
+#: slide changes sign, and hardly beyond 0.8 (was a share of the slide itself, which put it where the slide
+#: peaks: fit 0.368 → 0.363)
+SCALP_BULGE, BULGE_FROM, BULGE_TO = 0.6, 0.2, 0.8
 #: The radius (a fraction of MW0) over which the face's normal is averaged.
 SMOOTH_MW = 0.25
 #: The steepest slope |dz/dx| a sliding vertex takes (45°).
@@ -138,13 +142,20 @@ def scalp_columns(deformer) -> sp.csc_matrix:
     The frontalis has no bony origin: it runs from the brows' skin up to the galea aponeurotica, which the
     occipitalis holds from behind; contracting, it raises the brows *and* draws the scalp forward (Gray's
     Anatomy, "Occipitofrontalis"). ICT-FaceKit's browInnerUp_L shows it: the brow goes up 5.7 mm, the skin
-    from the hairline up slides 2.6 mm down and forward over the skull, and the forehead between bunches. So a
-    brow FAP also moves the skin beyond its muscle's reach down along the face (the direction −y kept in the
-    face's tangent plane, plus `SCALP_BULGE` of it out along the normal: the bunching) by `SCALP_SHARE` of
-    the FAP's motion, rising by sin² from `SCALP_START` × ES0 from
-    the brow's point to `SCALP_PEAK`, falling by cos² to 0 at `SCALP_END`; only above the brow's point, only
-    on the skin the muscle may move, shared along the brow and across the midline as the brow's own weights
-    are. The feature point and the brows keep their motion (the key invariant); linear in the value.
+    from the hairline up slides 2.0–2.5 mm over the skull towards it (down on the forehead, forward on the
+    temples), and the forehead between bunches. So a brow FAP also moves the skin beyond its muscle's reach
+    towards the brow's point, along the face (the direction to the point kept in the face's tangent plane),
+    by `SCALP_SHARE` of the FAP's motion, rising by sin² from `SCALP_START` × ES0 from the brow's point to
+    `SCALP_PEAK`, held to `SCALP_HOLD`, falling by cos² to 0 at `SCALP_END`; and out along the normal by
+    `SCALP_BULGE` of that share in a bump between `BULGE_FROM` and `BULGE_TO`, where the skin is squeezed
+    between the rising brow and the descending scalp. Only above the brow's point, only on the skin the muscle
+    may move, shared along the brow and across the midline as the brow's own weights are. The feature point
+    and the brows keep their motion (the key invariant); linear in the value.
+
+    Was the direction −y in the tangent plane: the temples' skin, whose tangent plane holds little of −y,
+    hardly moved where the scan's comes 1.2–1.9 mm forward (fit 0.380 → 0.368 with the hold). The direction's
+    sideways part is left out: the scan's scalp moves 0.3 mm sideways at most, and moving it towards the
+    point made the fit worse (0.334 → 0.341).
     """
     from muscles.model import midline_share  # noqa: PLC0415
     from muscles.rig import ParallelMuscle  # noqa: PLC0415
@@ -159,25 +170,28 @@ def scalp_columns(deformer) -> sp.csc_matrix:
         for n in (f for f in m.faps if f in FRONTALIS_FAPS):
             c = rig.fp_position(m.point, p)
             d = np.linalg.norm(p - c, axis=1)
-            ok = skin & (d > SCALP_START * es0) & (d < SCALP_END * es0) & (p[:, 1] > c[1])
+            ok = skin & (d > min(SCALP_START, BULGE_FROM) * es0) & (d < SCALP_END * es0) & (p[:, 1] > c[1])
             for g in m.rules.exclude:
                 ok &= ~deformer.mask(g)
             ids = np.nonzero(ok)[0]
             if not len(ids):
                 continue
             t = np.clip((d[ids] - SCALP_START * es0) / ((SCALP_PEAK - SCALP_START) * es0), 0.0, 1.0)
-            u = np.clip((d[ids] - SCALP_PEAK * es0) / ((SCALP_END - SCALP_PEAK) * es0), 0.0, 1.0)
-            w = np.sin(t * np.pi / 2) ** 2 * np.cos(u * np.pi / 2) ** 2
-            w *= np.clip((p[ids, 1] - c[1]) / (SCALP_START * es0), 0.0, 1.0)  # none level with the brow
+            u = np.clip((d[ids] - SCALP_HOLD * es0) / ((SCALP_END - SCALP_HOLD) * es0), 0.0, 1.0)
+            b = np.clip((d[ids] - BULGE_FROM * es0) / ((BULGE_TO - BULGE_FROM) * es0), 0.0, 1.0)
+            share = np.clip((p[ids, 1] - c[1]) / (SCALP_START * es0), 0.0, 1.0)  # none level with the brow
             if m.rules.midline > 0:
-                w *= midline_share(p[ids, 0], deformer.midline_x, float(c[0]), m.rules.midline)
+                share *= midline_share(p[ids, 0], deformer.midline_x, float(c[0]), m.rules.midline)
             if m.family in deformer.families:
-                w *= deformer.families[m.family].share(p[ids], m.name)
+                share *= deformer.families[m.family].share(p[ids], m.name)
+            slide = share * np.sin(t * np.pi / 2) ** 2 * np.cos(u * np.pi / 2) ** 2
+            bulge = share * SCALP_BULGE * np.sin(b * np.pi) ** 2
             nrm = deformer._slope.normal(ids)
-            down = np.array([0.0, -1.0, 0.0]) - nrm * (-nrm[:, 1:2])  # −y in the tangent plane
-            down /= np.maximum(np.linalg.norm(down, axis=1), 1e-12)[:, None]
-            vec = (SCALP_SHARE * deformer.unit[n - 1] * w)[:, None] * (down + SCALP_BULGE * nrm)
-            for axis in (1, 2):
+            toward = c - p[ids]
+            toward -= nrm * np.einsum("ij,ij->i", toward, nrm)[:, None]  # kept in the tangent plane
+            toward /= np.maximum(np.linalg.norm(toward, axis=1), 1e-12)[:, None]
+            vec = SCALP_SHARE * deformer.unit[n - 1] * (slide[:, None] * toward + bulge[:, None] * nrm)
+            for axis in (1, 2):  # not sideways (below)
                 rows.append(3 * ids + axis)
                 cols.append(np.full(len(ids), n - 1))
                 vals.append(vec[:, axis])
@@ -304,10 +318,11 @@ def medial_columns(deformer) -> sp.csc_matrix:
 
 #: raise_l/r_i_eyebrow: the inner brows, whose rise also draws the skin of the nose up (`nasal_columns`)
 INNER_BROW_FAPS = (31, 32)
-#: The nose's share of its inner brow's rise, and the part of the nose's height (from its bottom) over which
-#: the share falls to 0: ICT-FaceKit's browInnerUp_L, the nose's side 0.23…0.14 of the brow's 5.7 mm from
-#: its top down to the tip's height, 0.05 at the nostrils
-NASAL_SHARE, NASAL_RAMP = 0.18, 0.4
+#: The nose's share of its inner brow's rise at the nose's top (the glabella), falling linearly to 0 at its
+#: bottom: ICT-FaceKit's browInnerUp_L lifts the glabella 0.36–0.43 of the fitted brow's 5.6 mm, the nose's
+#: side 0.2 at the tip's height, 0.1 at the nostrils. Was 0.18, falling over the lowest 0.4 of the height
+#: only: the upper nose then came up 1.2 mm short (fit 0.363 → 0.334)
+NASAL_SHARE = 0.4
 
 
 def nasal_columns(deformer) -> sp.csc_matrix:
@@ -317,8 +332,8 @@ def nasal_columns(deformer) -> sp.csc_matrix:
     bones; the skin of the nose moves with it, less than the brow (the brows fade out towards the nose group,
     see "Brows" in docs/muscles.md, so they do not drag the nose bridge as far as themselves). ICT-FaceKit's
     browInnerUp_L: the glabella 1.9–2.5 mm and the nose's side 0.8–1.3 mm for the brow's 5.7. So the skin of
-    the nose group moves up by `NASAL_SHARE` of the FAP's motion, fading to 0 over the lowest `NASAL_RAMP`
-    of the nose's height; the skin in the brow's fade zone around the nose blends from it to the brow's own
+    the nose group moves up by `NASAL_SHARE` of the FAP's motion at the nose's top, falling linearly with
+    height to 0 at its bottom; the skin in the brow's fade zone around the nose blends from it to the brow's own
     weight (so nothing jumps at the group's edge); shared across the midline and excluded as the brow is.
     The brows' points keep their motion (they lie outside the fade zone). Linear in the value.
     """
@@ -332,7 +347,7 @@ def nasal_columns(deformer) -> sp.csc_matrix:
 
     tree = cKDTree(p[nose])
     bottom, top = float(p[nose, 1].min()), float(p[nose, 1].max())
-    ramp = np.clip((p[:, 1] - bottom) / max(NASAL_RAMP * (top - bottom), 1e-9), 0.0, 1.0)
+    ramp = np.clip((p[:, 1] - bottom) / max(top - bottom, 1e-9), 0.0, 1.0)
     skin = skin_mask(rig)
     rows, cols, vals = [], [], []
     for m in rig.muscles:
@@ -347,6 +362,11 @@ def nasal_columns(deformer) -> sp.csc_matrix:
             ok &= ~deformer.mask(g)
         ids = np.nonzero(ok)[0]
         w = NASAL_SHARE * ramp[ids] * parallel_falloff(np.minimum(d[ids], reach), reach)
+        for g, dist in m.rules.fade.items():  # and towards the still lid, as the brow does
+            gm = deformer.mask(g)
+            if g != "nose" and gm.any() and len(ids):
+                dg, _ = cKDTree(p[gm]).query(p[ids], distance_upper_bound=dist)
+                w *= 1.0 - parallel_falloff(np.minimum(dg, dist), dist)
         if m.rules.midline > 0:
             w *= midline_share(p[ids, 0], deformer.midline_x, float(c[0]), m.rules.midline)
         for n in faps:

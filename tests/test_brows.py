@@ -12,6 +12,7 @@ from muscles.deform import Deformer
 from muscles.rig import RigError
 from muscles.rig_build import build_rig, load_face_and_rig
 from muscles.rig_file import rig_from_dict
+from muscles.surface import NASAL_SHARE
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +50,9 @@ def test_both_inner_brows_raised_move_the_glabella_less_and_the_nose_bridge_litt
     assert moved[fp["4.2"]] == pytest.approx(brow)
     assert moved[glabella] <= brow  # was 1.33x (the two inner brows added up at the midline)
     assert moved[mid].max() <= brow * 1.001  # nowhere on the midline more than the brows
-    assert moved[bridge] <= 0.2 * brow  # was 89%
+    # the nose's share of the brow at most (`muscles.surface.NASAL_SHARE`: the scanned browInnerUp_L lifts
+    # the glabella 0.36–0.43 of the brow); was 89% when the brows' own falloff carried the nose
+    assert moved[bridge] <= NASAL_SHARE * brow * 1.001
 
 
 @pytest.mark.parametrize("side", ["l", "r"])

@@ -9,7 +9,17 @@ from scipy.spatial import cKDTree
 from codec.faps import fap
 from muscles.deform import Deformer
 from muscles.rig_build import load_face_and_rig
-from muscles.surface import NASAL_SHARE, SCALP_BULGE, SCALP_PEAK, SCALP_SHARE, SLIDING_FAPS
+from muscles.surface import (
+    BULGE_FROM,
+    BULGE_TO,
+    NASAL_SHARE,
+    SCALP_BULGE,
+    SCALP_PEAK,
+    SCALP_SHARE,
+    SLIDING_FAPS,
+    nasal_columns,
+    scalp_columns,
+)
 
 
 @pytest.fixture(scope="module")
@@ -73,9 +83,23 @@ def test_a_raised_brow_draws_the_scalp_forward_and_keeps_its_point(default):
     assert -disp[top, 1] > 0.2 * SCALP_SHARE * brow_rise  # down ...
     assert disp[scalp, 1].max() < 0.05 * brow_rise  # ... all of it (nowhere lifted that far up)
     assert disp[top, 2] > 0.0  # ... and forward, where the skull curves back
-    nrm = d._slope.normal(np.array([top]))[0]
-    out, along = float(disp[top] @ nrm), float(np.linalg.norm(disp[top] - (disp[top] @ nrm) * nrm))
-    assert 0.5 * SCALP_BULGE * along < out < 1.5 * SCALP_BULGE * along  # ... and out: the forehead bunches
+    # the slide runs along the face towards the brow's point (not sideways): down the forehead, forward on
+    # the temples (the scalp's own rows: the brow's reach overlaps them along its line)
+    slide = (scalp_columns(d)[:, f.index].toarray().ravel() * 200).reshape(-1, 3)
+    moved = np.nonzero((dist > BULGE_TO * es0) & (np.linalg.norm(slide, axis=1) > 0.05 * SCALP_SHARE * brow_rise))[0]
+    assert len(moved) > 5
+    nrm = d._slope.normal(moved)
+    to_c = (c - d.points0[moved]) - np.einsum("ij,ij->i", c - d.points0[moved], nrm)[:, None] * nrm
+    assert np.abs(slide[:, 0]).max() == 0.0
+    cos = np.einsum("ij,ij->i", slide[moved, 1:], to_c[:, 1:]) / (np.linalg.norm(slide[moved, 1:], axis=1)
+                                                                  * np.linalg.norm(to_c[:, 1:], axis=1))  # fmt: skip
+    assert cos.min() > 0.999
+    assert np.ptp(np.arctan2(to_c[:, 2], -to_c[:, 1])) > 0.2  # (not all one way: the old −y was)
+    # and out where the forehead is squeezed between the rising brow and the descending scalp, not beyond
+    out = np.einsum("ij,ij->i", slide, d._slope.normal(np.arange(len(slide))))
+    mid = (np.abs(dist - 0.5 * (BULGE_FROM + BULGE_TO) * es0) < 0.05 * es0) & (d.points0[:, 1] > c[1] + 0.2 * es0)
+    assert out[mid].max() > 0.5 * SCALP_BULGE * SCALP_SHARE * brow_rise
+    assert np.abs(out[dist > BULGE_TO * es0]).max() < 0.1 * SCALP_BULGE * SCALP_SHARE * brow_rise
     below = d.points0[:, 1] < c[1] - 0.5 * es0
     # but the nose and the brow's fade zone round it come up with the inner brow (`nasal_columns`, next test)
     nose = cKDTree(d.points0[rig.groups["nose"]]).query(d.points0)[0] < rig.muscle("brow_l_inner").rules.fade["nose"]
@@ -100,6 +124,21 @@ def test_a_raised_inner_brow_draws_the_nose_up_less_than_itself(default):
     assert np.abs(disp[nose][:, [0, 2]]).max() < 1e-9
     bottom = nose[p[nose, 1] < p[nose, 1].min() + 0.5]
     assert np.abs(disp[bottom]).max() < 0.05 * NASAL_SHARE * rise
+    # the skin round the nose that comes up with it fades out towards the still upper lid by the brow's own
+    # fade: without it the built-in face's skin between the nose and the inner corner of the eye creased in
+    # anger (52.9° over one edge, 49.6° without the nose's rise: bench_creases --brows)
+    up = nasal_columns(d)[:, f.index].toarray().ravel()[1::3]
+    inner = rig.muscle("brow_l_inner")
+    lid = inner.rules.fade.pop("eyelid_upper_l")
+    try:
+        unfaded = nasal_columns(Deformer(face, rig))[:, f.index].toarray().ravel()[1::3]
+    finally:
+        inner.rules.fade["eyelid_upper_l"] = lid
+    to_lid = cKDTree(p[rig.groups["eyelid_upper_l"]]).query(p)[0]
+    near = (to_lid < lid) & (unfaded > 0)
+    assert near.sum() > 3
+    np.testing.assert_allclose(up[near], unfaded[near] * (1 - np.cos(to_lid[near] / lid * np.pi / 2)), rtol=1e-9)
+    np.testing.assert_allclose(up[~near], unfaded[~near], rtol=1e-9)
     v[:] = 0
     v[fap("raise_l_m_eyebrow").index] = 200
     assert np.abs((d.deform(v) - d.points0)[nose[p[nose, 1] < p[nose, 1].max() - 5.0]]).max() < 1e-9
