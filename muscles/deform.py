@@ -317,7 +317,10 @@ class Deformer:
         if m.param == "angle" and m.half != "all" and any(m.half_group in e.lid_groups for e in self.rig.eyes.values()):
             ctl = [c for c in m.controls if c.faps]  # a lid over a 3-D eye: by columns (muscles.lids.lid_weights)
             knots = np.array([x[self.rig.feature_points[c.point]] for c in ctl])
-            ws = lid_weights(x[idx], y[idx], dn[idx], m, knots, base, (idx, p, self.face.triangles, self))
+            corners = [self.rig.feature_points[c.point] for c in m.controls if not c.faps]
+            far = max(corners, key=lambda v: abs(p[v, 0] - self.midline_x), default=None)
+            outer = 1.0 if far is None or x[far] >= 0 else -1.0  # the outer corner's side
+            ws = lid_weights(x[idx], y[idx], dn[idx], m, knots, base, (idx, p, self.face.triangles, self), outer)
             return [Contribution(f, idx[w > 1e-9], w[w > 1e-9]) for c, w in zip(ctl, ws) for f in c.faps]
         s_out = s  # where a lip vertex lies along the outer contour (`model.between_contours`)
         if m.inner and len(m.inner) == len(m.controls):

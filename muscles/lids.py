@@ -364,35 +364,46 @@ def _saturate(mm: float) -> float:
     return cap * math.tanh(mm / cap)
 
 
-#: How wide (× the ellipse's semi-axis a) the columns' profile sqrt(1 − x²/w²) is. The upper lid's reaches past
-#: the corners, so the skin above the outer corner comes down with the closing lid, as the scanned eyeBlink_L's
-#: does (3–5 mm where the model's stayed still; built fit 0.344 → 0.326); the corners' line still caps it
-#: (`lid_weight_cap`), so the corners themselves stay. The lower lid keeps the ellipse's own (no scan asks more).
-LID_COLUMNS = {"upper": 1.15, "lower": 1.0}
+#: How wide (× the ellipse's semi-axis a), towards the inner and the outer corner, the skin's bell
+#: (1 − x²/w²)² is that the columns' profile takes where it exceeds the ellipse's own sqrt(1 − x²/a²)
+#: (`column_profile`). The upper lid's reaches past the corners, furthest past the outer one: the scanned
+#: eyeBlink_L brings the skin beside the outer corner down 2–4 mm and 2.4 mm still 1.3 a out, beside the inner
+#: corner 1–2 mm. Was sqrt(1 − x²/(1.15 a)²) on both sides (fit 0.326 → 0.304); the corners' line still caps
+#: it (`lid_weight_cap`), so the corners themselves stay. The lower lid keeps the ellipse's own (no scan asks more).
+LID_COLUMNS = {"upper": (1.4, 1.8), "lower": (1.0, 1.0)}
 
 #: How far past closed (1024 IRISD on a face whose IRISD0 is the eye's height) a lid may be driven before
 #: skin beside the corners reaches the corners' line: blinks are sent up to about 1.18x closed.
 LID_OVERSHOOT = 1.2
 
 
+def column_profile(x: np.ndarray, a: float, widths: tuple[float, float], outer: float) -> np.ndarray:
+    """How far each column of a lid moves (1 at x = 0) at ellipse coordinate ``x``: the ellipse's own
+    sqrt(1 − x²/a²), so that a lid closed by its full height meets the other lid all along the eye, or where
+    more, the skin's bell (1 − x²/w²)², w = `LID_COLUMNS`' (inner, outer) × a; ``outer`` is the sign of x on
+    the outer corner's side."""
+    x = np.asarray(x, dtype=np.float64)
+    w = a * np.where(x * outer > 0, widths[1], widths[0])
+    bell = np.clip(1.0 - (x / w) ** 2, 0.0, None) ** 2
+    return np.maximum(np.sqrt(np.clip(1.0 - (x / a) ** 2, 0.0, None)), bell)
+
+
 def lid_weights(x: np.ndarray, y: np.ndarray, dn: np.ndarray, m, knots: np.ndarray,
-                base: "np.ndarray | float" = 1.0, mesh: "tuple | None" = None) -> list:  # fmt: skip
+                base: "np.ndarray | float" = 1.0, mesh: "tuple | None" = None, outer: float = 1.0) -> list:  # fmt: skip
     """An eyelid muscle's weights (one array per control with FAPs) at vertices with ellipse coordinates x, y
     and ellipse distance dn; ``base``: the muscle's depth
     falloff and rules. With ``mesh`` = (vertex ids, rest points, triangles, the deformer) the weights are then
-    `untangle`d.
+    `untangle`d. ``outer``: the sign of x towards the outer corner.
 
     By columns: every vertex above (or below) the margin point at x moves by that point's share of the
-    ellipse's own contraction, sqrt(1 − x²/a²) (a lid closed by its full height 2b meets the other lid all
-    along the eye; widened by `LID_COLUMNS`, the cap keeps it from passing the other lid), fading with the
+    lid's contraction, `column_profile` (a lid closed by its full height 2b meets the other lid all along the
+    eye; wider beside the corners, where the cap keeps it from passing the other lid), fading with the
     paper's profile outside the ellipse. The motion thus never grows away
     from the margin, so no vertex overtakes its neighbour in the column (by rays, as before, the skin above
     the outer corner did, and folded). Capped by `lid_weight_cap`. Several controls share out along x.
     """
-    wide = m.a * LID_COLUMNS[m.half]
-
     def col(u: np.ndarray) -> np.ndarray:
-        return np.sqrt(np.clip(1.0 - (u / wide) ** 2, 0.0, None))
+        return column_profile(u, m.a, LID_COLUMNS[m.half], outer)
 
     radial = np.where(dn <= 1.0, 1.0, orbicular_falloff(np.minimum(dn, m.outer_ratio), m.outer_ratio))
     across = col(x) * m.b if mesh is None else np.minimum(col(x) * m.b, _other_margin(m, mesh[3], x, knots))

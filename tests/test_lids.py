@@ -280,3 +280,27 @@ def test_closed_lids_show_no_eyeball_at_the_corners(face):
     for name, v in poses.items():
         shown = eyeball_showing(d, d.deform(v))
         assert max(shown.values()) <= 0.1, (name, shown)
+
+
+def test_the_skin_beside_the_outer_corner_comes_down_further_out_than_beside_the_inner(face):
+    """The columns' bell (`column_profile`) is wider towards the outer corner (`LID_COLUMNS`): ICT-FaceKit's
+    scanned blink brings the skin 1.2–1.35 a out from the eye's middle down 2.4 mm beside the outer corner
+    and hardly beside the inner (where the nose is). With one width for both sides (1.15 a) neither moved."""
+    from muscles.model import to_frame
+
+    d, _ = face
+    rig = d.rig
+    m = next(m for m in rig.muscles if m.name == "eyelid_upper_l")
+    loc = to_frame(d.points0, m.centre, m.frame)
+    moved = d.deform(_vec(close_t_l_eyelid=600)) - d.points0
+    travel = moved[rig.feature_points["3.1"], 1]
+    share = {}
+    for side, corner_id in (("outer", "3.7"), ("inner", "3.11")):
+        corner = loc[rig.feature_points[corner_id]]
+        out = np.sign(corner[0]) * loc[:, 0]
+        band = d.mask("skin") & (out > 1.2 * m.a) & (out < 1.35 * m.a) & (loc[:, 2] > -8)  # (the face curves back)
+        band &= (loc[:, 1] > corner[1]) & (loc[:, 1] < corner[1] + 4)
+        assert band.any(), side
+        share[side] = moved[band, 1].mean() / travel
+    assert share["outer"] > 0.05, share
+    assert share["inner"] < 0.5 * share["outer"], share
