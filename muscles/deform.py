@@ -49,9 +49,10 @@ LID_FAPS = {"eye_l": (19, 21, 41), "eye_r": (20, 22, 42)}  # FAPs that move a li
 #: around it by the distance to the band, up and down counted PUSH_TALL × (the scan: the nose's base and the
 #: chin move a quarter or less of the lips, the cheeks beside the corners much more)
 PUSH_FAPS, PUSH_TALL = {16, 17}, 1.5
-#: A raised mouth corner carries the skin round it out to these MW0, easing over EASE_MW across a group the lips move
-#: less (`_mouth_corners`; the ring alone folded the cheek 1.95·b above a corner raised 300), as attenuations do
-CORNER_REACH, EASE_MW = 0.7, 0.3
+#: A raised mouth corner carries the skin round it out to these MW0 (CORNER_REACH_OUT straight out: the scanned smile
+#: lifts the cheek 37 mm out, `model.corner_reach_towards`), easing over EASE_MW across a group the lips move less
+#: (`_mouth_corners`), as attenuations do; docs/muscles.md, "A raised corner carries the cheek"
+CORNER_REACH, CORNER_REACH_OUT, EASE_MW = 0.7, 1.4, 0.3
 #: The FAP that fixes each weight's point of reference: the weight there must be 1 (the key invariant).
 WEIGHT_TOLERANCE = 0.02
 
@@ -348,7 +349,7 @@ class Deformer:
         mw0 = 1024 * float(self.rig.fapu.MW)
         return model.corner_reach(self.points0, model.ring_corners(m, self.rig.feature_points, self.points0),
                                   CORNER_REACH * mw0, [(self.mask(g), a) for g, a in m.rules.attenuate.items()],
-                                  EASE_MW * mw0)  # fmt: skip
+                                  EASE_MW * mw0, CORNER_REACH_OUT * mw0)  # fmt: skip
 
     # ------------------------------------------------------------------------------------------ rigid parts
     def _build_rigid(self) -> None:

@@ -95,11 +95,36 @@ def ring_corners(m, feature_points: "dict[str, int]", points: np.ndarray) -> "di
     return {q: i for (q, i), xi in zip(fids.items(), x) if xi >= 0.95 * x.max()}
 
 
-def corner_reach(points: np.ndarray, corners: "dict[str, int]", reach: float, steps=(), width: float = 0.0):
-    """Per corner (its vertex in ``corners``), the paper's cos over ``reach`` round it at each of ``points``, eased
-    across the edges of the ``steps``, (group mask, factor) of the muscle's attenuations (`eased_step`)."""
+def corner_reach_towards(offsets: np.ndarray, side: float, reach: float, reach_out: float) -> np.ndarray:
+    """How far (mm) a mouth corner's reach goes in the direction of each of ``offsets`` (N, 3) from it: ``reach``
+    up, down and towards the midline, ``reach_out`` straight out (x away from the midline, whose side of the
+    corner ``side`` is the sign of), blended in between by k, the direction's cosine with the outward x axis
+    seen from the front (in the xy plane: the cheek beside the corner lies behind it; 0 pointing inwards), as
+    1/r = (1 − k)/reach + k/reach_out."""
+    o = np.asarray(offsets, dtype=np.float64)
+    k = np.clip(side * o[:, 0] / np.maximum(np.hypot(o[:, 0], o[:, 1]), 1e-12), 0.0, 1.0)
+    return 1.0 / ((1.0 - k) / reach + k / reach_out)
+
+
+def corner_side(points: np.ndarray, corners: "dict[str, int]", q: str) -> float:
+    """Which way (±1 in x) is out, away from the midline, at corner ``q``: away from the corners' middle."""
+    xs = [float(points[i, 0]) for i in corners.values()]
+    off = float(points[corners[q], 0]) - (float(np.mean(xs)) if len(xs) > 1 else 0.0)
+    return 1.0 if off >= 0 else -1.0
+
+
+def corner_reach(points: np.ndarray, corners: "dict[str, int]", reach: float, steps=(), width: float = 0.0,
+                 reach_out: "float | None" = None):  # fmt: skip
+    """Per corner (its vertex in ``corners``), the paper's cos round it at each of ``points`` over the reach in
+    that direction (`corner_reach_towards`; ``reach`` all round without ``reach_out``), eased across the edges of
+    the ``steps``, (group mask, factor) of the muscle's attenuations (`eased_step`)."""
     ease = np.prod([eased_step(points, g, a, width) for g, a in steps], axis=0) if corners and steps else 1.0
-    return {q: parallel_falloff(np.linalg.norm(points - points[i], axis=1), reach) * ease for q, i in corners.items()}
+    out = {}
+    for q, i in corners.items():
+        o = points - points[i]
+        r = reach if reach_out is None else corner_reach_towards(o, corner_side(points, corners, q), reach, reach_out)
+        out[q] = parallel_falloff(np.linalg.norm(o, axis=1) / r, 1.0) * ease
+    return out
 
 
 def eased_step(points: np.ndarray, inside: np.ndarray, factor: float, width: float) -> np.ndarray:

@@ -90,9 +90,11 @@ def test_shapes_follow_the_rig(scene):
     # laid on the skin: every sample is in front of the ellipse's plane, none deep inside the head
     depth = to_frame(s.control_curve, mouth.centre, mouth.frame)[:, 2]
     assert depth.min() > -mouth.depth and depth.max() < 15
-    # each mouth corner's reach is drawn round it, on the ring's side: arcs of CORNER_REACH MW0 seen along the
-    # ring's normal, the upper ring's above the mouth's axis and the lower's below
-    from muscles.deform import CORNER_REACH
+    # each mouth corner's reach is drawn round it, on the ring's side: seen along the ring's normal, arcs of
+    # CORNER_REACH MW0 up, down and inwards and CORNER_REACH_OUT straight out, the upper ring's above the mouth's
+    # axis and the lower's below
+    from muscles.deform import CORNER_REACH, CORNER_REACH_OUT
+    from muscles.model import corner_reach_towards
 
     fps = scene.rig.feature_points
     for ring, sign in (("mouth_upper", 1), ("mouth_lower", -1)):
@@ -101,8 +103,16 @@ def test_shapes_follow_the_rig(scene):
         assert len(curves) == 2
         for c, point in zip(sorted(curves, key=lambda c: c[:, 0].mean()), ("8.4", "8.3")):
             corner = scene.face.points[fps[point]]
-            r = np.linalg.norm(to_frame(c, corner, m.frame)[:, :2], axis=1)
-            assert np.allclose(r, CORNER_REACH * 1024 * scene.rig.fapu.MW) and 40 <= len(c) <= 57
+            flat = to_frame(c, corner, m.frame)
+            flat[:, 2] = 0.0
+            r = np.linalg.norm(flat, axis=1)
+            ring_plane = flat @ np.asarray(m.frame)  # back in the face's axes, in the ring's plane
+            mw0 = 1024 * scene.rig.fapu.MW
+            side = -1.0 if point == "8.4" else 1.0  # 8.4 is the right corner, on the face's −x side
+            assert np.allclose(r, corner_reach_towards(ring_plane, side, CORNER_REACH * mw0, CORNER_REACH_OUT * mw0),
+                               rtol=0.02)  # fmt: skip
+            assert r.min() < 1.05 * CORNER_REACH * mw0 and r.max() > 0.95 * CORNER_REACH_OUT * mw0
+            assert 40 <= len(c) <= 57
             y = (to_frame(c, m.centre, m.frame)[:, :2] @ rotation_2d(m.angle))[:, 1]
             assert (sign * y >= 0).all()
             step = np.linalg.norm(np.diff(to_frame(c, corner, m.frame)[:, :2], axis=0), axis=1)

@@ -113,7 +113,9 @@ def test_a_held_fap_is_let_out_again_as_far_as_the_face_holds(rigged, monkeypatc
     """Each round holds its culprit at `PULL_BACK` of its value, a coarse step: a corner raised to the end of
     its range, well past where the face folds, was held at 768 (inner and outer), though the refit holds with
     more. The release lets each held FAP out again, all the way or by half a step, where the face still holds
-    (ICT-FaceKit's jawOpen: thrust_jaw held at −480 holds further back, 0.457 → 0.401)."""
+    and fits better (ICT-FaceKit's jawOpen: thrust_jaw held at −480 holds further back, 0.457 → 0.401). Here the
+    inner corner comes out to 864 (0.356 → 0.347; both corners did, 0.03 better, before the corners reached
+    further out, `deform.CORNER_REACH_OUT`)."""
     from muscles.faces.check import FaceChecker  # noqa: PLC0415
 
     face, rig, d, fitter = rigged
@@ -126,9 +128,11 @@ def test_a_held_fap_is_let_out_again_as_far_as_the_face_holds(rigged, monkeypatc
     held = fitter.fit(target)
     ck = FaceChecker(d)
     assert ck.defects(res.points).fold_free and ck.defects(held.points).fold_free
-    assert {n, no} <= set(held.limits) and res.relative < held.relative - 0.03
+    assert {n, no} <= set(held.limits) and res.relative < held.relative - 0.005
+    out = [k for k in (n, no) if res.faps[k - 1] > held.faps[k - 1] + 50]
+    assert out, (res.faps[n - 1], res.faps[no - 1], held.faps[n - 1], held.faps[no - 1])
     for k in (n, no):
-        assert res.faps[k - 1] > held.faps[k - 1] + 50 and res.faps[k - 1] <= res.limits[k][1] + 1e-6
+        assert res.faps[k - 1] >= held.faps[k - 1] - 1e-6 and res.faps[k - 1] <= res.limits[k][1] + 1e-6
 
 
 def test_a_pose_that_will_not_unfold_in_its_rounds_is_scaled_towards_neutral_until_it_holds(rigged, monkeypatch):

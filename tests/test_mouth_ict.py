@@ -268,6 +268,27 @@ def test_a_raised_corner_carries_the_cheek_without_a_crease(ict):
     assert cheek_crease(face, rig, d.deform(vec(raise_l_cornerlip=600))) < 35.0
 
 
+def test_a_raised_corner_carries_the_cheek_further_out_than_up_or_in(ict):
+    """The corner's reach is `deform.CORNER_REACH_OUT` straight out and `CORNER_REACH` up, down and towards the
+    midline (`model.corner_reach_towards`): 0.5–0.6 MW0 out from the corner the ICT head's cheek comes up 0.4 of
+    the corner's rise (0.23 with the one reach all round; the scanned smile lifts it 0.4 still 0.7 MW0 out), as
+    far up 0.09, towards the midline not at all."""
+    face, rig, d, _ = ict
+    disp = d.deform(vec(raise_l_cornerlip=300, raise_l_cornerlip_o=300)) - d.points0
+    c = d.points0[rig.feature_points["8.3"]]
+    rise = disp[rig.feature_points["8.3"], 1]
+    o = d.points0 - c
+    dist, across = np.linalg.norm(o, axis=1), np.hypot(o[:, 0], o[:, 1])
+    mw0 = 1024 * float(rig.fapu.MW)
+    ring = d.mask("skin") & (dist > 0.5 * mw0) & (dist < 0.6 * mw0) & (o[:, 2] > -40)
+    out = ring & (np.sign(c[0]) * o[:, 0] > 0.8 * across)
+    up, inward = ring & (o[:, 1] > 0.8 * across), ring & (-np.sign(c[0]) * o[:, 0] > 0.8 * across)
+    assert out.sum() > 4 and up.sum() > 20 and inward.sum() > 20
+    assert disp[out, 1].mean() > 0.3 * rise
+    assert disp[up, 1].mean() < 0.5 * disp[out, 1].mean()
+    assert np.abs(disp[inward]).max() < 1e-9
+
+
 def test_a_jaw_that_opens_and_goes_back_bends_the_skin_under_it_smoothly(ict):
     """open_jaw 900 with thrust_jaw −600 creased the ICT head where its jaw meets the neck (92°, a step seen from
     the side); `jaw.JAW_BAND_IN` spreads it (25°)."""

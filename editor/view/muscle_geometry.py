@@ -6,9 +6,9 @@ from its neighbours' points to its own (`muscles.deform`); an orbicular muscle a
 control ellipse (dn = 1) and its outer ellipse (dn = R, axes a·√R and b·√R, since
 dn = x²/a² + y²/b²), both laid on the face: each curve sample is pushed out along the ellipse
 plane's normal to the front-most face vertex near it, so the curve is not hidden inside the skin. A lip
-ring's corners also carry the skin round them when they rise (`muscles.deform.CORNER_REACH`): an arc of
-that reach round each corner, on the ring's own side (a half ring moves only its half), laid on the face the
-same way.
+ring's corners also carry the skin round them when they rise (`muscles.deform.CORNER_REACH`, further straight
+out): the curve of that reach round each corner, on the ring's own side (a half ring moves only its half), laid
+on the face the same way.
 """
 
 from __future__ import annotations
@@ -18,8 +18,16 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from muscles.deform import CORNER_REACH
-from muscles.model import Family, ellipse_curve, ring_corners, rotation_2d, to_frame
+from muscles.deform import CORNER_REACH, CORNER_REACH_OUT
+from muscles.model import (
+    Family,
+    corner_reach_towards,
+    corner_side,
+    ellipse_curve,
+    ring_corners,
+    rotation_2d,
+    to_frame,
+)
 
 #: how far in front of an ellipse's plane the curve may be laid (mm): the lips, not the nose tip
 MAX_LIFT = 12.0
@@ -76,13 +84,16 @@ def _family_stretch(m, rig, points: np.ndarray) -> np.ndarray | None:
 
 
 def _reach_arcs(m, rig, points: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Per corner of a lip ring (`ring_corners`), the arc of its reach on the ring's side, laid on the face."""
-    reach = CORNER_REACH * 1024 * float(rig.fapu.MW)
+    """Per corner of a lip ring (`ring_corners`), the curve of its reach on the ring's side (longer straight out,
+    `corner_reach_towards`), laid on the face."""
+    mw0 = 1024 * float(rig.fapu.MW)
     arcs = []
     start = m.angle + {"upper": -0.5, "lower": 0.5}.get(m.half, 0.0) * np.pi  # the circle starts off the side
-    for i in ring_corners(m, rig.feature_points, points).values():
-        circle = lay_on_surface(ellipse_curve(points[i], reach, reach, start, m.frame, n=96), points, points[i],
-                                m.frame, m.depth)  # fmt: skip
+    corners = ring_corners(m, rig.feature_points, points)
+    for q, i in corners.items():
+        unit = ellipse_curve(points[i], 1.0, 1.0, start, m.frame, n=96) - points[i]
+        reach = corner_reach_towards(unit, corner_side(points, corners, q), CORNER_REACH * mw0, CORNER_REACH_OUT * mw0)
+        circle = lay_on_surface(points[i] + unit * reach[:, None], points, points[i], m.frame, m.depth)
         y = (to_frame(circle, m.centre, m.frame)[:, :2] @ rotation_2d(m.angle))[:, 1]
         side = np.ones(len(y), dtype=bool) if m.half == "all" else (y >= 0) if m.half == "upper" else (y < 0)
         arcs.append(circle[side])  # one run: the circle starts and ends on the other side
