@@ -331,11 +331,13 @@ def nasal_columns(deformer) -> sp.csc_matrix:
     The inner brow is lifted by the frontalis's medial fibres, which blend into the procerus over the nasal
     bones; the skin of the nose moves with it, less than the brow (the brows fade out towards the nose group,
     see "Brows" in docs/muscles.md, so they do not drag the nose bridge as far as themselves). ICT-FaceKit's
-    browInnerUp_L: the glabella 1.9–2.5 mm and the nose's side 0.8–1.3 mm for the brow's 5.7. So the skin of
-    the nose group moves up by `NASAL_SHARE` of the FAP's motion at the nose's top, falling linearly with
-    height to 0 at its bottom; the skin in the brow's fade zone around the nose blends from it to the brow's own
-    weight (so nothing jumps at the group's edge); shared across the midline and excluded as the brow is.
-    The brows' points keep their motion (they lie outside the fade zone). Linear in the value.
+    browInnerUp_L: the glabella 2.0–2.4 mm and the nose's side 0.6–1.2 mm for the fitted brow's 5.6. So the
+    skin of the nose group moves up by `NASAL_SHARE` of the FAP's motion at the nose's top, falling linearly
+    with height to 0 at its bottom; the skin in the brow's fade zone around the nose blends from it to the
+    brow's own weight (so nothing jumps at the group's edge); shared across the midline, excluded as the brow
+    is, and faded towards the still lid by the brow's own fade (without it, anger creased the built-in face's
+    skin between the nose and the inner corner of the eye). The brows' points keep their motion (they lie
+    outside the fade zone). Linear in the value.
     """
     rig, p = deformer.rig, deformer.points0
     nose = deformer.mask("nose") & skin_mask(rig)
