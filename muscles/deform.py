@@ -49,9 +49,8 @@ LID_FAPS = {"eye_l": (19, 21, 41), "eye_r": (20, 22, 42)}  # FAPs that move a li
 #: around it by the distance to the band, up and down counted PUSH_TALL × (the scan: the nose's base and the
 #: chin move a quarter or less of the lips, the cheeks beside the corners much more)
 PUSH_FAPS, PUSH_TALL = {16, 17}, 1.5
-#: A raised mouth corner carries the skin round it out to these MW0 (CORNER_REACH_OUT straight out: the scanned smile
-#: lifts the cheek 37 mm out, `model.corner_reach_towards`), easing over EASE_MW across a group the lips move less
-#: (`_mouth_corners`), as attenuations do; docs/muscles.md, "A raised corner carries the cheek"
+#: A raised mouth corner carries the skin round it out to these MW0 (CORNER_REACH_OUT straight out,
+#: `model.corner_reach_towards`), easing over EASE_MW across a group the lips move less, as attenuations do
 CORNER_REACH, CORNER_REACH_OUT, EASE_MW = 0.7, 1.4, 0.3
 #: The FAP that fixes each weight's point of reference: the weight there must be 1 (the key invariant).
 WEIGHT_TOLERANCE = 0.02
@@ -124,17 +123,8 @@ class Deformer:
         (with the control point ``anchor`` telling the muscle's side) comes after the holds.
         """
         w = np.array(w, dtype=np.float64)
-        for g, dist in rules.fade.items():
-            gm = self.mask(g)
-            if gm.any() and len(idx):
-                tree = cKDTree(self.points0[gm])
-                if anchor is not None:
-                    dist = min(dist, 0.9 * float(tree.query(anchor)[0]))
-                d, _ = tree.query(self.points0[idx], distance_upper_bound=dist)
-                fade = 1.0 - parallel_falloff(np.minimum(d, dist), dist)
-                if keep is not None:
-                    fade[keep] = 1.0
-                w *= fade
+        for g, dist in rules.fade.items():  # never on ``keep``
+            w *= np.where(False if keep is None else keep, 1.0, self.fade(g, dist, idx, anchor))
         for fp_id, (factor, dist) in rules.hold.items():
             if fp_id in self.rig.feature_points or fp_id in self.rig.virtual_points:
                 near = np.linalg.norm(self.points0[idx] - self.rig.fp_position(fp_id, self.points0), axis=1)
@@ -153,6 +143,15 @@ class Deformer:
         for g, a in rules.attenuate.items():  # eased across the group's edge where the control point is known
             w *= np.where(self.mask(g), a, 1.0)[idx] if anchor is None else self._attenuation(g, float(a), anchor)[idx]
         return w
+
+    def fade(self, group: str, dist: float, idx: np.ndarray, anchor: "np.ndarray | None" = None) -> np.ndarray:
+        """A fade rule's factor on vertices ``idx`` (1 where the face lacks the group; see `apply_rules`)."""
+        if not self.mask(group).any() or not len(idx):
+            return np.ones(len(idx))
+        tree = cKDTree(self.points0[self.mask(group)])
+        dist = dist if anchor is None else min(dist, 0.9 * float(tree.query(anchor)[0]))
+        d = tree.query(self.points0[idx], distance_upper_bound=dist)[0]
+        return 1.0 - parallel_falloff(np.minimum(d, dist), dist)
 
     def _attenuation(self, group: str, factor: float, anchor: np.ndarray) -> np.ndarray:
         """(N,) `model.eased_attenuation` of a group (its edge distance once per deformer: a tuner rebuilds)."""
@@ -348,8 +347,8 @@ class Deformer:
         """A lip muscle's corners (`model.ring_corners`), each with its reach (`model.corner_reach`)."""
         mw0 = 1024 * float(self.rig.fapu.MW)
         return model.corner_reach(self.points0, model.ring_corners(m, self.rig.feature_points, self.points0),
-                                  CORNER_REACH * mw0, [(self.mask(g), a) for g, a in m.rules.attenuate.items()],
-                                  EASE_MW * mw0, CORNER_REACH_OUT * mw0)  # fmt: skip
+                                  CORNER_REACH * mw0, CORNER_REACH_OUT * mw0,
+                                  [(self.mask(g), a) for g, a in m.rules.attenuate.items()], EASE_MW * mw0)  # fmt: skip
 
     # ------------------------------------------------------------------------------------------ rigid parts
     def _build_rigid(self) -> None:

@@ -113,16 +113,16 @@ def corner_side(points: np.ndarray, corners: "dict[str, int]", q: str) -> float:
     return 1.0 if off >= 0 else -1.0
 
 
-def corner_reach(points: np.ndarray, corners: "dict[str, int]", reach: float, steps=(), width: float = 0.0,
-                 reach_out: "float | None" = None):  # fmt: skip
+def corner_reach(points: np.ndarray, corners: "dict[str, int]", reach: float, reach_out: float, steps=(),
+                 width: float = 0.0):  # fmt: skip
     """Per corner (its vertex in ``corners``), the paper's cos round it at each of ``points`` over the reach in
-    that direction (`corner_reach_towards`; ``reach`` all round without ``reach_out``), eased across the edges of
-    the ``steps``, (group mask, factor) of the muscle's attenuations (`eased_step`)."""
+    that direction (`corner_reach_towards`), eased across the edges of the ``steps``, (group mask, factor) of the
+    muscle's attenuations (`eased_step`)."""
     ease = np.prod([eased_step(points, g, a, width) for g, a in steps], axis=0) if corners and steps else 1.0
     out = {}
     for q, i in corners.items():
         o = points - points[i]
-        r = reach if reach_out is None else corner_reach_towards(o, corner_side(points, corners, q), reach, reach_out)
+        r = corner_reach_towards(o, corner_side(points, corners, q), reach, reach_out)
         out[q] = parallel_falloff(np.linalg.norm(o, axis=1) / r, 1.0) * ease
     return out
 

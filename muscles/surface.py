@@ -364,11 +364,9 @@ def nasal_columns(deformer) -> sp.csc_matrix:
             ok &= ~deformer.mask(g)
         ids = np.nonzero(ok)[0]
         w = NASAL_SHARE * ramp[ids] * parallel_falloff(np.minimum(d[ids], reach), reach)
-        for g, dist in m.rules.fade.items():  # and towards the still lid, as the brow does
-            gm = deformer.mask(g)
-            if g != "nose" and gm.any() and len(ids):
-                dg, _ = cKDTree(p[gm]).query(p[ids], distance_upper_bound=dist)
-                w *= 1.0 - parallel_falloff(np.minimum(dg, dist), dist)
+        for g, dist in m.rules.fade.items():  # and towards the still lid, by the brow's own fade
+            if g != "nose":
+                w *= deformer.fade(g, dist, ids, c)
         if m.rules.midline > 0:
             w *= midline_share(p[ids, 0], deformer.midline_x, float(c[0]), m.rules.midline)
         for n in faps:
